@@ -1,0 +1,1 @@
+"""multistring_sim.logs layer."""

@@ -1,0 +1,178 @@
+"""Suspension geometry: named anchors in the support frame and the strings' rest lengths.
+
+Axes (REP-103): support frame x forward, y left, z up; metres.  Presets:
+
+* ``two_string(alpha_deg, drop_m)`` -- the thesis's V (Fig. 4): anchors on the x axis at
+  ``(+-l sin(alpha), 0, 0)``, string length ``l = drop / cos(alpha)``, load at rest at
+  ``(0, 0, -drop)``.  ``s1`` is the front string (+x), ``s2`` the rear one (-x): eq. (2.62)'s
+  T1 grows with a forward support acceleration, which loads the front string.
+* ``four_string(height_m, length_front_m, length_side_m)`` -- thesis Sec. III, Fig. 109: anchors
+  at ``(+-L_side/2, +-L_front/2, 0)`` numbered as the thesis does: s1 front-right (+x, -y),
+  s2 rear-right (-x, -y), s3 rear-left (-x, +y), s4 front-left (+x, +y); load at ``(0, 0, -H)``.
+* ``custom(names, anchors_m, rest_lengths_m)`` -- anything else; one string is the standard
+  pendulum.  The rest point is the lowest point the load can reach (minimum potential energy
+  under level gravity), found with scipy's SLSQP and then checked.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+from ..errors import ConfigError
+
+Vec3 = tuple[float, float, float]
+
+#: Strings are "taut at rest" when the rest point lies within this distance of full length.
+REST_TAUT_TOL_M = 1e-9
+
+
+@dataclass(frozen=True)
+class StringSpec:
+    """One string: its name, its anchor in the support frame (m) and its rest length (m)."""
+
+    name: str
+    anchor_m: Vec3
+    rest_length_m: float
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """A suspension: its strings and the load's static rest point under level gravity (m)."""
+
+    preset: str
+    strings: tuple[StringSpec, ...]
+    rest_point_m: Vec3
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self.strings)
+
+    @property
+    def anchors_m(self) -> np.ndarray:
+        """Anchors as an (N, 3) array, metres."""
+        return np.array([s.anchor_m for s in self.strings], dtype=float)
+
+    @property
+    def rest_lengths_m(self) -> np.ndarray:
+        return np.array([s.rest_length_m for s in self.strings], dtype=float)
+
+    def index(self, name: str) -> int:
+        return self.names.index(name)
+
+
+def _finite_positive(key: str, value: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(key, value, 'a number')
+    if not math.isfinite(value) or value <= 0.0:
+        raise ConfigError(key, value, 'a finite number > 0')
+    return float(value)
+
+
+def two_string(alpha_deg: float, drop_m: float) -> Geometry:
+    """The V-shaped two-string pendulum of thesis Fig. 4 (string length l = drop / cos alpha)."""
+    if isinstance(alpha_deg, bool) or not isinstance(alpha_deg, (int, float)) or not (
+        math.isfinite(alpha_deg) and 0.0 < alpha_deg < 90.0
+    ):
+        raise ConfigError('geometry.alpha_deg', alpha_deg, 'an angle in (0, 90) degrees')
+    drop = _finite_positive('geometry.drop_m', drop_m)
+    alpha = math.radians(alpha_deg)
+    length = drop / math.cos(alpha)
+    half = length * math.sin(alpha)
+    return Geometry(
+        preset='two_string',
+        strings=(
+            StringSpec('s1', (half, 0.0, 0.0), length),
+            StringSpec('s2', (-half, 0.0, 0.0), length),
+        ),
+        rest_point_m=(0.0, 0.0, -drop),
+    )
+
+
+def four_string(height_m: float, length_front_m: float, length_side_m: float) -> Geometry:
+    """The four-string pendulum of thesis Sec. III (l = sqrt(H^2 + (Lf/2)^2 + (Ls/2)^2), eq. 3.7)."""
+    h = _finite_positive('geometry.height_m', height_m)
+    lf = _finite_positive('geometry.length_front_m', length_front_m)
+    ls = _finite_positive('geometry.length_side_m', length_side_m)
+    length = math.sqrt(h * h + (lf / 2) ** 2 + (ls / 2) ** 2)
+    x, y = ls / 2, lf / 2
+    return Geometry(
+        preset='four_string',
+        strings=(
+            StringSpec('s1', (x, -y, 0.0), length),
+            StringSpec('s2', (-x, -y, 0.0), length),
+            StringSpec('s3', (-x, y, 0.0), length),
+            StringSpec('s4', (x, y, 0.0), length),
+        ),
+        rest_point_m=(0.0, 0.0, -h),
+    )
+
+
+def custom(names: Sequence[str], anchors_m: Sequence[Sequence[float]],
+           rest_lengths_m: Sequence[float]) -> Geometry:
+    """Any suspension: named anchors (support frame, m) and rest lengths (m)."""
+    if len(names) == 0:
+        raise ConfigError('geometry.strings', list(names), 'at least one string')
+    if len(set(names)) != len(names):
+        raise ConfigError('geometry.strings', list(names), 'unique string names')
+    if not (len(names) == len(anchors_m) == len(rest_lengths_m)):
+        raise ConfigError('geometry.strings', list(names), 'one anchor and one rest length per string')
+    specs = []
+    for name, anchor, length in zip(names, anchors_m, rest_lengths_m, strict=True):
+        key = f'geometry.strings.{name}'
+        if not isinstance(name, str) or not name or not all(c.isalnum() or c == '_' for c in name):
+            raise ConfigError('geometry.strings.name', name, 'a non-empty name of letters, digits or _')
+        if len(anchor) != 3 or not all(
+            isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in anchor
+        ):
+            raise ConfigError(f'{key}.anchor_m', list(anchor), 'three finite coordinates [x, y, z] in m')
+        specs.append(StringSpec(name, (float(anchor[0]), float(anchor[1]), float(anchor[2])),
+                                _finite_positive(f'{key}.rest_length_m', length)))
+    rest = _lowest_reachable_point(specs)
+    return Geometry(preset='custom', strings=tuple(specs), rest_point_m=rest)
+
+
+def _lowest_reachable_point(specs: Sequence[StringSpec]) -> Vec3:
+    """Minimum of z over the intersection of the balls |x - a_i| <= L_i (SLSQP), checked."""
+    anchors = np.array([s.anchor_m for s in specs])
+    lengths = np.array([s.rest_length_m for s in specs])
+    if len(specs) == 1:
+        a = anchors[0]
+        return (float(a[0]), float(a[1]), float(a[2] - lengths[0]))
+    # Start from the lowest point of the shortest string's ball, pulled towards the anchors' centre.
+    x0 = anchors.mean(axis=0) - np.array([0.0, 0.0, lengths.min() * 0.5])
+    cons = [{'type': 'ineq',
+             'fun': (lambda x, a=a, L=L: L * L - float(np.dot(x - a, x - a))),
+             'jac': (lambda x, a=a: -2.0 * (x - a))} for a, L in zip(anchors, lengths, strict=True)]
+    res = minimize(lambda x: x[2], x0, jac=lambda x: np.array([0.0, 0.0, 1.0]), method='SLSQP',
+                   constraints=cons, options={'ftol': 1e-12, 'maxiter': 500})
+    x = np.asarray(res.x, dtype=float)
+    excess = np.linalg.norm(anchors - x, axis=1) - lengths
+    if float(excess.max()) > 1e-6:  # SLSQP's own flag is unreliable near ftol
+        raise ConfigError('geometry.strings', [s.name for s in specs],
+                          'anchors and rest lengths the load can hang from (the strings cannot all '
+                          f'reach one point: the closest attempt overstretches by {float(excess.max()):.3g} m)')
+    # Polish with Newton on the KKT system of the taut set: e_z + sum_i mu_i (x - a_i) = 0,
+    # |x - a_i|^2 = L_i^2 (SLSQP stops ~1e-8 m short; the rest point is used for the margin).
+    taut = np.flatnonzero(excess > -1e-6)
+    a_t, l_t = anchors[taut], lengths[taut]
+    k = len(taut)
+    d0 = x - a_t
+    mu = np.linalg.lstsq(d0.T, -np.array([0.0, 0.0, 1.0]), rcond=None)[0]
+    for _ in range(20):
+        d = x - a_t
+        F = np.concatenate([np.array([0.0, 0.0, 1.0]) + d.T @ mu, 0.5 * (np.sum(d * d, axis=1) - l_t ** 2)])
+        if float(np.abs(F).max()) < 1e-15:
+            break
+        Jx = np.zeros((3 + k, 3 + k))
+        Jx[:3, :3] = np.eye(3) * mu.sum()
+        Jx[:3, 3:] = d.T
+        Jx[3:, :3] = d
+        step = np.linalg.lstsq(Jx, -F, rcond=None)[0]
+        x = x + step[:3]
+        mu = mu + step[3:]
+    return (float(x[0]), float(x[1]), float(x[2]))

@@ -1,0 +1,202 @@
+"""Kinematics of the support frame, as the load's equations of motion need them.
+
+Everything is expressed in the (moving) support frame, SI units:
+
+* ``linear_accel_mps2`` -- kinematic acceleration of the support-frame origin (gravity not
+  included), as on ``support/accel``;
+* ``angular_velocity_rps`` / ``angular_accel_rps2`` -- of the frame, about its own axes;
+* ``gravity_mps2`` -- the gravity vector seen in the frame: ``(0, 0, -g)`` when level, tilted
+  by the frame's roll and pitch otherwise.
+
+The specific force an IMU at the origin measures is ``linear_accel - gravity`` (+g up at rest).
+In the support frame the load of mass m at ``x`` with velocity ``v`` feels, per unit mass,
+
+    f_app(x, v) = gravity - a0 - dw/dt x x - 2 w x v - w x (w x x)
+
+plus the string forces.  A ``SupportMotion`` gives a ``SupportState`` at any time and says where
+(``breakpoints_s``) the motion is not smooth, so the integrator can restart exactly there.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from ..errors import ConfigError
+
+Vec3 = tuple[float, float, float]
+ZERO3: Vec3 = (0.0, 0.0, 0.0)
+STANDARD_GRAVITY_MPS2 = 9.81  # the thesis's value; configs may set another
+
+
+@dataclass(frozen=True)
+class SupportState:
+    """The support frame's kinematics at one instant (support frame, SI)."""
+
+    linear_accel_mps2: Vec3 = ZERO3
+    angular_velocity_rps: Vec3 = ZERO3
+    angular_accel_rps2: Vec3 = ZERO3
+    gravity_mps2: Vec3 = (0.0, 0.0, -STANDARD_GRAVITY_MPS2)
+
+    @property
+    def specific_force_mps2(self) -> Vec3:
+        """What an IMU at the origin reads: ``a0 - gravity`` (+g up when level and at rest)."""
+        a, g = self.linear_accel_mps2, self.gravity_mps2
+        return (a[0] - g[0], a[1] - g[1], a[2] - g[2])
+
+    @property
+    def is_rotating(self) -> bool:
+        return any(self.angular_velocity_rps) or any(self.angular_accel_rps2)
+
+    def apparent_accel_mps2(self, x: Sequence[float], v: Sequence[float]) -> Vec3:
+        """Per-unit-mass non-string force on a load at ``x`` moving at ``v`` (support frame)."""
+        g, a = self.gravity_mps2, self.linear_accel_mps2
+        fx, fy, fz = g[0] - a[0], g[1] - a[1], g[2] - a[2]
+        if self.is_rotating:
+            w, dw = self.angular_velocity_rps, self.angular_accel_rps2
+            wx = _cross(w, x)
+            t1 = _cross(dw, x)
+            t2 = _cross(w, v)
+            t3 = _cross(w, wx)
+            fx -= t1[0] + 2.0 * t2[0] + t3[0]
+            fy -= t1[1] + 2.0 * t2[1] + t3[1]
+            fz -= t1[2] + 2.0 * t2[2] + t3[2]
+        return (fx, fy, fz)
+
+
+def _cross(a: Sequence[float], b: Sequence[float]) -> Vec3:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@runtime_checkable
+class SupportMotion(Protocol):
+    """A source of support-frame kinematics."""
+
+    def state(self, t_s: float) -> SupportState:
+        """The support's kinematics at time ``t_s``."""
+        ...
+
+    def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
+        """Sorted times in the open interval (t0_s, t1_s) where the motion is not smooth."""
+        ...
+
+
+@dataclass(frozen=True)
+class FixedSupport:
+    """A support at rest, level, under gravity ``g`` (m/s^2) along -z."""
+
+    gravity_mps2: float = STANDARD_GRAVITY_MPS2
+
+    def state(self, t_s: float) -> SupportState:
+        return SupportState(gravity_mps2=(0.0, 0.0, -self.gravity_mps2))
+
+    def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
+        return ()
+
+
+@dataclass(frozen=True)
+class FunctionSupport:
+    """Support kinematics from analytic functions of time.
+
+    ``linear_accel`` (and optionally ``angular_velocity``, ``angular_accel``, ``gravity``) map
+    ``t_s`` to a 3-vector in the support frame.  ``breaks_s`` lists the times where any of them
+    is not smooth (a sudden stop, the end of a ramp).
+    """
+
+    linear_accel: Callable[[float], Sequence[float]]
+    angular_velocity: Callable[[float], Sequence[float]] | None = None
+    angular_accel: Callable[[float], Sequence[float]] | None = None
+    gravity: Callable[[float], Sequence[float]] | None = None
+    gravity_mps2: float = STANDARD_GRAVITY_MPS2
+    breaks_s: tuple[float, ...] = ()
+
+    def state(self, t_s: float) -> SupportState:
+        a = self.linear_accel(t_s)
+        w = self.angular_velocity(t_s) if self.angular_velocity else ZERO3
+        dw = self.angular_accel(t_s) if self.angular_accel else ZERO3
+        g = self.gravity(t_s) if self.gravity else (0.0, 0.0, -self.gravity_mps2)
+        return SupportState(_v3(a), _v3(w), _v3(dw), _v3(g))
+
+    def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
+        return tuple(b for b in sorted(self.breaks_s) if t0_s < b < t1_s)
+
+
+def _v3(v: Sequence[float]) -> Vec3:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+@dataclass
+class SampledSupport:
+    """Support kinematics from a stream of stamped samples.
+
+    Interpolation: piecewise linear in time between consecutive samples, for every component
+    (acceleration, angular velocity, angular acceleration, gravity direction); before the first
+    sample and after the last one the nearest sample is held.  Every sample time is a
+    breakpoint (the interpolant's kinks), so the integrator never steps across one.  Samples
+    must arrive in strictly increasing time; ``append`` refuses anything else and any non-finite
+    value (the caller counts what it drops).
+    """
+
+    gravity_mps2: float = STANDARD_GRAVITY_MPS2
+    _t: list[float] = field(default_factory=list)
+    _rows: list[tuple[float, ...]] = field(default_factory=list)
+
+    def append(self, t_s: float, state: SupportState) -> None:
+        row = (*state.linear_accel_mps2, *state.angular_velocity_rps, *state.angular_accel_rps2,
+               *state.gravity_mps2)
+        if not (math.isfinite(t_s) and all(math.isfinite(c) for c in row)):
+            raise ConfigError('support sample', (t_s, row), 'finite time and components')
+        if self._t and t_s <= self._t[-1]:
+            raise ConfigError('support sample t_s', t_s, f'a time after the last sample {self._t[-1]}')
+        self._t.append(float(t_s))
+        self._rows.append(tuple(float(c) for c in row))
+
+    def __len__(self) -> int:
+        return len(self._t)
+
+    @property
+    def last_t_s(self) -> float | None:
+        return self._t[-1] if self._t else None
+
+    def discard_before(self, t_s: float) -> None:
+        """Forget samples no longer needed for times >= t_s (keeps one at or before t_s)."""
+        k = bisect.bisect_right(self._t, t_s) - 1
+        if k > 0:
+            del self._t[:k]
+            del self._rows[:k]
+
+    def state(self, t_s: float) -> SupportState:
+        if not self._t:
+            return SupportState(gravity_mps2=(0.0, 0.0, -self.gravity_mps2))
+        k = bisect.bisect_right(self._t, t_s)
+        if k == 0:
+            row = self._rows[0]
+        elif k == len(self._t):
+            row = self._rows[-1]
+        else:
+            t0, t1 = self._t[k - 1], self._t[k]
+            w = (t_s - t0) / (t1 - t0)
+            r0, r1 = self._rows[k - 1], self._rows[k]
+            row = tuple(a + w * (b - a) for a, b in zip(r0, r1, strict=True))
+        return SupportState(row[0:3], row[3:6], row[6:9], row[9:12])  # type: ignore[arg-type]
+
+    def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
+        lo = bisect.bisect_right(self._t, t0_s)
+        hi = bisect.bisect_left(self._t, t1_s)
+        return self._t[lo:hi]
+
+
+def gravity_in_frame(roll_rad: float, pitch_rad: float, g_mps2: float = STANDARD_GRAVITY_MPS2) -> Vec3:
+    """Gravity expressed in a frame rolled then pitched (ZYX Euler, yaw irrelevant): R^T (0,0,-g)."""
+    sr, cr = math.sin(roll_rad), math.cos(roll_rad)
+    sp, cp = math.sin(pitch_rad), math.cos(pitch_rad)
+    return (g_mps2 * sp, -g_mps2 * sr * cp, -g_mps2 * cr * cp)
+
+
+def as_array(v: Sequence[float]) -> np.ndarray:
+    return np.asarray(v, dtype=float).reshape(3)
