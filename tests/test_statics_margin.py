@@ -219,3 +219,29 @@ def test_statics_imports_no_middleware() -> None:
             'print(any(m in sys.modules for m in ("rclpy", "cyclonedds")))')
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == 'False'
+
+
+def test_after_s3_slackens_three_strings_hold_the_load_in_the_ramp_case() -> None:
+    # Past t = 0.613125 s eq. (3.9) would make T3 negative; pull-only statics set T3 = 0 and the
+    # other three strings alone balance F (unique: three independent directions).
+    from multistring_sim.physics.statics import holding_tensions, required_string_force_n
+    geo = four_string(2.0, 2.0, 1.0)
+    state = accel(2 * 0.7, -4 * 0.7)
+    t, residual = holding_tensions(geo, 1.0, state)
+    assert t[geo.index('s3')] == 0.0 and float(t.min()) >= 0.0
+    F = required_string_force_n(geo, 1.0, state)
+    idx = [geo.index(n) for n in ('s1', 's2', 's4')]
+    U = np.array([np.subtract(geo.strings[i].anchor_m, geo.rest_point_m) / geo.strings[i].rest_length_m
+                  for i in idx]).T
+    np.testing.assert_allclose(t[idx], np.linalg.solve(U, F), rtol=1e-12)
+    assert np.linalg.norm(residual) <= 1e-12 * G
+    # before the slack point it is eq. (3.9) itself
+    t_before, _ = holding_tensions(geo, 1.0, accel(2 * 0.3, -4 * 0.3))
+    np.testing.assert_allclose(t_before, eq_3_9(1.0, 2.0, 2.0, 1.0, 0.6, 0.0, 1.2), rtol=1e-13)
+
+
+def test_holding_tensions_leave_a_residual_when_nothing_can_hold_the_load() -> None:
+    from multistring_sim.physics.statics import holding_tensions
+    geo, a = two_string(20.0, 1.0), math.tan(math.radians(20.0))
+    t, residual = holding_tensions(geo, 1.0, accel(2.0 * G * a))   # past eq. 2.63: s2 would push
+    assert float(t.min()) >= 0.0 and np.linalg.norm(residual) > 0.1 * G

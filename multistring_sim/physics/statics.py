@@ -55,9 +55,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from itertools import combinations
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.optimize import nnls
 
 from ..errors import ConfigError
 from .geometry import REST_TAUT_TOL_M, Geometry, Vec3
@@ -179,6 +181,57 @@ def static_tensions(geometry: Geometry, mass_kg: float, gravity_mps2: float) -> 
         raise ConfigError('gravity_mps2', gravity_mps2, 'a finite g > 0 in m/s^2')
     m = _check_mass(mass_kg)
     return _solve(geometry, np.array([0.0, 0.0, m * float(gravity_mps2)]))[0]
+
+
+#: Largest number of strings taut at rest for which ``holding_tensions`` enumerates supports.
+MAX_HOLDING_STRINGS = 14
+
+
+def holding_tensions(geometry: Geometry, mass_kg: float,
+                     support_state: SupportState) -> tuple[FloatArray, FloatArray]:
+    """(tensions N >= 0 per string, residual N): the pull-only statics at the rest point.
+
+    Where the minimum-norm statics needs a string to push, a rigid suspension redistributes:
+    the slack string carries nothing and the others hold the load (the thesis's ramp case after
+    s3 slackens, where eq. 3.9 would make T3 negative).  This is the minimum-norm solution of
+    ``U T = F`` with ``T >= 0``, the convex quadratic programme solved exactly by enumerating
+    supports: its optimum is the minimum-norm solution on its own support, so it is the
+    smallest of the nonnegative per-support minimum-norm solutions.  When no ``T >= 0``
+    balances ``F`` (the load must leave its rest point, or a support accelerating downward
+    faster than g), the returned tensions are the nonnegative least-squares ones and the
+    residual ``F - U T`` is what they leave unbalanced.  Equals ``quasi_static_tensions`` when
+    those are all >= 0.
+    """
+    F = required_string_force_n(geometry, mass_kg, support_state)
+    s = _solver(geometry)
+    k = len(s.taut)
+    weight = _check_mass(mass_kg) * float(np.linalg.norm(support_state.gravity_mps2))
+    tol = RESIDUAL_TOL * max(weight, float(np.linalg.norm(F)))
+    full = np.zeros(len(geometry.strings))
+    t_mn = s.U_pinv @ F
+    if float(t_mn.min()) >= 0.0 and float(np.linalg.norm(F - s.U @ t_mn)) <= tol:
+        full[list(s.taut)] = t_mn
+        return full, F - s.U @ t_mn
+    if k > MAX_HOLDING_STRINGS:
+        raise ConfigError('geometry.strings', list(geometry.names),
+                          f'at most {MAX_HOLDING_STRINGS} strings taut at rest for the pull-only statics')
+    best: FloatArray | None = None
+    best_norm = math.inf
+    for size in range(1, k + 1):
+        for sub in combinations(range(k), size):
+            Us = s.U[:, list(sub)]
+            ts = np.linalg.lstsq(Us, F, rcond=None)[0]
+            if float(ts.min()) < -1e-12 * weight or float(np.linalg.norm(F - Us @ ts)) > tol:
+                continue
+            n = float(ts @ ts)
+            if n < best_norm:
+                cand = np.zeros(k)
+                cand[list(sub)] = np.maximum(ts, 0.0)
+                best, best_norm = cand, n
+    if best is None:
+        best = np.asarray(nnls(s.U, F)[0], dtype=float)
+    full[list(s.taut)] = best
+    return full, F - s.U @ best
 
 
 def margin_report(geometry: Geometry, mass_kg: float, support_state: SupportState) -> MarginReport:
