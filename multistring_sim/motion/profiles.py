@@ -1,0 +1,372 @@
+"""Support-motion profiles from a scenario's ``support:`` mapping.
+
+``build_support(spec, gravity_mps2)`` turns the YAML mapping into a motion source (a
+:class:`~multistring_sim.physics.kinematics.SupportMotion` that also gives topic samples, see
+:mod:`multistring_sim.motion.sample`).  Axes: support frame x forward, y left, z up (REP-103);
+the thesis's X is our x, its Y our z, its lateral Z (to the right) our -y.  Every vector key is
+a list ``[x, y, z]`` in the support frame.
+
+The translational profiles keep the support level (no rotation); they are at rest before
+``t = 0`` and start there (``t = 0`` is a breakpoint when an interval straddles it).  Each also
+gives the support's own velocity and position relative to where it was at ``t = 0``, in closed
+form (``velocity_mps(t)``, ``position_m(t)``).
+
+Keys, by ``support.profile``:
+
+``fixed`` (the default)
+    no other keys: the support is at rest and level.
+``constant``
+    ``accel_mps2`` [x, y, z] -- a constant acceleration from ``t = 0`` on.
+``ramp``
+    the thesis's ramp (Sec. III: X'' = 2t, Z'' = 4t): acceleration = ``rate_mps3`` * t.
+    ``rate_mps3`` [x, y, z]; optional ``until_s`` (> 0): the ramp ends there and then, by
+    ``after`` (default ``hold``), the acceleration either holds its last value
+    ``rate_mps3 * until_s`` (``hold``) or drops to zero, the support coasting at the velocity
+    it had reached (``zero``).  ``until_s`` is a breakpoint.
+``sine``
+    acceleration_i = ``amplitude_mps2``_i * sin(2 pi t / ``period_s``_i + ``phase_rad``_i) for
+    t >= 0.  ``amplitude_mps2`` [x, y, z]; ``period_s`` a number or [x, y, z] (> 0);
+    ``phase_rad`` a number or [x, y, z] (default 0).
+``sudden_stop``
+    the thesis's jump-making motion (Sec. II.D.3, Figs 95 and 100: "a sudden stop to a motion
+    that was previously under the effect of variable acceleration").  Phases, from
+    ``start_s`` (default 0):
+
+    1. build-up over ``build_s``: a variable acceleration
+       a(tau) = (2 V / build_s) sin^2(pi tau / build_s), which brings the support from rest to
+       the velocity V = ``cruise_velocity_mps`` [x, y, z] (a horizontal V as in Fig. 95, or one with a
+       vertical part as in Fig. 100) smoothly, the acceleration starting and ending at zero;
+    2. an optional coast at constant velocity V for ``coast_s`` (default 0);
+    3. the stop: a constant deceleration -V / ``stop_duration_s`` brings the support to rest
+       over ``stop_duration_s`` (short: "violent");
+    4. rest: zero acceleration and zero velocity from then on, so a load thrown into free
+       flight by the stop follows an exact parabola in the support frame.
+
+    Breakpoints: the start and end of every phase, the stop's start and end included.
+``regular_wave``, ``irregular_sea``
+    vessel motion, see :mod:`multistring_sim.motion.waves` and
+    :mod:`multistring_sim.motion.irregular`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+from ..errors import ConfigError
+from ..physics.kinematics import SupportState
+from ._spec import Spec, Vec3, check_number, check_vec3
+from .sample import IDENTITY_XYZW, MotionSample, MotionSource, sample_from_state
+
+ZERO3: Vec3 = (0.0, 0.0, 0.0)
+
+
+def _add(a: Vec3, b: Vec3) -> Vec3:
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+def _scale(k: float, a: Vec3) -> Vec3:
+    return (k * a[0], k * a[1], k * a[2])
+
+
+@dataclass(frozen=True)
+class _Level:
+    """Base of the level (non-rotating) profiles: subclasses give ``linear_accel_mps2``."""
+
+    gravity_mps2: float
+
+    @property
+    def gravity_vector_mps2(self) -> Vec3:
+        return (0.0, 0.0, -self.gravity_mps2)
+
+    def linear_accel_mps2(self, t_s: float) -> Vec3:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def _breaks(self) -> tuple[float, ...]:
+        return (0.0,)
+
+    def state(self, t_s: float) -> SupportState:
+        return SupportState(self.linear_accel_mps2(t_s), ZERO3, ZERO3, self.gravity_vector_mps2)
+
+    def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
+        return tuple(b for b in self._breaks() if t0_s < b < t1_s)
+
+    def sample(self, t_s: float) -> MotionSample:
+        return sample_from_state(t_s, self.state(t_s), IDENTITY_XYZW)
+
+    @property
+    def orientation_xyzw(self) -> tuple[float, float, float, float]:
+        return IDENTITY_XYZW
+
+
+@dataclass(frozen=True)
+class FixedProfile(_Level):
+    """At rest, level."""
+
+    _state: SupportState = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, '_state', SupportState(ZERO3, ZERO3, ZERO3, self.gravity_vector_mps2))
+
+    def linear_accel_mps2(self, t_s: float) -> Vec3:
+        return ZERO3
+
+    def _breaks(self) -> tuple[float, ...]:
+        return ()
+
+    def state(self, t_s: float) -> SupportState:
+        return self._state
+
+    def velocity_mps(self, t_s: float) -> Vec3:
+        return ZERO3
+
+    def position_m(self, t_s: float) -> Vec3:
+        return ZERO3
+
+
+@dataclass(frozen=True)
+class ConstantProfile(_Level):
+    """a(t) = accel for t >= 0."""
+
+    accel_mps2: Vec3 = ZERO3
+
+    def linear_accel_mps2(self, t_s: float) -> Vec3:
+        return self.accel_mps2 if t_s >= 0.0 else ZERO3
+
+    def velocity_mps(self, t_s: float) -> Vec3:
+        return _scale(max(t_s, 0.0), self.accel_mps2)
+
+    def position_m(self, t_s: float) -> Vec3:
+        t = max(t_s, 0.0)
+        return _scale(0.5 * t * t, self.accel_mps2)
+
+
+@dataclass(frozen=True)
+class RampProfile(_Level):
+    """a(t) = rate * t on [0, until]; then held (``after='hold'``) or zero (``'zero'``)."""
+
+    rate_mps3: Vec3 = ZERO3
+    until_s: float | None = None
+    after: str = 'hold'
+
+    def _breaks(self) -> tuple[float, ...]:
+        return (0.0,) if self.until_s is None else (0.0, self.until_s)
+
+    def linear_accel_mps2(self, t_s: float) -> Vec3:
+        if t_s <= 0.0:
+            return ZERO3
+        u = self.until_s
+        if u is None or t_s <= u:
+            return _scale(t_s, self.rate_mps3)
+        return _scale(u, self.rate_mps3) if self.after == 'hold' else ZERO3
+
+    def velocity_mps(self, t_s: float) -> Vec3:
+        t = max(t_s, 0.0)
+        u = self.until_s
+        if u is None or t <= u:
+            return _scale(0.5 * t * t, self.rate_mps3)
+        v_u = _scale(0.5 * u * u, self.rate_mps3)
+        return _add(v_u, _scale(u * (t - u), self.rate_mps3)) if self.after == 'hold' else v_u
+
+    def position_m(self, t_s: float) -> Vec3:
+        t = max(t_s, 0.0)
+        u = self.until_s
+        if u is None or t <= u:
+            return _scale(t ** 3 / 6.0, self.rate_mps3)
+        tau = t - u
+        x = _scale(u ** 3 / 6.0 + 0.5 * u * u * tau, self.rate_mps3)
+        return _add(x, _scale(0.5 * u * tau * tau, self.rate_mps3)) if self.after == 'hold' else x
+
+
+@dataclass(frozen=True)
+class SineProfile(_Level):
+    """a_i(t) = A_i sin(omega_i t + phi_i) for t >= 0, omega_i = 2 pi / period_i."""
+
+    amplitude_mps2: Vec3 = ZERO3
+    period_s: Vec3 = (1.0, 1.0, 1.0)
+    phase_rad: Vec3 = ZERO3
+    _omega: Vec3 = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, '_omega', tuple(2.0 * math.pi / p for p in self.period_s))
+
+    def linear_accel_mps2(self, t_s: float) -> Vec3:
+        if t_s < 0.0:
+            return ZERO3
+        A, w, p = self.amplitude_mps2, self._omega, self.phase_rad
+        return (A[0] * math.sin(w[0] * t_s + p[0]), A[1] * math.sin(w[1] * t_s + p[1]),
+                A[2] * math.sin(w[2] * t_s + p[2]))
+
+    def velocity_mps(self, t_s: float) -> Vec3:
+        t = max(t_s, 0.0)
+        return tuple(A / w * (math.cos(p) - math.cos(w * t + p))  # type: ignore[return-value]
+                     for A, w, p in zip(self.amplitude_mps2, self._omega, self.phase_rad, strict=True))
+
+    def position_m(self, t_s: float) -> Vec3:
+        t = max(t_s, 0.0)
+        return tuple(A / w * math.cos(p) * t - A / (w * w) * (math.sin(w * t + p) - math.sin(p))  # type: ignore[return-value]
+                     for A, w, p in zip(self.amplitude_mps2, self._omega, self.phase_rad, strict=True))
+
+
+@dataclass(frozen=True)
+class SuddenStopProfile(_Level):
+    """Variable-acceleration build-up to ``cruise_velocity_mps``, optional coast, violent stop, rest."""
+
+    cruise_velocity_mps: Vec3 = ZERO3
+    build_s: float = 1.0
+    stop_duration_s: float = 0.05
+    coast_s: float = 0.0
+    start_s: float = 0.0
+
+    @property
+    def stop_start_s(self) -> float:
+        return self.start_s + self.build_s + self.coast_s
+
+    @property
+    def stop_end_s(self) -> float:
+        return self.stop_start_s + self.stop_duration_s
+
+    def _breaks(self) -> tuple[float, ...]:
+        b = sorted({0.0, self.start_s, self.start_s + self.build_s, self.stop_start_s, self.stop_end_s})
+        return tuple(b)
+
+    def linear_accel_mps2(self, t_s: float) -> Vec3:
+        tau = t_s - self.start_s
+        V = self.cruise_velocity_mps
+        if tau <= 0.0 or t_s >= self.stop_end_s:
+            return ZERO3
+        if tau < self.build_s:
+            s = math.sin(math.pi * tau / self.build_s)
+            return _scale(2.0 * s * s / self.build_s, V)
+        if t_s < self.stop_start_s:
+            return ZERO3
+        return _scale(-1.0 / self.stop_duration_s, V)
+
+    def _speed_fraction_and_distance_s(self, t_s: float) -> tuple[float, float]:
+        """(v / V, x / V): velocity and distance travelled as multiples of V (x / V in s)."""
+        tb, tc, ts = self.build_s, self.coast_s, self.stop_duration_s
+        tau = t_s - self.start_s
+        if tau <= 0.0:
+            return 0.0, 0.0
+        two_pi = 2.0 * math.pi
+        if tau < tb:
+            f = tau / tb - math.sin(two_pi * tau / tb) / two_pi
+            d = tau * tau / (2.0 * tb) + tb / (two_pi * math.pi) * (math.cos(two_pi * tau / tb) - 1.0) * 0.5
+            return f, d
+        d_build = 0.5 * tb
+        tau -= tb
+        if tau < tc:
+            return 1.0, d_build + tau
+        tau -= tc
+        if tau < ts:
+            return 1.0 - tau / ts, d_build + tc + tau - tau * tau / (2.0 * ts)
+        return 0.0, d_build + tc + 0.5 * ts
+
+    def velocity_mps(self, t_s: float) -> Vec3:
+        return _scale(self._speed_fraction_and_distance_s(t_s)[0], self.cruise_velocity_mps)
+
+    def position_m(self, t_s: float) -> Vec3:
+        return _scale(self._speed_fraction_and_distance_s(t_s)[1], self.cruise_velocity_mps)
+
+
+# ---------------------------------------------------------------------------------------------
+# spec -> source
+
+def _scalar_or_vec3(spec: Spec, name: str, default: float | None, *, positive: bool, unit: str) -> Vec3:
+    if not spec.has(name):
+        if default is None:
+            raise ConfigError(spec.key(name), None, f'a required number or list of 3 numbers in {unit}')
+        return (default, default, default)
+    v = spec.data[name]
+    key = spec.key(name)
+    if isinstance(v, (list, tuple)):
+        vec = check_vec3(key, v, unit=unit)
+        if positive and min(vec) <= 0.0:
+            raise ConfigError(key, v, f'3 finite numbers > 0 in {unit}')
+        return vec
+    x = check_number(key, v, lo=0.0 if positive else None, lo_open=positive, unit=unit)
+    return (x, x, x)
+
+
+def _fixed(spec: Spec, g: float) -> MotionSource:
+    spec.check_keys(('profile',))
+    return FixedProfile(g)
+
+
+def _constant(spec: Spec, g: float) -> MotionSource:
+    spec.check_keys(('profile', 'accel_mps2'))
+    return ConstantProfile(g, spec.vec3('accel_mps2', unit='m/s^2'))
+
+
+def _ramp(spec: Spec, g: float) -> MotionSource:
+    spec.check_keys(('profile', 'rate_mps3', 'until_s', 'after'))
+    rate = spec.vec3('rate_mps3', unit='m/s^3')
+    until = spec.optional_number('until_s', lo=0.0, lo_open=True, unit='s')
+    after = spec.choice('after', ('hold', 'zero'), 'hold')
+    if until is None and spec.has('after'):
+        raise ConfigError(spec.key('after'), spec.data['after'], 'to be given only with support.until_s')
+    return RampProfile(g, rate, until, after)
+
+
+def _sine(spec: Spec, g: float) -> MotionSource:
+    spec.check_keys(('profile', 'amplitude_mps2', 'period_s', 'phase_rad'))
+    amp = spec.vec3('amplitude_mps2', unit='m/s^2')
+    period = _scalar_or_vec3(spec, 'period_s', None, positive=True, unit='s')
+    phase = _scalar_or_vec3(spec, 'phase_rad', 0.0, positive=False, unit='rad')
+    return SineProfile(g, amp, period, phase)
+
+
+def _sudden_stop(spec: Spec, g: float) -> MotionSource:
+    spec.check_keys(('profile', 'cruise_velocity_mps', 'build_s', 'coast_s', 'stop_duration_s', 'start_s'))
+    return SuddenStopProfile(
+        g,
+        cruise_velocity_mps=spec.vec3('cruise_velocity_mps', unit='m/s'),
+        build_s=spec.number('build_s', lo=0.0, lo_open=True, unit='s'),
+        stop_duration_s=spec.number('stop_duration_s', lo=0.0, lo_open=True, unit='s'),
+        coast_s=spec.number('coast_s', 0.0, lo=0.0, unit='s'),
+        start_s=spec.number('start_s', 0.0, lo=0.0, unit='s'))
+
+
+def _regular_wave(spec: Spec, g: float) -> MotionSource:
+    from .waves import regular_wave_from_spec
+    return regular_wave_from_spec(spec, g)
+
+
+def _irregular_sea(spec: Spec, g: float) -> MotionSource:
+    from .irregular import irregular_sea_from_spec
+    return irregular_sea_from_spec(spec, g)
+
+
+_BUILDERS: dict[str, Callable[[Spec, float], MotionSource]] = {
+    'fixed': _fixed,
+    'constant': _constant,
+    'ramp': _ramp,
+    'sine': _sine,
+    'sudden_stop': _sudden_stop,
+}
+
+
+def _register_optional() -> None:
+    import importlib.util
+    if importlib.util.find_spec(f'{__package__}.waves') is not None:
+        _BUILDERS['regular_wave'] = _regular_wave
+    if importlib.util.find_spec(f'{__package__}.irregular') is not None:
+        _BUILDERS['irregular_sea'] = _irregular_sea
+
+
+_register_optional()
+
+PROFILES: tuple[str, ...] = tuple(_BUILDERS)
+
+
+def build_support(spec: Mapping[str, object] | None, gravity_mps2: float) -> MotionSource:
+    """The motion source a scenario's ``support:`` mapping describes (see the module doc).
+
+    Raises ConfigError naming ``support.<key>``, the value and what is allowed for an unknown
+    key, a wrong type, a non-finite number or an out-of-range value.
+    """
+    g = check_number('gravity_mps2', gravity_mps2, lo=0.0, lo_open=True, unit='m/s^2')
+    s = Spec(spec, 'support')
+    profile = s.choice('profile', tuple(_BUILDERS), 'fixed')
+    return _BUILDERS[profile](s, g)
