@@ -1,0 +1,64 @@
+"""Regular-wave vessel motion: one harmonic per degree of freedom.
+
+``support.profile: regular_wave`` keys (each DOF optional; an omitted DOF does not move):
+
+``surge``, ``sway``, ``heave``
+    mappings ``{amplitude_m, period_s, phase_deg}``: the MRP moves
+    ``q = amplitude_m * cos(2 pi t / period_s + phase_deg)`` along x forward, y left, z up.
+``roll``, ``pitch``, ``yaw``
+    mappings ``{amplitude_deg, period_s, phase_deg}``: the Z-Y-X Euler angle, right-handed about
+    x forward, y left, z up (positive roll lifts the port side, positive pitch the stern).
+``lever_arm_m``
+    [x, y, z], the support point (crane tip, davit head) from the motion reference point, in
+    vessel axes, m (default [0, 0, 0]).
+
+``phase_deg`` defaults to 0.  The kinematics (exact rigid-body, angular motion given to the
+physics as angular velocity, angular acceleration and gravity direction) are those of
+:class:`~multistring_sim.motion.vessel.HarmonicVesselMotion`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._spec import Spec
+from .vessel import DOFS, HarmonicVesselMotion
+
+_TRANSLATIONS = ('surge', 'sway', 'heave')
+
+
+def regular_wave(amplitudes: dict[str, float], periods_s: dict[str, float],
+                 phases_rad: dict[str, float] | None = None,
+                 lever_arm_m: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                 gravity_mps2: float = 9.81) -> HarmonicVesselMotion:
+    """Harmonic motion per DOF: amplitude (m or rad), period (s) and phase (rad) by DOF name."""
+    phases_rad = phases_rad or {}
+    names = [d for d in DOFS if d in amplitudes]
+    omega = np.array([2.0 * math.pi / periods_s[d] for d in names], dtype=float)
+    coeff = np.zeros((6, len(names)), dtype=complex)
+    for j, d in enumerate(names):
+        coeff[DOFS.index(d), j] = amplitudes[d] * np.exp(1j * phases_rad.get(d, 0.0))
+    return HarmonicVesselMotion(omega, coeff, lever_arm_m, gravity_mps2)
+
+
+def regular_wave_from_spec(spec: Spec, gravity_mps2: float) -> HarmonicVesselMotion:
+    spec.check_keys(('profile', 'lever_arm_m', *DOFS))
+    amps: dict[str, float] = {}
+    periods: dict[str, float] = {}
+    phases: dict[str, float] = {}
+    for d in DOFS:
+        if not spec.has(d):
+            continue
+        sub = spec.sub(d)
+        amp_key = 'amplitude_m' if d in _TRANSLATIONS else 'amplitude_deg'
+        sub.check_keys((amp_key, 'period_s', 'phase_deg'))
+        if d in _TRANSLATIONS:
+            amps[d] = sub.number(amp_key, lo=0.0, unit='m')
+        else:
+            amps[d] = math.radians(sub.number(amp_key, lo=0.0, hi=90.0, hi_open=True, unit='deg'))
+        periods[d] = sub.number('period_s', lo=0.0, lo_open=True, unit='s')
+        phases[d] = math.radians(sub.number('phase_deg', 0.0, unit='deg'))
+    lever = spec.vec3('lever_arm_m', (0.0, 0.0, 0.0), unit='m')
+    return regular_wave(amps, periods, phases, lever, gravity_mps2)
