@@ -1,0 +1,403 @@
+"""The transport-neutral node API every multistring_sim node is written against.
+
+A node declares parameters, creates publishers, subscriptions and timers, reads its clock and
+logs -- the rclpy vocabulary, reduced to what the nodes need, so one node implementation runs on
+rclpy (``transport_rclpy``) and on Cyclone DDS directly (``transport_dds``).
+
+* Message types are named as ROS 2 names them (``'geometry_msgs/msg/PoseStamped'``); a transport
+  turns the name into a class with ``msg_type(name)``; instances are built with the same keyword
+  fields as rclpy's message classes (``PoseStamped(header=..., pose=...)``).
+* Topic names are resolved as ROS does: absolute names (``/diagnostics``) stay, relative names
+  (``mass/pose``) are put under the node's namespace (``-r __ns:=/crane``), ``~/x`` under the
+  node's fully qualified name; exact-match remappings (``-r from:=to``) apply first.
+* Parameters are declared with a description and a range (numbers) or choices (strings); a value
+  outside them is refused with ``ConfigError`` naming the key, the value and what is allowed --
+  at declaration (from a params file or ``-p``) and when set at run time.
+* With ``use_sim_time`` true the clock follows ``/clock`` (0 until the first message) and timers
+  fire when that clock passes their next due time (at most once per clock update, as rcl does);
+  otherwise they follow the system clock.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import signal
+import sys
+import threading
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+from ..errors import ConfigError
+
+#: Parameters every node has (rclpy declares ``use_sim_time`` itself).
+USE_SIM_TIME = 'use_sim_time'
+
+
+@dataclass(frozen=True)
+class QoS:
+    """The QoS the nodes use: history KEEP_LAST ``depth``, reliability, durability."""
+
+    depth: int = 10
+    reliable: bool = True
+    transient_local: bool = False
+
+    def __post_init__(self) -> None:
+        if isinstance(self.depth, bool) or not isinstance(self.depth, int) or self.depth < 1:
+            raise ConfigError('qos.depth', self.depth, 'an integer >= 1')
+
+
+#: rclpy's default profile for ``create_publisher(T, topic, 10)``: KEEP_LAST 10, RELIABLE, VOLATILE.
+DEFAULT_QOS = QoS(10, True, False)
+#: rclpy's ``qos_profile_sensor_data``: KEEP_LAST 5, BEST_EFFORT, VOLATILE.
+SENSOR_DATA_QOS = QoS(5, False, False)
+#: How rclpy subscribes to ``/clock``: KEEP_LAST 1, BEST_EFFORT.
+CLOCK_QOS = QoS(1, False, False)
+#: A latched topic (what ``ros_discovery_info`` uses): KEEP_LAST 1, RELIABLE, TRANSIENT_LOCAL.
+LATCHED_QOS = QoS(1, True, True)
+
+
+def as_qos(qos: QoS | int) -> QoS:
+    """An int is a depth with the default reliability and durability, as in rclpy."""
+    if isinstance(qos, QoS):
+        return qos
+    return QoS(depth=qos)
+
+
+_PARAM_TYPES = (bool, int, float, str)
+
+
+def _type_name(value: object) -> str:
+    if isinstance(value, bool):
+        return 'bool'
+    if isinstance(value, int):
+        return 'integer'
+    if isinstance(value, float):
+        return 'double'
+    if isinstance(value, str):
+        return 'string'
+    if isinstance(value, (list, tuple)):
+        return f'{_type_name(value[0]) if value else "double"} array'
+    return type(value).__name__
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """One declared parameter: its default (which fixes its type), description and limits.
+
+    ``range`` is an inclusive ``(low, high)`` for numbers (``math.inf`` for no bound; a bound
+    given as ``('>', 0.0)`` style is expressed with ``exclusive_low``/``exclusive_high``);
+    ``choices`` lists the allowed strings.  Number arrays check every element against ``range``.
+    """
+
+    name: str
+    default: Any
+    description: str = ''
+    range: tuple[float, float] | None = None
+    choices: tuple[str, ...] | None = None
+    exclusive_low: bool = False
+    exclusive_high: bool = False
+    read_only: bool = False
+
+    def __post_init__(self) -> None:
+        if isinstance(self.default, tuple):
+            object.__setattr__(self, 'default', list(self.default))
+        if not isinstance(self.default, (*_PARAM_TYPES, list)):
+            raise ConfigError(self.name, self.default, 'a bool, integer, double, string or array default')
+
+    @property
+    def kind(self) -> str:
+        return _type_name(self.default)
+
+    def allowed(self) -> str:
+        """What values are allowed, in words (used in refusals and descriptors)."""
+        text = f'a {self.kind}'
+        if self.range is not None:
+            lo, hi = self.range
+            lb = '(' if self.exclusive_low else '['
+            rb = ')' if self.exclusive_high else ']'
+            text += f' in {lb}{lo:g}, {hi:g}{rb}'
+        if self.choices is not None:
+            text += ' in {' + ', '.join(self.choices) + '}'
+        return text
+
+    def check(self, value: Any) -> Any:
+        """The value, coerced to the parameter's type (int -> double), or ConfigError."""
+        v = self._coerce(value)
+        items = v if isinstance(v, list) else [v]
+        for x in items:
+            if isinstance(x, float) and not math.isfinite(x) and self.range is not None:
+                raise ConfigError(self.name, value, self.allowed())
+            if self.range is not None and isinstance(x, (int, float)) and not isinstance(x, bool):
+                lo, hi = self.range
+                too_low = x <= lo if self.exclusive_low else x < lo
+                too_high = x >= hi if self.exclusive_high else x > hi
+                if too_low or too_high:
+                    raise ConfigError(self.name, value, self.allowed())
+            if self.choices is not None and x not in self.choices:
+                raise ConfigError(self.name, value, self.allowed())
+        return v
+
+    def _coerce(self, value: Any) -> Any:
+        d = self.default
+        bad = ConfigError(self.name, value, self.allowed())
+        if isinstance(d, bool):
+            if isinstance(value, bool):
+                return value
+            raise bad
+        if isinstance(d, int):
+            if isinstance(value, int) and not isinstance(value, bool):
+                return value
+            raise bad
+        if isinstance(d, float):
+            if isinstance(value, (int, float)) and not isinstance(value, bool):
+                return float(value)
+            raise bad
+        if isinstance(d, str):
+            if isinstance(value, str):
+                return value
+            raise bad
+        # arrays: the element type comes from the default (doubles when it is empty)
+        if not isinstance(value, (list, tuple)):
+            raise bad
+        proto: Any = d[0] if d else 0.0
+        out = []
+        for x in value:
+            if isinstance(proto, bool) != isinstance(x, bool):
+                raise bad
+            if isinstance(proto, float) and isinstance(x, (int, float)):
+                out.append(float(x))
+            elif type(proto) is type(x) or (isinstance(proto, int) and isinstance(x, int)):
+                out.append(x)
+            else:
+                raise bad
+        return out
+
+
+class Logger(Protocol):
+    def debug(self, msg: str) -> Any: ...
+    def info(self, msg: str) -> Any: ...
+    def warning(self, msg: str) -> Any: ...
+    def error(self, msg: str) -> Any: ...
+
+
+class Publisher(Protocol):
+    topic: str
+
+    def publish(self, msg: Any) -> None: ...
+
+
+ParameterCallback = Callable[[dict[str, Any]], None]
+
+
+def join_name(namespace: str, name: str) -> str:
+    ns = '/' + namespace.strip('/') if namespace.strip('/') else ''
+    return f'{ns}/{name}'
+
+
+def validate_namespace(namespace: str) -> str:
+    """A ROS namespace: absolute, segments of letters, digits and _, not starting with a digit."""
+    ns = namespace if namespace.startswith('/') else '/' + namespace
+    ns = ns.rstrip('/') or '/'
+    for seg in ns.strip('/').split('/') if ns != '/' else []:
+        ok = seg and (seg[0].isalpha() or seg[0] == '_') and all(c.isalnum() or c == '_' for c in seg)
+        if not ok:
+            raise ConfigError('__ns', namespace, 'a namespace such as /crane or /ship1/lar')
+    return ns
+
+
+def validate_node_name(name: str) -> str:
+    ok = name and (name[0].isalpha() or name[0] == '_') and all(c.isalnum() or c == '_' for c in name)
+    if not ok:
+        raise ConfigError('__node', name, 'a node name of letters, digits and _, not starting with a digit')
+    return name
+
+
+def resolve_topic(name: str, namespace: str, node_name: str,
+                  remaps: Mapping[str, str] | None = None) -> str:
+    """A fully qualified topic name, as rcl resolves it (remap, then namespace)."""
+    if remaps and name in remaps:
+        name = remaps[name]
+    if name.startswith('/'):
+        fq = name
+    elif name.startswith('~'):
+        fq = join_name(namespace, node_name) + name[1:]
+    else:
+        fq = join_name(namespace, name)
+    if remaps and fq in remaps:
+        fq = remaps[fq]
+    bad_char = any(not (c.isalnum() or c in '_/') for c in fq)
+    if not fq.startswith('/') or '//' in fq or fq.endswith('/') or bad_char:
+        raise ConfigError('topic', name, 'a topic name of letters, digits, _ and /')
+    return fq
+
+
+def stamp_ns(stamp: Any) -> int:
+    """Nanoseconds of a ``builtin_interfaces/msg/Time``."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+class Node(ABC):
+    """What a node implementation may use; ``transport_dds`` and ``transport_rclpy`` provide it.
+
+    Subclasses implement the transport primitives (the abstract methods); parameter
+    bookkeeping and validation live here so both transports refuse the same values the same way.
+    """
+
+    def __init__(self, name: str, namespace: str, parameter_overrides: Mapping[str, Any],
+                 remaps: Mapping[str, str] | None = None) -> None:
+        self.name = validate_node_name(name)
+        self.namespace = validate_namespace(namespace)
+        self._overrides = dict(parameter_overrides)
+        self._remaps = dict(remaps or {})
+        self._specs: dict[str, ParameterSpec] = {}
+        self._values: dict[str, Any] = {}
+        self._param_callbacks: list[ParameterCallback] = []
+        self._shutdown = threading.Event()
+
+    # -- names ----------------------------------------------------------------------------------
+    @property
+    def fully_qualified_name(self) -> str:
+        return join_name(self.namespace, self.name)
+
+    def resolve_topic(self, topic: str) -> str:
+        return resolve_topic(topic, self.namespace, self.name, self._remaps)
+
+    # -- parameters -----------------------------------------------------------------------------
+    def declare_parameter(self, name: str, default: Any, description: str = '', *,
+                          range: tuple[float, float] | None = None,  # noqa: A002 - the ROS word
+                          choices: Sequence[str] | None = None, exclusive_low: bool = False,
+                          exclusive_high: bool = False, read_only: bool = False) -> Any:
+        """Declare ``name``; returns its value (override if given, else default), validated."""
+        if name in self._specs:
+            raise ConfigError(name, default, 'a parameter declared only once')
+        spec = ParameterSpec(name, default, description, range,
+                             tuple(choices) if choices is not None else None,
+                             exclusive_low, exclusive_high, read_only)
+        value = spec.check(self._overrides[name]) if name in self._overrides else spec.check(spec.default)
+        self._specs[name] = spec
+        self._values[name] = value
+        self._declare_on_transport(spec, value)
+        return value
+
+    def get_parameter(self, name: str) -> Any:
+        if name not in self._values:
+            raise ConfigError(name, None, f'a declared parameter of {self.fully_qualified_name}')
+        return self._values[name]
+
+    def parameters(self) -> dict[str, Any]:
+        return dict(self._values)
+
+    def parameter_specs(self) -> dict[str, ParameterSpec]:
+        return dict(self._specs)
+
+    def undeclared_overrides(self) -> dict[str, Any]:
+        """Overrides (params file, ``-p``) that name no declared parameter: usually typos."""
+        known = set(self._specs) | {USE_SIM_TIME}
+        return {k: v for k, v in self._overrides.items() if k not in known}
+
+    def add_on_set_parameters_callback(self, callback: ParameterCallback) -> None:
+        """``callback(changes)`` runs after run-time changes pass validation; it may raise
+        ConfigError to refuse them (then nothing changes)."""
+        self._param_callbacks.append(callback)
+
+    def set_parameters(self, changes: Mapping[str, Any]) -> dict[str, Any]:
+        """Validate and apply run-time changes atomically; ConfigError refuses all of them."""
+        checked = self.check_parameter_changes(changes)
+        for cb in self._param_callbacks:
+            cb(dict(checked))
+        self._values.update(checked)
+        return checked
+
+    def check_parameter_changes(self, changes: Mapping[str, Any]) -> dict[str, Any]:
+        checked = {}
+        for name, value in changes.items():
+            spec = self._specs.get(name)
+            if spec is None:
+                raise ConfigError(name, value, f'a declared parameter of {self.fully_qualified_name}')
+            if spec.read_only and value != self._values[name]:
+                raise ConfigError(name, value,
+                                  f'no change: read-only after start (is {self._values[name]!r})')
+            checked[name] = spec.check(value)
+        return checked
+
+    # -- transport primitives -------------------------------------------------------------------
+    def _declare_on_transport(self, spec: ParameterSpec, value: Any) -> None:  # noqa: B027
+        """Hook for transports that keep their own parameter store (rclpy)."""
+
+    @property
+    @abstractmethod
+    def use_sim_time(self) -> bool: ...
+
+    @abstractmethod
+    def msg_type(self, type_name: str) -> type: ...
+
+    @abstractmethod
+    def create_publisher(self, type_name: str, topic: str, qos: QoS | int = DEFAULT_QOS) -> Publisher: ...
+
+    @abstractmethod
+    def create_subscription(self, type_name: str, topic: str, callback: Callable[[Any], None],
+                            qos: QoS | int = DEFAULT_QOS) -> object: ...
+
+    @abstractmethod
+    def create_timer(self, period_s: float, callback: Callable[[], None]) -> object: ...
+
+    @abstractmethod
+    def now_ns(self) -> int:
+        """The node's clock in ns: /clock under use_sim_time, else the system clock."""
+
+    @property
+    @abstractmethod
+    def logger(self) -> Logger: ...
+
+    @abstractmethod
+    def _spin_once(self, timeout_s: float) -> None:
+        """Wait up to ``timeout_s`` for work and do it (callbacks, due timers)."""
+
+    @abstractmethod
+    def destroy(self) -> None:
+        """Release the transport's entities (idempotent)."""
+
+    # -- lifecycle ------------------------------------------------------------------------------
+    def time_msg(self, t_ns: int) -> Any:
+        sec, nsec = divmod(int(t_ns), 1_000_000_000)
+        return self.msg_type('builtin_interfaces/msg/Time')(sec=sec, nanosec=nsec)
+
+    def ok(self) -> bool:
+        return not self._shutdown.is_set()
+
+    def request_shutdown(self) -> None:
+        self._shutdown.set()
+        self._wake()
+
+    def _wake(self) -> None:  # noqa: B027
+        """Interrupt a blocking wait (transports with a guard condition override this)."""
+
+    def spin(self, install_signal_handlers: bool = True) -> None:
+        """Run callbacks until shutdown is requested (SIGINT, SIGTERM or ``request_shutdown``)."""
+        if install_signal_handlers and threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, lambda *_: self.request_shutdown())
+        while self.ok():
+            self._spin_once(0.05)
+
+
+def configure_logging(level: int = logging.INFO) -> None:
+    """rclpy-like console lines: ``[INFO] [1700000000.123456789] [simulator]: text``."""
+    root = logging.getLogger('multistring_sim')
+    if root.handlers:
+        return
+    handler = logging.StreamHandler(sys.stderr)
+
+    class _Fmt(logging.Formatter):
+        def format(self, record: logging.LogRecord) -> str:
+            lvl = {'WARNING': 'WARN', 'CRITICAL': 'FATAL'}.get(record.levelname, record.levelname)
+            return f'[{lvl}] [{record.created:.9f}] [{record.name.removeprefix("multistring_sim.")}]: ' \
+                   f'{record.getMessage()}'
+
+    handler.setFormatter(_Fmt())
+    root.addHandler(handler)
+    root.setLevel(level)
+    root.propagate = False

@@ -1,0 +1,92 @@
+"""The transport-neutral node API: parameter validation and ROS name resolution."""
+
+import math
+
+import pytest
+
+from multistring_sim.errors import ConfigError
+from multistring_sim.ros.node_api import (
+    DEFAULT_QOS,
+    SENSOR_DATA_QOS,
+    ParameterSpec,
+    QoS,
+    as_qos,
+    resolve_topic,
+)
+
+
+def test_out_of_range_double_is_refused_naming_key_value_and_range():
+    spec = ParameterSpec('geometry.alpha_deg', 30.0, 'V half-angle', range=(0.0, 90.0),
+                         exclusive_low=True, exclusive_high=True)
+    with pytest.raises(ConfigError) as err:
+        spec.check(95.0)
+    assert err.value.key == 'geometry.alpha_deg'
+    assert err.value.value == 95.0
+    assert '(0, 90)' in err.value.allowed
+    assert 'geometry.alpha_deg = 95.0' in str(err.value)
+
+
+def test_exclusive_bound_refuses_the_bound_itself():
+    spec = ParameterSpec('mass_kg', 1.0, range=(0.0, math.inf), exclusive_low=True)
+    with pytest.raises(ConfigError):
+        spec.check(0.0)
+    assert spec.check(1e-6) == 1e-6
+
+
+def test_integer_value_is_accepted_for_a_double_parameter_as_a_double():
+    spec = ParameterSpec('mass_kg', 1.0, range=(0.0, math.inf))
+    value = spec.check(2)
+    assert value == 2.0 and isinstance(value, float)
+
+
+def test_wrong_type_is_refused():
+    with pytest.raises(ConfigError):
+        ParameterSpec('mass_kg', 1.0).check('heavy')
+    with pytest.raises(ConfigError):
+        ParameterSpec('physics_rate_hz', 1000).check(2.5)
+    with pytest.raises(ConfigError):
+        ParameterSpec('use_sim_time', False).check(1)
+
+
+def test_nan_is_refused_for_a_ranged_double():
+    with pytest.raises(ConfigError):
+        ParameterSpec('margin_warn', 0.1, range=(0.0, 1.0)).check(float('nan'))
+
+
+def test_choices_refuse_other_strings():
+    spec = ParameterSpec('input', 'accel', choices=('accel', 'imu'))
+    assert spec.check('imu') == 'imu'
+    with pytest.raises(ConfigError) as err:
+        spec.check('gps')
+    assert 'accel, imu' in err.value.allowed
+
+
+def test_array_elements_are_each_checked_against_the_range():
+    spec = ParameterSpec('geometry.rest_lengths_m', [1.0], range=(0.0, math.inf), exclusive_low=True)
+    assert spec.check([1, 2.5]) == [1.0, 2.5]
+    with pytest.raises(ConfigError):
+        spec.check([1.0, -1.0])
+
+
+def test_relative_topics_resolve_under_the_namespace_and_absolute_ones_stay():
+    assert resolve_topic('mass/pose', '/crane', 'simulator') == '/crane/mass/pose'
+    assert resolve_topic('mass/pose', '/', 'simulator') == '/mass/pose'
+    assert resolve_topic('/diagnostics', '/crane', 'simulator') == '/diagnostics'
+    assert resolve_topic('~/debug', '/crane', 'simulator') == '/crane/simulator/debug'
+
+
+def test_remap_applies_before_the_namespace():
+    assert resolve_topic('support/imu', '/crane', 'sim', {'support/imu': 'mru/imu'}) == '/crane/mru/imu'
+    assert resolve_topic('support/imu', '/crane', 'sim', {'/crane/support/imu': '/mru'}) == '/mru'
+
+
+def test_invalid_topic_name_is_refused():
+    with pytest.raises(ConfigError):
+        resolve_topic('mass pose', '/', 'simulator')
+
+
+def test_depth_alone_means_the_default_reliable_volatile_profile():
+    assert as_qos(10) == DEFAULT_QOS == QoS(10, True, False)
+    assert QoS(5, False, False) == SENSOR_DATA_QOS
+    with pytest.raises(ConfigError):
+        QoS(depth=0)
