@@ -1,0 +1,220 @@
+"""The Cyclone DDS transport is wire-compatible with ROS 2 Jazzy (real processes, loopback)."""
+
+import os
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+from multistring_sim.ros.node_api import stamp_ns
+from multistring_sim.ros.transport_dds import DdsNode, msg_type, to_rosbags, type_hash, typestore
+
+pytestmark = pytest.mark.dds
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _env(domain_id):
+    env = dict(os.environ, PYTHONPATH=REPO + os.pathsep + os.environ.get('PYTHONPATH', ''),
+               ROS_DOMAIN_ID=str(domain_id), MULTISTRING_SIM_DDS_LOOPBACK='1')
+    return env
+
+
+def _child(code, domain_id):
+    return subprocess.Popen([sys.executable, '-c', textwrap.dedent(code)], env=_env(domain_id),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _contract_messages():
+    """One message of every type of the topic contract, with non-trivial values."""
+    Time = msg_type('builtin_interfaces/msg/Time')
+    Header = msg_type('std_msgs/msg/Header')
+    Vector3 = msg_type('geometry_msgs/msg/Vector3')
+    h = Header(stamp=Time(sec=12, nanosec=345_000_000), frame_id='support')
+    out = {}
+    P = msg_type('geometry_msgs/msg/PoseStamped')
+    Pose = msg_type('geometry_msgs/msg/Pose')
+    Point = msg_type('geometry_msgs/msg/Point')
+    Q = msg_type('geometry_msgs/msg/Quaternion')
+    out['geometry_msgs/msg/PoseStamped'] = P(header=h, pose=Pose(position=Point(x=0.1, y=-0.2, z=-1.5),
+                                                                 orientation=Q(x=0.0, y=0.0, z=0.0, w=1.0)))
+    Imu = msg_type('sensor_msgs/msg/Imu')
+    out['sensor_msgs/msg/Imu'] = Imu(header=h, linear_acceleration=Vector3(x=0.5, y=0.0, z=9.81),
+                                     orientation_covariance=[-1.0] + [0.0] * 8)
+    A = msg_type('geometry_msgs/msg/AccelStamped')
+    Accel = msg_type('geometry_msgs/msg/Accel')
+    out['geometry_msgs/msg/AccelStamped'] = A(header=h, accel=Accel(linear=Vector3(x=2.0, y=-4.0, z=0.0)))
+    J = msg_type('sensor_msgs/msg/JointState')
+    out['sensor_msgs/msg/JointState'] = J(header=h, name=['s1', 's2'], position=[1.1, 1.2],
+                                          velocity=[0.0, -0.1], effort=[11.3, 0.0])
+    DA = msg_type('diagnostic_msgs/msg/DiagnosticArray')
+    DS = msg_type('diagnostic_msgs/msg/DiagnosticStatus')
+    KV = msg_type('diagnostic_msgs/msg/KeyValue')
+    out['diagnostic_msgs/msg/DiagnosticArray'] = DA(header=h, status=[DS(
+        level=DS.WARN, name='simulator', message='margin low', hardware_id='sim',
+        values=[KV(key='margin', value='0.05'), KV(key='mode', value='rest')])])
+    F = msg_type('std_msgs/msg/Float64')
+    out['std_msgs/msg/Float64'] = F(data=0.25)
+    C = msg_type('rosgraph_msgs/msg/Clock')
+    out['rosgraph_msgs/msg/Clock'] = C(clock=Time(sec=3, nanosec=7))
+    MA = msg_type('visualization_msgs/msg/MarkerArray')
+    M = msg_type('visualization_msgs/msg/Marker')
+    CR = msg_type('std_msgs/msg/ColorRGBA')
+    out['visualization_msgs/msg/MarkerArray'] = MA(markers=[M(
+        header=h, ns='strings', id=1, type=M.LINE_LIST, action=M.ADD, scale=Vector3(x=0.01),
+        points=[Point(x=0.5), Point(z=-1.0)], colors=[CR(r=1.0, a=1.0), CR(g=1.0, a=1.0)])])
+    W = msg_type('geometry_msgs/msg/WrenchStamped')
+    Wr = msg_type('geometry_msgs/msg/Wrench')
+    out['geometry_msgs/msg/WrenchStamped'] = W(header=h, wrench=Wrench_value(Wr, Vector3))
+    return out
+
+
+def Wrench_value(Wr, Vector3):  # noqa: N802 - reads like the message
+    return Wr(force=Vector3(x=1.0, y=2.0, z=-3.0), torque=Vector3())
+
+
+@pytest.mark.parametrize('type_name', sorted(_contract_messages()))
+def test_serialized_bytes_equal_rosbags_serialize_cdr(type_name):
+    msg = _contract_messages()[type_name]
+    ours = msg.serialize()
+    theirs = bytes(typestore().serialize_cdr(to_rosbags(msg), type_name))
+    assert ours[:4] == b'\x00\x01\x00\x00'  # plain CDR (XCDR1), little endian
+    assert ours == theirs
+
+
+def test_dds_type_names_follow_ros2():
+    pose = msg_type('geometry_msgs/msg/PoseStamped')
+    assert pose.__idl_typename__ == 'geometry_msgs::msg::dds_::PoseStamped_'
+    assert msg_type('rosgraph_msgs/msg/Clock').__idl_typename__ == 'rosgraph_msgs::msg::dds_::Clock_'
+
+
+def test_message_constants_are_class_attributes():
+    DS = msg_type('diagnostic_msgs/msg/DiagnosticStatus')
+    assert (DS.OK, DS.WARN, DS.ERROR, DS.STALE) == (0, 1, 2, 3)
+    assert msg_type('visualization_msgs/msg/Marker').LINE_LIST == 5
+
+
+def test_pub_sub_between_two_processes_with_ros_names_qos_and_user_data():
+    """A child process publishes; here we see its endpoint as a ROS 2 peer would, and its data."""
+    from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsParticipant, BuiltinTopicDcpsPublication
+    from cyclonedds.core import Policy
+    domain = 40
+    node = DdsNode('listener', '/t', domain_id=domain, loopback=True)
+    got = []
+    node.create_subscription('geometry_msgs/msg/PoseStamped', 'mass/pose', got.append)
+    pubs = BuiltinDataReader(node._dp, BuiltinTopicDcpsPublication)
+    parts = BuiltinDataReader(node._dp, BuiltinTopicDcpsParticipant)
+    child = _child('''
+        import time
+        from multistring_sim.ros.transport_dds import DdsNode
+        n = DdsNode('talker', '/t')
+        p = n.create_publisher('geometry_msgs/msg/PoseStamped', 'mass/pose')
+        P = n.msg_type('geometry_msgs/msg/PoseStamped')
+        t0 = time.time()
+        while p.matched_count() == 0 and time.time() - t0 < 20:
+            time.sleep(0.01)
+        time.sleep(0.2)
+        for i in range(5):
+            m = P()
+            m.header.frame_id = 'support'
+            m.pose.position.z = -float(i)
+            p.publish(m)
+        time.sleep(1.0)
+    ''', domain)
+    try:
+        deadline = time.time() + 20
+        while len(got) < 5 and time.time() < deadline:
+            node.spin_some(0.05)
+        assert [m.pose.position.z for m in got] == [0.0, -1.0, -2.0, -3.0, -4.0]
+        endpoints = [e for e in pubs.take(N=100) if e.topic_name == 'rt/t/mass/pose'
+                     and e.participant_key != node._dp.guid]
+        assert endpoints, 'the child writer is seen on rt/t/mass/pose'
+        ep = endpoints[0]
+        assert ep.type_name == 'geometry_msgs::msg::dds_::PoseStamped_'
+        expected_hash = type_hash('geometry_msgs/msg/PoseStamped')
+        assert ep.qos[Policy.Userdata].data == f'typehash={expected_hash};'.encode()
+        assert ep.qos[Policy.Reliability] == Policy.Reliability.Reliable(max_blocking_time=100_000_000)
+        assert ep.qos[Policy.History] == Policy.History.KeepLast(10)
+        assert ep.qos[Policy.Durability] == Policy.Durability.Volatile
+        remote = [p for p in parts.take(N=100) if p.key == ep.participant_key]
+        assert remote and remote[0].qos[Policy.Userdata].data == b'enclave=/;'
+    finally:
+        child.wait(timeout=30)
+        node.destroy()
+    assert child.returncode == 0, child.stderr
+
+
+def test_node_is_announced_on_ros_discovery_info_with_its_gids():
+    from cyclonedds.sub import DataReader
+    from cyclonedds.topic import Topic
+
+    from multistring_sim.ros.node_api import QoS
+    from multistring_sim.ros.transport_dds import dds_qos
+    domain = 41
+    node = DdsNode('simulator', '/crane', domain_id=domain, loopback=True)
+    pub = node.create_publisher('std_msgs/msg/Float64', 'stability/margin')
+    sub = node.create_subscription('geometry_msgs/msg/AccelStamped', 'support/accel', lambda m: None)
+    watcher = DdsNode('watcher', domain_id=domain, loopback=True)
+    Info = msg_type('rmw_dds_common/msg/ParticipantEntitiesInfo')
+    reader = DataReader(watcher._dp, Topic(watcher._dp, 'ros_discovery_info', Info),
+                        qos=dds_qos(QoS(100, True, True), 'rmw_dds_common/msg/ParticipantEntitiesInfo'))
+    try:
+        found = None
+        deadline = time.time() + 10
+        while found is None and time.time() < deadline:
+            for s in reader.take(N=20):
+                if bytes(s.gid.data) == node.guid:
+                    found = s
+            time.sleep(0.02)
+        assert found is not None, 'transient-local announcement received'
+        (info,) = found.node_entities_info_seq
+        assert (info.node_namespace, info.node_name) == ('/crane', 'simulator')
+        assert [bytes(g.data) for g in info.writer_gid_seq] == [pub.gid]
+        assert [bytes(g.data) for g in info.reader_gid_seq] == [sub.gid]
+    finally:
+        watcher.destroy()
+        node.destroy()
+
+
+def test_timers_and_clock_follow_clock_topic_under_use_sim_time():
+    domain = 42
+    node = DdsNode('sim', domain_id=domain, loopback=True, parameter_overrides={'use_sim_time': True})
+    assert node.use_sim_time and node.now_ns() == 0
+    ticks = []
+    node.create_timer(0.01, lambda: ticks.append(node.now_ns()))
+    clock = DdsNode('clock', domain_id=domain, loopback=True)
+    C = msg_type('rosgraph_msgs/msg/Clock')
+    pub = clock.create_publisher('rosgraph_msgs/msg/Clock', '/clock', 1)
+    try:
+        deadline = time.time() + 10
+        while pub.matched_count() == 0 and time.time() < deadline:
+            time.sleep(0.01)
+        for k in range(1, 6):  # 5, 10, ... 25 ms: the 10 ms timer fires at 10 and 20 ms
+            pub.publish(C(clock=clock.time_msg(k * 5_000_000)))
+            t_end = time.time() + 2
+            while node.now_ns() != k * 5_000_000 and time.time() < t_end:
+                node.spin_some(0.01)
+        assert node.now_ns() == 25_000_000
+        assert ticks == [10_000_000, 20_000_000]
+    finally:
+        clock.destroy()
+        node.destroy()
+
+
+def test_ros_domain_id_is_honoured(monkeypatch):
+    monkeypatch.setenv('ROS_DOMAIN_ID', '43')
+    node = DdsNode('d', loopback=True)
+    try:
+        assert node.domain_id == 43
+        assert node._dp.get_domain_id() == 43
+    finally:
+        node.destroy()
+
+
+def test_stamp_round_trips_through_time_msg():
+    node = DdsNode('s', domain_id=44, loopback=True)
+    try:
+        assert stamp_ns(node.time_msg(12_345_678_901)) == 12_345_678_901
+    finally:
+        node.destroy()
