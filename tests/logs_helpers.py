@@ -20,7 +20,9 @@ RECEIVE_DELAY_NS = 250_000
 def plain(obj: Any) -> Any:
     """Nested dicts/lists/floats of a message from rosbags (dataclass) or mcap_ros2 (namespace)."""
     if hasattr(obj, '__dataclass_fields__'):
-        return {k: plain(getattr(obj, k)) for k in obj.__dataclass_fields__ if k != '__msgtype__'}
+        # ROS field names are lower case; upper-case names are constants (rosbags keeps them as fields)
+        return {k: plain(getattr(obj, k)) for k in obj.__dataclass_fields__
+                if k != '__msgtype__' and not k.isupper()}
     if isinstance(obj, SimpleNamespace):
         return {k: plain(getattr(obj, k)) for k in type(obj).__slots__}
     if isinstance(obj, np.ndarray):
