@@ -73,14 +73,16 @@ class HarmonicVesselMotion:
         c = np.asarray(self.coeff, dtype=complex).reshape(6, w.size)
         object.__setattr__(self, 'omega_rps', w)
         object.__setattr__(self, 'coeff', c)
-        # rows: q (6), q' (6), q'' (6)
-        object.__setattr__(self, '_stack', np.concatenate([c, c * (1j * w), c * (-(w * w))], axis=0))
+        # rows: q (6), q' (6), q'' (6); columns: [cos(w t) | sin(w t)], so that
+        # Re(C exp(i w t)) = Re(C) cos(w t) - Im(C) sin(w t): one real matrix product per call
+        stack = np.concatenate([c, c * (1j * w), c * (-(w * w))], axis=0)
+        object.__setattr__(self, '_stack', np.ascontiguousarray(np.hstack([stack.real, -stack.imag])))
 
     # -- the six motions -------------------------------------------------------------------
     def dof_motion(self, t_s: float) -> tuple[list[float], list[float], list[float]]:
         """(q, q', q'') of surge, sway, heave (m), roll, pitch, yaw (rad) at ``t_s``."""
-        e = np.exp(1j * (self.omega_rps * t_s))
-        v = (self._stack @ e).real.tolist()
+        wt = self.omega_rps * t_s
+        v = (self._stack @ np.concatenate((np.cos(wt), np.sin(wt)))).tolist()
         return v[0:6], v[6:12], v[12:18]
 
     def dof_series(self, t_s: np.ndarray) -> np.ndarray:

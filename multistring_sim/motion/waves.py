@@ -12,8 +12,19 @@
     [x, y, z], the support point (crane tip, davit head) from the motion reference point, in
     vessel axes, m (default [0, 0, 0]).
 
-``phase_deg`` defaults to 0.  The kinematics (exact rigid-body, angular motion given to the
-physics as angular velocity, angular acceleration and gravity direction) are those of
+``phase_deg`` defaults to 0.
+
+Or, instead of the per-DOF keys, a regular wave through the vessel's RAOs:
+
+``wave``
+    ``{amplitude_m, period_s, heading_deg, phase_deg}``: the wave elevation at the MRP is
+    ``amplitude_m * cos(2 pi t / period_s + phase_deg)``, travelling to ``heading_deg`` (as in
+    :mod:`multistring_sim.motion.rao`; default 180, head seas); each DOF responds with its RAO.
+``rao_table``
+    a shipped table name (``davit_vessel``, the default) or a CSV path.
+
+The kinematics (exact rigid-body, angular motion given to the physics as angular velocity,
+angular acceleration and gravity direction) are those of
 :class:`~multistring_sim.motion.vessel.HarmonicVesselMotion`.
 """
 
@@ -23,7 +34,9 @@ import math
 
 import numpy as np
 
+from ..errors import ConfigError
 from ._spec import Spec
+from .rao import RaoTable
 from .vessel import DOFS, HarmonicVesselMotion
 
 _TRANSLATIONS = ('surge', 'sway', 'heave')
@@ -43,8 +56,37 @@ def regular_wave(amplitudes: dict[str, float], periods_s: dict[str, float],
     return HarmonicVesselMotion(omega, coeff, lever_arm_m, gravity_mps2)
 
 
+def regular_wave_through_rao(amplitude_m: float, period_s: float, heading_deg: float, phase_rad: float,
+                             table: RaoTable, lever_arm_m: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                             gravity_mps2: float = 9.81, key: str = 'support.wave') -> HarmonicVesselMotion:
+    """One wave component through the RAO table: q_k = a |RAO_k| cos(w t + eps + phase_k)."""
+    w = 2.0 * math.pi / period_s
+    if not table.omega_min_rps <= w <= table.omega_max_rps:
+        raise ConfigError(f'{key}.period_s', period_s,
+                          f'a period inside the RAO table {table.source}: {table.period_range_text}')
+    h = table.check_heading(heading_deg, f'{key}.heading_deg')
+    rao = table.interpolate(np.array([w]), np.array([h]))
+    coeff = rao * (amplitude_m * np.exp(1j * phase_rad))
+    return HarmonicVesselMotion(np.array([w]), coeff, lever_arm_m, gravity_mps2)
+
+
 def regular_wave_from_spec(spec: Spec, gravity_mps2: float) -> HarmonicVesselMotion:
-    spec.check_keys(('profile', 'lever_arm_m', *DOFS))
+    spec.check_keys(('profile', 'lever_arm_m', 'wave', 'rao_table', *DOFS))
+    if spec.has('wave'):
+        for d in DOFS:
+            if spec.has(d):
+                raise ConfigError(spec.key(d), spec.data[d], 'no per-DOF motion together with support.wave')
+        wave = spec.sub('wave')
+        wave.check_keys(('amplitude_m', 'period_s', 'heading_deg', 'phase_deg'))
+        table = RaoTable.load(spec.string('rao_table', 'davit_vessel'), key=spec.key('rao_table'))
+        return regular_wave_through_rao(
+            wave.number('amplitude_m', lo=0.0, unit='m'),
+            wave.number('period_s', lo=0.0, lo_open=True, unit='s'),
+            wave.number('heading_deg', 180.0, unit='deg'),
+            math.radians(wave.number('phase_deg', 0.0, unit='deg')),
+            table, spec.vec3('lever_arm_m', (0.0, 0.0, 0.0), unit='m'), gravity_mps2, spec.key('wave'))
+    if spec.has('rao_table'):
+        raise ConfigError(spec.key('rao_table'), spec.data['rao_table'], 'to be given only with support.wave')
     amps: dict[str, float] = {}
     periods: dict[str, float] = {}
     phases: dict[str, float] = {}

@@ -1,0 +1,1 @@
+"""Data shipped with multistring_sim: example RAO tables (see multistring_sim.motion.rao)."""
