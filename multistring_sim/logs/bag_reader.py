@@ -106,8 +106,11 @@ class _Scanner:
         self.path = path
         self.allow_truncated = allow_truncated
         self.scan = FileScan(path)
+        self.tail_complete = False
 
     def _truncated(self, offset: int, what: str) -> None:
+        if self.tail_complete:  # the file has its footer: a record cut short is damage, not a kill
+            raise self._corrupt(offset, what)
         self.scan.truncated_at = offset
         if not self.allow_truncated:
             raise BagError(f'{self.path}: truncated at byte {offset} of {self.scan.size} ({what}); '
@@ -126,6 +129,7 @@ class _Scanner:
             raise BagError(f'{path}: cannot open: {exc.strerror or exc}') from exc
         with f:
             scan.size = os.fstat(f.fileno()).st_size
+            self.tail_complete = file_is_complete(path)
             magic = f.read(8)
             if len(magic) < 8:
                 if MCAP_MAGIC.startswith(magic):
