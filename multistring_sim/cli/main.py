@@ -17,6 +17,7 @@ from ..errors import MultistringError
 #: Subcommand modules under multistring_sim.cli, in help order.
 COMMAND_MODULES = (
     'simulate_cmd',
+    'bag_cmd',
 )
 
 
