@@ -1,0 +1,741 @@
+"""The hybrid multi-string model, integrated event by event.
+
+State: the load's position ``x`` and velocity ``v`` in the support frame (m, m/s).  String i
+runs from anchor ``a_i`` to the load; ``r_i = |x - a_i|``, outward unit ``n_i = (x - a_i)/r_i``,
+gap ``phi_i = r_i - L_i`` (<= 0; slack below zero).
+
+Rigid strings (complementarity).  Over the set S of taut strings the tensions solve the
+linear complementarity problem
+
+    T >= 0,  w = G T - b >= 0,  T . w = 0,   G_ij = n_i . n_j,
+    b_i = m (n_i . f + (|v|^2 - (n_i . v)^2) / r_i),
+
+(``w_i = -m d2phi_i/dt2``) and the load accelerates as ``a = f - sum_i T_i n_i / m`` where
+``f`` is the apparent acceleration of the support frame (``SupportState.apparent_accel_mps2``:
+gravity, frame acceleration, Euler, Coriolis, centrifugal).  When more strings are taut than the
+load has degrees of freedom the tensions are the minimum-norm solution, which is eq. (3.9) for
+the four-string pendulum.  With three independent taut strings the load cannot move: it is at
+rest, and only the tensions change with the support's motion.
+
+An impact (a string becoming taut while the load moves outward along it) solves the impulse
+complementarity problem over every string then taut,
+
+    P >= 0,  u = G P / m - (n . v-) - r (n . v-)^+ >= 0,  P . u = 0,   v+ = v- - sum P_k n_k / m,
+
+i.e. Newton's restitution r on each string (eq. 2.48-2.55; r = 0 by default).  For the V
+(alpha < 45 deg) it removes the speed along the new string and so scales the speed by
+cos(2 alpha); at alpha >= 45 deg both strings take an impulse and the load stops dead.
+
+Elastic strings: each string is a tension-only spring-damper,
+``T_i = max(0, k_i e_i + c_i de_i/dt)`` while ``e_i = r_i - L_i > 0``, ``k_i = EA / L_i``,
+``c_i = 2 zeta sqrt(k_i m)``.
+
+Between events a DOP853 integrator (scipy) advances the smooth flow; events (string taut,
+tension zero) are located on its dense output with Brent's method to round-off and handled
+exactly at the event.  A plastic chain of impacts whose speeds fall geometrically (the V's
+string switches, a load bouncing on a string with r > 0) accumulates at a finite time: once the
+speed after an impact is below ``zeno_speed_mps`` the remaining geometric series of impact
+intervals is summed in closed form and the load is put at rest at the accumulation time.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import DOP853
+from scipy.optimize import brentq
+
+from ..errors import ConfigError
+from .kinematics import SupportMotion, SupportState
+from .model import (
+    ElasticStrings,
+    Event,
+    EventKind,
+    Mode,
+    RigidStrings,
+    Scenario,
+    Snapshot,
+    StringReading,
+)
+
+Vec = list[float]
+
+#: A string within this distance (m) of its full length counts as taut (rigid model).
+TAUT_TOL_M = 1e-9
+#: Relative speed (m/s) below which a string is neither extending nor retracting.
+SPEED_TOL_MPS = 1e-11
+#: Time (s) within which two events count as simultaneous.
+SAME_TIME_S = 1e-13
+EPS = float(np.finfo(float).eps)
+
+
+@dataclass(frozen=True)
+class IntegratorSettings:
+    """Accuracy and housekeeping of the event-driven integration."""
+
+    rtol: float = 1e-12
+    atol: float = 1e-12
+    max_step_s: float = math.inf
+    #: Project the state back onto the taut strings at least this often (s of simulated time).
+    reproject_interval_s: float = 1.0
+    #: A plastic chain of impacts is summed to its accumulation point below this speed (m/s).
+    zeno_speed_mps: float = 1e-5
+    #: In the rest mode (three or more independent taut strings) the support's kinematics are
+    #: scanned at this interval (s) for a tension going to zero, besides the motion's breakpoints.
+    rest_scan_s: float = 0.005
+    #: At most this many events at one instant before the model is declared inconsistent.
+    max_events_per_instant: int = 64
+
+    def __post_init__(self) -> None:
+        for key in ('rtol', 'atol', 'reproject_interval_s', 'zeno_speed_mps', 'rest_scan_s'):
+            value = getattr(self, key)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ConfigError(f'integrator.{key}', value, 'a finite number > 0')
+
+
+def _dot(a: Sequence[float], b: Sequence[float]) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def solve_lcp_min_norm(G: np.ndarray, q: np.ndarray, tol: float) -> np.ndarray:
+    """Solve the LCP  z >= 0, w = G z + q >= 0, z.w = 0  for a small PSD ``G``.
+
+    Every complementary basis is tried (N is small: the strings of one suspension); among the
+    solutions the one of least norm is returned, which for a redundant set of strings is the
+    minimum-norm statics (eq. 3.9).  Raises ``ArithmeticError`` when there is none (cannot
+    happen for a Gram matrix and a consistent q).
+    """
+    n = len(q)
+    best: np.ndarray | None = None
+    best_norm = math.inf
+    for size in range(n + 1):
+        for subset in itertools.combinations(range(n), size):
+            z = np.zeros(n)
+            if size:
+                idx = list(subset)
+                sub = G[np.ix_(idx, idx)]
+                zs = np.linalg.lstsq(sub, -q[idx], rcond=1e-12)[0]
+                if np.any(np.abs(sub @ zs + q[idx]) > tol):
+                    continue  # not solvable exactly on this basis
+                if np.any(zs < -tol):
+                    continue
+                z[idx] = np.maximum(zs, 0.0)
+            w = G @ z + q
+            if np.any(w < -tol):
+                continue
+            norm = float(z @ z)
+            if norm < best_norm - tol * tol:
+                best, best_norm = z, norm
+        if best is not None and size >= 1 and best_norm == 0.0:
+            break
+    if best is None:
+        raise ArithmeticError('no complementary solution')
+    return best
+
+
+class Simulation:
+    """Advance a load hung by N strings from a moving support; see the module docstring.
+
+    ``advance_to(t_s)`` integrates to ``t_s`` and returns a :class:`Snapshot` with the events
+    since the previous call.  Deterministic: the same scenario, motion and call times give
+    bit-identical results.
+    """
+
+    def __init__(self, scenario: Scenario, motion: SupportMotion,
+                 settings: IntegratorSettings | None = None, t0_s: float = 0.0) -> None:
+        self.scenario = scenario
+        self.motion = motion
+        self.settings = settings or IntegratorSettings()
+        geo = scenario.geometry
+        self._names = geo.names
+        self._anchors: list[tuple[float, float, float]] = [s.anchor_m for s in geo.strings]
+        self._lengths: list[float] = [s.rest_length_m for s in geo.strings]
+        self._n = len(self._anchors)
+        self._m = float(scenario.mass_kg)
+        self._elastic = isinstance(scenario.strings, ElasticStrings)
+        if isinstance(scenario.strings, ElasticStrings):
+            ea = scenario.strings.axial_stiffness_n
+            self._k = [ea / L for L in self._lengths]
+            self._c = [2.0 * scenario.strings.damping_ratio * math.sqrt(k * self._m) for k in self._k]
+            self._restitution = 0.0
+            self._lossless = False
+        else:
+            assert isinstance(scenario.strings, RigidStrings)
+            self._k = []
+            self._c = []
+            self._restitution = float(scenario.strings.restitution)
+            self._lossless = bool(scenario.strings.lossless_switch)
+        self._t = float(t0_s)
+        x0 = scenario.initial_position_m if scenario.initial_position_m is not None else geo.rest_point_m
+        self._x: Vec = [float(c) for c in x0]
+        self._v: Vec = [float(c) for c in scenario.initial_velocity_mps]
+        self._check_reach(self._x)
+        self._active: tuple[int, ...] = ()
+        self._fixed = False          # rigid: three independent taut strings hold the load still
+        self._at_rest = False        # rigid: put at rest (start at rest, Zeno limit, fixed mode)
+        self._pending: list[Event] = []
+        self._events_total = 0
+        self._last_impact: tuple[float, float] | None = None  # (t_s, speed after) of the chain
+        self._peak = [0.0] * self._n
+        self._h: float | None = None
+        self._last_event_t_s: float | None = None
+        self._last_event_gap_s: float | None = None
+        self._since_projection_s = 0.0
+        self._start()
+
+    # ------------------------------------------------------------------ public API
+
+    @property
+    def t_s(self) -> float:
+        return self._t
+
+    @property
+    def peak_tension_n(self) -> dict[str, float]:
+        """Largest tension each string carried so far (over integrator steps and events), N."""
+        return dict(zip(self._names, self._peak, strict=True))
+
+    @property
+    def events_total(self) -> int:
+        return self._events_total
+
+    def advance_to(self, t_s: float) -> Snapshot:
+        """Integrate to ``t_s`` (>= the current time) and return the state there."""
+        if not math.isfinite(t_s):
+            raise ConfigError('t_s', t_s, 'a finite time')
+        if t_s < self._t - 1e-12:
+            raise ConfigError('t_s', t_s, f'a time >= the simulation time {self._t}')
+        while self._t < t_s:
+            bps = [b for b in self.motion.breakpoints_s(self._t, t_s) if b > self._t]
+            t_stop = bps[0] if bps else t_s
+            self._advance_smooth(t_stop)
+            if bps and self._t >= t_stop:
+                self._on_breakpoint()
+        return self.snapshot()
+
+    def snapshot(self) -> Snapshot:
+        """The current state, taking the events accumulated since the last snapshot."""
+        events = tuple(self._pending)
+        self._pending = []
+        tensions = self._tensions(self._t, self._x, self._v)
+        readings = []
+        for i in range(self._n):
+            a = self._anchors[i]
+            d = [self._x[0] - a[0], self._x[1] - a[1], self._x[2] - a[2]]
+            r = math.sqrt(_dot(d, d))
+            rate = _dot(d, self._v) / r if r > 0 else 0.0
+            readings.append(StringReading(self._names[i], r, rate, float(tensions[i]),
+                                          self._is_taut(i, tensions)))
+        return Snapshot(self._t, (self._x[0], self._x[1], self._x[2]),
+                        (self._v[0], self._v[1], self._v[2]), tuple(readings), self._mode(tensions),
+                        events)
+
+    def state_vector(self) -> np.ndarray:
+        """``[x, y, z, vx, vy, vz]`` now (a copy)."""
+        return np.array(self._x + self._v)
+
+    # ------------------------------------------------------------------ geometry helpers
+
+    def _gap(self, i: int, x: Sequence[float]) -> float:
+        a = self._anchors[i]
+        dx, dy, dz = x[0] - a[0], x[1] - a[1], x[2] - a[2]
+        return math.sqrt(dx * dx + dy * dy + dz * dz) - self._lengths[i]
+
+    def _unit(self, i: int, x: Sequence[float]) -> tuple[list[float], float]:
+        a = self._anchors[i]
+        d = [x[0] - a[0], x[1] - a[1], x[2] - a[2]]
+        r = math.sqrt(_dot(d, d))
+        return [d[0] / r, d[1] / r, d[2] / r], r
+
+    def _check_reach(self, x: Sequence[float]) -> None:
+        if self._elastic:
+            return
+        for i in range(self._n):
+            gap = self._gap(i, x)
+            if gap > 1e-7:
+                raise ConfigError('initial.position_m', list(x),
+                                  f'a point within reach of every string ({self._names[i]} would be '
+                                  f'stretched {gap:.3g} m past its rest length)')
+
+    def _project(self, x: Vec, v: Vec, active: Sequence[int]) -> tuple[Vec, Vec]:
+        """Put x exactly on the taut strings' spheres (Gauss-Newton) and v in their tangent space."""
+        if not active:
+            return x, v
+        xa = np.array(x)
+        for _ in range(3):
+            rows, res = [], []
+            for i in active:
+                d = xa - np.array(self._anchors[i])
+                r = float(np.linalg.norm(d))
+                rows.append(d / r)
+                res.append(r - self._lengths[i])
+            J = np.array(rows)
+            if max(abs(e) for e in res) < 1e-15:
+                break
+            xa = xa - np.linalg.lstsq(J, np.array(res), rcond=1e-12)[0]
+        J = np.array([self._unit(i, xa)[0] for i in active])
+        va = np.array(v)
+        va = va - J.T @ np.linalg.lstsq(J @ J.T, J @ va, rcond=1e-12)[0]
+        return xa.tolist(), va.tolist()
+
+    def _rank(self, active: Sequence[int], x: Sequence[float]) -> int:
+        if not active:
+            return 0
+        J = np.array([self._unit(i, x)[0] for i in active])
+        return int(np.linalg.matrix_rank(J, tol=1e-9))
+
+    # ------------------------------------------------------------------ forces
+
+    def _support(self, t: float) -> SupportState:
+        return self.motion.state(t)
+
+    def _rigid_tensions(self, t: float, x: Sequence[float], v: Sequence[float],
+                        active: Sequence[int], lcp: bool) -> dict[int, float]:
+        """Tensions of the strings in ``active`` (the LCP over them if ``lcp``, else the solve)."""
+        if not active:
+            return {}
+        f = self._support(t).apparent_accel_mps2(x, v)
+        vv = _dot(v, v)
+        ns, b = [], []
+        for i in active:
+            n, r = self._unit(i, x)
+            nv = _dot(n, v)
+            ns.append(n)
+            b.append(self._m * (_dot(n, f) + (vv - nv * nv) / r))
+        N = np.array(ns)
+        G = N @ N.T
+        bb = np.array(b)
+        scale = self._m * (abs(self.scenario.gravity_mps2) + float(np.abs(bb).max()) / self._m + 1.0)
+        if lcp:
+            T = solve_lcp_min_norm(G, -bb, 1e-10 * scale)
+        else:
+            T = np.linalg.lstsq(G, bb, rcond=1e-12)[0]
+        return {i: float(T[k]) for k, i in enumerate(active)}
+
+    def _elastic_tension(self, i: int, x: Sequence[float], v: Sequence[float]) -> float:
+        n, r = self._unit(i, x)
+        e = r - self._lengths[i]
+        return self._k[i] * e + self._c[i] * _dot(n, v)
+
+    def _tensions(self, t: float, x: Sequence[float], v: Sequence[float]) -> list[float]:
+        out = [0.0] * self._n
+        if self._elastic:
+            for i in self._active:
+                out[i] = max(0.0, self._elastic_tension(i, x, v))
+            return out
+        for i, T in self._rigid_tensions(t, x, v, self._active, lcp=self._fixed).items():
+            out[i] = max(0.0, T)
+        return out
+
+    def _is_taut(self, i: int, tensions: Sequence[float]) -> bool:
+        return i in self._active
+
+    def _mode(self, tensions: Sequence[float]) -> Mode:
+        if not self._active:
+            return Mode.FREE_FLIGHT
+        if self._elastic:
+            return Mode.REST if math.sqrt(_dot(self._v, self._v)) < 1e-6 else Mode.SWING
+        return Mode.REST if (self._fixed or self._at_rest) else Mode.SWING  # at_rest: v == 0
+
+    def _accel(self, t: float, x: Sequence[float], v: Sequence[float]) -> list[float]:
+        f = self._support(t).apparent_accel_mps2(x, v)
+        ax, ay, az = f
+        m = self._m
+        active = self._active
+        if self._elastic:
+            for i in active:
+                a = self._anchors[i]
+                dx, dy, dz = x[0] - a[0], x[1] - a[1], x[2] - a[2]
+                r = math.sqrt(dx * dx + dy * dy + dz * dz)
+                nx, ny, nz = dx / r, dy / r, dz / r
+                T = self._k[i] * (r - self._lengths[i]) + self._c[i] * (nx * v[0] + ny * v[1] + nz * v[2])
+                if T > 0.0:
+                    ax -= T * nx / m
+                    ay -= T * ny / m
+                    az -= T * nz / m
+            return [ax, ay, az]
+        if not active:
+            return [ax, ay, az]
+        vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+        if len(active) == 1:
+            a = self._anchors[active[0]]
+            dx, dy, dz = x[0] - a[0], x[1] - a[1], x[2] - a[2]
+            r = math.sqrt(dx * dx + dy * dy + dz * dz)
+            nx, ny, nz = dx / r, dy / r, dz / r
+            nv = nx * v[0] + ny * v[1] + nz * v[2]
+            tm = nx * ax + ny * ay + nz * az + (vv - nv * nv) / r  # T / m
+            return [ax - tm * nx, ay - tm * ny, az - tm * nz]
+        if len(active) == 2:
+            n1, r1 = self._unit(active[0], x)
+            n2, r2 = self._unit(active[1], x)
+            v1, v2 = _dot(n1, v), _dot(n2, v)
+            b1 = _dot(n1, f) + (vv - v1 * v1) / r1
+            b2 = _dot(n2, f) + (vv - v2 * v2) / r2
+            c = _dot(n1, n2)
+            det = 1.0 - c * c
+            t1 = (b1 - c * b2) / det
+            t2 = (b2 - c * b1) / det
+            return [ax - t1 * n1[0] - t2 * n2[0], ay - t1 * n1[1] - t2 * n2[1],
+                    az - t1 * n1[2] - t2 * n2[2]]
+        T = self._rigid_tensions(t, x, v, active, lcp=False)
+        out = [ax, ay, az]
+        for i, Ti in T.items():
+            n, _ = self._unit(i, x)
+            for k in range(3):
+                out[k] -= Ti * n[k] / m
+        return out
+
+    def _rhs(self, t: float, y: np.ndarray) -> list[float]:
+        s = y.tolist()
+        x, v = s[:3], s[3:]
+        a = self._accel(t, x, v)
+        return [v[0], v[1], v[2], a[0], a[1], a[2]]
+
+    # ------------------------------------------------------------------ guards (signed, as data)
+
+    def _guards(self) -> list[tuple[int, int, Callable[[float, Sequence[float], Sequence[float]], float]]]:
+        """(string, direction, g(t, x, v)) for the current mode: g crosses 0 at the event."""
+        out: list[tuple[int, int, Callable[[float, Sequence[float], Sequence[float]], float]]] = []
+        for i in range(self._n):
+            if self._elastic:
+                if i in self._active:
+                    out.append((i, -1, lambda t, x, v, i=i: self._elastic_tension(i, x, v)))
+                else:
+                    out.append((i, +1, lambda t, x, v, i=i: self._elastic_activation(i, x, v)))
+            elif i in self._active:
+                out.append((i, -1, lambda t, x, v, i=i: self._rigid_tensions(
+                    t, x, v, self._active, lcp=False)[i] / self._m))
+            else:
+                out.append((i, +1, lambda t, x, v, i=i: self._gap(i, x)))
+        return out
+
+    def _guard_eps(self, i: int, direction: int) -> float:
+        """Round-off floor of a guard: gaps in m, rigid tensions per unit mass in m/s^2, elastic N."""
+        if self._elastic:
+            return 1e-9 * self._k[i] * 1e-6 if direction < 0 else 64 * EPS * self._lengths[i]
+        if direction < 0:
+            return 1e-12 * self.scenario.gravity_mps2
+        return 64 * EPS * (self._lengths[i] + max(abs(c) for c in self._anchors[i]))
+
+    def _elastic_activation(self, i: int, x: Sequence[float], v: Sequence[float]) -> float:
+        """Crosses zero upwards when a slack elastic string starts pulling."""
+        e = self._gap(i, x)
+        if e <= 0.0:
+            return e
+        return min(e, self._elastic_tension(i, x, v) / self._k[i])
+
+    # ------------------------------------------------------------------ integration
+
+    def _start(self) -> None:
+        """Classify the initial state: which strings are taut, impacts if moving outward."""
+        self._resolve(self._t, initial=True)
+
+    def _advance_smooth(self, t_end: float) -> None:
+        """Integrate the current mode up to ``t_end`` (no motion breakpoint inside)."""
+        guard_count = 0
+        while self._t < t_end:
+            if self._fixed:
+                self._advance_fixed(t_end)
+                continue
+            event = self._integrate_segment(t_end)
+            retries = 0
+            while isinstance(event, float):  # a step too long to see a guard's excursion: shorten it
+                retries += 1
+                if retries > 40:
+                    raise ArithmeticError(f'cannot resolve a guard near t = {self._t}')
+                event = self._integrate_segment(t_end, max_step=event)
+            if event is None:
+                continue
+            guard_count += 1
+            if guard_count > 100000:
+                raise ArithmeticError('event loop did not terminate')
+
+    def _integrate_segment(self, t_end: float, max_step: float | None = None) -> tuple[float, int] | float | None:
+        """One smooth segment: DOP853 until t_end or the first guard crossing.
+
+        Returns the (time, guard) hit, None at t_end, or a shorter max step (float) to retry with
+        when a guard ended a step on its event side with no sign of having left its surface.
+        """
+        st = self.settings
+        if not self._elastic and self._active:
+            self._x, self._v = self._project(self._x, self._v, self._active)
+        t_seg_end = min(t_end, self._t + st.reproject_interval_s)
+        y0 = np.array(self._x + self._v)
+        kwargs: dict[str, float] = {}
+        h0 = self._h
+        if self._last_event_gap_s is not None:
+            # Just after an event: the next one may come much sooner than the last step size.
+            gap = self._last_event_gap_s / 8.0
+            h0 = gap if h0 is None else min(h0, gap)
+        if h0 is not None and h0 > 0.0:
+            kwargs['first_step'] = min(h0, t_seg_end - self._t)
+        if max_step is not None:
+            kwargs['first_step'] = min(kwargs.get('first_step', max_step), max_step)
+        solver = DOP853(self._rhs, self._t, y0, t_seg_end, rtol=st.rtol, atol=st.atol,
+                        max_step=min(st.max_step_s, max_step or math.inf), **kwargs)
+        guards = self._guards()
+        g_old = [g(self._t, self._x, self._v) for _, _, g in guards]
+        eps = [self._guard_eps(i, d) for i, d, _ in guards]
+        # A guard that starts on its surface (a string just released or just caught) must move
+        # off it, beyond its round-off floor, before a crossing counts.
+        armed = [abs(val) > e for val, e in zip(g_old, eps, strict=True)]
+        while solver.status == 'running':
+            solver.step()
+            if solver.status == 'failed':
+                raise ArithmeticError(f'integrator failed at t = {solver.t}: {solver.status}')
+            t_new = solver.t
+            ys = solver.y.tolist()
+            x_new, v_new = ys[:3], ys[3:]
+            g_new = [g(t_new, x_new, v_new) for _, _, g in guards]
+            hit: tuple[float, int] | None = None
+            dense = None
+            for k, (_i, direction, g) in enumerate(guards):
+                go, gn, t_lo = g_old[k], g_new[k], solver.t_old
+                if not armed[k]:
+                    away = -direction * gn > eps[k]
+                    if away:
+                        armed[k] = True
+                        continue
+                    if direction * gn <= eps[k]:
+                        continue
+                    # Ended on the event side without being seen off the surface: look inside
+                    # the step (a whole excursion may fit in one step).
+                    if dense is None:
+                        dense = solver.dense_output()
+                    t_lo = None
+                    for frac in np.linspace(0.0, 1.0, 17)[1:-1]:
+                        tt = solver.t_old + frac * (t_new - solver.t_old)
+                        yy = dense(tt).tolist()
+                        val = g(tt, yy[:3], yy[3:])
+                        if -direction * val > eps[k]:
+                            t_lo, go = tt, val
+                    armed[k] = True
+                    if t_lo is None:
+                        step = t_new - solver.t_old
+                        if step > 1e-12 * max(1.0, abs(t_new)):
+                            return step / 16.0
+                        # It really left its surface the wrong way: the event is at the start.
+                        t_lo, go = solver.t_old, 0.0
+                crossed = (direction > 0 and go <= 0.0 < gn) or (direction < 0 and go >= 0.0 > gn)
+                if not crossed:
+                    continue
+                if dense is None:
+                    dense = solver.dense_output()
+                t_hit = self._locate(g, dense, t_lo, t_new, go, gn)
+                if hit is None or t_hit < hit[0]:
+                    hit = (t_hit, k)
+            self._h = solver.step_size if solver.step_size else self._h
+            if hit is not None:
+                assert dense is not None
+                t_hit, k = hit
+                y_hit = dense(t_hit).tolist()
+                self._record_peaks(t_hit, y_hit[:3], y_hit[3:])
+                self._t, self._x, self._v = t_hit, y_hit[:3], y_hit[3:]
+                self._handle_guard(guards[k][0], guards[k][1])
+                return hit
+            g_old = g_new
+            self._record_peaks(t_new, x_new, v_new)
+        self._t, self._x, self._v = t_seg_end, solver.y[:3].tolist(), solver.y[3:].tolist()
+        if t_seg_end >= t_end:
+            self._t = t_end
+        return None
+
+    @staticmethod
+    def _locate(g: Callable[[float, Sequence[float], Sequence[float]], float],
+                dense: Callable[[float], np.ndarray], t0: float, t1: float, g0: float, g1: float) -> float:
+        def h(t: float) -> float:
+            y = dense(t).tolist()
+            return g(t, y[:3], y[3:])
+        if g0 == 0.0:
+            return t0
+        if h(t1) == 0.0:
+            return t1
+        if (h(t0) > 0) == (h(t1) > 0):
+            return t0
+        return float(brentq(h, t0, t1, xtol=4 * np.finfo(float).eps * max(1.0, abs(t1)), rtol=4 * np.finfo(float).eps,
+                            maxiter=200))
+
+    def _record_peaks(self, t: float, x: Sequence[float], v: Sequence[float]) -> None:
+        if self._at_rest and _dot(v, v) > 1e-18:
+            self._at_rest = False
+        if not self._active:
+            return
+        if self._elastic:
+            for i in self._active:
+                T = self._elastic_tension(i, x, v)
+                if self._peak[i] < T:
+                    self._peak[i] = T
+            return
+        for i, T in self._rigid_tensions(t, x, v, self._active, lcp=False).items():
+            if self._peak[i] < T:
+                self._peak[i] = T
+
+    def _advance_fixed(self, t_end: float) -> None:
+        """Three or more independent taut strings hold the load still; only tensions change.
+
+        The taut set is the LCP's over every string at full length, re-evaluated every
+        ``rest_scan_s``; where it changes, the instant is found with Brent's method on the
+        tension that goes through zero (the old set's for a string letting go, the new set's
+        for one taking load again).
+        """
+        st = self.settings
+        t0 = self._t
+        t1 = min(t_end, t0 + st.rest_scan_s)
+        x, v0 = self._x, [0.0, 0.0, 0.0]
+        cand = [i for i in range(self._n) if self._gap(i, x) >= -TAUT_TOL_M]
+
+        def lcp_set(t: float) -> tuple[tuple[int, ...], dict[int, float]]:
+            T = self._rigid_tensions(t, x, v0, cand, lcp=True)
+            return tuple(i for i in cand if T[i] > 0.0), T
+
+        new_set, T1 = lcp_set(t1)
+        self._v = v0
+        if new_set == self._active:
+            for i, T in T1.items():
+                self._peak[i] = max(self._peak[i], T)
+            self._t = t1
+            return
+        old = self._active
+        hits: list[tuple[float, int]] = []
+        for group, others in ((old, set(new_set)), (new_set, set(old))):
+            for i in group:
+                if i in others:
+                    continue
+
+                def tension(t: float, i: int = i, group: tuple[int, ...] = group) -> float:
+                    return self._rigid_tensions(t, x, v0, group, lcp=False)[i]
+                g0, g1 = tension(t0), tension(t1)
+                if (g0 > 0.0) != (g1 > 0.0):
+                    hits.append((float(brentq(tension, t0, t1, xtol=4e-16 * max(1.0, t1), rtol=4e-16)), i))
+        t_hit = min(hits)[0] if hits else t1
+        self._t = t_hit
+        left = [i for i in old if i not in new_set]
+        for i in left:
+            self._emit(EventKind.SLACK, i, 0.0, 0.0)
+        self._active = tuple(i for i in old if i not in left)
+        self._resolve(self._t, released=left)
+
+    def _on_breakpoint(self) -> None:
+        """At a kink of the support motion: re-derive the taut set (the LCP may change)."""
+        if self._elastic:
+            return
+        self._h = None
+        self._resolve(self._t)
+
+    # ------------------------------------------------------------------ events
+
+    def _emit(self, kind: EventKind, i: int | None, before: float, after: float) -> None:
+        self._pending.append(Event(self._t, kind, None if i is None else self._names[i], before, after))
+        self._events_total += 1
+
+    def _handle_guard(self, i: int, direction: int) -> None:
+        speed = math.sqrt(_dot(self._v, self._v))
+        if self._last_event_t_s is not None and self._t > self._last_event_t_s:
+            self._last_event_gap_s = self._t - self._last_event_t_s
+        self._last_event_t_s = self._t
+        if self._elastic:
+            if direction > 0:
+                n, _ = self._unit(i, self._x)
+                outward = _dot(n, self._v)
+                self._active = tuple(sorted((*self._active, i)))
+                self._emit(EventKind.IMPACT if outward > SPEED_TOL_MPS else EventKind.TAUT, i, speed, speed)
+            else:
+                self._active = tuple(j for j in self._active if j != i)
+                self._emit(EventKind.SLACK, i, speed, speed)
+                if not self._active:
+                    self._emit(EventKind.FREE_FLIGHT, None, speed, speed)
+            return
+        if direction < 0:
+            # Tension zero: string i lets go.
+            self._emit(EventKind.SLACK, i, speed, speed)
+            self._active = tuple(j for j in self._active if j != i)
+            self._resolve(self._t, released=(i,))
+        else:
+            self._resolve(self._t, new_string=i)
+
+    def _resolve(self, t: float, new_string: int | None = None, initial: bool = False,
+                 released: Sequence[int] = ()) -> None:
+        """At an event instant: impulses, then the taut set (rigid LCP); the taut set (elastic).
+
+        ``released`` strings have just reached zero tension: they stay slack at this instant.
+        """
+        if self._elastic:
+            self._active = tuple(i for i in range(self._n)
+                                 if self._gap(i, self._x) > 0.0 and self._elastic_tension(i, self._x, self._v) > 0.0)
+            return
+        impacted: set[int] = set()
+        for _ in range(self.settings.max_events_per_instant):
+            cand = [i for i in range(self._n) if self._gap(i, self._x) >= -TAUT_TOL_M]
+            prev = set(self._active)
+            speed = math.sqrt(_dot(self._v, self._v))
+            if cand:
+                self._x, _ = self._project(self._x, self._v, cand)
+            outward = {i: _dot(self._unit(i, self._x)[0], self._v) for i in cand}
+            if any(u > SPEED_TOL_MPS for u in outward.values()):
+                impacted.add(self._impact(cand, outward, new_string))
+                new_string = None
+                continue  # re-classify after the impulse
+            # No string extending: the taut set is the force LCP over the strings not retracting.
+            keep = [i for i in cand if outward[i] >= -SPEED_TOL_MPS and i not in released]
+            T = self._rigid_tensions(self._t, self._x, self._v, keep, lcp=True) if keep else {}
+            active = tuple(i for i in keep if T[i] > 0.0)
+            if not initial:
+                for i in active:
+                    if i not in prev and i not in impacted:
+                        self._emit(EventKind.TAUT, i, speed, speed)
+                for i in sorted(prev - set(active)):
+                    if i not in released:
+                        self._emit(EventKind.SLACK, i, speed, speed)
+                if prev and not active:
+                    self._emit(EventKind.FREE_FLIGHT, None, speed, speed)
+            self._active = active
+            if active:
+                self._x, self._v = self._project(self._x, self._v, active)
+            self._fixed = self._rank(active, self._x) >= 3
+            if self._fixed:
+                self._v = [0.0, 0.0, 0.0]
+            at_rest = bool(active) and (self._fixed or _dot(self._v, self._v) == 0.0)
+            if at_rest and not self._at_rest and not initial:
+                self._emit(EventKind.REST, None, speed, 0.0)
+            self._at_rest = at_rest
+            for i in active:
+                self._peak[i] = max(self._peak[i], T[i])
+            return
+        raise ArithmeticError(f'more than {self.settings.max_events_per_instant} events at t = {self._t}')
+
+    def _impact(self, cand: list[int], outward: dict[int, float], new_string: int | None) -> int:
+        """Impulse complementarity over the taut strings; Zeno chains summed to their limit."""
+        r = self._restitution
+        v = np.array(self._v)
+        N = np.array([self._unit(i, self._x)[0] for i in cand])
+        G = N @ N.T
+        nv = N @ v
+        q = -nv - r * np.maximum(nv, 0.0)
+        P = solve_lcp_min_norm(G / self._m, q, 1e-12 * (1.0 + float(np.abs(nv).max())))
+        v_plus = v - (N.T @ P) / self._m
+        before = float(np.linalg.norm(v))
+        if self._lossless and r == 0.0 and self._active and float(np.linalg.norm(v_plus)) > 0.0:
+            # Thesis Sec. II.A idealisation: the switch turns the velocity without loss.
+            v_plus *= before / float(np.linalg.norm(v_plus))
+        after = float(np.linalg.norm(v_plus))
+        hit = new_string if new_string is not None else cand[int(np.argmax(nv))]
+        self._v = v_plus.tolist()
+        self._emit(EventKind.IMPACT, hit, before, after)
+        chain = self._last_impact
+        self._last_impact = (self._t, after)
+        if chain is not None and after < self.settings.zeno_speed_mps and 0.0 < after < chain[1]:
+            rho = after / chain[1]
+            dt = self._t - chain[0]
+            t_rest = self._t + dt * rho / (1.0 - rho)
+            self._v = [0.0, 0.0, 0.0]
+            self._t = t_rest
+            self._x, _ = self._project(self._x, self._v, cand)
+            self._emit(EventKind.REST, None, after, 0.0)
+            self._at_rest = True
+            self._last_impact = None
+        elif after == 0.0:
+            self._last_impact = None
+        return hit
