@@ -45,6 +45,7 @@ _ANGULAR = ('roll', 'pitch', 'yaw')
 DATA_DIR = Path(__file__).resolve().parent.parent / 'data'
 #: Tables shipped with the package, by name.
 SHIPPED_TABLES = {'davit_vessel': DATA_DIR / 'davit_vessel_rao.csv'}
+_CACHE: dict[tuple[str, int, int], RaoTable] = {}
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,15 +112,28 @@ class RaoTable:
     # -- loading ----------------------------------------------------------------------------
     @classmethod
     def load(cls, name_or_path: str, key: str = 'support.rao_table') -> RaoTable:
-        """A shipped table by name (``davit_vessel``) or a CSV file by path."""
-        path = SHIPPED_TABLES.get(name_or_path, Path(name_or_path))
+        """A shipped table by name (``davit_vessel``) or a CSV file by path.
+
+        Parsed tables are cached by (path, size, modification time), so a sweep building many
+        sea states reads each table once per process.
+        """
+        path = Path(SHIPPED_TABLES.get(name_or_path, Path(name_or_path)))
         try:
-            text = Path(path).read_text(encoding='utf-8')
+            st = path.stat()
+            stamp = (str(path.resolve()), st.st_size, st.st_mtime_ns)
+            cached = _CACHE.get(stamp)
+            if cached is not None:
+                return cached
+            text = path.read_text(encoding='utf-8')
         except OSError as exc:
             raise ConfigError(key, name_or_path,
                               f'a shipped table ({", ".join(SHIPPED_TABLES)}) or a readable CSV file '
                               f'({exc.strerror})') from None
-        return cls.parse(text, source=str(name_or_path), key=key)
+        table = cls.parse(text, source=str(name_or_path), key=key)
+        if len(_CACHE) > 32:
+            _CACHE.clear()
+        _CACHE[stamp] = table
+        return table
 
     @classmethod
     def parse(cls, text: str, source: str = '<text>', key: str = 'support.rao_table') -> RaoTable:

@@ -95,7 +95,9 @@ class HarmonicVesselMotion:
         return out
 
     # -- rigid-body kinematics ------------------------------------------------------------
-    def kinematics(self, t_s: float) -> VesselKinematics:
+    def _frame(self, t_s: float) -> tuple[list[float], list[float], tuple[Vec3, Vec3, Vec3], Vec3,
+                                          Vec3, SupportState]:
+        """(q, q', R, w, w x r, state): the shared part of ``state`` and ``kinematics``."""
         q, dq, ddq = self.dof_motion(t_s)
         phi, th, psi = q[3], q[4], q[5]
         dphi, dth, dpsi = dq[3], dq[4], dq[5]
@@ -114,32 +116,35 @@ class HarmonicVesselMotion:
               ddth * cf - dth * dphi * sf + ddpsi * ct * sf - dpsi * dth * st * sf + dpsi * dphi * ct * cf,
               -ddth * sf - dth * dphi * cf + ddpsi * ct * cf - dpsi * dth * st * cf - dpsi * dphi * ct * sf)
         r = self.lever_arm_m
-        a0 = (ddq[0], ddq[1], ddq[2])
-        # R^T a0
-        ax = R[0][0] * a0[0] + R[1][0] * a0[1] + R[2][0] * a0[2]
-        ay = R[0][1] * a0[0] + R[1][1] * a0[1] + R[2][1] * a0[2]
-        az = R[0][2] * a0[0] + R[1][2] * a0[1] + R[2][2] * a0[2]
+        a0x, a0y, a0z = ddq[0], ddq[1], ddq[2]
+        # R^T a0 + dw x r + w x (w x r)
         wr = _cross(w, r)
         t1 = _cross(dw, r)
         t2 = _cross(w, wr)
-        accel = (ax + t1[0] + t2[0], ay + t1[1] + t2[1], az + t1[2] + t2[2])
+        accel = (R[0][0] * a0x + R[1][0] * a0y + R[2][0] * a0z + t1[0] + t2[0],
+                 R[0][1] * a0x + R[1][1] * a0y + R[2][1] * a0z + t1[1] + t2[1],
+                 R[0][2] * a0x + R[1][2] * a0y + R[2][2] * a0z + t1[2] + t2[2])
         g = self.gravity_mps2
-        grav = (-g * R[2][0], -g * R[2][1], -g * R[2][2])
-        state = SupportState(accel, w, dw, grav)
+        state = SupportState(accel, w, dw, (-g * R[2][0], -g * R[2][1], -g * R[2][2]))
+        return q, dq, R, w, wr, state
+
+    def kinematics(self, t_s: float) -> VesselKinematics:
+        q, dq, R, _w, wr, state = self._frame(t_s)
+        r = self.lever_arm_m
         pos = tuple(q[i] + R[i][0] * r[0] + R[i][1] * r[1] + R[i][2] * r[2] for i in range(3))
         vel = tuple(dq[i] + R[i][0] * wr[0] + R[i][1] * wr[1] + R[i][2] * wr[2] for i in range(3))
-        return VesselKinematics(state, quat_from_euler_zyx(phi, th, psi), (phi, th, psi),
+        return VesselKinematics(state, quat_from_euler_zyx(q[3], q[4], q[5]), (q[3], q[4], q[5]),
                                 pos, vel, R)  # type: ignore[arg-type]
 
     def state(self, t_s: float) -> SupportState:
-        return self.kinematics(t_s).support
+        return self._frame(t_s)[5]
 
     def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
         return ()
 
     def sample(self, t_s: float) -> MotionSample:
-        k = self.kinematics(t_s)
-        return sample_from_state(t_s, k.support, k.orientation_xyzw)
+        q, _dq, _R, _w, _wr, state = self._frame(t_s)
+        return sample_from_state(t_s, state, quat_from_euler_zyx(q[3], q[4], q[5]))
 
 
 def _cross(a: Sequence[float], b: Sequence[float]) -> Vec3:
