@@ -293,6 +293,10 @@ class Node(ABC):
     def parameter_specs(self) -> dict[str, ParameterSpec]:
         return dict(self._specs)
 
+    def overridden_names(self) -> set[str]:
+        """Names given a value by a params file or ``-p`` (declared or not)."""
+        return set(self._overrides)
+
     def undeclared_overrides(self) -> dict[str, Any]:
         """Overrides (params file, ``-p``) that name no declared parameter: usually typos."""
         known = set(self._specs) | {USE_SIM_TIME}

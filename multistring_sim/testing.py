@@ -1,0 +1,368 @@
+"""Drive the simulator from your own tests: a real process, a private DDS domain, simulated time.
+
+    from multistring_sim.testing import running_simulator
+
+    def test_my_stack_sees_a_slack_sling():
+        with running_simulator({'geometry.alpha_deg': 30.0, 'mass_kg': 2.0}, domain_id=61) as sim:
+            sim.run_accel(lambda t: (2.0 * t, 0.0, 0.0), until_s=1.0)
+            assert sim.last_diagnostics().level == 2
+
+or, with pytest, the ``simulator`` fixture (``pytest -p multistring_sim.testing``, or import it in
+a ``conftest.py``) and ``@pytest.mark.simulator_params({...})`` for its parameters.
+
+How it stays deterministic: the simulator runs with ``use_sim_time``; the harness publishes the
+support samples and ``/clock`` and advances in lock step -- at each step it publishes the input
+sample one period ahead, then ``/clock``, then waits until the simulator's ``/diagnostics`` for that
+time have arrived (the node publishes them last in each tick).  The node therefore always sees the
+same samples before each clock tick, whatever the machine's load, and the same inputs give the
+same output sequences.
+
+Everything runs over Cyclone DDS on loopback (``MULTISTRING_SIM_DDS_LOOPBACK=1``) on the given
+``ROS_DOMAIN_ID``; give each concurrently running test its own domain id.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import yaml
+
+from .ros.node_api import stamp_ns
+
+Vec3 = tuple[float, float, float]
+OUTPUT_TOPICS = ('mass/pose', 'mass/twist', 'strings/state', 'stability/margin', 'markers', '/diagnostics')
+
+
+class SimulatorTimeoutError(AssertionError):
+    """An expected output did not arrive in time (the message says which, and the node's stderr)."""
+
+
+@dataclass
+class Tick:
+    """Everything the simulator published for one tick (one publish period), by its stamp."""
+
+    t_ns: int
+    pose: Any = None
+    twist: Any = None
+    state: Any = None
+    margin: float | None = None
+    markers: Any = None
+    diagnostics: Any = None
+    wrenches: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def t_s(self) -> float:
+        return self.t_ns * 1e-9
+
+    @property
+    def status(self) -> Any:
+        return self.diagnostics.status[0]
+
+    @property
+    def level(self) -> int:
+        lv = self.status.level
+        return lv[0] if isinstance(lv, bytes) else int(lv)
+
+    @property
+    def values(self) -> dict[str, str]:
+        return {kv.key: kv.value for kv in self.status.values}
+
+    @property
+    def tensions_n(self) -> dict[str, float]:
+        return dict(zip(self.state.name, (float(e) for e in self.state.effort), strict=True))
+
+    @property
+    def position_m(self) -> Vec3:
+        p = self.pose.pose.position
+        return (p.x, p.y, p.z)
+
+    def key(self) -> tuple[Any, ...]:
+        """A comparable record of the tick's numbers (for determinism checks)."""
+        v = self.twist.twist.linear if self.twist is not None else None
+        return (self.t_ns, self.position_m if self.pose else None, (v.x, v.y, v.z) if v else None,
+                tuple(self.state.position) if self.state else None,
+                tuple(self.state.effort) if self.state else None, self.margin, self.level,
+                tuple(sorted(self.values.items())) if self.diagnostics else None)
+
+
+def _yaml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return 'true' if v else 'false'
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, str):
+        return v
+    return yaml.safe_dump(v, default_flow_style=True).strip()
+
+
+class SimulatorProcess:
+    """A simulator process and a harness node on a private domain (use as a context manager)."""
+
+    def __init__(self, params: Mapping[str, Any] | None = None, *, domain_id: int = 60,
+                 namespace: str = '/', params_file: str | None = None, transport: str = 'dds',
+                 start_timeout_s: float = 30.0, step_timeout_s: float = 10.0,
+                 extra_ros_args: Sequence[str] = ()) -> None:
+        self.params = dict(params or {})
+        self.domain_id = domain_id
+        self.namespace = namespace
+        self.params_file = params_file
+        self.transport = transport
+        self.start_timeout_s = start_timeout_s
+        self.step_timeout_s = step_timeout_s
+        self.extra_ros_args = list(extra_ros_args)
+        rate = float(self.params.get('publish_rate_hz', 100.0))
+        self.period_ns = round(1e9 / rate)
+        self.frame_id = str(self.params.get('input_frame_id') or self.params.get('frame_id', 'support'))
+        self.proc: subprocess.Popen[str] | None = None
+        self.ticks: dict[int, Tick] = {}
+        self._last_pose_ns: int | None = None
+        self.clock_ns = 0
+        self._node: Any = None
+
+    # -- lifecycle --------------------------------------------------------------------------------
+    def command(self) -> list[str]:
+        cmd = [sys.executable, '-m', 'multistring_sim.ros.simulator_node', '--transport', self.transport,
+               '--ros-args']
+        if self.params_file:
+            cmd += ['--params-file', self.params_file]
+        cmd += ['-p', 'use_sim_time:=true']
+        for k, v in self.params.items():
+            cmd += ['-p', f'{k}:={_yaml_value(v)}']
+        if self.namespace != '/':
+            cmd += ['-r', f'__ns:={self.namespace}']
+        return cmd + self.extra_ros_args
+
+    def env(self) -> dict[str, str]:
+        root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+        return dict(os.environ, ROS_DOMAIN_ID=str(self.domain_id), MULTISTRING_SIM_DDS_LOOPBACK='1',
+                    PYTHONPATH=root + os.pathsep + os.environ.get('PYTHONPATH', ''))
+
+    def start(self) -> SimulatorProcess:
+        from .ros.transport_dds import DdsNode
+        self._node = DdsNode('sim_test_harness', self.namespace, domain_id=self.domain_id, loopback=True)
+        n = self._node
+        self.pub_accel = n.create_publisher('geometry_msgs/msg/AccelStamped', 'support/accel')
+        self.pub_imu = n.create_publisher('sensor_msgs/msg/Imu', 'support/imu')
+        self.pub_clock = n.create_publisher('rosgraph_msgs/msg/Clock', '/clock', 10)
+        self._subs = [
+            n.create_subscription('geometry_msgs/msg/PoseStamped', 'mass/pose', self._on_pose),
+            n.create_subscription('geometry_msgs/msg/TwistStamped', 'mass/twist', self._on_twist),
+            n.create_subscription('sensor_msgs/msg/JointState', 'strings/state', self._on_state),
+            n.create_subscription('std_msgs/msg/Float64', 'stability/margin', self._on_margin),
+            n.create_subscription('visualization_msgs/msg/MarkerArray', 'markers', self._on_markers),
+            n.create_subscription('diagnostic_msgs/msg/DiagnosticArray', '/diagnostics', self._on_diag),
+        ]
+        self.proc = subprocess.Popen(self.command(), env=self.env(), stdout=subprocess.PIPE,
+                                     stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + self.start_timeout_s
+        while not self._matched():
+            if self.proc.poll() is not None:
+                raise SimulatorTimeoutError(f'the simulator exited with code {self.proc.returncode}: '
+                                       f'{self.proc.stderr.read() if self.proc.stderr else ""}')
+            if time.monotonic() > deadline:
+                raise SimulatorTimeoutError(f'the simulator did not match the harness within {self.start_timeout_s} s'
+                                       + self._stderr_tail())
+            n.spin_some(0.02)
+        return self
+
+    def _matched(self) -> bool:
+        if self.pub_accel.matched_count() < 1 or self.pub_imu.matched_count() < 1 or \
+                self.pub_clock.matched_count() < 1:
+            return False
+        return all(len(s.reader.get_matched_publications()) >= 1 for s in self._subs)
+
+    def stop(self, sig: int = signal.SIGINT, timeout_s: float = 10.0) -> int:
+        """Stop the process (SIGINT by default); its exit code."""
+        rc = 0
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.send_signal(sig)
+            try:
+                rc = self.proc.wait(timeout=timeout_s)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                rc = self.proc.wait()
+        elif self.proc is not None:
+            rc = self.proc.returncode
+        if self._node is not None:
+            self._node.destroy()
+            self._node = None
+        return rc
+
+    def stderr(self) -> str:
+        if self.proc is None or self.proc.poll() is None or self.proc.stderr is None:
+            return ''
+        return self.proc.stderr.read()
+
+    def _stderr_tail(self) -> str:
+        if self.proc is not None and self.proc.poll() is not None and self.proc.stderr is not None:
+            return '\n' + self.proc.stderr.read()[-2000:]
+        return ''
+
+    def __enter__(self) -> SimulatorProcess:
+        try:
+            return self.start()
+        except BaseException:
+            self.stop()
+            raise
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+    # -- recording --------------------------------------------------------------------------------
+    def _tick(self, t_ns: int) -> Tick:
+        tk = self.ticks.get(t_ns)
+        if tk is None:
+            tk = self.ticks[t_ns] = Tick(t_ns)
+        return tk
+
+    def _on_pose(self, m: Any) -> None:
+        t = stamp_ns(m.header.stamp)
+        self._tick(t).pose = m
+        self._last_pose_ns = t
+
+    def _on_twist(self, m: Any) -> None:
+        self._tick(stamp_ns(m.header.stamp)).twist = m
+
+    def _on_state(self, m: Any) -> None:
+        self._tick(stamp_ns(m.header.stamp)).state = m
+
+    def _on_margin(self, m: Any) -> None:  # Float64 has no header: it belongs to the last pose's tick
+        if self._last_pose_ns is not None:
+            self._tick(self._last_pose_ns).margin = float(m.data)
+
+    def _on_markers(self, m: Any) -> None:
+        if m.markers:
+            self._tick(stamp_ns(m.markers[0].header.stamp)).markers = m
+
+    def _on_diag(self, m: Any) -> None:
+        self._tick(stamp_ns(m.header.stamp)).diagnostics = m
+
+    # -- inputs -----------------------------------------------------------------------------------
+    def _stamp(self, t_ns: int, frame_id: str | None) -> Any:
+        H = self._node.msg_type('std_msgs/msg/Header')
+        return H(stamp=self._node.time_msg(t_ns), frame_id=self.frame_id if frame_id is None else frame_id)
+
+    def publish_accel(self, t_s: float, linear: Sequence[float] = (0.0, 0.0, 0.0),
+                      angular: Sequence[float] = (0.0, 0.0, 0.0), frame_id: str | None = None) -> None:
+        """One ``support/accel`` sample stamped ``t_s`` (kinematic acceleration, support frame)."""
+        n = self._node
+        A, Ac, V = (n.msg_type(t) for t in ('geometry_msgs/msg/AccelStamped', 'geometry_msgs/msg/Accel',
+                                            'geometry_msgs/msg/Vector3'))
+        self.pub_accel.publish(A(header=self._stamp(round(t_s * 1e9), frame_id), accel=Ac(
+            linear=V(x=float(linear[0]), y=float(linear[1]), z=float(linear[2])),
+            angular=V(x=float(angular[0]), y=float(angular[1]), z=float(angular[2])))))
+
+    def publish_imu(self, t_s: float, specific_force: Sequence[float], angular_velocity: Sequence[float] = (0, 0, 0),
+                    orientation_xyzw: Sequence[float] | None = None, frame_id: str | None = None) -> None:
+        """One ``support/imu`` sample (specific force, +g up at rest; orientation optional)."""
+        n = self._node
+        Imu, V, Q = (n.msg_type(t) for t in ('sensor_msgs/msg/Imu', 'geometry_msgs/msg/Vector3',
+                                             'geometry_msgs/msg/Quaternion'))
+        q = orientation_xyzw
+        self.pub_imu.publish(Imu(
+            header=self._stamp(round(t_s * 1e9), frame_id),
+            orientation=Q(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3])) if q else Q(w=1.0),
+            orientation_covariance=[0.0] * 9 if q else [-1.0] + [0.0] * 8,
+            angular_velocity=V(x=float(angular_velocity[0]), y=float(angular_velocity[1]),
+                               z=float(angular_velocity[2])),
+            linear_acceleration=V(x=float(specific_force[0]), y=float(specific_force[1]),
+                                  z=float(specific_force[2]))))
+
+    def publish_clock(self, t_ns: int) -> None:
+        C = self._node.msg_type('rosgraph_msgs/msg/Clock')
+        self.pub_clock.publish(C(clock=self._node.time_msg(t_ns)))
+        self.clock_ns = t_ns
+
+    # -- stepping ---------------------------------------------------------------------------------
+    def wait_for(self, predicate: Callable[[], bool], what: str, timeout_s: float | None = None) -> None:
+        deadline = time.monotonic() + (self.step_timeout_s if timeout_s is None else timeout_s)
+        while not predicate():
+            if self.proc is not None and self.proc.poll() is not None:
+                raise SimulatorTimeoutError(f'the simulator exited (code {self.proc.returncode}) while waiting for '
+                                       f'{what}' + self._stderr_tail())
+            if time.monotonic() > deadline:
+                raise SimulatorTimeoutError(f'no {what} within {timeout_s or self.step_timeout_s} s')
+            self._node.spin_some(0.002)
+
+    def step_to(self, t_ns: int) -> Tick:
+        """Publish ``/clock`` = ``t_ns`` and wait for the simulator's tick stamped there."""
+        self.publish_clock(t_ns)
+        if t_ns % self.period_ns:
+            return self._tick(t_ns)
+        self.wait_for(lambda: t_ns in self.ticks and self.ticks[t_ns].diagnostics is not None,
+                      f'/diagnostics stamped {t_ns} ns')
+        return self.ticks[t_ns]
+
+    def run(self, publish_input: Callable[[float], None] | None, until_s: float, *,
+            from_s: float = 0.0) -> list[Tick]:
+        """Lock-step from ``from_s`` to ``until_s``: before ``/clock`` = t_k it publishes the input
+        sample for t_(k+1) (``publish_input(t_s)``; None publishes nothing), then waits for tick k.
+        Starting at 0 it first publishes the samples for 0 and t_1.  Continuing a run
+        (``from_s`` = the previous ``until_s``) picks up where it stopped."""
+        p = self.period_ns
+        k0 = round(from_s * 1e9 / p)
+        k1 = round(until_s * 1e9 / p)
+        if publish_input is not None and k0 == 0:
+            publish_input(0.0)
+            publish_input(p * 1e-9)
+        out = []
+        for k in range(k0 + 1, k1 + 1):
+            if publish_input is not None:
+                publish_input((k + 1) * p * 1e-9)
+            out.append(self.step_to(k * p))
+        return out
+
+    def run_accel(self, accel: Callable[[float], Sequence[float]], until_s: float, from_s: float = 0.0,
+                  angular: Callable[[float], Sequence[float]] | None = None) -> list[Tick]:
+        """``run`` with ``support/accel`` samples ``accel(t_s)`` (m/s^2, support frame)."""
+        def pub(t_s: float) -> None:
+            self.publish_accel(t_s, accel(t_s), angular(t_s) if angular else (0.0, 0.0, 0.0))
+        return self.run(pub, until_s, from_s=from_s)
+
+    def outputs(self) -> list[Tick]:
+        """Every tick recorded so far, in stamp order."""
+        return [self.ticks[k] for k in sorted(self.ticks)]
+
+    def last_diagnostics(self) -> Tick:
+        with_diag = [t for t in self.outputs() if t.diagnostics is not None]
+        if not with_diag:
+            raise SimulatorTimeoutError('no /diagnostics received yet')
+        return with_diag[-1]
+
+
+@contextlib.contextmanager
+def running_simulator(params: Mapping[str, Any] | None = None, **kwargs: Any) -> Iterator[SimulatorProcess]:
+    """``with running_simulator({...}, domain_id=61) as sim:`` -- see :class:`SimulatorProcess`."""
+    sim = SimulatorProcess(params, **kwargs)
+    with sim:
+        yield sim
+
+
+try:  # the pytest fixture (only when pytest is there)
+    import pytest
+
+    def pytest_configure(config: Any) -> None:
+        config.addinivalue_line('markers', 'simulator_params(params, domain_id=None): parameters of the '
+                                'simulator fixture')
+
+    @pytest.fixture
+    def simulator(request: Any) -> Iterator[SimulatorProcess]:
+        """A running simulator (sim time, private domain).  Parameters and domain from
+        ``@pytest.mark.simulator_params({...}, domain_id=N)``; the domain defaults to
+        ``MULTISTRING_SIM_TEST_DOMAIN`` or 60."""
+        mark = request.node.get_closest_marker('simulator_params')
+        params = dict(mark.args[0]) if mark and mark.args else {}
+        domain = (mark.kwargs.get('domain_id') if mark else None) or int(
+            os.environ.get('MULTISTRING_SIM_TEST_DOMAIN', '60'))
+        with running_simulator(params, domain_id=domain) as sim:
+            yield sim
+except ImportError:  # pragma: no cover
+    pass
