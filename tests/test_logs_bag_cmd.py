@@ -7,13 +7,13 @@ import importlib.util
 import shutil
 
 import pytest
-from logs_helpers import write_contract_bag
 from mcap.reader import make_reader
 
 from multistring_sim.cli import bag_cmd
 from multistring_sim.logs.bag_reader import read_bag
 from multistring_sim.logs.bag_writer import BagWriterConfig
 from multistring_sim.logs.samples import CONTRACT_TOPICS
+from tests.logs_helpers import write_contract_bag
 
 
 def run(argv):

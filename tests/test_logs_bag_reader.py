@@ -6,7 +6,6 @@ import hashlib
 import shutil
 
 import pytest
-from logs_helpers import T0_NS, plain, write_contract_bag
 from mcap.reader import make_reader
 from mcap.records import Chunk, Message
 from mcap.stream_reader import StreamReader, breakup_chunk
@@ -17,6 +16,7 @@ from multistring_sim.logs.bag_reader import BagReader, file_is_complete, read_ba
 from multistring_sim.logs.bag_writer import BagWriterConfig
 from multistring_sim.logs.samples import CONTRACT_TOPICS
 from multistring_sim.logs.schemas import MSGDEF_SEPARATOR
+from tests.logs_helpers import T0_NS, plain, write_contract_bag
 
 SAMPLES = 100
 

@@ -8,7 +8,6 @@ import warnings
 
 import pytest
 import yaml
-from logs_helpers import plain, write_contract_bag
 from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 
@@ -17,6 +16,7 @@ from multistring_sim.logs.bag_reader import BagReader, file_is_complete, read_ba
 from multistring_sim.logs.bag_writer import BagWriterConfig
 from multistring_sim.logs.repair import repair_bag
 from multistring_sim.logs.samples import CONTRACT_TOPICS
+from tests.logs_helpers import plain, write_contract_bag
 
 with warnings.catch_warnings():
     warnings.simplefilter('ignore', DeprecationWarning)

@@ -7,7 +7,6 @@ import warnings
 
 import pytest
 import yaml
-from logs_helpers import RECEIVE_DELAY_NS, T0_NS, plain, write_contract_bag
 from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader as Rosbag2Reader
@@ -24,6 +23,7 @@ from multistring_sim.logs.bag_writer import (
 )
 from multistring_sim.logs.samples import CONTRACT_TOPICS, contract_messages
 from multistring_sim.logs.schemas import JAZZY
+from tests.logs_helpers import RECEIVE_DELAY_NS, T0_NS, plain, write_contract_bag
 
 with warnings.catch_warnings():
     warnings.simplefilter('ignore', DeprecationWarning)

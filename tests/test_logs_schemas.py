@@ -6,12 +6,12 @@ import subprocess
 import sys
 
 import pytest
-from logs_helpers import T0_NS, plain
 from rosbags.typesys import get_types_from_msg
 
 from multistring_sim.errors import ConfigError
 from multistring_sim.logs import schemas
 from multistring_sim.logs.samples import CONTRACT_TOPICS, contract_messages
+from tests.logs_helpers import T0_NS, plain
 
 
 def test_schema_text_is_root_definition_then_each_dependency():
