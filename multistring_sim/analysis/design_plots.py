@@ -252,21 +252,30 @@ def period_table(drop_m: float = 1.0, g: float = G, alphas_rad: Sequence[float] 
     return rows
 
 
-def period_figure(rows: Sequence[dict[str, float]], out_dir: Path) -> list[Path]:
+def period_figure(rows: Sequence[dict[str, float]], out_dir: Path,
+                  simulated: Sequence[dict[str, float]] = ()) -> list[Path]:
+    """Frequencies by method over alpha per theta0 (Figs 28-31); core periods and tensions if given."""
     out_dir.mkdir(parents=True, exist_ok=True)
     header = list(rows[0].keys())
-    csv_path = _write_csv(out_dir / 'periods.csv', header, [[r[k] for k in header] for r in rows])
+    paths = [_write_csv(out_dir / 'periods.csv', header, [[r[k] for k in header] for r in rows])]
+    if simulated:
+        sh = list(simulated[0].keys())
+        paths.append(_write_csv(out_dir / 'periods_simulated.csv', sh, [[r[k] for k in sh] for r in simulated]))
     plt = _pyplot()
     thetas = sorted({r['theta0_deg'] for r in rows}, reverse=True)
     fig, axes = plt.subplots(2, 2, figsize=(10, 8), sharex=True)
     for ax, th in zip(axes.ravel(), thetas, strict=False):
         sel = sorted((r for r in rows if r['theta0_deg'] == th), key=lambda r: r['alpha_deg'])
         a = [r['alpha_deg'] for r in sel]
-        for key, label, style in (('exact_nonlinear_s', 'exact nonlinear', 'k-'),
+        for key, label, style in (('exact_nonlinear_s', 'exact nonlinear (elliptic)', 'k-'),
                                   ('piecewise_linear_eq2_27_s', 'eq. 2.27 (piecewise linear)', 'b--'),
                                   ('scpa_eq2_33_s', 'SCPA eq. 2.35', 'r-.'),
                                   ('energy_eq2_41_s', 'energy eq. 2.41', 'g:')):
             ax.plot(a, [2 * math.pi / r[key] for r in sel], style, marker='o', ms=3, label=label)
+        ssel = sorted((r for r in simulated if abs(r['theta0_deg'] - th) < 1e-9), key=lambda r: r['alpha_deg'])
+        if ssel:
+            ax.plot([r['alpha_deg'] for r in ssel], [2 * math.pi / r['simulated_period_s'] for r in ssel],
+                    'ks', mfc='none', ms=7, label='event-driven core')
         ax.set_title(f'theta0 = {th:.1f} deg')
         ax.set_ylabel('omega (rad/s)')
         ax.set_xlabel('alpha (deg)')
@@ -274,4 +283,26 @@ def period_figure(rows: Sequence[dict[str, float]], out_dir: Path) -> list[Path]
     png = out_dir / 'periods.png'
     fig.savefig(png, dpi=110, bbox_inches='tight')
     plt.close(fig)
-    return [png, csv_path]
+    paths.insert(0, png)
+    if simulated:
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
+        for th in thetas:
+            ssel = sorted((r for r in simulated if abs(r['theta0_deg'] - th) < 1e-9), key=lambda r: r['alpha_deg'])
+            a = [r['alpha_deg'] for r in ssel]
+            line = ax1.plot(a, [r['simulated_max_tension_n'] for r in ssel], 'o-', label=f'theta0 {th:.0f} deg')[0]
+            ax1.plot(a, [r['simulated_min_tension_n'] for r in ssel], 's--', color=line.get_color())
+            ax2.plot(a, [r['simulated_max_horizontal_m'] for r in ssel], 'o-', color=line.get_color(),
+                     label=f'horizontal, theta0 {th:.0f} deg')
+            ax2.plot(a, [r['simulated_max_rise_m'] for r in ssel], 's--', color=line.get_color())
+        ax1.set_xlabel('alpha (deg)')
+        ax1.set_ylabel('string tension (N): max solid, min dashed')
+        ax1.set_title('core, lossless switch (Figs 35-38)', fontsize=9)
+        ax1.legend(fontsize=7)
+        ax2.set_xlabel('alpha (deg)')
+        ax2.set_ylabel('excursion (m): horizontal solid, rise dashed')
+        ax2.set_title('core (Figs 32-33)', fontsize=9)
+        png2 = out_dir / 'tension_envelopes.png'
+        fig.savefig(png2, dpi=110, bbox_inches='tight')
+        plt.close(fig)
+        paths.insert(1, png2)
+    return paths

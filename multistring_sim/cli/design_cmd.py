@@ -94,6 +94,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                        description='Periods of the lossless V over alpha in {pi/6 ... pi/180} and theta0 in '
                                    '{pi/6, pi/10, pi/20, pi/30} (thesis Figs 28-31).')
     p.add_argument('--drop-m', type=float, default=1.0)
+    p.add_argument('--simulate', action='store_true',
+                   help='also run the event-driven core (lossless switch) for the exact period, the '
+                        'tension extremes (eq. 2.43) and the excursions, and judge the closed forms by it')
     p.add_argument('--json', action='store_true')
     p.add_argument('--plots', type=Path, metavar='DIR', help='write periods.png/.csv')
     p.set_defaults(func=periods_command)
@@ -195,16 +198,30 @@ def periods_command(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.drop_m) and args.drop_m > 0):
         raise ConfigError('--drop-m', args.drop_m, 'a length > 0 in m')
     rows = dp.period_table(drop_m=args.drop_m)
-    files = [str(x) for x in dp.period_figure(rows, args.plots)] if args.plots is not None else []
+    sim_rows: list[dict[str, float]] = []
+    if args.simulate:
+        from ..analysis.v_sweeps import comparison_rows
+        sim_rows = comparison_rows(dp.ALPHAS_RAD, dp.THETA0S_RAD, drop_m=args.drop_m)
+    files = [str(x) for x in dp.period_figure(rows, args.plots, sim_rows)] if args.plots is not None else []
     if args.json:
-        _print_json({'rows': rows, 'files': files,
+        _print_json({'rows': rows, 'simulated': sim_rows, 'files': files,
                      'note': 'lossless switch; exact = nonlinear V by elliptic integrals'})
         return 0
     print(f'{"alpha":>7} {"theta0":>7} {"exact s":>9} {"eq2.27":>8} {"SCPA":>8} {"energy":>8}'
-          '  (relative errors)')
+          '  (relative errors vs the exact nonlinear period)')
     for r in rows:
         print(f'{r["alpha_deg"]:7.2f} {r["theta0_deg"]:7.2f} {r["exact_nonlinear_s"]:9.5f} '
               f'{r["piecewise_linear_rel_err"]:+8.4f} {r["scpa_rel_err"]:+8.4f} {r["energy_rel_err"]:+8.4f}')
+    if sim_rows:
+        print()
+        print(f'{"alpha":>7} {"theta0":>7} {"core T s":>10} {"elliptic":>9} {"Tmax N":>9} {"eq2.43":>9} '
+              f'{"Tmin N":>9} {"eq2.43":>9} {"dx m":>8} {"dz m":>8}')
+        for r in sim_rows:
+            print(f'{r["alpha_deg"]:7.2f} {r["theta0_deg"]:7.2f} {r["simulated_period_s"]:10.7f} '
+                  f'{r["elliptic_vs_simulated"]:+9.1e} {r["simulated_max_tension_n"]:9.5f} '
+                  f'{r["eq2_43_max_tension_n"]:9.5f} {r["simulated_min_tension_n"]:9.5f} '
+                  f'{r["eq2_43_min_tension_n"]:9.5f} {r["simulated_max_horizontal_m"]:8.5f} '
+                  f'{r["simulated_max_rise_m"]:8.5f}')
     for x in files:
         print(f'wrote {x}')
     return 0
