@@ -142,7 +142,9 @@ class SimulatorProcess:
 
     def env(self) -> dict[str, str]:
         root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+        # ROS_AUTOMATIC_DISCOVERY_RANGE keeps an rclpy (Jazzy) simulator on localhost too
         return dict(os.environ, ROS_DOMAIN_ID=str(self.domain_id), MULTISTRING_SIM_DDS_LOOPBACK='1',
+                    ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                     PYTHONPATH=root + os.pathsep + os.environ.get('PYTHONPATH', ''))
 
     def start(self) -> SimulatorProcess:

@@ -1,0 +1,64 @@
+"""The same node on rclpy (Jazzy).  rclpy cannot be installed with pip: these tests run where a
+ROS 2 Jazzy environment is sourced and skip otherwise."""
+
+import math
+import os
+
+import pytest
+
+rclpy = pytest.importorskip('rclpy', reason='rclpy is not importable: source a ROS 2 Jazzy environment '
+                                            '(/opt/ros/jazzy/setup.bash) to run the rclpy transport tests')
+
+from multistring_sim.errors import ConfigError  # noqa: E402
+from multistring_sim.ros.args import parse_command_line  # noqa: E402
+from multistring_sim.testing import running_simulator  # noqa: E402
+
+pytestmark = pytest.mark.rclpy
+
+
+@pytest.fixture
+def rclpy_node():
+    from multistring_sim.ros.transport_rclpy import RclpyNode
+    nodes = []
+
+    def make(*ros_args, name='simulator'):
+        n = RclpyNode(name, '/', parse_command_line(['--transport', 'rclpy', '--ros-args', *ros_args]))
+        nodes.append(n)
+        return n
+    yield make
+    for n in nodes:
+        n.destroy()
+
+
+def test_descriptor_carries_description_and_floating_point_range(rclpy_node):
+    node = rclpy_node()
+    node.declare_parameter('margin_warn', 0.1, 'WARN below this margin', range=(0.0, 1.0))
+    d = node._ros.describe_parameter('margin_warn')
+    assert d.description == 'WARN below this margin'
+    assert (d.floating_point_range[0].from_value, d.floating_point_range[0].to_value) == (0.0, 1.0)
+
+
+def test_out_of_range_override_is_refused_at_declaration(rclpy_node):
+    node = rclpy_node('-p', 'geometry.alpha_deg:=95.0')
+    with pytest.raises(ConfigError) as err:
+        node.declare_parameter('geometry.alpha_deg', 30.0, range=(0.0, 90.0), exclusive_low=True,
+                               exclusive_high=True)
+    assert err.value.key == 'geometry.alpha_deg'
+
+
+def test_run_time_out_of_range_set_is_refused_with_a_reason(rclpy_node):
+    from rclpy.parameter import Parameter
+    node = rclpy_node()
+    node.declare_parameter('margin_warn', 0.1, range=(0.0, 1.0))
+    (result,) = node._ros.set_parameters([Parameter('margin_warn', value=1.5)])
+    assert not result.successful and 'margin_warn = 1.5' in result.reason
+    assert node._ros.get_parameter('margin_warn').value == 0.1
+
+
+@pytest.mark.skipif(os.environ.get('RMW_IMPLEMENTATION', 'rmw_cyclonedds_cpp') not in
+                    ('rmw_cyclonedds_cpp', 'rmw_fastrtps_cpp'), reason='needs a DDS rmw')
+def test_simulator_on_rclpy_at_rest_carries_mg_over_two_cos_alpha():
+    params = {'geometry.alpha_deg': 30.0, 'mass_kg': 2.0}
+    with running_simulator(params, domain_id=70, transport='rclpy') as sim:
+        ticks = sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.2)
+    assert ticks[-1].tensions_n['s1'] == pytest.approx(2.0 * 9.81 / (2 * math.cos(math.radians(30))), rel=1e-9)
