@@ -7,8 +7,9 @@
             sim.run_accel(lambda t: (2.0 * t, 0.0, 0.0), until_s=1.0)
             assert sim.last_diagnostics().level == 2
 
-or, with pytest, the ``simulator`` fixture (``pytest -p multistring_sim.testing``, or import it in
-a ``conftest.py``) and ``@pytest.mark.simulator_params({...})`` for its parameters.
+or, with pytest, the ``simulator`` fixture (import ``simulator``, ``simulator_params`` and
+``simulator_domain_id`` from here into a ``conftest.py`` or test module; override the last two
+fixtures to set the parameters and the domain).
 
 How it stays deterministic: the simulator runs with ``use_sim_time``; the harness publishes the
 support samples and ``/clock`` and advances in lock step -- at each step it publishes the input
@@ -348,23 +349,27 @@ def running_simulator(params: Mapping[str, Any] | None = None, **kwargs: Any) ->
         yield sim
 
 
-try:  # the pytest fixture (only when pytest is there)
+try:  # the pytest fixtures (only when pytest is there)
     import pytest
 
-    def pytest_configure(config: Any) -> None:
-        config.addinivalue_line('markers', 'simulator_params(params, domain_id=None): parameters of the '
-                                'simulator fixture')
+    @pytest.fixture
+    def simulator_params() -> dict[str, Any]:
+        """Parameters of the ``simulator`` fixture: override this fixture in your test module."""
+        return {}
 
     @pytest.fixture
-    def simulator(request: Any) -> Iterator[SimulatorProcess]:
-        """A running simulator (sim time, private domain).  Parameters and domain from
-        ``@pytest.mark.simulator_params({...}, domain_id=N)``; the domain defaults to
-        ``MULTISTRING_SIM_TEST_DOMAIN`` or 60."""
-        mark = request.node.get_closest_marker('simulator_params')
-        params = dict(mark.args[0]) if mark and mark.args else {}
-        domain = (mark.kwargs.get('domain_id') if mark else None) or int(
-            os.environ.get('MULTISTRING_SIM_TEST_DOMAIN', '60'))
-        with running_simulator(params, domain_id=domain) as sim:
+    def simulator_domain_id() -> int:
+        """ROS_DOMAIN_ID of the ``simulator`` fixture (``MULTISTRING_SIM_TEST_DOMAIN`` or 60)."""
+        return int(os.environ.get('MULTISTRING_SIM_TEST_DOMAIN', '60'))
+
+    @pytest.fixture
+    def simulator(simulator_params: dict[str, Any], simulator_domain_id: int) -> Iterator[SimulatorProcess]:
+        """A running simulator (sim time, private domain), stopped after the test.
+
+        Use it with ``from multistring_sim.testing import simulator, simulator_params,
+        simulator_domain_id`` in a ``conftest.py`` or test module, and override
+        ``simulator_params`` / ``simulator_domain_id`` there."""
+        with running_simulator(simulator_params, domain_id=simulator_domain_id) as sim:
             yield sim
 except ImportError:  # pragma: no cover
     pass

@@ -1,0 +1,63 @@
+"""multistring_sim.testing: the fixture and context manager users drive the simulator with."""
+
+import math
+
+import pytest
+
+from multistring_sim.errors import ConfigError
+from multistring_sim.ros.simulator_node import SimulatorNode
+from multistring_sim.ros.transport_dds import DdsNode
+from multistring_sim.testing import (  # noqa: F401 - fixtures used by name
+    SimulatorTimeoutError,
+    running_simulator,
+    simulator,
+    simulator_domain_id,
+    simulator_params,
+)
+
+pytestmark = pytest.mark.dds
+
+
+@pytest.fixture
+def simulator_params():  # noqa: F811 - overrides the harness default, as users do
+    return {'geometry.preset': 'four_string', 'geometry.height_m': 2.0, 'geometry.length_front_m': 2.0,
+            'geometry.length_side_m': 1.0, 'mass_kg': 1.0}
+
+
+@pytest.fixture
+def simulator_domain_id():  # noqa: F811
+    return 61
+
+
+def test_fixture_runs_the_simulator_with_the_overridden_parameters(simulator):  # noqa: F811
+    ticks = simulator.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.05)
+    # four strings at rest: 4 T H / l = m g, so T = m g l / (4 H), l = sqrt(H^2 + (Lf/2)^2 + (Ls/2)^2)
+    # (eq. 3.7-3.9 at zero support acceleration)
+    length = math.sqrt(2.0 ** 2 + 1.0 ** 2 + 0.5 ** 2)
+    expected = 1.0 * 9.81 * length / (4.0 * 2.0)
+    assert sorted(ticks[-1].tensions_n) == ['s1', 's2', 's3', 's4']
+    for t in ticks[-1].tensions_n.values():
+        assert t == pytest.approx(expected, rel=1e-9)
+
+
+def test_a_simulator_that_cannot_start_raises_with_its_message():
+    with pytest.raises(SimulatorTimeoutError) as err, running_simulator({'mass_kg': 0.0}, domain_id=62):
+        pass
+    assert 'mass_kg = 0.0' in str(err.value)
+
+
+def test_run_time_parameter_changes_are_validated_and_scenario_keys_are_read_only():
+    node = DdsNode('simulator', domain_id=63, loopback=True)
+    try:
+        app = SimulatorNode(node)
+        with pytest.raises(ConfigError) as err:
+            node.set_parameters({'margin_warn': 2.0})
+        assert err.value.key == 'margin_warn' and '[0, 1]' in err.value.allowed
+        with pytest.raises(ConfigError) as err:
+            node.set_parameters({'mass_kg': 3.0})
+        assert 'read-only' in err.value.allowed
+        node.set_parameters({'margin_warn': 0.2})
+        assert app.config.margin_warn == 0.2
+        assert node.get_parameter('margin_warn') == 0.2
+    finally:
+        node.destroy()
