@@ -1,0 +1,124 @@
+"""The recorder node over Cyclone DDS (loopback): 10 topics at 1 kHz for 10 s, zero loss per topic.
+
+ROS_DOMAIN_ID 91 and 92 are this file's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip('cyclonedds', reason='the DDS transport needs the cyclonedds package')
+
+from rosbags.highlevel import AnyReader  # noqa: E402
+
+from multistring_sim.logs.bag_reader import read_bag  # noqa: E402
+from multistring_sim.logs.samples import CONTRACT_TOPICS, contract_messages  # noqa: E402
+from multistring_sim.ros.node_api import DEFAULT_QOS  # noqa: E402
+from multistring_sim.ros.transport_dds import DdsNode, msg_type  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+T0_NS = 1_700_000_000_000_000_000
+#: the ten high-rate topics of a four-string simulator (markers and /diagnostics come slower)
+LOAD_TOPICS = [t for t in CONTRACT_TOPICS if t not in ('/lars/markers', '/diagnostics')]
+
+pytestmark = [pytest.mark.dds, pytest.mark.slow]
+
+
+def to_dds(obj):
+    """A rosbags message as the DDS transport's message class (same field names)."""
+    if hasattr(obj, '__msgtype__'):
+        fields = {f.name: to_dds(getattr(obj, f.name)) for f in dataclasses.fields(obj)
+                  if f.name != '__msgtype__' and not f.name.isupper()}
+        return msg_type(obj.__msgtype__)(**fields)
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, list):
+        return [to_dds(x) for x in obj]
+    return obj
+
+
+def start_recorder(bag: Path, domain: int, *extra: str) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONPATH=str(REPO), ROS_DOMAIN_ID=str(domain),
+               MULTISTRING_SIM_DDS_LOOPBACK='1')
+    cmd = [sys.executable, '-m', 'multistring_sim.ros.recorder_node', '--transport', 'dds', '--ros-args',
+           '-r', '__ns:=/lars', '-p', f'bag_path:={bag}', '-p', 'string_names:=[s1, s2, s3, s4]', *extra]
+    return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def wait_matched(publishers, proc, timeout_s=60.0):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if all(p.matched_count() >= 1 for p in publishers):
+            return
+        assert proc.poll() is None, proc.communicate()[1]
+        time.sleep(0.05)
+    raise AssertionError('the recorder did not subscribe to every topic in time')
+
+
+def test_recorder_takes_10_topics_at_1khz_for_10s_without_loss(tmp_path):
+    domain, bag = 91, tmp_path / 'load'
+    proc = start_recorder(bag, domain)
+    node = DdsNode('player', '/lars', domain_id=domain, loopback=True)
+    try:
+        pubs = {t: node.create_publisher(CONTRACT_TOPICS[t], t, DEFAULT_QOS) for t in LOAD_TOPICS}
+        msgs = {t: to_dds(m) for t, m in contract_messages(0, T0_NS).items() if t in pubs}
+        Time = msg_type('builtin_interfaces/msg/Time')
+        wait_matched(list(pubs.values()), proc)
+        cycles, period_s = 10_000, 1e-3
+        start = time.monotonic()
+        for k in range(cycles):
+            due = start + k * period_s
+            delay = due - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            sec, nsec = divmod(T0_NS + k * 1_000_000, 1_000_000_000)
+            for topic, pub in pubs.items():
+                msg = msgs[topic]
+                if hasattr(msg, 'header'):
+                    msg.header.stamp = Time(sec=sec, nanosec=nsec)
+                else:
+                    msg.data = float(k)  # std_msgs/Float64: the cycle number
+                pub.publish(msg)
+        elapsed_s = time.monotonic() - start
+        time.sleep(3.0)  # let the recorder take what is in flight
+    finally:
+        node.destroy()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    print(f'published {cycles} cycles of {len(pubs)} topics in {elapsed_s:.2f} s '
+          f'({cycles / elapsed_s:.0f} Hz)')
+    assert elapsed_s < 11.0  # the load really was 1 kHz (10 s, catch-up allowed)
+
+    records = read_bag(bag)
+    expected = set(range(cycles))
+    for topic in LOAD_TOPICS:
+        mine = [r for r in records if r.topic == topic]
+        if topic.endswith('stability/margin'):
+            seen = [int(r.message.data) for r in mine]
+        else:
+            seen = [(r.publish_time_ns - T0_NS) // 1_000_000 for r in mine]
+            assert all(r.publish_time_ns == T0_NS + k * 1_000_000 for r, k in zip(mine, seen, strict=True))
+        lost = len(expected - set(seen))
+        assert (len(mine), lost, len(set(seen))) == (cycles, 0, cycles), topic
+    with AnyReader([bag]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    assert {t: counts[t] for t in LOAD_TOPICS} == {t: cycles for t in LOAD_TOPICS}
+    assert counts['/diagnostics'] == 0 and counts['/lars/markers'] == 0  # declared, nothing sent
+
+
+def test_recorder_refuses_a_bad_topic_entry_with_exit_code_2(tmp_path):
+    proc = start_recorder(tmp_path / 'bad', 92, '-p', 'extra_topics:=[odd:no_pkg/msg/Nothing]')
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 2
+    assert 'extra_topics' in err and 'no_pkg/msg/Nothing' in err
+    assert not (tmp_path / 'bad').exists()
