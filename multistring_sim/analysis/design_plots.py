@@ -306,3 +306,40 @@ def period_figure(rows: Sequence[dict[str, float]], out_dir: Path,
         plt.close(fig)
         paths.insert(1, png2)
     return paths
+
+
+def convergence_figure(core: Any, rows: Sequence[Any], runs: Sequence[Any], out_dir: Path) -> list[Path]:
+    """Load x(t) by forward Euler at each dt against the core, and error against dt (Figs 105-106)."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    table = [(r.dt_s, r.max_position_error_m, r.jumps_found, r.jumps_in_core, r.skipped_jumps, r.extra_jumps,
+              max((abs(v) for v in r.jump_start_errors_s), default=0.0),
+              max((abs(v) for v in r.jump_end_errors_s), default=0.0)) for r in rows]
+    csv_path = _write_csv(out_dir / 'convergence.csv',
+                          ['dt_s', 'max_position_error_m', 'jumps_found', 'jumps_in_core', 'skipped_jumps',
+                           'extra_jumps', 'max_jump_start_error_s', 'max_jump_end_error_s'], table)
+    plt = _pyplot()
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.8))
+    ax1.plot(core.t_s, core.x_m, 'k-', lw=2.5, label='event-driven core')
+    for run in runs:
+        ax1.plot(run.t_s, run.x_m, lw=1, label=f'forward Euler dt = {run.dt_s:g} s')
+    for a, b in core.jumps:
+        ax1.axvspan(a, b if math.isfinite(b) else core.t_s[-1], color='orange', alpha=0.25)
+    ax1.set_xlabel('t (s)')
+    ax1.set_ylabel('load x in the support frame (m)')
+    ax1.set_title('sudden stop: shaded = free flight (core)', fontsize=9)
+    ax1.legend(fontsize=7)
+    dts = [r.dt_s for r in rows]
+    ax2.loglog(dts, [max(r.max_position_error_m, 1e-16) for r in rows], 'o-', label='max position error (m)')
+    ax2.loglog(dts, [max(r.max_position_error_m, 1e-16) * 0 + rows[0].max_position_error_m * d / dts[0]
+                     for r, d in zip(rows, dts, strict=True)], 'k:', label='first order')
+    for r in rows:
+        if r.skipped_jumps or r.extra_jumps:
+            ax2.annotate(f'{r.skipped_jumps} skipped, {r.extra_jumps} spurious', (r.dt_s, r.max_position_error_m),
+                         fontsize=7, xytext=(-100, -15), textcoords='offset points')
+    ax2.set_xlabel('dt (s)')
+    ax2.set_ylabel('error against the core')
+    ax2.legend(fontsize=7)
+    png = out_dir / 'convergence.png'
+    fig.savefig(png, dpi=110, bbox_inches='tight')
+    plt.close(fig)
+    return [png, csv_path]

@@ -101,6 +101,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument('--plots', type=Path, metavar='DIR', help='write periods.png/.csv')
     p.set_defaults(func=periods_command)
 
+    v = sub.add_parser('convergence', help="the thesis's forward Euler at growing dt vs the core (Figs 105-106)",
+                       description='Driven V (alpha 10 deg, drop 1 m, 1 kg, r = 0) under a sudden stop that '
+                                   'makes it jump; forward Euler (the thesis\'s Program_3 scheme) at dt = '
+                                   '0.001 ... 0.05 s against the event-driven core.')
+    v.add_argument('--t-end', type=float, default=5.0, metavar='S')
+    v.add_argument('--json', action='store_true')
+    v.add_argument('--plots', type=Path, metavar='DIR', help='write convergence.png/.csv')
+    v.set_defaults(func=convergence_command)
+
 
 def alpha_command(args: argparse.Namespace) -> int:
     d = ds.optimal_alpha(args.xdd_max, args.ydd_min, args.ydd_max, mass_kg=args.mass_kg,
@@ -222,6 +231,34 @@ def periods_command(args: argparse.Namespace) -> int:
                   f'{r["eq2_43_max_tension_n"]:9.5f} {r["simulated_min_tension_n"]:9.5f} '
                   f'{r["eq2_43_min_tension_n"]:9.5f} {r["simulated_max_horizontal_m"]:8.5f} '
                   f'{r["simulated_max_rise_m"]:8.5f}')
+    for x in files:
+        print(f'wrote {x}')
+    return 0
+
+
+def convergence_command(args: argparse.Namespace) -> int:
+    from ..analysis.convergence import convergence_study
+    if not (math.isfinite(args.t_end) and args.t_end > 1.0):
+        raise ConfigError('--t-end', args.t_end, 'a duration > 1 s (the stop happens at 0.8 s)')
+    runs: list[Any] = []
+    core, rows = convergence_study(t_end_s=args.t_end, runs_out=runs)
+    files: list[str] = []
+    if args.plots is not None:
+        from ..analysis import design_plots as dp
+        files = [str(x) for x in dp.convergence_figure(core, rows, runs, args.plots)]
+    if args.json:
+        _print_json({'core_jumps_s': [list(j) for j in core.jumps], 'rows': [r.as_dict() for r in rows],
+                     'files': files})
+        return 0
+    print('core jumps (start, end) s: ' + ', '.join(f'({a:.6f}, {b:.6f})' for a, b in core.jumps))
+    print(f'{"dt s":>7} {"max pos err m":>14} {"jumps":>6} {"skipped":>8} {"spurious":>9} '
+          f'{"start err s":>12} {"end err s":>10}')
+    for r in rows:
+        se = max((abs(x) for x in r.jump_start_errors_s), default=float('nan'))
+        ee = max((abs(x) for x in r.jump_end_errors_s), default=float('nan'))
+        fmt = (lambda v: f'{v:.4f}' if math.isfinite(v) else '-')  # noqa: E731
+        print(f'{r.dt_s:7.3f} {r.max_position_error_m:14.4f} {r.jumps_found:6d} {r.skipped_jumps:8d} '
+              f'{r.extra_jumps:9d} {fmt(se):>12} {fmt(ee):>10}')
     for x in files:
         print(f'wrote {x}')
     return 0
