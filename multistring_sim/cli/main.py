@@ -18,6 +18,7 @@ from ..errors import MultistringError
 COMMAND_MODULES = (
     'simulate_cmd',
     'bag_cmd',
+    'design_cmd',
 )
 
 
