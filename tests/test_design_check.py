@@ -159,3 +159,29 @@ def test_custom_single_string_check() -> None:
     assert res.balanced_everywhere and res.ok
     assert res.strings[0].max_tension_n == pytest.approx(5.0 * (G + 2.0), rel=1e-14)
     assert res.worst_margin == pytest.approx((G - 1.0) / G, rel=1e-14)
+
+
+def _main_or_skip():  # type: ignore[no-untyped-def]
+    import importlib
+
+    from multistring_sim.cli import main as cli_main
+    for name in cli_main.COMMAND_MODULES:
+        try:
+            importlib.import_module(f'multistring_sim.cli.{name}')
+        except ModuleNotFoundError as exc:
+            pytest.skip(f'CLI module {name} is not in the tree yet ({exc})')
+    return cli_main.main
+
+
+def test_main_design_infeasible_exits_2_with_the_constraint(capsys: pytest.CaptureFixture[str]) -> None:
+    main = _main_or_skip()
+    assert main(['design', 'alpha', '--xdd-max', '9.81', '--ydd-min', '-2.943', '--ydd-max', '6.867',
+                 '--alpha-max-deg', '50']) == 2
+    err = capsys.readouterr().err
+    assert 'stability' in err and 'by 5.0080 deg' in err and 'Traceback' not in err
+
+
+def test_main_design_alpha_runs(capsys: pytest.CaptureFixture[str]) -> None:
+    main = _main_or_skip()
+    assert main(['design', 'alpha', '--xdd-max', '9.81', '--ydd-min', '9.81', '--ydd-max', '9.81', '--json']) == 0
+    assert round(json.loads(capsys.readouterr().out)['alpha_deg'], 2) == 38.44
