@@ -185,3 +185,18 @@ def test_main_design_alpha_runs(capsys: pytest.CaptureFixture[str]) -> None:
     main = _main_or_skip()
     assert main(['design', 'alpha', '--xdd-max', '9.81', '--ydd-min', '9.81', '--ydd-max', '9.81', '--json']) == 0
     assert round(json.loads(capsys.readouterr().out)['alpha_deg'], 2) == 38.44
+
+
+def test_cli_margin_map_equals_eq_2_63_everywhere(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import csv
+    assert run(['design', 'margin-map', '--alpha-deg', '30', '--plots', str(tmp_path), '--json']) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out['xdd_lim_at_ydd_0_mps2'] == pytest.approx(G * math.tan(math.radians(30.0)), rel=1e-15)
+    rows = list(csv.DictReader((tmp_path / 'margin_map_v_alpha30.csv').open()))
+    assert len(rows) == 81 * 81
+    t = math.tan(math.radians(30.0))
+    for r in rows:
+        x, z, m = float(r['xdd_mps2']), float(r['zdd_mps2']), float(r['margin'])
+        # margin = (g - (|X''|/tan(alpha) - Y'')) / g: negative exactly where eq. (2.63) holds
+        assert m == pytest.approx(1 + z / G - abs(x) / (G * t), abs=1e-12)
+    assert (tmp_path / 'margin_map_v_alpha30.png').stat().st_size > 10_000

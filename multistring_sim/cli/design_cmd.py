@@ -101,6 +101,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument('--plots', type=Path, metavar='DIR', help='write periods.png/.csv')
     p.set_defaults(func=periods_command)
 
+    mm = sub.add_parser('margin-map', help="the V's quasi-static margin over (X'', Y'') (Figs 87-92)",
+                        description="Margin of a V of angle ALPHA over |X''| <= XDD_SPAN, Y'' in [YDD_MIN, "
+                                    "YDD_MAX] (thesis axes), with eq. 2.63's boundary and the DNV 0.1 contour.")
+    mm.add_argument('--alpha-deg', type=float, required=True)
+    mm.add_argument('--xdd-span', type=float, default=ds.G, metavar='M')
+    mm.add_argument('--ydd-min', type=float, default=-ds.G, metavar='M')
+    mm.add_argument('--ydd-max', type=float, default=ds.G, metavar='M')
+    mm.add_argument('--gravity', type=float, default=ds.G, metavar='M')
+    mm.add_argument('--plots', type=Path, metavar='DIR', required=True, help='write margin_map_v_alpha*.png/.csv')
+    mm.add_argument('--json', action='store_true')
+    mm.set_defaults(func=margin_map_command)
+
     v = sub.add_parser('convergence', help="the thesis's forward Euler at growing dt vs the core (Figs 105-106)",
                        description='Driven V (alpha 10 deg, drop 1 m, 1 kg, r = 0) under a sudden stop that '
                                    'makes it jump; forward Euler (the thesis\'s Program_3 scheme) at dt = '
@@ -259,6 +271,35 @@ def convergence_command(args: argparse.Namespace) -> int:
         fmt = (lambda v: f'{v:.4f}' if math.isfinite(v) else '-')  # noqa: E731
         print(f'{r.dt_s:7.3f} {r.max_position_error_m:14.4f} {r.jumps_found:6d} {r.skipped_jumps:8d} '
               f'{r.extra_jumps:9d} {fmt(se):>12} {fmt(ee):>10}')
+    for x in files:
+        print(f'wrote {x}')
+    return 0
+
+
+def margin_map_command(args: argparse.Namespace) -> int:
+    from ..analysis import closed_forms as cf
+    from ..analysis import design_plots as dp
+    from ..physics.geometry import two_string
+    two_string(args.alpha_deg, 1.0)  # validates the angle (ConfigError names it)
+    for key, v in (('--xdd-span', args.xdd_span), ('--ydd-min', args.ydd_min), ('--ydd-max', args.ydd_max)):
+        if not math.isfinite(v):
+            raise ConfigError(key, v, 'a finite acceleration in m/s^2')
+    if not (args.xdd_span > 0 and args.ydd_min < args.ydd_max):
+        raise ConfigError('--xdd-span/--ydd-min/--ydd-max', (args.xdd_span, args.ydd_min, args.ydd_max),
+                          'a span > 0 and ydd_min < ydd_max')
+    files = [str(x) for x in dp.margin_map_v(args.alpha_deg, args.plots, xdd_max_mps2=args.xdd_span,
+                                             zdd_min_mps2=args.ydd_min, zdd_max_mps2=args.ydd_max,
+                                             g=args.gravity)]
+    a = math.radians(args.alpha_deg)
+    # eq. (2.64) at Y'' = 0 and Y'' = ydd_min (when the load is not lifted there)
+    lim0 = cf.stability_limit_xdd_mps2(a, 0.0, args.gravity)
+    out = {'alpha_deg': args.alpha_deg, 'xdd_lim_at_ydd_0_mps2': lim0, 'files': files}
+    if args.gravity + args.ydd_min > 0:
+        out['xdd_lim_at_ydd_min_mps2'] = cf.stability_limit_xdd_mps2(a, args.ydd_min, args.gravity)
+    if args.json:
+        _print_json(out)
+        return 0
+    print(f"alpha {args.alpha_deg:g} deg: X''_lim = (g + Y'') tan(alpha) = {lim0:.6g} m/s^2 at Y'' = 0")
     for x in files:
         print(f'wrote {x}')
     return 0
