@@ -248,6 +248,10 @@ def periods_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def _fmt(v: float) -> str:
+    return f'{v:.4f}' if math.isfinite(v) else '-'
+
+
 def convergence_command(args: argparse.Namespace) -> int:
     from ..analysis.convergence import convergence_study
     if not (math.isfinite(args.t_end) and args.t_end > 1.0):
@@ -268,9 +272,8 @@ def convergence_command(args: argparse.Namespace) -> int:
     for r in rows:
         se = max((abs(x) for x in r.jump_start_errors_s), default=float('nan'))
         ee = max((abs(x) for x in r.jump_end_errors_s), default=float('nan'))
-        fmt = (lambda v: f'{v:.4f}' if math.isfinite(v) else '-')  # noqa: E731
         print(f'{r.dt_s:7.3f} {r.max_position_error_m:14.4f} {r.jumps_found:6d} {r.skipped_jumps:8d} '
-              f'{r.extra_jumps:9d} {fmt(se):>12} {fmt(ee):>10}')
+              f'{r.extra_jumps:9d} {_fmt(se):>12} {_fmt(ee):>10}')
     for x in files:
         print(f'wrote {x}')
     return 0
