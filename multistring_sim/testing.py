@@ -110,8 +110,9 @@ class SimulatorProcess:
     def __init__(self, params: Mapping[str, Any] | None = None, *, domain_id: int = 60,
                  namespace: str = '/', params_file: str | None = None, transport: str = 'dds',
                  start_timeout_s: float = 30.0, step_timeout_s: float = 10.0,
-                 extra_ros_args: Sequence[str] = ()) -> None:
+                 extra_ros_args: Sequence[str] = (), use_sim_time: bool = True) -> None:
         self.params = dict(params or {})
+        self.use_sim_time = use_sim_time
         self.domain_id = domain_id
         self.namespace = namespace
         self.params_file = params_file
@@ -134,7 +135,7 @@ class SimulatorProcess:
                '--ros-args']
         if self.params_file:
             cmd += ['--params-file', self.params_file]
-        cmd += ['-p', 'use_sim_time:=true']
+        cmd += ['-p', f'use_sim_time:={"true" if self.use_sim_time else "false"}']
         for k, v in self.params.items():
             cmd += ['-p', f'{k}:={_yaml_value(v)}']
         if self.namespace != '/':
@@ -149,6 +150,14 @@ class SimulatorProcess:
                     PYTHONPATH=root + os.pathsep + os.environ.get('PYTHONPATH', ''))
 
     def start(self) -> SimulatorProcess:
+        """Start the process and wait until it matches the harness; on failure nothing is left running."""
+        try:
+            return self._start()
+        except BaseException:
+            self.stop()
+            raise
+
+    def _start(self) -> SimulatorProcess:
         from .ros.transport_dds import DdsNode
         self._node = DdsNode('sim_test_harness', self.namespace, domain_id=self.domain_id, loopback=True)
         n = self._node
@@ -177,8 +186,8 @@ class SimulatorProcess:
         return self
 
     def _matched(self) -> bool:
-        if self.pub_accel.matched_count() < 1 or self.pub_imu.matched_count() < 1 or \
-                self.pub_clock.matched_count() < 1:
+        if self.pub_accel.matched_count() < 1 or self.pub_imu.matched_count() < 1 or (
+                self.use_sim_time and self.pub_clock.matched_count() < 1):
             return False
         return all(len(s.reader.get_matched_publications()) >= 1 for s in self._subs)
 
@@ -210,11 +219,7 @@ class SimulatorProcess:
         return ''
 
     def __enter__(self) -> SimulatorProcess:
-        try:
-            return self.start()
-        except BaseException:
-            self.stop()
-            raise
+        return self.start()
 
     def __exit__(self, *exc: object) -> None:
         self.stop()

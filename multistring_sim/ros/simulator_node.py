@@ -107,6 +107,8 @@ NODE_PARAMETERS: tuple[tuple[str, Any, str, dict[str, Any]], ...] = (
     ('physics_rate_hz', 1000.0, 'Largest integrator step is 1 / physics_rate_hz (events are exact), Hz.',
      {'range': (1.0, 1.0e6)}),
     ('publish_rate_hz', 100.0, 'Output rate (node clock), Hz.', {'range': (0.1, 10000.0)}),
+    ('markers_rate_hz', 10.0, 'Rate of the markers (RViz / Foxglove), Hz; at most publish_rate_hz.',
+     {'range': (0.0, 10000.0), 'exclusive_low': True}),
     ('frame_id', 'support', 'Support frame: outputs are expressed in it, inputs must be.', {}),
     ('input_frame_id', '', "Expected header.frame_id of the inputs ('' = frame_id).", {}),
     ('input', 'accel', 'Which input drives the support: support/accel or support/imu.',
@@ -135,6 +137,7 @@ class SimulatorConfig:
     settings: IntegratorSettings
     physics_rate_hz: float
     publish_rate_hz: float
+    markers_rate_hz: float
     frame_id: str
     input_frame_id: str
     input: str
@@ -150,6 +153,11 @@ class SimulatorConfig:
                               f'a rate <= physics_rate_hz ({self.physics_rate_hz:g} Hz)')
         if not self.frame_id:
             raise ConfigError('frame_id', self.frame_id, 'a non-empty frame name')
+
+    @property
+    def markers_every(self) -> int:
+        """Markers go out every this many publish ticks."""
+        return max(1, round(self.publish_rate_hz / self.markers_rate_hz))
 
     @property
     def publish_period_ns(self) -> int:
@@ -230,7 +238,8 @@ def config_from_parameters(p: dict[str, Any], given: set[str]) -> SimulatorConfi
     settings = dataclasses.replace(cfg.settings, max_step_s=min(cfg.settings.max_step_s, 1.0 / p['physics_rate_hz']))
     return SimulatorConfig(
         scenario=cfg.scenario, settings=settings, physics_rate_hz=p['physics_rate_hz'],
-        publish_rate_hz=p['publish_rate_hz'], frame_id=p['frame_id'], input_frame_id=p['input_frame_id'],
+        publish_rate_hz=p['publish_rate_hz'], markers_rate_hz=p['markers_rate_hz'], frame_id=p['frame_id'],
+        input_frame_id=p['input_frame_id'],
         input=p['input'], margin_warn=p['margin_warn'], swl_n=p['swl_n'], input_timeout_s=p['input_timeout_s'],
         rest_tolerance_m=p['rest_tolerance_m'], rest_speed_mps=p['rest_speed_mps'])
 
@@ -468,7 +477,8 @@ class SimulatorNode:
         self._peak_prev = peaks
         self._publish_state(stamp, snap)
         self.pub_margin.publish(self.M['Float64'](data=float(margin)))
-        self._publish_markers(stamp, snap)
+        if self._tick_count % c.markers_every == 0:
+            self._publish_markers(stamp, snap)
         self._publish_diagnostics(stamp, snap, margin, stale, peaks, peak_over, now)
 
     def _header(self, stamp: Any) -> Any:

@@ -1,0 +1,116 @@
+"""Simulator node over DDS on loopback: input->output latency, CPU share, highest sustained rate.
+
+    PYTHONPATH=. python bench/bench_node_latency.py [--seconds 8] [--domain 75]
+
+* Latency: support/accel at 100 Hz in (stamped with the wall clock at send), the node on the
+  system clock (no sim time).  For each input, the first mass/pose whose stamp is at or after the
+  input's stamp is the first output that can reflect it (the node stamps outputs with its clock at
+  the tick); latency = that pose's arrival time - the input's send time.  p50 / p99 / max.
+* CPU share: the node process's utime + stime (from /proc) over the run / wall time, in % of one core.
+* Sustained rate: poses received per wall second vs the publish_rate_hz asked for.
+
+The machine is shared (2 cores, several engineers): figures are noisy; run it twice.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import statistics
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from multistring_sim.ros.node_api import stamp_ns  # noqa: E402
+from multistring_sim.testing import SimulatorProcess  # noqa: E402
+
+G = 9.81
+CLK_TCK = os.sysconf('SC_CLK_TCK')
+
+
+def cpu_s(pid: int) -> float:
+    with open(f'/proc/{pid}/stat') as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / CLK_TCK
+
+
+def run_case(label: str, publish_hz: float, sway_f: float, seconds: float, domain: int) -> dict[str, float]:
+    params = {'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'physics_rate_hz': 1000.0,
+              'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0, 'swl_n': 1e6}
+    sim = SimulatorProcess(params, domain_id=domain, use_sim_time=False)
+    sim.start()  # leaves nothing running if it fails
+    try:
+        node = sim._node
+        arrivals: list[tuple[int, int]] = []  # (pose stamp ns, arrival wall ns)
+        sim._subs[0].callback = lambda m: arrivals.append((stamp_ns(m.header.stamp), time.time_ns()))
+        amp = sway_f * G * math.tan(math.radians(30.0))
+        sent: list[int] = []
+        period_ns = 10_000_000
+        t_start = time.time_ns()
+        pid = sim.proc.pid
+        cpu0, wall0 = None, None
+        k = 0
+        while True:
+            now = time.time_ns()
+            if now - t_start > seconds * 1e9:
+                break
+            if now >= t_start + k * period_ns:
+                t_s = (now - t_start) * 1e-9
+                sim.publish_accel(now * 1e-9, (amp * math.sin(2 * math.pi * 0.5 * t_s), 0.0, 0.0))
+                sent.append(now)
+                k += 1
+                if k == 100:  # measure CPU after a 1 s warm-up
+                    cpu0, wall0 = cpu_s(pid), time.monotonic()
+                    n_arr0 = len(arrivals)
+            node._spin_once(max(0.0, (t_start + k * period_ns - time.time_ns()) * 1e-9))
+        cpu1, wall1 = cpu_s(pid), time.monotonic()
+        n_arr1 = len(arrivals)
+    finally:
+        sim.stop()
+    lat = []
+    j = 0
+    arrivals.sort()
+    for s in sent[100:]:
+        while j < len(arrivals) and arrivals[j][0] < s:
+            j += 1
+        if j < len(arrivals):
+            lat.append((arrivals[j][1] - s) * 1e-6)
+    lat.sort()
+    out = {
+        'p50_ms': statistics.median(lat) if lat else math.nan,
+        'p99_ms': lat[int(0.99 * (len(lat) - 1))] if lat else math.nan,
+        'max_ms': lat[-1] if lat else math.nan,
+        'cpu_pct': 100.0 * (cpu1 - cpu0) / (wall1 - wall0),
+        'rate_hz': (n_arr1 - n_arr0) / (wall1 - wall0),
+        'inputs': len(sent),
+    }
+    print(f'{label:34s} publish {publish_hz:6.0f} Hz: latency p50 {out["p50_ms"]:6.2f} ms  p99 {out["p99_ms"]:6.2f} ms'
+          f'  max {out["max_ms"]:6.2f} ms | node CPU {out["cpu_pct"]:5.1f} % of a core | poses '
+          f'{out["rate_hz"]:7.1f}/s', flush=True)
+    return out
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--seconds', type=float, default=8.0)
+    ap.add_argument('--domain', type=int, default=75)
+    ap.add_argument('--rates', default='100,1000', help='publish rates for the latency/CPU cases')
+    ap.add_argument('--sustain', default='2000,5000', help='further publish rates to probe')
+    a = ap.parse_args()
+    print(f'simulator node, 1 kHz physics, support/accel at 100 Hz over Cyclone DDS loopback, {a.seconds:g} s each')
+    for sway, label in ((0.5, 'sway below the limit (rest)'), (1.3, 'sway above the limit (swinging)')):
+        for rate in [float(r) for r in a.rates.split(',')]:
+            run_case(label, rate, sway, a.seconds, a.domain)
+    best = None
+    for rate in [float(r) for r in a.sustain.split(',') if r]:
+        r = run_case('sustain probe (swinging)', rate, 1.3, a.seconds, a.domain)
+        if r['rate_hz'] >= 0.95 * rate:
+            best = rate
+    print(f'highest probed publish rate sustained (>= 95 % of asked): {best if best else "below the probes"}')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
