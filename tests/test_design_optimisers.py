@@ -122,3 +122,20 @@ def test_four_string_bounds_too_narrow_name_the_shortfall() -> None:
 def test_four_string_refuses_a_lifted_load() -> None:
     with pytest.raises(DesignInfeasibleError, match="g \\+ Y''_min"):
         optimal_four_string(1.0, 1.0, 1.0, -2 * G, 0.0)
+
+
+def test_four_string_asymmetric_envelope_matches_the_lagrange_optimum() -> None:
+    # With the all-taut constraint binding, 2 X''/Ls + 2 Z''/Lf = (g + Y''min)/H =: c, and
+    # eq. (3.9)'s T_max = (m/4) sqrt(H^2 + (Lf^2 + Ls^2)/4) ((g + Y''max)/H + c): least where
+    # Lf^2 + Ls^2 is, i.e. Ls = k X''^(1/3), Lf = k Z''^(1/3), k = 2 (X''^(2/3) + Z''^(2/3)) / c.
+    H, X, Z, ymin, ymax = 1.5, G / 3, G / 8, -G / 4, G / 5
+    c = (G + ymin) / H
+    k = 2 * (X ** (2 / 3) + Z ** (2 / 3)) / c
+    ls, lf = k * X ** (1 / 3), k * Z ** (1 / 3)
+    t = 0.25 * math.sqrt(H * H + (lf * lf + ls * ls) / 4) * ((G + ymax) / H + c)
+    d = optimal_four_string(H, X, Z, ymin, ymax)
+    assert d.stability_binds
+    assert d.length_side_m == pytest.approx(ls, abs=1e-5)
+    assert d.length_front_m == pytest.approx(lf, abs=1e-5)
+    assert d.tension_n == pytest.approx(t, rel=1e-10)
+    assert d.worst_margin >= 0.0

@@ -238,6 +238,15 @@ def optimal_four_string(height_m: float, xdd_max_mps2: float, lateral_max_mps2: 
     SLSQP (min t s.t. T_i(vertex) <= t, margin_i(vertex) >= min_margin), from a grid's best
     feasible point; a final radial step to the feasible side makes the constraints hold exactly
     (the margins rise with both spreads).
+
+    The thesis's example (H = 1 m, |X''|, |Z''|, Y''max = g/3, Y''min = -g/3) lands at
+    L_front = L_side = 2 m, T = (sqrt(3)/2) m g, as the thesis found.  Why: by eq. (3.9) the
+    worst string at (X''max, Z''max, Y''min) stays taut only if 2 X''/L_side + 2 Z''/L_front <=
+    (g + Y''min)/H, i.e. 1/L_side + 1/L_front <= 1.  The tension alone would be least at
+    L_front = L_side = 2^(1/3) = 1.26 m (there a string goes slack, margin -0.39), so the
+    constraint binds; on it the objective is (m g / 2) sqrt(1 + (L_front^2 + L_side^2)/4),
+    least where L_front^2 + L_side^2 is -- the symmetric point, 2 m each.  In general the optimum
+    on the boundary is L_side : L_front = X''^(1/3) : Z''^(1/3).
     """
     H = _num('height_m', height_m, positive=True)
     x = abs(_num('xdd_max_mps2', xdd_max_mps2))
