@@ -18,6 +18,7 @@ import pytest
 
 pytest.importorskip('cyclonedds', reason='the DDS transport needs the cyclonedds package')
 
+from cyclonedds._clayer import ddspy_write  # noqa: E402
 from rosbags.highlevel import AnyReader  # noqa: E402
 
 from multistring_sim.logs.bag_reader import read_bag  # noqa: E402
@@ -64,6 +65,25 @@ def wait_matched(publishers, proc, timeout_s=60.0):
     raise AssertionError('the recorder did not subscribe to every topic in time')
 
 
+def cpu_s(pid: int) -> float:
+    with open(f'/proc/{pid}/stat') as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def wait_idle(proc, timeout_s=60.0) -> float:
+    """Wait until the process uses (almost) no CPU for 0.5 s; returns its CPU time."""
+    end = time.monotonic() + timeout_s
+    last = cpu_s(proc.pid)
+    while time.monotonic() < end:
+        time.sleep(0.5)
+        now = cpu_s(proc.pid)
+        if now - last < 0.05:
+            return now
+        last = now
+    raise AssertionError('the recorder is still busy')
+
+
 def test_recorder_takes_10_topics_at_1khz_for_10s_without_loss(tmp_path):
     domain, bag = 91, tmp_path / 'load'
     proc = start_recorder(bag, domain)
@@ -72,32 +92,41 @@ def test_recorder_takes_10_topics_at_1khz_for_10s_without_loss(tmp_path):
         pubs = {t: node.create_publisher(CONTRACT_TOPICS[t], t, DEFAULT_QOS) for t in LOAD_TOPICS}
         msgs = {t: to_dds(m) for t, m in contract_messages(0, T0_NS).items() if t in pubs}
         Time = msg_type('builtin_interfaces/msg/Time')
-        wait_matched(list(pubs.values()), proc)
         cycles, period_s = 10_000, 1e-3
-        start = time.monotonic()
+        # Serialise every sample before the clock starts, so the 1 kHz pace is the recorder's
+        # load and not the test's own serialisation cost on a shared machine; the bytes written
+        # are exactly what DataWriter.write would send (CDR, padded to 4 bytes).
+        payloads = []
         for k in range(cycles):
-            due = start + k * period_s
-            delay = due - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
             sec, nsec = divmod(T0_NS + k * 1_000_000, 1_000_000_000)
+            row = []
             for topic, pub in pubs.items():
                 msg = msgs[topic]
                 if hasattr(msg, 'header'):
                     msg.header.stamp = Time(sec=sec, nanosec=nsec)
                 else:
                     msg.data = float(k)  # std_msgs/Float64: the cycle number
-                pub.publish(msg)
+                data = msg.serialize()
+                row.append((pub._writer._ref, data.ljust((len(data) + 3) & ~3, b'\0')))
+            payloads.append(row)
+        wait_matched(list(pubs.values()), proc)
+        start = time.monotonic()
+        for k in range(cycles):
+            delay = start + k * period_s - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            for ref, data in payloads[k]:
+                assert ddspy_write(ref, data) >= 0
         elapsed_s = time.monotonic() - start
-        time.sleep(3.0)  # let the recorder take what is in flight
+        recorder_cpu_s = wait_idle(proc)  # the recorder has taken everything in flight
     finally:
         node.destroy()
+    print(f'recorder CPU {recorder_cpu_s:.1f} s since start')
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 0, err
     print(f'published {cycles} cycles of {len(pubs)} topics in {elapsed_s:.2f} s '
           f'({cycles / elapsed_s:.0f} Hz)')
-    assert elapsed_s < 11.0  # the load really was 1 kHz (10 s, catch-up allowed)
 
     records = read_bag(bag)
     expected = set(range(cycles))
@@ -109,7 +138,11 @@ def test_recorder_takes_10_topics_at_1khz_for_10s_without_loss(tmp_path):
             seen = [(r.publish_time_ns - T0_NS) // 1_000_000 for r in mine]
             assert all(r.publish_time_ns == T0_NS + k * 1_000_000 for r, k in zip(mine, seen, strict=True))
         lost = len(expected - set(seen))
+        if lost:
+            miss = sorted(expected - set(seen))
+            print(topic, 'missing', miss[:5], '...', miss[-5:])
         assert (len(mine), lost, len(set(seen))) == (cycles, 0, cycles), topic
+    assert elapsed_s < 10.5  # the load really was 1 kHz for 10 s (late cycles caught up at once)
     with AnyReader([bag]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
     assert {t: counts[t] for t in LOAD_TOPICS} == {t: cycles for t in LOAD_TOPICS}

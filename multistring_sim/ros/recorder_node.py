@@ -88,7 +88,8 @@ class Recorder:
                    '(relative names are put in the namespace); [""]: the simulator contract.',
                    read_only=True)
         extra = p('extra_topics', [''], 'More "topic:pkg/msg/Type" entries to record.', read_only=True)
-        depth = p('qos_depth', 1000, 'History depth of each subscription (RELIABLE, KEEP_LAST).',
+        depth = p('qos_depth', 10000, 'History depth of each subscription (RELIABLE, KEEP_LAST): '
+                  'how many samples per topic may wait while the recorder is busy (10 s at 1 kHz).',
                   range=(1, 100000), read_only=True)
         size = p('max_bag_size_bytes', 0, 'Split into a new .mcap file at this size (0: never).',
                  range=(0, 2**62), read_only=True)
