@@ -223,3 +223,11 @@ def test_bad_angles_are_config_errors() -> None:
             cf.piecewise_linear_period_s(a, 0.1, 1.0)
     with pytest.raises(ConfigError, match='amplitude_rad'):
         cf.scpa_omega_rps(0.1, 0.0, 1.0)
+
+
+@pytest.mark.parametrize('amp', THETA0S)
+def test_alpha_of_largest_peak_tension_maximises_eq_2_43(amp: float) -> None:
+    res = minimize_scalar(lambda a: -cf.swing_tension_extremes_n(1.0, a, amp)[0],
+                          bounds=(1e-4, math.pi / 2 - amp - 1e-4), method='bounded', options={'xatol': 1e-12})
+    # quadratic maximum: 1e-12 in alpha resolves it to ~1e-8
+    assert cf.alpha_of_largest_swing_tension_rad(amp) == pytest.approx(res.x, abs=1e-7)

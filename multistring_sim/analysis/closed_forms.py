@@ -279,3 +279,13 @@ def unconstrained_optimal_alpha_rad(xdd_max_mps2: float, zdd_max_mps2: float, g_
         raise DesignInfeasibleError(f'g + Y\'\'_max = {v:.6g} m/s^2 <= 0: the load is lifted off its strings')
     x = abs(_finite('xdd_max_mps2', xdd_max_mps2))
     return math.atan((x / v) ** (1.0 / 3.0))
+
+
+def alpha_of_largest_swing_tension_rad(amplitude_rad: float) -> float:
+    """The alpha at which a free swing of amplitude A has its largest peak tension (thesis Fig. 39).
+
+    Peak (eq. 2.43 at theta = 0): m g (3 cos(alpha) - 2 cos(alpha + A)); its alpha-derivative
+    -3 sin(alpha) + 2 sin(alpha + A) vanishes at tan(alpha) = 2 sin(A) / (3 - 2 cos(A)).
+    """
+    amp = _positive('amplitude_rad', amplitude_rad)
+    return math.atan2(2.0 * math.sin(amp), 3.0 - 2.0 * math.cos(amp))
