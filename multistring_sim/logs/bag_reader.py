@@ -391,8 +391,9 @@ class BagReader:
             self.scans.append(scanner.scan)
             channels: dict[int, tuple[str, str] | None] = {}
             for msg in scanner.messages():
-                route = channels.get(msg.channel_id, False)
-                if route is False:
+                if msg.channel_id in channels:
+                    route = channels[msg.channel_id]
+                else:
                     route = self._route(scanner.scan, msg.channel_id, wanted, decode)
                     channels[msg.channel_id] = route
                 if route is None:

@@ -32,7 +32,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from contextlib import suppress
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any, cast
 
 import yaml
 from mcap.writer import CompressionType, Writer
@@ -354,7 +354,7 @@ class _McapFile:
 
     def __init__(self, path: Path, config: BagWriterConfig) -> None:
         self.sink = _FileSink(path)
-        self.mcap = Writer(self.sink, chunk_size=config.chunk_size_bytes,
+        self.mcap = Writer(cast(IO[bytes], self.sink), chunk_size=config.chunk_size_bytes,
                            compression=_COMPRESSION[config.compression])
         self.mcap.start(profile='ros2', library='multistring_sim')
         self.schema_ids: dict[str, int] = {}
@@ -582,7 +582,7 @@ class BagWriter:
         elif f.chunk_open_since_ns is None:
             f.chunk_open_since_ns = log_time_ns
         elif self._chunk_interval_ns and log_time_ns - f.chunk_open_since_ns >= self._chunk_interval_ns:
-            f.mcap.flush()
+            f.mcap.flush()  # type: ignore[no-untyped-call]
             f.chunk_open_since_ns = None
         if (self.config.max_file_size_bytes and f.chunk_open_since_ns is None
                 and f.sink.pos >= self.config.max_file_size_bytes):
@@ -593,7 +593,7 @@ class BagWriter:
         assert f is not None
         text = yaml.safe_dump(bag_metadata(self._summary), sort_keys=False, default_flow_style=False)
         f.mcap.add_metadata('rosbag2', {'serialized_metadata': text})
-        f.mcap.finish()
+        f.mcap.finish()  # type: ignore[no-untyped-call]
         f.sink.close()
         self._file = None
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import IO, cast
 
 import yaml
 from mcap.records import Channel, Schema
@@ -144,7 +145,7 @@ def _rewrite(path: Path, scan_so_far: list[FileScan]) -> tuple[Path, FileScan]:
     except OSError as exc:
         raise BagError(f'{tmp}: cannot create: {exc.strerror or exc}') from exc
     try:
-        writer = Writer(sink, compression=_COMPRESSION['zstd'])
+        writer = Writer(cast(IO[bytes], sink), compression=_COMPRESSION['zstd'])
         header_written = False
         schema_map: dict[int, int] = {}
         channel_map: dict[int, int] = {}
@@ -186,7 +187,7 @@ def _rewrite(path: Path, scan_so_far: list[FileScan]) -> tuple[Path, FileScan]:
         summary = _summary_from_scans([*scan_so_far, scan])
         writer.add_metadata('rosbag2', {'serialized_metadata': yaml.safe_dump(
             bag_metadata(summary), sort_keys=False, default_flow_style=False)})
-        writer.finish()
+        writer.finish()  # type: ignore[no-untyped-call]
         sink.close()
     except OSError as exc:
         sink.close(sync=False)

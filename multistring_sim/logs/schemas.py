@@ -20,8 +20,8 @@ from dataclasses import dataclass
 from functools import cache
 from typing import Any
 
+from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-from rosbags.typesys.base import Nodetype
 from rosbags.typesys.store import Typestore
 
 from ..errors import ConfigError
@@ -93,7 +93,8 @@ class MessageTypes:
     def message_class(self, type_name: str) -> type:
         """The dataclass of ``type_name`` (construct messages with it)."""
         self._check(type_name)
-        return self._store.types[type_name]  # type: ignore[no-any-return]
+        cls: type = self._store.types[type_name]
+        return cls
 
     def serialize(self, message: Any, type_name: str | None = None) -> bytes:
         """Little-endian CDR bytes of ``message`` (its ``__msgtype__`` unless given)."""
