@@ -157,12 +157,14 @@ def optimal_alpha_map(out_dir: Path, *, zdd_min_mps2: float = -0.3 * G, g: float
     ys = np.linspace(max(0.0, zdd_min_mps2), g, n)
     A = np.zeros((n, n))
     B = np.zeros((n, n), dtype=bool)
+    D = np.zeros((n, n))   # stability angle minus tension-optimal angle: > 0 where stability binds
     for j, y in enumerate(ys):
         for i, x in enumerate(xs):
             a_u = math.atan((x / (g + y)) ** (1.0 / 3.0))
             a_s = math.atan(x / (g + zdd_min_mps2))
             A[j, i] = math.degrees(max(a_u, a_s))
             B[j, i] = a_s > a_u
+            D[j, i] = a_s - a_u
     _finite_or_raise('optimal alpha map', A)
     csv_path = _write_csv(out_dir / 'optimal_alpha_map.csv',
                           ['xdd_max_mps2', 'zdd_max_mps2', 'zdd_min_mps2', 'alpha_deg', 'stability_binds'],
@@ -174,7 +176,7 @@ def optimal_alpha_map(out_dir: Path, *, zdd_min_mps2: float = -0.3 * G, g: float
     fig.colorbar(cs, ax=ax, label='optimum alpha (deg)')
     ax.contour(xs / g, ys / g, A, levels=[45.0], colors='w', linestyles=':')
     if B.any() and not B.all():
-        ax.contour(xs / g, ys / g, B.astype(float), levels=[0.5], colors='r', linewidths=2)
+        ax.contour(xs / g, ys / g, D, levels=[0.0], colors='r', linewidths=2)
     ax.set_xlabel("X''max / g")
     ax.set_ylabel("Y''max / g")
     ax.set_title(f"optimum alpha, Y''min = {zdd_min_mps2 / g:.2f} g (red: stability binds to its right; "
