@@ -19,6 +19,7 @@ COMMAND_MODULES = (
     'simulate_cmd',
     'bag_cmd',
     'design_cmd',
+    'sweep_cmd',
 )
 
 

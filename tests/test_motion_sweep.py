@@ -1,0 +1,171 @@
+"""Operability sweep: validation before any case, determinism, resume, failures, Dask == local."""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from multistring_sim.analysis import sweep as sw
+from multistring_sim.cli import sweep_cmd
+from multistring_sim.errors import ConfigError
+
+SPEC = {
+    'name': 'tiny',
+    'base': {'geometry': {'preset': 'two_string', 'alpha_deg': 30.0, 'drop_m': 1.0}, 'mass_kg': 100.0},
+    'duration_s': 3.0,
+    'sample_dt_s': 0.1,
+    'sea': {'hs_m': [0.0, 2.0], 'tp_s': [5.0, 8.0], 'heading_deg': [180.0], 'lever_arm_m': [-10.0, 5.0, 8.0],
+            'n_frequencies': 32},
+    'seeds': [1],
+    'criteria': {'slack_fraction': 0.1, 'safe_working_load_n': 620.0},
+}
+
+
+def _spec(**patch) -> sw.SweepSpec:
+    raw = json.loads(json.dumps(SPEC))
+    for k, v in patch.items():
+        raw[k] = v
+    return sw.sweep_spec_from_mapping(raw)
+
+
+def _run(spec, out, **kw):
+    return sw.run_sweep(spec, out, progress_stream=io.StringIO(), **kw)
+
+
+def test_grid_holds_every_design_sea_state_and_seed():
+    spec = _spec(seeds=[1, 2], designs=[{'name': 'a'}, {'name': 'b', 'set': {'geometry.alpha_deg': 40.0}}])
+    assert len(spec.cases) == 2 * 2 * 2 * 2
+    assert len({c.case_id for c in spec.cases}) == len(spec.cases)
+    b = [c for c in spec.cases if c.design == 'b'][0]
+    assert b.scenario['geometry']['alpha_deg'] == 40.0
+    assert b.scenario['support']['profile'] == 'irregular_sea'
+
+
+def test_calm_sea_case_carries_exactly_the_static_tension():
+    spec = _spec()
+    calm = [c for c in spec.cases if c.hs_m == 0.0][0]
+    row = sw.run_case(calm)
+    # eq. 2.62 at rest: T = m g / (2 cos alpha)
+    static = 100.0 * 9.81 / (2.0 * math.cos(math.radians(30.0)))
+    assert row['static_tension_n'] == pytest.approx(static, rel=1e-12)
+    assert row['max_tension_n'] == pytest.approx(static, rel=1e-12)
+    assert row['dynamic_amplification'] == pytest.approx(1.0, rel=1e-12)
+    assert row['min_margin'] == pytest.approx(1.0, abs=1e-12)
+    assert (row['n_jumps'], row['free_flight_s'], row['slack_time_fraction']) == (0, 0.0, 0.0)
+    assert row['operable']
+
+
+def test_same_spec_gives_the_same_table_bit_for_bit(tmp_path):
+    a = _run(_spec(), tmp_path / 'a', workers=1)
+    b = _run(_spec(), tmp_path / 'b', workers=2)
+    assert a.computed == b.computed == 4 and not a.failures
+    assert (tmp_path / 'a' / 'results.csv').read_bytes() == (tmp_path / 'b' / 'results.csv').read_bytes()
+    assert (tmp_path / 'a' / 'results.parquet').read_bytes() == (tmp_path / 'b' / 'results.parquet').read_bytes()
+    assert (tmp_path / 'a' / 'operability.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+def test_dask_executor_gives_the_same_table_as_the_local_one(tmp_path):
+    distributed = pytest.importorskip('distributed', reason="the Dask executor needs 'dask[distributed]'")
+    _run(_spec(), tmp_path / 'local', workers=1)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, host='127.0.0.1') as cluster, \
+            distributed.Client(cluster) as client:
+        res = _run(_spec(), tmp_path / 'dask', scheduler=client)
+    assert res.computed == 4 and not res.failures
+    for name in ('results.csv', 'results.parquet'):
+        assert (tmp_path / 'local' / name).read_bytes() == (tmp_path / 'dask' / name).read_bytes()
+
+
+def test_interrupted_sweep_resumes_without_recomputing_finished_cases(tmp_path):
+    out = tmp_path / 'out'
+    _run(_spec(), out, workers=1)
+    full = (out / 'results.csv').read_bytes()
+    lines = (out / 'cases.jsonl').read_text().splitlines()
+    # as if interrupted after two cases, in the middle of writing the third
+    (out / 'cases.jsonl').write_text('\n'.join(lines[:2]) + '\n' + lines[2][:40])
+    res = _run(_spec(), out, workers=1)
+    assert (res.reused, res.computed) == (2, 2)
+    assert (out / 'results.csv').read_bytes() == full
+    again = _run(_spec(), out, workers=1)
+    assert (again.reused, again.computed) == (4, 0)
+
+
+def test_failing_case_is_reported_with_its_parameters_and_does_not_stop_the_others(tmp_path, monkeypatch):
+    real = sw.run_case
+
+    def flaky(case):
+        if case.hs_m == 2.0 and case.tp_s == 8.0:
+            raise RuntimeError('solver blew up')
+        return real(case)
+
+    monkeypatch.setattr(sw, 'run_case', flaky)
+    out = tmp_path / 'out'
+    res = _run(_spec(), out, workers=1)
+    assert res.computed == 3 and len(res.failures) == 1
+    f = res.failures[0]
+    assert (f['hs_m'], f['tp_s'], f['heading_deg'], f['seed'], f['design']) == (2.0, 8.0, 180.0, 1, 'base')
+    assert 'solver blew up' in f['error']
+    assert json.loads((out / 'failures.jsonl').read_text().splitlines()[0])['case_id'] == f['case_id']
+    monkeypatch.setattr(sw, 'run_case', real)
+    res2 = _run(_spec(), out, workers=1)  # the failed case is retried, the others reused
+    assert (res2.reused, res2.computed, len(res2.failures)) == (3, 1, 0)
+
+
+@pytest.mark.parametrize(('patch', 'key'), [
+    ({'bogus': 1}, 'sweep.bogus'),
+    ({'duration_s': -1.0}, 'sweep.duration_s'),
+    ({'sea': {**SPEC['sea'], 'hs_m': [1.0, -0.5]}}, 'sweep.sea.hs_m[1]'),
+    ({'sea': {**SPEC['sea'], 'tp_s': [5.0, 100.0]}}, 'sweep.sea.tp_s'),
+    ({'sea': {**SPEC['sea'], 'rao_table': 'nowhere.csv'}}, 'sweep.sea.rao_table'),
+    ({'sea': {**SPEC['sea'], 'wind_mps': 3}}, 'sweep.sea.wind_mps'),
+    ({'seeds': [1, 1]}, 'sweep.seeds'),
+    ({'criteria': {'safe_working_load_n': 0.0}}, 'sweep.criteria.safe_working_load_n'),
+    ({'designs': [{'name': 'x', 'set': {'support.hs_m': 3.0}}]}, 'sweep.designs[0].set.support.hs_m'),
+])
+def test_bad_spec_is_refused_naming_the_field_before_any_case_runs(tmp_path, patch, key):
+    with pytest.raises(ConfigError) as err:
+        _spec(**patch)
+    assert err.value.key == key
+
+
+def test_bad_design_names_the_design_and_its_key():
+    with pytest.raises(ConfigError) as err:
+        _spec(designs=[{'name': 'steep', 'set': {'geometry.alpha_deg': 95.0}}])
+    assert 'steep' in err.value.key and 'geometry.alpha_deg' in err.value.key
+
+
+def test_rao_table_with_headings_outside_its_range_is_refused(tmp_path):
+    from multistring_sim.motion.rao import SHIPPED_TABLES
+    lines = SHIPPED_TABLES['davit_vessel'].read_text().splitlines()
+    keep = [ln for ln in lines if ln.startswith(('#', 'frequency')) or float(ln.split(',')[1]) <= 90.0]
+    (tmp_path / 'half.csv').write_text('\n'.join(keep) + '\n')
+    with pytest.raises(ConfigError) as err:
+        _spec(sea={**SPEC['sea'], 'rao_table': str(tmp_path / 'half.csv')})
+    assert err.value.key == 'sweep.sea.heading_deg'
+
+
+def test_cli_sweep_writes_the_table_and_exits_zero(tmp_path, capsys):
+    import yaml
+    spec_path = tmp_path / 'spec.yaml'
+    spec_path.write_text(yaml.safe_dump(SPEC))
+    parser = argparse.ArgumentParser()
+    sweep_cmd.register(parser.add_subparsers())
+    args = parser.parse_args(['sweep', str(spec_path), '--out', str(tmp_path / 'o'), '--workers', '1',
+                              '--no-progress', '--json'])
+    assert args.func(args) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary['cases'] == 4 and summary['computed'] == 4 and summary['failed'] == 0
+    assert (tmp_path / 'o' / 'results.parquet').exists() and (tmp_path / 'o' / 'results.csv').exists()
+
+
+def test_shipped_example_spec_validates():
+    spec = sw.load_sweep_spec('davit_rescue_boat')
+    assert len(spec.cases) == 8 * 6 * 2 * 2
+    assert min(spec.hs_m) == 0.5 and max(spec.hs_m) == 4.0
+    assert min(spec.tp_s) == 4.0 and max(spec.tp_s) == 14.0
+    assert Path(spec.source).name == 'sweep_davit_rescue_boat.yaml'
