@@ -8,6 +8,7 @@
   the tick); latency = that pose's arrival time - the input's send time.  p50 / p99 / max.
 * CPU share: the node process's utime + stime (from /proc) over the run / wall time, in % of one core.
 * Sustained rate: poses received per wall second vs the publish_rate_hz asked for.
+* ``publish_on_input``: the node ticks as each sample arrives (its low-latency mode).
 
 The machine is shared (2 cores, several engineers): figures are noisy; run it twice.
 """
@@ -36,9 +37,10 @@ def cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / CLK_TCK
 
 
-def run_case(label: str, publish_hz: float, sway_f: float, seconds: float, domain: int) -> dict[str, float]:
+def run_case(label: str, publish_hz: float, sway_f: float, seconds: float, domain: int,
+             on_input: bool = False) -> dict[str, float]:
     params = {'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'physics_rate_hz': 1000.0,
-              'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0, 'swl_n': 1e6}
+              'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0, 'swl_n': 1e6, 'publish_on_input': on_input}
     sim = SimulatorProcess(params, domain_id=domain, use_sim_time=False)
     sim.start()  # leaves nothing running if it fails
     try:
@@ -92,19 +94,65 @@ def run_case(label: str, publish_hz: float, sway_f: float, seconds: float, domai
     return out
 
 
+def tick_cost(publish_hz: float, sway_f: float, n_ticks: int, domain: int) -> float:
+    """CPU seconds per tick of the node's work (input handling, physics, messages, DDS writes),
+    measured in this process on a sim-time node fed its samples and clock directly: independent of
+    how busy the machine is, unlike the process figures."""
+    from multistring_sim.ros.simulator_node import SimulatorNode
+    from multistring_sim.ros.transport_dds import DdsNode, msg_type
+    node = DdsNode('simulator', domain_id=domain, loopback=True, parameter_overrides={
+        'use_sim_time': True, 'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'physics_rate_hz': 1000.0,
+        'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0})
+    try:
+        app = SimulatorNode(node)
+        A = msg_type('geometry_msgs/msg/AccelStamped')
+        amp = sway_f * G * math.tan(math.radians(30.0))
+        period_ns = round(1e9 / publish_hz)
+        every = max(1, round(publish_hz / 100.0))  # inputs at 100 Hz
+
+        def feed(j: int) -> None:
+            m = A()
+            m.header.frame_id = 'support'
+            m.header.stamp = node.time_msg(j * 10_000_000)
+            m.accel.linear.x = amp * math.sin(2 * math.pi * 0.5 * j * 0.01)
+            app.on_accel(m)
+        feed(0)
+        feed(1)
+        t0 = None
+        for k in range(1, n_ticks + 1):
+            if k == n_ticks // 5:
+                t0 = time.process_time()
+                k0 = k
+            if k % every == 0:
+                feed(k // every + 1)
+            node._clock_ns = k * period_ns
+            app.tick()
+        return (time.process_time() - t0) / (n_ticks - k0)
+    finally:
+        node.destroy()
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seconds', type=float, default=8.0)
     ap.add_argument('--domain', type=int, default=75)
     ap.add_argument('--rates', default='100,1000', help='publish rates for the latency/CPU cases')
-    ap.add_argument('--sustain', default='2000,5000', help='further publish rates to probe')
+    ap.add_argument('--sustain', default='250,500', help='further publish rates to probe (<= 1000, the physics rate)')
     a = ap.parse_args()
+    print('node work per tick, in process (1 kHz physics, 100 Hz input), CPU share = cost x rate:')
+    for sway, label in ((0.5, 'rest'), (1.3, 'swinging')):
+        for rate in (100.0, 1000.0):
+            c = tick_cost(rate, sway, 500 if rate == 100.0 else 2000, a.domain + 1)
+            print(f'  {label:9s} publish {rate:6.0f} Hz: {c * 1e3:6.3f} ms CPU per tick -> {100 * c * rate:6.1f} % '
+                  'of one core', flush=True)
     print(f'simulator node, 1 kHz physics, support/accel at 100 Hz over Cyclone DDS loopback, {a.seconds:g} s each')
     for sway, label in ((0.5, 'sway below the limit (rest)'), (1.3, 'sway above the limit (swinging)')):
         for rate in [float(r) for r in a.rates.split(',')]:
             run_case(label, rate, sway, a.seconds, a.domain)
+        run_case(label + ', publish_on_input', 100.0, sway, a.seconds, a.domain, on_input=True)
     best = None
-    for rate in [float(r) for r in a.sustain.split(',') if r]:
+    probes = sorted({*[float(r) for r in a.sustain.split(',') if r], *[float(r) for r in a.rates.split(',')]})
+    for rate in probes:
         r = run_case('sustain probe (swinging)', rate, 1.3, a.seconds, a.domain)
         if r['rate_hz'] >= 0.95 * rate:
             best = rate

@@ -14,7 +14,9 @@ accepted input sample; a sample stamped ``s`` enters the support motion at ``s -
 are stamped ``start + t_s``.  At each publish tick (``publish_rate_hz`` on the node's clock, which
 is ``/clock`` under ``use_sim_time``) the core is advanced to ``now - start``; its integrator takes
 steps of at most ``1 / physics_rate_hz`` between the events it locates exactly.  Before the first
-sample only ``/diagnostics`` is published (WARN, waiting for input).
+sample only ``/diagnostics`` is published (WARN, waiting for input).  With ``publish_on_input``
+(system clock only) each accepted sample triggers a tick at once, for the lowest latency; the
+timer then only ticks when no sample came for a publish period.
 
 Inputs (``input`` says which one drives the support; messages on the other are counted, not used):
 
@@ -117,6 +119,8 @@ NODE_PARAMETERS: tuple[tuple[str, Any, str, dict[str, Any]], ...] = (
      {'range': (0.0, 1.0)}),
     ('swl_n', 1.0e5, 'Safe working load of each string, N: ERROR above it.',
      {'range': (0.0, INF), 'exclusive_low': True}),
+    ('publish_on_input', False, 'Low-latency mode (system clock only): every accepted input sample triggers a '
+     'tick at once; the timer ticks only when no sample came for a publish period.', {}),
     ('input_timeout_s', 0.5, 'WARN (and hold the last sample) after this long without input, s.',
      {'range': (0.0, INF), 'exclusive_low': True}),
     ('rest_tolerance_m', 1e-3, 'The load has left its rest point beyond this distance from it, m.',
@@ -141,6 +145,7 @@ class SimulatorConfig:
     frame_id: str
     input_frame_id: str
     input: str
+    publish_on_input: bool
     margin_warn: float
     swl_n: float
     input_timeout_s: float
@@ -240,7 +245,8 @@ def config_from_parameters(p: dict[str, Any], given: set[str]) -> SimulatorConfi
         scenario=cfg.scenario, settings=settings, physics_rate_hz=p['physics_rate_hz'],
         publish_rate_hz=p['publish_rate_hz'], markers_rate_hz=p['markers_rate_hz'], frame_id=p['frame_id'],
         input_frame_id=p['input_frame_id'],
-        input=p['input'], margin_warn=p['margin_warn'], swl_n=p['swl_n'], input_timeout_s=p['input_timeout_s'],
+        input=p['input'], publish_on_input=p['publish_on_input'],
+        margin_warn=p['margin_warn'], swl_n=p['swl_n'], input_timeout_s=p['input_timeout_s'],
         rest_tolerance_m=p['rest_tolerance_m'], rest_speed_mps=p['rest_speed_mps'])
 
 
@@ -327,6 +333,8 @@ class SimulatorNode:
         self._timer = node.create_timer(1.0 / c.publish_rate_hz, self.tick)
         self._tick_count = 0
         self._failure = ''
+        self._tick_on_input = c.publish_on_input and not node.use_sim_time
+        self._last_input_tick_ns: int | None = None
         g = c.scenario.geometry
         node.logger.info(
             f'simulator: {g.preset} ({", ".join(names)}), {c.scenario.mass_kg:g} kg, '
@@ -436,12 +444,22 @@ class SimulatorNode:
         self._last_stamp_ns = t_ns
         self._last_rx_ns = self.node.now_ns()
         self.counts.accepted += 1
+        if self._tick_on_input:
+            self._last_input_tick_ns = self.node.now_ns()
+            self._do_tick()
         if self._stale_logged:
             self.node.logger.info('input resumed')
             self._stale_logged = False
 
     # -- output tick ------------------------------------------------------------------------------
     def tick(self) -> None:
+        """The publish timer's callback."""
+        if self._tick_on_input and self._last_input_tick_ns is not None and \
+                self.node.now_ns() - self._last_input_tick_ns < self.config.publish_period_ns:
+            return
+        self._do_tick()
+
+    def _do_tick(self) -> None:
         self._tick_count += 1
         now = self.node.now_ns()
         c = self.config
