@@ -177,3 +177,49 @@ def test_params_file_and_namespace_from_the_command_line():
         rc = sim.stop()
     assert rc == 0, 'SIGINT stops the node cleanly'
     assert ticks[-1].tensions_n['s1'] == pytest.approx(_v_static_tension(3.0, 30.0), rel=1e-9)  # -p wins
+
+
+def test_tilted_imu_at_rest_gives_the_tilted_v_margin_sin_alpha_minus_pitch_over_sin_alpha():
+    """An MRU pitched by p at rest reads f = -g_frame; the V then holds only while p < alpha, with
+    T1 / T_static = sin(alpha - p) / sin(alpha) (statics of the V under gravity rotated by p)."""
+    p = math.radians(10.0)
+    q = (0.0, math.sin(p / 2), 0.0, math.cos(p / 2))  # frame -> world, about y
+    f = (-G * math.sin(p), 0.0, G * math.cos(p))
+    with running_simulator({**V30, 'input': 'imu'}, domain_id=64) as sim:
+        ticks = sim.run(lambda t: sim.publish_imu(t, f, orientation_xyzw=q), until_s=0.1)
+    alpha = math.radians(30.0)
+    assert ticks[-1].margin == pytest.approx(math.sin(alpha - p) / math.sin(alpha), abs=1e-9)
+
+
+def test_tension_above_safe_working_load_is_an_error():
+    with running_simulator({**V30, 'swl_n': 11.0}, domain_id=65) as sim:  # static tension 11.33 N
+        ticks = sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.05)
+    assert ticks[-1].level == ERROR
+    assert 'tension above swl_n 11 N on s1, s2' in ticks[-1].status.message
+
+
+def test_node_is_announced_on_ros_discovery_info_with_its_writers():
+    """What `ros2 node list` reads: the simulator process's participant, node name and namespace,
+    and the GIDs of its writers (which a ROS 2 peer matches against the DDS endpoints)."""
+    from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsPublication
+    from cyclonedds.sub import DataReader
+    from cyclonedds.topic import Topic
+
+    from multistring_sim.ros.node_api import QoS
+    from multistring_sim.ros.transport_dds import dds_qos, msg_type
+    with SimulatorProcess(V30, namespace='/crane', domain_id=66) as sim:
+        dp = sim._node._dp
+        Info = msg_type('rmw_dds_common/msg/ParticipantEntitiesInfo')
+        reader = DataReader(dp, Topic(dp, 'ros_discovery_info', Info),
+                            qos=dds_qos(QoS(100, True, True), 'rmw_dds_common/msg/ParticipantEntitiesInfo'))
+        pubs = BuiltinDataReader(dp, BuiltinTopicDcpsPublication)
+        infos = []
+        sim.wait_for(lambda: bool(infos.extend(reader.take(N=50)) or any(
+            i.node_entities_info_seq and i.node_entities_info_seq[0].node_name == 'simulator' for i in infos)),
+            'the simulator on ros_discovery_info')
+        writers = {e.key.bytes: e.topic_name for e in pubs.take(N=500)}
+    info = [i for i in infos if i.node_entities_info_seq and i.node_entities_info_seq[0].node_name == 'simulator'][-1]
+    node = info.node_entities_info_seq[-1]
+    assert node.node_namespace == '/crane'
+    topics = {writers.get(bytes(g.data)) for g in node.writer_gid_seq}
+    assert {'rt/crane/mass/pose', 'rt/crane/strings/state', 'rt/diagnostics', 'rt/crane/strings/s1/wrench'} <= topics
