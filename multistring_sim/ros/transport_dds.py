@@ -45,7 +45,11 @@ from cyclonedds.sub import DataReader, Subscriber
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 from rosbags.typesys import Stores, get_typestore
-from rosbags.typesys.base import Nodetype
+
+try:
+    from rosbags.interfaces import Nodetype
+except ImportError:  # older rosbags
+    from rosbags.typesys.base import Nodetype  # type: ignore[attr-defined,no-redef,unused-ignore]
 
 from ..errors import ConfigError
 from .node_api import CLOCK_QOS, DEFAULT_QOS, LATCHED_QOS, USE_SIM_TIME, Logger, Node, QoS, as_qos, stamp_ns
@@ -84,7 +88,7 @@ def _field_type(node: tuple[Any, Any]) -> tuple[Any, Callable[[], Any]]:
     if kind == Nodetype.BASE:
         name, bound = desc
         if name == 'string':
-            return (T.bounded_str[bound] if bound else str), str
+            return (T.bounded_str[bound] if bound else str), str  # type: ignore[misc]
         if name not in _BASE:
             raise ConfigError('message field type', name, 'a type the DDS transport supports')
         ann, zero = _BASE[name]
@@ -95,16 +99,16 @@ def _field_type(node: tuple[Any, Any]) -> tuple[Any, Callable[[], Any]]:
     if kind == Nodetype.ARRAY:
         (sub, n) = desc
         ann, factory = _field_type(sub)
-        return T.array[ann, n], (lambda f=factory, n=n: [f() for _ in range(n)])
+        return T.array[ann, n], (lambda f=factory, n=n: [f() for _ in range(n)])  # type: ignore[misc]
     if kind == Nodetype.SEQUENCE:
         (sub, bound) = desc
         ann, _ = _field_type(sub)
-        return (T.sequence[ann, bound] if bound else T.sequence[ann]), list
+        return (T.sequence[ann, bound] if bound else T.sequence[ann]), list  # type: ignore[misc]
     raise ConfigError('message field kind', kind, 'BASE, NAME, ARRAY or SEQUENCE')
 
 
 @functools.cache
-def msg_type(type_name: str) -> type:
+def msg_type(type_name: str) -> Any:
     """The cyclonedds class of a ROS 2 message type (``'geometry_msgs/msg/PoseStamped'``).
 
     Built once from rosbags' Jazzy field definitions; keyword construction with defaults like
@@ -162,7 +166,7 @@ def _to_rb_value(v: Any) -> Any:
 
 
 def type_hash(type_name: str) -> str:
-    return typestore().hash_rihs01(type_name)
+    return str(typestore().hash_rihs01(type_name))
 
 
 def dds_topic_name(fq_topic: str) -> str:
@@ -230,7 +234,7 @@ class _DdsLogger:
 
 
 class DdsPublisher:
-    def __init__(self, writer: DataWriter, topic: str, type_name: str) -> None:
+    def __init__(self, writer: DataWriter[Any], topic: str, type_name: str) -> None:
         self._writer = writer
         self.topic = topic
         self.type_name = type_name
@@ -247,7 +251,7 @@ class DdsPublisher:
 
 
 class _Subscription:
-    def __init__(self, reader: DataReader, condition: ReadCondition, callback: Callable[[Any], None],
+    def __init__(self, reader: DataReader[Any], condition: ReadCondition, callback: Callable[[Any], None],
                  topic: str) -> None:
         self.reader = reader
         self.condition = condition
@@ -283,7 +287,7 @@ class DdsNode(Node):
         self._dp = participant(self.domain_id, loopback_from_env() if loopback is None else loopback)
         self._publisher = Publisher(self._dp)
         self._subscriber = Subscriber(self._dp)
-        self._topics: dict[str, Topic] = {}
+        self._topics: dict[str, Topic[Any]] = {}
         self._writers: list[DdsPublisher] = []
         self._subs: list[_Subscription] = []
         self._timers: list[_Timer] = []
@@ -310,7 +314,7 @@ class DdsNode(Node):
         self._announce()
 
     # -- entities -------------------------------------------------------------------------------
-    def _topic(self, dds_name: str, type_name: str) -> Topic:
+    def _topic(self, dds_name: str, type_name: str) -> Topic[Any]:
         t = self._topics.get(dds_name)
         if t is None:
             t = Topic(self._dp, dds_name, msg_type(type_name))
@@ -321,7 +325,7 @@ class DdsNode(Node):
     def use_sim_time(self) -> bool:
         return self._sim_time
 
-    def msg_type(self, type_name: str) -> type:
+    def msg_type(self, type_name: str) -> Any:
         return msg_type(type_name)
 
     @property
@@ -437,4 +441,4 @@ class DdsNode(Node):
         for attr in ('_waitset', '_guard', '_info_writer', '_publisher', '_subscriber'):
             setattr(self, attr, None)
         self._topics.clear()
-        self._dp = None
+        self._dp = None  # type: ignore[assignment]

@@ -36,11 +36,11 @@ _DOUBLE_MAX = sys.float_info.max
 _INT_MAX = 2 ** 63 - 1
 
 
-def msg_type(type_name: str) -> type:
+def msg_type(type_name: str) -> Any:
     """The rclpy class of ``'pkg/msg/Type'``."""
     try:
         pkg, sub, name = type_name.split('/')
-        return getattr(importlib.import_module(f'{pkg}.{sub}'), name)  # type: ignore[no-any-return]
+        return getattr(importlib.import_module(f"{pkg}.{sub}"), name)
     except (ValueError, ImportError, AttributeError):
         raise ConfigError('message type', type_name, 'an installed ROS 2 message type pkg/msg/Type') from None
 
@@ -114,7 +114,7 @@ class RclpyNode(Node):
     def use_sim_time(self) -> bool:
         return bool(self._ros.get_parameter(USE_SIM_TIME).value)
 
-    def msg_type(self, type_name: str) -> type:
+    def msg_type(self, type_name: str) -> Any:
         return msg_type(type_name)
 
     def create_publisher(self, type_name: str, topic: str, qos: QoS | int = DEFAULT_QOS) -> _Publisher:
