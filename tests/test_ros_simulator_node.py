@@ -141,7 +141,7 @@ def test_params_file_failing_validation_stops_the_node_naming_the_key(tmp_path):
     f.write_text('/**:\n  ros__parameters:\n    mass_kg: -1.0\n')
     r = _run_simulator_cli('--params-file', str(f))
     assert r.returncode == 2
-    assert 'mass_kg = -1.0' in r.stderr and '(0, inf]' in r.stderr
+    assert 'mass_kg = -1.0' in r.stderr and '(0, inf)' in r.stderr
 
 
 def test_unknown_parameter_is_refused_by_name():
@@ -223,3 +223,19 @@ def test_node_is_announced_on_ros_discovery_info_with_its_writers():
     assert node.node_namespace == '/crane'
     topics = {writers.get(bytes(g.data)) for g in node.writer_gid_seq}
     assert {'rt/crane/mass/pose', 'rt/crane/strings/state', 'rt/diagnostics', 'rt/crane/strings/s1/wrench'} <= topics
+
+
+def test_help_lists_the_parameters_with_what_is_allowed():
+    env = SimulatorProcess(domain_id=56).env()
+    r = subprocess.run([sys.executable, '-m', 'multistring_sim.ros.simulator_node', '--help'], env=env,
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0
+    assert 'geometry.alpha_deg = 30.0; a double in (0, 90)' in r.stdout
+    assert "input = 'accel'; a string in {accel, imu}" in r.stdout
+
+
+def test_sigterm_stops_the_node_cleanly():
+    import signal
+    with SimulatorProcess(V30, domain_id=67) as sim:
+        sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.02)
+        assert sim.stop(signal.SIGTERM) == 0

@@ -116,8 +116,8 @@ class ParameterSpec:
         text = f'a {self.kind}'
         if self.range is not None:
             lo, hi = self.range
-            lb = '(' if self.exclusive_low else '['
-            rb = ')' if self.exclusive_high else ']'
+            lb = '(' if self.exclusive_low or math.isinf(lo) else '['
+            rb = ')' if self.exclusive_high or math.isinf(hi) else ']'
             text += f' in {lb}{lo:g}, {hi:g}{rb}'
         if self.choices is not None:
             text += ' in {' + ', '.join(self.choices) + '}'

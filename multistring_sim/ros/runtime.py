@@ -23,7 +23,8 @@ def create_node(args: RosArgs, default_name: str) -> Node:
     return DdsNode(name, namespace, overrides, dict(args.remaps))
 
 
-def run(argv: Sequence[str] | None, default_name: str, build: Callable[[Node], object]) -> int:
+def run(argv: Sequence[str] | None, default_name: str, build: Callable[[Node], object],
+        help_text: Callable[[], str] | None = None) -> int:
     """``main()`` of a node: parse, create, ``build(node)``, spin until SIGINT/SIGTERM or external
     shutdown, destroy.  A ConfigError (bad parameter, params file, command line) is printed with
     its key, value and what is allowed, and the exit code is 2; a clean stop exits 0."""
@@ -32,6 +33,9 @@ def run(argv: Sequence[str] | None, default_name: str, build: Callable[[Node], o
     node: Node | None = None
     try:
         args = parse_command_line(argv)
+        if help_text is not None and ('-h' in args.other_args or '--help' in args.other_args):
+            print(help_text())
+            return 0
         node = create_node(args, default_name)
         app = build(node)
         node.spin()

@@ -607,8 +607,22 @@ class SimulatorNode:
         self._status(stamp, level, message, values + self._input_values(now))
 
 
+def parameters_help() -> str:
+    """The command line and every parameter with its default and what is allowed."""
+    from .node_api import ParameterSpec
+    lines = ['usage: simulator [--transport dds|rclpy] --ros-args [--params-file F] [-p name:=value ...] '
+             '[-r __ns:=/ns] [-r __node:=name]', '', 'parameters (default; allowed):']
+    for name, default, description, limits in SCENARIO_PARAMETERS + NODE_PARAMETERS:
+        spec = ParameterSpec(name, default, description, limits.get('range'), limits.get('choices'),
+                             limits.get('exclusive_low', False), limits.get('exclusive_high', False))
+        live = '' if name in LIVE_PARAMETERS else ' [read-only after start]'
+        lines.append(f'  {name} = {default!r}; {spec.allowed()}{live}\n      {description}')
+    lines.append('  use_sim_time = False; a bool\n      Follow /clock.')
+    return '\n'.join(lines)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    return run(argv, 'simulator', SimulatorNode)
+    return run(argv, 'simulator', SimulatorNode, parameters_help)
 
 
 if __name__ == '__main__':
