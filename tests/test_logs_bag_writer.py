@@ -329,3 +329,17 @@ def test_writer_config_rejects_bad_values(kwargs):
 def test_qos_profile_rejects_unknown_policy():
     with pytest.raises(ConfigError, match='reliability'):
         QosProfile(reliability='sometimes')
+
+
+def test_flush_puts_the_open_chunk_on_disk(tmp_path):
+    msg = contract_messages(0, T0_NS)['/lars/stability/margin']
+    with BagWriter(tmp_path / 'flush') as w:
+        assert w.open_chunk_since_ns is None
+        w.write('/lars/stability/margin', msg, T0_NS + 7)
+        assert w.open_chunk_since_ns == T0_NS + 7
+        size = (tmp_path / 'flush' / 'flush_0.mcap').stat().st_size
+        w.flush()
+        assert w.open_chunk_since_ns is None
+        assert (tmp_path / 'flush' / 'flush_0.mcap').stat().st_size > size
+        reader = BagReader(tmp_path / 'flush', allow_truncated=True)
+        assert len(list(reader.records())) == 1  # readable before the close

@@ -1,6 +1,6 @@
 """The recorder node over Cyclone DDS (loopback): 10 topics at 1 kHz for 10 s, zero loss per topic.
 
-ROS_DOMAIN_ID 91 and 92 are this file's.
+ROS_DOMAIN_ID 91 to 95 are this file's.
 """
 
 from __future__ import annotations
@@ -21,7 +21,8 @@ pytest.importorskip('cyclonedds', reason='the DDS transport needs the cyclonedds
 from cyclonedds._clayer import ddspy_write  # noqa: E402
 from rosbags.highlevel import AnyReader  # noqa: E402
 
-from multistring_sim.logs.bag_reader import read_bag  # noqa: E402
+from multistring_sim.logs.bag_reader import BagReader, file_is_complete, read_bag  # noqa: E402
+from multistring_sim.logs.repair import repair_bag  # noqa: E402
 from multistring_sim.logs.samples import CONTRACT_TOPICS, contract_messages  # noqa: E402
 from multistring_sim.ros.node_api import DEFAULT_QOS  # noqa: E402
 from multistring_sim.ros.transport_dds import DdsNode, msg_type  # noqa: E402
@@ -155,3 +156,71 @@ def test_recorder_refuses_a_bad_topic_entry_with_exit_code_2(tmp_path):
     assert proc.returncode == 2
     assert 'extra_topics' in err and 'no_pkg/msg/Nothing' in err
     assert not (tmp_path / 'bad').exists()
+
+
+def publish_some(domain, proc, topics, count, rate_hz):
+    """Publish ``count`` samples on each of ``topics`` at ``rate_hz``; returns {topic: [payloads]}."""
+    node = DdsNode('player', '/lars', domain_id=domain, loopback=True)
+    sent = {t: [] for t in topics}
+    try:
+        pubs = {t: node.create_publisher(CONTRACT_TOPICS[t], t, DEFAULT_QOS) for t in topics}
+        wait_matched(list(pubs.values()), proc)
+        Time = msg_type('builtin_interfaces/msg/Time')
+        for k in range(count):
+            stamp = T0_NS + k * 1_000_000
+            msgs = contract_messages(k, stamp)
+            for topic, pub in pubs.items():
+                msg = to_dds(msgs[topic])
+                if hasattr(msg, 'header'):
+                    msg.header.stamp = Time(sec=stamp // 1_000_000_000, nanosec=stamp % 1_000_000_000)
+                pub.publish(msg)
+                sent[topic].append(msg.serialize())
+            time.sleep(1.0 / rate_hz)
+        wait_idle(proc)
+    finally:
+        node.destroy()
+    return sent
+
+
+@pytest.mark.parametrize(('raw', 'domain'), [(True, 93), (False, 94)])
+def test_recorder_stores_the_published_cdr_bytes_and_times(tmp_path, raw, domain):
+    topics = ['/lars/mass/pose', '/lars/stability/margin', '/diagnostics']
+    bag = tmp_path / 'bytes'
+    proc = start_recorder(bag, domain, '-p', f'raw_samples:={str(raw).lower()}')
+    before_ns = time.time_ns()
+    sent = publish_some(domain, proc, topics, 200, 400.0)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    assert ('raw CDR samples' in err) == raw
+    records = read_bag(bag, decode=False)
+    for topic in topics:
+        got = [r for r in records if r.topic == topic]
+        # DDS pads payloads to 4 bytes; the raw path keeps what arrived, decoding does not
+        assert [r.message[:len(d)] for r, d in zip(got, sent[topic], strict=True)] == sent[topic]
+        assert all(len(r.message) - len(d) < 4 for r, d in zip(got, sent[topic], strict=True))
+        for k, r in enumerate(got):
+            if topic.endswith('margin'):  # no header: the send time, before the receive time
+                assert before_ns < r.publish_time_ns <= r.log_time_ns
+            else:
+                assert r.publish_time_ns == T0_NS + k * 1_000_000
+    decoded = read_bag(bag)
+    assert len(decoded) == 3 * 200
+
+
+def test_recorder_sigkill_leaves_a_bag_that_repair_completes(tmp_path):
+    bag = tmp_path / 'killed'
+    proc = start_recorder(bag, 95, '-p', 'chunk_interval_s:=0.05')
+    sent = publish_some(95, proc, ['/lars/mass/pose', '/lars/strings/state'], 300, 500.0)
+    time.sleep(0.5)  # well past the chunk interval: the recorder's timer has finished the last chunk
+    proc.kill()
+    proc.communicate(timeout=60)
+    assert not (bag / 'metadata.yaml').exists()
+    assert not file_is_complete(bag / 'killed_0.mcap')
+    reader = BagReader(bag, allow_truncated=True)
+    readable = list(reader.records())
+    assert len(readable) == 600 and reader.problems  # nothing lost: every chunk was finished
+    repair_bag(bag)
+    repaired = read_bag(bag)
+    assert [(r.topic, r.log_time_ns) for r in repaired] == [(r.topic, r.log_time_ns) for r in readable]
+    assert {r.topic for r in repaired} <= set(sent)

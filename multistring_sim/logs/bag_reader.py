@@ -477,7 +477,7 @@ def _summary_scan(path: Path, allow_truncated: bool) -> FileScan:
     return scanner.scan
 
 
-def read_bag(path: str | os.PathLike[str], topics: Iterable[str] | None = None,
+def read_bag(path: str | os.PathLike[str], topics: Iterable[str] | None = None, *, decode: bool = True,
              **kwargs: Any) -> list[BagRecord]:
-    """All records of a bag as a list (see BagReader for the options)."""
-    return list(BagReader(path, **kwargs).records(topics))
+    """All records of a bag as a list (``kwargs``: BagReader's options)."""
+    return list(BagReader(path, **kwargs).records(topics, decode=decode))

@@ -335,6 +335,11 @@ class _FileSink:
     def tell(self) -> int:
         return self.pos
 
+    @property
+    def open_chunk_since_ns(self) -> int | None:
+        """Log time of the first message of the chunk not yet on disk (None: nothing pending)."""
+        return self._file.chunk_open_since_ns if self._file is not None else None
+
     def flush(self) -> None:
         return None
 
@@ -465,6 +470,11 @@ class BagWriter:
                 sequence = self._sequence[topic] = self._sequence[topic] + 1
             self._io(self._add, info, data, log_time_ns,
                      log_time_ns if publish_time_ns is None else int(publish_time_ns), sequence)
+
+    @property
+    def open_chunk_since_ns(self) -> int | None:
+        """Log time of the first message of the chunk not yet on disk (None: nothing pending)."""
+        return self._file.chunk_open_since_ns if self._file is not None else None
 
     def flush(self) -> None:
         """Finish the open chunk now, so everything written so far is on disk."""

@@ -11,24 +11,32 @@ Records, by default, every input and output of the simulator in the node's names
 (metadata v9, ``ros2msg`` schemas, ``cdr``, QoS and type-hash channel metadata, zstd chunks,
 splits by ``max_bag_size_bytes`` / ``max_bag_duration_s``).
 
-Each message is stored as the CDR bytes received (the DDS transport's samples serialise
-byte-identically to rosbags' CDR), with log time = the node clock at reception and publish time =
-the header stamp (receive time for messages without a header).  Subscriptions are RELIABLE with
-a deep history (``qos_depth``) so a burst does not overwrite samples before they are taken.
+Each message is stored as the CDR bytes received, with log time = the node clock at reception
+and publish time = the header stamp, or the writer's send (source) time for messages without a
+header.  On the DDS transport the subscriptions hand over the bytes as received
+(``raw_samples``, default true: no decode and re-encode; it wraps the transport subscription's
+cyclonedds reader); otherwise each decoded message is serialised again (byte-identical CDR).
+Subscriptions are RELIABLE with a deep history (``qos_depth``) so a burst does not overwrite
+samples before they are taken.
 
 SIGINT / SIGTERM finish the bag cleanly (the node's spin ends, then the bag is closed); after a
 SIGKILL the bag is readable to its last chunk and ``multistring-sim bag repair`` completes it.
+A chunk is finished at the latest ``chunk_interval_s`` after its first message (by a timer when
+the topics go quiet), so a SIGKILL loses at most that much.
 A write error (full disk, unwritable path) is logged with the file and the problem, the node
 stops, what was written is kept, and the exit code is 1.
 """
 
 from __future__ import annotations
 
+import struct
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+
+from rosbags.interfaces import Nodetype
 
 from ..errors import BagError, ConfigError
 from ..logs.bag_writer import DEFAULT_QOS as BAG_DEFAULT_QOS
@@ -65,6 +73,67 @@ def default_bag_path(now_s: float | None = None) -> str:
     return time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S', time.localtime(now_s))
 
 
+def starts_with_header(type_name: str) -> bool:
+    """True when the type's first field is a ``std_msgs/msg/Header`` (its stamp is bytes 4..12)."""
+    fields = JAZZY.typestore.fielddefs[type_name][1]
+    return bool(fields) and fields[0][1] == (Nodetype.NAME, 'std_msgs/msg/Header')
+
+
+def cdr_header_stamp_ns(data: bytes) -> int:
+    """``header.stamp`` of CDR bytes whose message starts with a Header (0 if too short)."""
+    if len(data) < 12:
+        return 0
+    fmt = '<iI' if data[1] & 1 else '>iI'  # encapsulation 00 01: little endian, 00 00: big
+    sec, nsec = struct.unpack_from(fmt, data, 4)
+    return int(sec) * 1_000_000_000 + int(nsec)
+
+
+class RawSample:
+    """A sample as received: its CDR bytes and the writer's source timestamp."""
+
+    __slots__ = ('data', 'source_timestamp_ns')
+
+    def __init__(self, data: bytes, source_timestamp_ns: int) -> None:
+        self.data = data
+        self.source_timestamp_ns = source_timestamp_ns
+
+
+class _RawTakeReader:
+    """Stands in for the cyclonedds DataReader of a DDS-transport subscription: ``take`` hands
+    over the bytes as received (no decoding and re-encoding); everything else is the reader's."""
+
+    def __init__(self, reader: Any) -> None:
+        from cyclonedds._clayer import ddspy_take
+        from cyclonedds.core import DDSException, InstanceState, SampleState, ViewState
+        self._reader = reader
+        self._take_raw = ddspy_take
+        self._error = DDSException
+        self._mask = SampleState.Any | ViewState.Any | InstanceState.Any
+
+    def take(self, N: int = 1, condition: Any = None) -> list[RawSample]:
+        ret = self._take_raw(self._reader._ref, self._mask, N)
+        if isinstance(ret, int):
+            raise self._error(ret, f'taking samples of {self._reader!r}')
+        return [RawSample(bytes(data), int(info.source_timestamp)) for data, info in ret if info.valid_data]
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._reader, name)
+
+
+def use_raw_samples(subscription: object) -> bool:
+    """Make a DDS-transport subscription deliver :class:`RawSample`; False where not possible
+    (rclpy transport, or a transport without a cyclonedds ``reader``): decoded messages then."""
+    reader = getattr(subscription, 'reader', None)
+    if reader is None or not hasattr(reader, '_ref'):
+        return False
+    try:
+        wrapped = _RawTakeReader(reader)
+    except ImportError:
+        return False
+    subscription.reader = wrapped  # type: ignore[attr-defined]
+    return True
+
+
 def cdr_bytes(msg: Any) -> bytes:
     """CDR bytes (with the 4-byte encapsulation header) of a message from either transport."""
     serialize = getattr(msg, 'serialize', None)
@@ -99,6 +168,9 @@ class Recorder:
                     'what a SIGKILL loses (0: by size only).', range=(0.0, 3600.0), read_only=True)
         compression = p('compression', 'zstd', 'Chunk compression.', choices=('zstd', 'lz4', 'none'),
                         read_only=True)
+        raw = p('raw_samples', True, 'DDS transport: store the CDR bytes as received instead of '
+                'decoding and re-encoding each message (same bytes, several times faster).',
+                read_only=True)
         if size and size < 1024:
             raise ConfigError('max_bag_size_bytes', size, '0 or at least 1024')
         for name in names:
@@ -119,6 +191,7 @@ class Recorder:
                                 custom_data={'recorder': node.fully_qualified_name})
         self.error: BagError | None = None
         self.topics: list[str] = []
+        self.raw = False
         qos = QoS(depth=int(depth), reliable=True)
         for topic, type_name in entries:
             fq = node.resolve_topic(topic)
@@ -127,21 +200,36 @@ class Recorder:
             # The publishers' offered QoS is not visible through the node API: the bag stores
             # the ROS default profile (what the simulator offers).
             self.writer.add_topic(fq, type_name, (BAG_DEFAULT_QOS,))
-            node.create_subscription(type_name, topic, self._callback(fq), qos)
+            sub = node.create_subscription(type_name, topic, self._callback(fq, starts_with_header(type_name)),
+                                           qos)
+            self.raw = bool(raw) and use_raw_samples(sub)
             self.topics.append(fq)
-        node.logger.info(f'recording {len(self.topics)} topics into {self.bag_path}')
+        self._chunk_interval_ns = int(chunk_s * 1e9)
+        if chunk_s > 0:  # quiet topics: finish a pending chunk by the clock, not by the next message
+            node.create_timer(chunk_s / 2, self._flush_stale_chunk)
+        node.logger.info(f'recording {len(self.topics)} topics into {self.bag_path}'
+                         f'{" (raw CDR samples)" if self.raw else ""}')
 
-    def _callback(self, fq: str) -> Any:
+    def _callback(self, fq: str, stamped: bool) -> Any:
         writer, node = self.writer, self.node
 
         def on_message(msg: Any) -> None:
+            """log time: node clock now; publish time: header stamp, else the send time."""
             if self.error is not None:
                 return
             log_ns = node.now_ns()
-            header = getattr(msg, 'header', None)
-            publish_ns = stamp_ns(header.stamp) if header is not None else log_ns
+            if isinstance(msg, RawSample):
+                data = msg.data
+                publish_ns = cdr_header_stamp_ns(data) if stamped else 0
+                publish_ns = publish_ns or msg.source_timestamp_ns
+            else:
+                data = cdr_bytes(msg)
+                header = getattr(msg, 'header', None)
+                publish_ns = stamp_ns(header.stamp) if header is not None else 0
+                info = getattr(msg, 'sample_info', None)  # cyclonedds attaches the SampleInfo
+                publish_ns = publish_ns or int(getattr(info, 'source_timestamp', 0) or 0)
             try:
-                writer.write_raw(fq, cdr_bytes(msg), log_ns, publish_ns or log_ns)
+                writer.write_raw(fq, data, log_ns, publish_ns or log_ns)
             except BagError as exc:
                 if writer.closed and self.error is None and writer.failure is None:
                     return  # shutting down: messages after the close are not recorded
@@ -150,6 +238,18 @@ class Recorder:
                 node.request_shutdown()
 
         return on_message
+
+    def _flush_stale_chunk(self) -> None:
+        since = self.writer.open_chunk_since_ns
+        if since is None or self.error is not None or self.writer.closed:
+            return
+        if self.node.now_ns() - since >= self._chunk_interval_ns:
+            try:
+                self.writer.flush()
+            except BagError as exc:
+                self.error = exc
+                self.node.logger.error(str(exc))
+                self.node.request_shutdown()
 
     @property
     def message_counts(self) -> dict[str, int]:
