@@ -11,6 +11,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -19,18 +20,25 @@ import pytest
 pytest.importorskip('cyclonedds', reason='the DDS transport needs the cyclonedds package')
 
 from cyclonedds._clayer import ddspy_write  # noqa: E402
+from mcap.reader import make_reader  # noqa: E402
 from rosbags.highlevel import AnyReader  # noqa: E402
 
 from multistring_sim.logs.bag_reader import BagReader, file_is_complete, read_bag  # noqa: E402
 from multistring_sim.logs.repair import repair_bag  # noqa: E402
 from multistring_sim.logs.samples import CONTRACT_TOPICS, contract_messages  # noqa: E402
+from multistring_sim.logs.schemas import JAZZY  # noqa: E402
 from multistring_sim.ros.node_api import DEFAULT_QOS  # noqa: E402
 from multistring_sim.ros.transport_dds import DdsNode, msg_type  # noqa: E402
+from tests.logs_helpers import plain  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 T0_NS = 1_700_000_000_000_000_000
 #: the ten high-rate topics of a four-string simulator (markers and /diagnostics come slower)
 LOAD_TOPICS = [t for t in CONTRACT_TOPICS if t not in ('/lars/markers', '/diagnostics')]
+
+with warnings.catch_warnings():
+    warnings.simplefilter('ignore', DeprecationWarning)
+    from mcap_ros2.decoder import DecoderFactory
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 
@@ -204,8 +212,19 @@ def test_recorder_stores_the_published_cdr_bytes_and_times(tmp_path, raw, domain
                 assert before_ns < r.publish_time_ns <= r.log_time_ns
             else:
                 assert r.publish_time_ns == T0_NS + k * 1_000_000
-    decoded = read_bag(bag)
-    assert len(decoded) == 3 * 200
+    # the recorded bag read by rosbags and by mcap_ros2: the field values that were published
+    expected = {t: [plain(JAZZY.deserialize(d, CONTRACT_TOPICS[t])) for d in sent[t]] for t in topics}
+    with AnyReader([bag]) as reader:
+        by_rosbags = {t: [] for t in topics}
+        for conn, _, data in reader.messages():
+            by_rosbags[conn.topic].append(plain(reader.deserialize(data, conn.msgtype)))
+    assert by_rosbags == expected
+    by_mcap_ros2 = {t: [] for t in topics}
+    with (bag / 'bytes_0.mcap').open('rb') as f:
+        for _, channel, _, msg in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
+                log_time_order=False):
+            by_mcap_ros2[channel.topic].append(plain(msg))
+    assert by_mcap_ros2 == expected
 
 
 def test_recorder_sigkill_leaves_a_bag_that_repair_completes(tmp_path):
