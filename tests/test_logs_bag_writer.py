@@ -343,3 +343,13 @@ def test_flush_puts_the_open_chunk_on_disk(tmp_path):
         assert (tmp_path / 'flush' / 'flush_0.mcap').stat().st_size > size
         reader = BagReader(tmp_path / 'flush', allow_truncated=True)
         assert len(list(reader.records())) == 1  # readable before the close
+
+
+def test_write_accepts_messages_of_the_dds_transport(tmp_path):
+    pytest.importorskip('cyclonedds', reason='the DDS transport needs cyclonedds')
+    from multistring_sim.ros.transport_dds import msg_type
+    Float64 = msg_type('std_msgs/msg/Float64')
+    with BagWriter(tmp_path / 'dds') as w:
+        w.write('/lars/stability/margin', Float64(data=0.25), T0_NS)
+    [rec] = list(BagReader(tmp_path / 'dds').records())
+    assert (rec.type_name, rec.message.data) == ('std_msgs/msg/Float64', 0.25)

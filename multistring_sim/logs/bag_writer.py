@@ -438,9 +438,16 @@ class BagWriter:
     def write(self, topic: str, message: Any, log_time_ns: int, publish_time_ns: int | None = None) -> None:
         """Serialise and store ``message``; the topic is added (default QoS) on first use.
 
+        ``message`` is a rosbags message (``__msgtype__``) or a message of the DDS transport (its
+        class has ``__ros_type__`` and instances ``serialize()`` to CDR): no middleware import here.
+
         ``publish_time_ns`` defaults to the message's header stamp, else ``log_time_ns``.
         """
-        type_name = getattr(message, '__msgtype__', None)
+        type_name = getattr(message, '__msgtype__', None)  # a rosbags message
+        native = None
+        if type_name is None:  # a message of the DDS transport (cyclonedds IdlStruct): its own CDR
+            type_name = getattr(type(message), '__ros_type__', None)
+            native = getattr(message, 'serialize', None)
         if type_name is None:
             raise InputError(f'{topic}: {type(message).__name__} is not a ROS 2 message')
         if topic not in self._topics:
@@ -449,7 +456,7 @@ class BagWriter:
             raise InputError(f'{topic}: message of type {type_name}, the topic carries '
                              f'{self._topics[topic].type_name}')
         try:
-            data = self._types.serialize(message, type_name)
+            data = bytes(native()) if native is not None else self._types.serialize(message, type_name)
         except Exception as exc:
             raise InputError(f'{topic}: message does not serialise as {type_name}: {exc}') from exc
         if publish_time_ns is None:
