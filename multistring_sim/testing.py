@@ -11,7 +11,8 @@ or, with pytest, the ``simulator`` fixture (import ``simulator``, ``simulator_pa
 ``simulator_domain_id`` from here into a ``conftest.py`` or test module; override the last two
 fixtures to set the parameters and the domain).
 
-How it stays deterministic: the simulator runs with ``use_sim_time``; the harness publishes the
+How it stays deterministic: the simulator runs with ``use_sim_time`` and reliable input
+subscriptions (``input_reliability:=reliable`` unless the parameters say otherwise); the harness publishes the
 support samples and ``/clock`` and advances in lock step -- at each step it publishes the input
 sample one period ahead, then ``/clock``, then waits until the simulator's ``/diagnostics`` for that
 time have arrived (the node publishes them last in each tick).  The node therefore always sees the
@@ -136,6 +137,8 @@ class SimulatorProcess:
         if self.params_file:
             cmd += ['--params-file', self.params_file]
         cmd += ['-p', f'use_sim_time:={"true" if self.use_sim_time else "false"}']
+        if 'input_reliability' not in self.params:  # lock step must not lose a sample
+            cmd += ['-p', 'input_reliability:=reliable']
         for k, v in self.params.items():
             cmd += ['-p', f'{k}:={_yaml_value(v)}']
         if self.namespace != '/':
@@ -301,12 +304,23 @@ class SimulatorProcess:
             self._node.spin_some(0.002)
 
     def step_to(self, t_ns: int) -> Tick:
-        """Publish ``/clock`` = ``t_ns`` and wait for the simulator's tick stamped there."""
+        """Publish ``/clock`` = ``t_ns`` and wait for the simulator's tick stamped there.
+
+        The node reads ``/clock`` BEST_EFFORT (as rclpy does): while waiting, the same time is
+        published again every 50 ms, which cannot fire a timer twice but covers a lost sample."""
         self.publish_clock(t_ns)
         if t_ns % self.period_ns:
             return self._tick(t_ns)
-        self.wait_for(lambda: t_ns in self.ticks and self.ticks[t_ns].diagnostics is not None,
-                      f'/diagnostics stamped {t_ns} ns')
+        last = [time.monotonic()]
+
+        def arrived() -> bool:
+            if t_ns in self.ticks and self.ticks[t_ns].diagnostics is not None:
+                return True
+            if time.monotonic() - last[0] > 0.05:
+                self.publish_clock(t_ns)
+                last[0] = time.monotonic()
+            return False
+        self.wait_for(arrived, f'/diagnostics stamped {t_ns} ns')
         return self.ticks[t_ns]
 
     def run(self, publish_input: Callable[[float], None] | None, until_s: float, *,

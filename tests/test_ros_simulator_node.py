@@ -239,3 +239,14 @@ def test_sigterm_stops_the_node_cleanly():
     with SimulatorProcess(V30, domain_id=67) as sim:
         sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.02)
         assert sim.stop(signal.SIGTERM) == 0
+
+
+def test_sensor_data_publisher_reaches_the_default_best_effort_input():
+    """An MRU driver publishing with the sensor-data QoS (BEST_EFFORT) matches the node's default input."""
+    from multistring_sim.ros.node_api import SENSOR_DATA_QOS
+    with SimulatorProcess({**V30, 'input': 'imu', 'input_reliability': 'best_effort'}, domain_id=68) as sim:
+        sim.pub_imu = sim._node.create_publisher('sensor_msgs/msg/Imu', 'support/imu', SENSOR_DATA_QOS)
+        sim.wait_for(lambda: sim.pub_imu.matched_count() >= 1, 'a match with the best-effort IMU writer')
+        ticks = sim.run(lambda t: sim.publish_imu(t, (0.0, 0.0, G)), until_s=0.1)
+    assert int(ticks[-1].values['input_accepted']) >= 1
+    assert ticks[-1].margin == pytest.approx(1.0, abs=1e-9)

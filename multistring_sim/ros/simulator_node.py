@@ -18,7 +18,9 @@ sample only ``/diagnostics`` is published (WARN, waiting for input).  With ``pub
 (system clock only) each accepted sample triggers a tick at once, for the lowest latency; the
 timer then only ticks when no sample came for a publish period.
 
-Inputs (``input`` says which one drives the support; messages on the other are counted, not used):
+Inputs (``input`` says which one drives the support; messages on the other are counted, not used;
+subscribed BEST_EFFORT KEEP_LAST 10 by default so that sensor-data publishers match, or RELIABLE
+with ``input_reliability:=reliable``):
 
 * ``support/accel`` (AccelStamped): linear = the support origin's kinematic acceleration (gravity
   not included), angular = angular acceleration, support frame; gravity is taken level (0, 0, -g);
@@ -64,7 +66,7 @@ from ..physics.kinematics import STANDARD_GRAVITY_MPS2, SampledSupport, SupportS
 from ..physics.model import Mode, Scenario
 from ..physics.simulation import IntegratorSettings, Simulation
 from ..physics.statics import stability_margin
-from .node_api import DEFAULT_QOS, Node, stamp_ns
+from .node_api import DEFAULT_QOS, Node, QoS, stamp_ns
 from .runtime import run
 
 INF = math.inf
@@ -119,6 +121,9 @@ NODE_PARAMETERS: tuple[tuple[str, Any, str, dict[str, Any]], ...] = (
      {'range': (0.0, 1.0)}),
     ('swl_n', 1.0e5, 'Safe working load of each string, N: ERROR above it.',
      {'range': (0.0, INF), 'exclusive_low': True}),
+    ('input_reliability', 'best_effort', 'QoS of the input subscriptions: best_effort (KEEP_LAST 10; matches '
+     'sensor-data and reliable publishers alike) or reliable (only reliable publishers; no sample lost).',
+     {'choices': ('best_effort', 'reliable')}),
     ('publish_on_input', False, 'Low-latency mode (system clock only): every accepted input sample triggers a '
      'tick at once; the timer ticks only when no sample came for a publish period.', {}),
     ('input_timeout_s', 0.5, 'WARN (and hold the last sample) after this long without input, s.',
@@ -145,6 +150,7 @@ class SimulatorConfig:
     frame_id: str
     input_frame_id: str
     input: str
+    input_reliability: str
     publish_on_input: bool
     margin_warn: float
     swl_n: float
@@ -245,7 +251,7 @@ def config_from_parameters(p: dict[str, Any], given: set[str]) -> SimulatorConfi
         scenario=cfg.scenario, settings=settings, physics_rate_hz=p['physics_rate_hz'],
         publish_rate_hz=p['publish_rate_hz'], markers_rate_hz=p['markers_rate_hz'], frame_id=p['frame_id'],
         input_frame_id=p['input_frame_id'],
-        input=p['input'], publish_on_input=p['publish_on_input'],
+        input=p['input'], input_reliability=p['input_reliability'], publish_on_input=p['publish_on_input'],
         margin_warn=p['margin_warn'], swl_n=p['swl_n'], input_timeout_s=p['input_timeout_s'],
         rest_tolerance_m=p['rest_tolerance_m'], rest_speed_mps=p['rest_speed_mps'])
 
@@ -328,8 +334,9 @@ class SimulatorNode:
         self.pub_margin = node.create_publisher('std_msgs/msg/Float64', 'stability/margin', q)
         self.pub_markers = node.create_publisher('visualization_msgs/msg/MarkerArray', 'markers', q)
         self.pub_diag = node.create_publisher('diagnostic_msgs/msg/DiagnosticArray', '/diagnostics', q)
-        node.create_subscription('geometry_msgs/msg/AccelStamped', 'support/accel', self.on_accel, q)
-        node.create_subscription('sensor_msgs/msg/Imu', 'support/imu', self.on_imu, q)
+        qin = QoS(10, c.input_reliability == 'reliable', False)
+        node.create_subscription('geometry_msgs/msg/AccelStamped', 'support/accel', self.on_accel, qin)
+        node.create_subscription('sensor_msgs/msg/Imu', 'support/imu', self.on_imu, qin)
         self._timer = node.create_timer(1.0 / c.publish_rate_hz, self.tick)
         self._tick_count = 0
         self._failure = ''
