@@ -19,7 +19,7 @@ import os
 import re
 import struct
 import zlib
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from io import BytesIO
 from pathlib import Path
@@ -36,6 +36,7 @@ from .schemas import JAZZY, MESSAGE_ENCODING, SCHEMA_ENCODING, MessageTypes
 
 MCAP_MAGIC = b'\x89MCAP0\r\n'
 _RECORD_HEAD = struct.Struct('<BQ')
+_MESSAGE_HEAD = struct.Struct('<HIQ')  # channel_id, sequence, log_time
 _FOOTER_LEN = 9 + 20  # opcode + length + (summary_start u64, summary_offset_start u64, crc u32)
 _SPLIT_INDEX = re.compile(r'_(\d+)\.mcap$')
 
@@ -107,6 +108,8 @@ class _Scanner:
         self.allow_truncated = allow_truncated
         self.scan = FileScan(path)
         self.tail_complete = False
+        #: channel id -> True to skip a message without building it (topic filters)
+        self.skip_channel: Callable[[int], bool] | None = None
 
     def _truncated(self, offset: int, what: str) -> None:
         if self.tail_complete:  # the file has its footer: a record cut short is damage, not a kill
@@ -239,6 +242,12 @@ class _Scanner:
             rec = raw[pos + 9:pos + 9 + length]
             if len(rec) != length:
                 raise self._corrupt(offset, 'record inside the chunk runs past the chunk')
+            if opcode == Opcode.MESSAGE and self.skip_channel is not None and length >= 22:
+                cid, _seq, log_time = _MESSAGE_HEAD.unpack_from(rec)
+                if self.skip_channel(cid):  # not wanted: count it, do not build it
+                    self._count(cid, log_time, offset)
+                    pos += 9 + length
+                    continue
             rstream = ReadDataStream(BytesIO(rec))
             try:
                 if opcode == Opcode.MESSAGE:
@@ -275,17 +284,19 @@ class _Scanner:
         self.scan.channels[channel.id] = channel
 
     def _message(self, msg: Message, offset: int) -> Message:
+        self._count(msg.channel_id, msg.log_time, offset)
+        return msg
+
+    def _count(self, channel_id: int, t: int, offset: int) -> None:
         scan = self.scan
-        if msg.channel_id not in scan.channels:
-            raise self._corrupt(offset, f'message on unknown channel id {msg.channel_id}')
+        if channel_id not in scan.channels:
+            raise self._corrupt(offset, f'message on unknown channel id {channel_id}')
         scan.message_count += 1
-        scan.channel_counts[msg.channel_id] = scan.channel_counts.get(msg.channel_id, 0) + 1
-        t = msg.log_time
+        scan.channel_counts[channel_id] = scan.channel_counts.get(channel_id, 0) + 1
         if scan.start_ns is None or t < scan.start_ns:
             scan.start_ns = t
         if scan.end_ns is None or t > scan.end_ns:
             scan.end_ns = t
-        return msg
 
 
 def scan_file(path: Path, *, allow_truncated: bool = True) -> Iterator[Message]:
@@ -390,6 +401,14 @@ class BagReader:
             scanner = _Scanner(path, self.allow_truncated)
             self.scans.append(scanner.scan)
             channels: dict[int, tuple[str, str] | None] = {}
+            if wanted is not None:
+                scan_ = scanner.scan
+
+                def skip(cid: int, scan_: FileScan = scan_) -> bool:
+                    channel = scan_.channels.get(cid)
+                    return channel is not None and channel.topic not in wanted
+
+                scanner.skip_channel = skip
             for msg in scanner.messages():
                 if msg.channel_id in channels:
                     route = channels[msg.channel_id]
