@@ -89,6 +89,14 @@ def test_dds_type_names_follow_ros2():
     assert msg_type('rosgraph_msgs/msg/Clock').__idl_typename__ == 'rosgraph_msgs::msg::dds_::Clock_'
 
 
+def test_defaults_are_those_of_rclpy_classes():
+    pose = msg_type('geometry_msgs/msg/PoseStamped')()
+    assert (pose.pose.orientation.x, pose.pose.orientation.w) == (0.0, 1.0)  # .msg default w = 1
+    assert pose.header.frame_id == '' and pose.header.stamp.sec == 0
+    assert msg_type('sensor_msgs/msg/JointState')().name == []
+    assert msg_type('sensor_msgs/msg/Imu')().orientation_covariance == [0.0] * 9
+
+
 def test_message_constants_are_class_attributes():
     DS = msg_type('diagnostic_msgs/msg/DiagnosticStatus')
     assert (DS.OK, DS.WARN, DS.ERROR, DS.STALE) == (0, 1, 2, 3)

@@ -107,6 +107,11 @@ def _field_type(node: tuple[Any, Any]) -> tuple[Any, Callable[[], Any]]:
     raise ConfigError('message field kind', kind, 'BASE, NAME, ARRAY or SEQUENCE')
 
 
+#: Default values from .msg files that rclpy applies and rosbags' store does not carry (its field
+#: definitions have no defaults).  Of the types the nodes use only Quaternion has one (w = 1).
+MSG_DEFAULTS: dict[tuple[str, str], Any] = {('geometry_msgs/msg/Quaternion', 'w'): 1.0}
+
+
 @functools.cache
 def msg_type(type_name: str) -> Any:
     """The cyclonedds class of a ROS 2 message type (``'geometry_msgs/msg/PoseStamped'``).
@@ -123,6 +128,8 @@ def msg_type(type_name: str) -> Any:
     defaults: dict[str, Callable[[], Any]] = {}
     for fname, node in fields:
         annotations[fname], defaults[fname] = _field_type(node)
+        if (type_name, fname) in MSG_DEFAULTS:
+            defaults[fname] = (lambda v=MSG_DEFAULTS[type_name, fname]: v)
     if not fields:  # IDL structs cannot be empty; rosidl adds this member
         annotations['structure_needs_at_least_one_member'] = T.uint8
         defaults['structure_needs_at_least_one_member'] = int
