@@ -70,6 +70,8 @@ from .node_api import DEFAULT_QOS, Node, QoS, stamp_ns
 from .runtime import run
 
 INF = math.inf
+#: The physics config's own integrator defaults (so the node follows them when they change).
+_CORE_SETTINGS = scenario_from_mapping({}).settings
 
 #: The scenario's keys as node parameters (dotted names of the YAML scenario), with defaults,
 #: descriptions and limits.  Only the keys the chosen preset / string model uses are passed to the
@@ -103,8 +105,10 @@ SCENARIO_PARAMETERS: tuple[tuple[str, Any, str, dict[str, Any]], ...] = (
     ('initial.position_m', [0.0], 'Explicit initial position [x, y, z], m ([] or [0.0]: not given).', {}),
     ('initial.velocity_mps', [0.0], 'Explicit initial velocity [x, y, z], m/s ([] or [0.0]: not given).', {}),
     ('gravity_mps2', STANDARD_GRAVITY_MPS2, 'Gravity g, m/s^2.', {'range': (0.0, INF), 'exclusive_low': True}),
-    ('integrator.rtol', 1e-12, 'Integrator relative tolerance.', {'range': (0.0, 1.0), 'exclusive_low': True}),
-    ('integrator.atol', 1e-12, 'Integrator absolute tolerance.', {'range': (0.0, 1.0), 'exclusive_low': True}),
+    ('integrator.rtol', _CORE_SETTINGS.rtol, 'Integrator relative tolerance.',
+     {'range': (0.0, 1.0), 'exclusive_low': True}),
+    ('integrator.atol', _CORE_SETTINGS.atol, 'Integrator absolute tolerance.',
+     {'range': (0.0, 1.0), 'exclusive_low': True}),
 )
 
 NODE_PARAMETERS: tuple[tuple[str, Any, str, dict[str, Any]], ...] = (
