@@ -309,7 +309,7 @@ def sweep_spec_from_mapping(raw: Mapping[str, Any], base_dir: Path | None = None
                     raise ConfigError(key, exc.value,
                                       f'{exc.allowed} (sea state Hs {h:g} m, Tp {t:g} s, heading {hd:g} deg)') \
                         from None
-    cases = []
+    cases: list[Case] = []
     for dname, scen in designs:
         for hd in heads:
             for h in hs:
@@ -456,11 +456,11 @@ def _dask_map(cases: Sequence[Case], scheduler: Any, on_result: Callable[[dict[s
         raise ConfigError('--scheduler', scheduler, "dask distributed installed (pip install 'dask[distributed]')") \
             from None
     own = not isinstance(scheduler, Client)
-    client = Client(scheduler) if own else scheduler
+    client = Client(scheduler) if own else scheduler  # type: ignore[no-untyped-call]
     try:
         futures = [client.submit(run_case_safe, c, pure=False) for c in cases]
         try:
-            for f in as_completed(futures):
+            for f in as_completed(futures):  # type: ignore[no-untyped-call]
                 on_result(f.result())
         except BaseException:
             client.cancel(futures)

@@ -106,8 +106,9 @@ class RaoTable:
             th = (h - hd[j]) / (hd[j + 1] - hd[j])
             j1 = j + 1
         r = self.rao
-        return ((1 - tw) * (1 - th) * r[:, i, j] + tw * (1 - th) * r[:, i + 1, j]
-                + (1 - tw) * th * r[:, i, j1] + tw * th * r[:, i + 1, j1])
+        out: np.ndarray = ((1 - tw) * (1 - th) * r[:, i, j] + tw * (1 - th) * r[:, i + 1, j]
+                           + (1 - tw) * th * r[:, i, j1] + tw * th * r[:, i + 1, j1])
+        return out
 
     # -- loading ----------------------------------------------------------------------------
     @classmethod

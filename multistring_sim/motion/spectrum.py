@@ -84,7 +84,7 @@ class Jonswap:
         x = wp / w
         pm = (5.0 / 16.0) * wp ** 4 * w ** -5 * math.exp(-1.25 * x ** 4)
         s = 0.07 if w <= wp else 0.09
-        return pm * self.gamma ** math.exp(-((w - wp) ** 2) / (2.0 * s * s * wp * wp))
+        return float(pm * self.gamma ** math.exp(-((w - wp) ** 2) / (2.0 * s * s * wp * wp)))
 
     def density(self, w_rps: float) -> float:
         """S(w), m^2 s / rad."""
@@ -105,15 +105,15 @@ class Jonswap:
     def band_m0_m2(self, w_lo: float, w_hi: float) -> float:
         """Integral of S over [w_lo, w_hi], m^2."""
         pts = sorted({w_lo, w_hi, *[p for p in (self.omega_p_rps,) if w_lo < p < w_hi]})
-        return sum(quad(self.density, a, b, epsabs=0.0, epsrel=1e-12, limit=200)[0]
-                   for a, b in zip(pts, pts[1:], strict=False))
+        return float(sum(quad(self.density, a, b, epsabs=0.0, epsrel=1e-12, limit=200)[0]
+                         for a, b in zip(pts, pts[1:], strict=False)))
 
     def moment(self, n: int, w_lo: float = 0.0, w_hi: float = np.inf) -> float:
         """Spectral moment m_n = integral of w^n S(w) dw over [w_lo, w_hi]."""
         wp = self.omega_p_rps
         pts = [w_lo, *[p for p in (wp, 3.0 * wp) if w_lo < p < w_hi], w_hi]
-        return sum(quad(lambda w: w ** n * self.density(w), a, b, epsabs=0.0, epsrel=1e-12, limit=200)[0]
-                   for a, b in zip(pts, pts[1:], strict=False))
+        return float(sum(quad(lambda w: w ** n * self.density(w), a, b, epsabs=0.0, epsrel=1e-12,
+                              limit=200)[0] for a, b in zip(pts, pts[1:], strict=False)))
 
 
 def spreading_normaliser(n: float) -> float:
