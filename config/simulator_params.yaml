@@ -3,6 +3,8 @@
 #   ros2 launch multistring_sim simulator.launch.py namespace:=/crane
 # Units are in the names. Every key of a scenario YAML (see multistring_sim/config.py) is a
 # parameter under its dotted name; support motion comes from the input topics instead of support.*.
+# A scenario YAML can give the scenario keys instead: scenario_file: /path/to/scenario.yaml
+# (keys set here or with -p win over it).
 /**:
   ros__parameters:
     geometry:

@@ -250,3 +250,23 @@ def test_sensor_data_publisher_reaches_the_default_best_effort_input():
         ticks = sim.run(lambda t: sim.publish_imu(t, (0.0, 0.0, G)), until_s=0.1)
     assert int(ticks[-1].values['input_accepted']) >= 1
     assert ticks[-1].margin == pytest.approx(1.0, abs=1e-9)
+
+
+def test_scenario_file_gives_the_defaults_and_parameters_win(tmp_path):
+    """A scenario YAML (the offline simulator's format, its support motion ignored) configures the
+    node; -p still wins.  Four strings at rest: T = m g l / (4 H) (eq. 3.7-3.9)."""
+    f = tmp_path / 'four.yaml'
+    f.write_text('name: lift\ngeometry: {preset: four_string, height_m: 2.0, length_front_m: 2.0, '
+                 'length_side_m: 1.0}\nmass_kg: 1.0\nsupport: {profile: fixed}\n')
+    with running_simulator({'scenario_file': str(f), 'mass_kg': 3.0}, domain_id=72) as sim:
+        ticks = sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.05)
+    length = math.sqrt(2.0 ** 2 + 1.0 ** 2 + 0.5 ** 2)
+    for t in ticks[-1].tensions_n.values():
+        assert t == pytest.approx(3.0 * G * length / (4.0 * 2.0), rel=1e-9)
+
+
+def test_scenario_file_with_an_unknown_key_is_refused_naming_file_and_key(tmp_path):
+    f = tmp_path / 'bad.yaml'
+    f.write_text('geometry: {preset: two_string, alpha_deg: 30.0}\nmass: 1.0\n')
+    r = _run_simulator_cli('-p', f'scenario_file:={f}')
+    assert r.returncode == 2 and f'{f}: mass' in r.stderr

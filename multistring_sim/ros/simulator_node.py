@@ -60,7 +60,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ..config import scenario_from_mapping, unflatten
+from ..config import flatten, load_scenario_mapping, scenario_from_mapping, unflatten
 from ..errors import ConfigError
 from ..physics.kinematics import STANDARD_GRAVITY_MPS2, SampledSupport, SupportState, Vec3
 from ..physics.model import Mode, Scenario
@@ -236,16 +236,56 @@ def scenario_mapping(params: dict[str, Any], given: set[str]) -> dict[str, Any]:
     return unflatten(flat)
 
 
+def scenario_file_defaults(path: str) -> dict[str, Any]:
+    """The parameters a scenario YAML file (``multistring-sim simulate``'s format) gives the node.
+
+    ``support.*``, ``name`` and ``description`` are left out (the node's support motion comes from
+    its input topics); a custom geometry's ``strings`` list becomes ``geometry.string_names``,
+    ``geometry.anchors_m`` and ``geometry.rest_lengths_m``.
+    """
+    raw = dict(load_scenario_mapping(path))
+    for k in ('support', 'name', 'description'):
+        raw.pop(k, None)
+    geo = raw.get('geometry')
+    if isinstance(geo, dict) and isinstance(geo.get('strings'), list):
+        geo = dict(geo)
+        strings = geo.pop('strings')
+        try:
+            geo['string_names'] = [str(s.get('name', f's{i + 1}')) for i, s in enumerate(strings)]
+            geo['anchors_m'] = [float(c) for s in strings for c in s['anchor_m']]
+            geo['rest_lengths_m'] = [float(s['rest_length_m']) for s in strings]
+        except (AttributeError, KeyError, TypeError, ValueError):
+            raise ConfigError(f'{path}: geometry.strings', strings,
+                              'a list of {name, anchor_m: [x, y, z], rest_length_m}') from None
+        raw['geometry'] = geo
+    flat = flatten(raw)
+    known = {n for n, *_ in SCENARIO_PARAMETERS}
+    for key, value in flat.items():
+        if key not in known:
+            raise ConfigError(f'{path}: {key}', value, 'a scenario key the simulator has as a parameter (one of '
+                              + ', '.join(sorted(known)) + ')')
+    return flat
+
+
 def declare_parameters(node: Node) -> SimulatorConfig:
-    """Declare every parameter on ``node`` and build the frozen config (ConfigError if invalid)."""
+    """Declare every parameter on ``node`` and build the frozen config (ConfigError if invalid).
+
+    ``scenario_file`` (a scenario YAML) is read first: its keys become the defaults of the scenario
+    parameters; params files and ``-p`` still win over it.
+    """
+    path = node.declare_parameter('scenario_file', '', 'Scenario YAML file whose keys are the defaults of the '
+                                  'scenario parameters ("" = none); params files and -p win over it.',
+                                  read_only=True)
+    from_file = scenario_file_defaults(path) if path else {}
     for name, default, description, limits in SCENARIO_PARAMETERS + NODE_PARAMETERS:
-        node.declare_parameter(name, default, description, read_only=name not in LIVE_PARAMETERS, **limits)
+        node.declare_parameter(name, from_file.get(name, default), description,
+                               read_only=name not in LIVE_PARAMETERS, **limits)
     unknown = node.undeclared_overrides()
     if unknown:
         key, value = next(iter(sorted(unknown.items())))
         raise ConfigError(key, value, 'a parameter the simulator declares (a scenario key such as '
                                       'geometry.alpha_deg, or ' + ', '.join(n for n, *_ in NODE_PARAMETERS) + ')')
-    return config_from_parameters(node.parameters(), node.overridden_names())
+    return config_from_parameters(node.parameters(), node.overridden_names() | set(from_file))
 
 
 def config_from_parameters(p: dict[str, Any], given: set[str]) -> SimulatorConfig:
@@ -628,6 +668,8 @@ def parameters_help() -> str:
                              limits.get('exclusive_low', False), limits.get('exclusive_high', False))
         live = '' if name in LIVE_PARAMETERS else ' [read-only after start]'
         lines.append(f'  {name} = {default!r}; {spec.allowed()}{live}\n      {description}')
+    lines.append("  scenario_file = ''; a string [read-only after start]\n      Scenario YAML whose keys are the "
+                 'defaults of the scenario parameters; params files and -p win over it.')
     lines.append('  use_sim_time = False; a bool\n      Follow /clock.')
     return '\n'.join(lines)
 
