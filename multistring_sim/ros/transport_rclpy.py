@@ -95,6 +95,8 @@ class RclpyNode(Node):
     def _declare_on_transport(self, spec: ParameterSpec, value: Any) -> None:
         d = descriptor(spec)
         d.read_only = spec.read_only
+        if isinstance(value, list) and not value:
+            d.dynamic_typing = True  # rclpy would type an empty list as a bool array
         # The value is already the override (checked and coerced, e.g. 2 -> 2.0): declare it as is.
         self._ros.declare_parameter(spec.name, value, d, ignore_override=True)
 
