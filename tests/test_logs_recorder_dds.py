@@ -119,13 +119,16 @@ def test_recorder_takes_10_topics_at_1khz_for_10s_without_loss(tmp_path):
                 row.append((pub._writer._ref, data.ljust((len(data) + 3) & ~3, b'\0')))
             payloads.append(row)
         wait_matched(list(pubs.values()), proc)
+        blocked = 0  # writes that timed out (100 ms) because the recorder had not acknowledged
         start = time.monotonic()
         for k in range(cycles):
             delay = start + k * period_s - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
             for ref, data in payloads[k]:
-                assert ddspy_write(ref, data) >= 0
+                while ddspy_write(ref, data) < 0:  # reliable back-pressure: send it again
+                    blocked += 1
+                    assert blocked < 100, 'the recorder stopped acknowledging'
         elapsed_s = time.monotonic() - start
         recorder_cpu_s = wait_idle(proc)  # the recorder has taken everything in flight
     finally:
@@ -135,7 +138,7 @@ def test_recorder_takes_10_topics_at_1khz_for_10s_without_loss(tmp_path):
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 0, err
     print(f'published {cycles} cycles of {len(pubs)} topics in {elapsed_s:.2f} s '
-          f'({cycles / elapsed_s:.0f} Hz)')
+          f'({cycles / elapsed_s:.0f} Hz), {blocked} writes blocked by back-pressure')
 
     records = read_bag(bag)
     expected = set(range(cycles))
@@ -151,7 +154,7 @@ def test_recorder_takes_10_topics_at_1khz_for_10s_without_loss(tmp_path):
             miss = sorted(expected - set(seen))
             print(topic, 'missing', miss[:5], '...', miss[-5:])
         assert (len(mine), lost, len(set(seen))) == (cycles, 0, cycles), topic
-    assert elapsed_s < 10.5  # the load really was 1 kHz for 10 s (late cycles caught up at once)
+    assert elapsed_s < 10.5, elapsed_s  # the load was 1 kHz for 10 s (late cycles caught up at once)
     with AnyReader([bag]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
     assert {t: counts[t] for t in LOAD_TOPICS} == {t: cycles for t in LOAD_TOPICS}
