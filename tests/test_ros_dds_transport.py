@@ -83,6 +83,13 @@ def test_serialized_bytes_equal_rosbags_serialize_cdr(type_name):
     assert ours == theirs
 
 
+@pytest.mark.parametrize('type_name', sorted(_contract_messages()))
+def test_bytes_from_rosbags_deserialize_to_the_same_message(type_name):
+    msg = _contract_messages()[type_name]
+    theirs = bytes(typestore().serialize_cdr(to_rosbags(msg), type_name))
+    assert msg_type(type_name).deserialize(theirs) == msg
+
+
 def test_dds_type_names_follow_ros2():
     pose = msg_type('geometry_msgs/msg/PoseStamped')
     assert pose.__idl_typename__ == 'geometry_msgs::msg::dds_::PoseStamped_'
