@@ -246,3 +246,47 @@ def test_recorder_sigkill_leaves_a_bag_that_repair_completes(tmp_path):
     repaired = read_bag(bag)
     assert [(r.topic, r.log_time_ns) for r in repaired] == [(r.topic, r.log_time_ns) for r in readable]
     assert {r.topic for r in repaired} <= set(sent)
+
+
+def test_recorder_on_an_unwritable_path_exits_1_naming_it(tmp_path):
+    blocker = tmp_path / 'a_file'
+    blocker.write_text('not a directory')
+    proc = start_recorder(blocker / 'bag', 92)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1
+    assert f'{blocker}/bag' in err and 'cannot create' in err
+
+
+def _unshare_tmpfs_works() -> bool:
+    probe = subprocess.run(['unshare', '-Urm', 'sh', '-c', 'mount -t tmpfs -o size=64k none /mnt'],
+                           capture_output=True)
+    return probe.returncode == 0
+
+
+@pytest.mark.skipif(not _unshare_tmpfs_works(),
+                    reason='needs unprivileged user+mount namespaces (unshare -Urm) for a small tmpfs')
+def test_recorder_on_a_full_disk_stops_with_a_clear_error_and_keeps_the_bag(tmp_path):
+    disk, saved = tmp_path / 'disk', tmp_path / 'saved'
+    script = ('set -e; mkdir -p "$1"; mount -t tmpfs -o size=192k none "$1"; set +e; '
+              'python -m multistring_sim.ros.recorder_node --transport dds --ros-args -r __ns:=/lars '
+              '-p bag_path:="$1/bag" -p string_names:=[s1,s2,s3,s4] -p chunk_interval_s:=0.05; '
+              'echo "EXIT $?"; cp -r "$1/bag" "$2"')
+    env = dict(os.environ, PYTHONPATH=str(REPO), ROS_DOMAIN_ID='92', MULTISTRING_SIM_DDS_LOOPBACK='1')
+    proc = subprocess.Popen(['unshare', '-Urm', 'sh', '-c', script, 'sh', str(disk), str(saved)],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    node = DdsNode('player', '/lars', domain_id=92, loopback=True)
+    try:
+        pub = node.create_publisher(CONTRACT_TOPICS['/lars/markers'], '/lars/markers', DEFAULT_QOS)
+        wait_matched([pub], proc)
+        msg = to_dds(contract_messages(0, T0_NS)['/lars/markers'])
+        end = time.monotonic() + 60
+        while proc.poll() is None and time.monotonic() < end:  # ~1 kB a message: fills 192 kB
+            pub.publish(msg)
+            time.sleep(0.001)
+    finally:
+        node.destroy()
+    out, err = proc.communicate(timeout=60)
+    assert 'EXIT 1' in out, (out, err[-3000:])
+    assert f'{disk}/bag/bag_0.mcap: cannot write' in err and 'disk full' in err
+    kept = read_bag(saved, allow_truncated=True)
+    assert len(kept) > 20 and {r.topic for r in kept} == {'/lars/markers'}
