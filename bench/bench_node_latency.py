@@ -94,14 +94,14 @@ def run_case(label: str, publish_hz: float, sway_f: float, seconds: float, domai
     return out
 
 
-def tick_cost(publish_hz: float, sway_f: float, n_ticks: int, domain: int) -> float:
+def tick_cost(publish_hz: float, sway_f: float, n_ticks: int, domain: int, physics_hz: float = 1000.0) -> float:
     """CPU seconds per tick of the node's work (input handling, physics, messages, DDS writes),
     measured in this process on a sim-time node fed its samples and clock directly: independent of
     how busy the machine is, unlike the process figures."""
     from multistring_sim.ros.simulator_node import SimulatorNode
     from multistring_sim.ros.transport_dds import DdsNode, msg_type
     node = DdsNode('simulator', domain_id=domain, loopback=True, parameter_overrides={
-        'use_sim_time': True, 'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'physics_rate_hz': 1000.0,
+        'use_sim_time': True, 'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'physics_rate_hz': physics_hz,
         'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0})
     try:
         app = SimulatorNode(node)
@@ -145,6 +145,9 @@ def main() -> int:
             c = tick_cost(rate, sway, 500 if rate == 100.0 else 2000, a.domain + 1)
             print(f'  {label:9s} publish {rate:6.0f} Hz: {c * 1e3:6.3f} ms CPU per tick -> {100 * c * rate:6.1f} % '
                   'of one core', flush=True)
+        c = tick_cost(100.0, sway, 500, a.domain + 1, physics_hz=100.0)
+        print(f'  {label:9s} publish    100 Hz, physics_rate_hz 100 (integrator steps up to 10 ms): '
+              f'{c * 1e3:6.3f} ms per tick -> {100 * c * 100:6.1f} %', flush=True)
     print(f'simulator node, 1 kHz physics, support/accel at 100 Hz over Cyclone DDS loopback, {a.seconds:g} s each')
     for sway, label in ((0.5, 'sway below the limit (rest)'), (1.3, 'sway above the limit (swinging)')):
         for rate in [float(r) for r in a.rates.split(',')]:
