@@ -55,11 +55,13 @@ def test_constant_support_acceleration_gives_margin_one_minus_f(f, level, domain
             assert tk.position_m == pytest.approx((0.0, 0.0, -1.0), abs=1e-9)
             v = tk.twist.twist.linear
             assert math.hypot(v.x, v.y, v.z) < 1e-9
+            assert tk.values['mode'] == 'rest'
     else:
         disp = float(final.values['displacement_m'])
         assert disp > 1e-2, 'the load leaves its rest point'
         assert final.position_m[0] < 0.0, 'a forward support acceleration swings the load back'
         assert 'left its rest point' in final.status.message
+        assert final.values['mode'] in ('swing', 'free_flight')
 
 
 def test_four_string_thesis_ramp_slackens_string_3_at_0_613_s_and_turns_error():

@@ -45,7 +45,9 @@ OK; WARN when the margin is below ``margin_warn``, the input has timed out, or s
 rejected since the previous tick; ERROR when the margin is negative, the load has left its rest
 point (more than ``rest_tolerance_m`` from it or moving faster than ``rest_speed_mps``), the load is
 in free flight, or a string carries more than ``swl_n`` (now, or at a peak since the previous tick).
-Key values: margin, margin_warn, mode, taut_strings, tension_n.<s>, peak_tension_n, last_event,
+Key values: margin, margin_warn, mode (rest while the load is within rest_tolerance_m of its rest
+point and slower than rest_speed_mps, else the core's swing / free_flight), core_mode, taut_strings,
+tension_n.<s>, peak_tension_n, last_event,
 events_total, displacement_m, input, input_received, input_accepted, input_rejected_nonfinite,
 input_rejected_frame, input_dropped_out_of_order, input_dropped_duplicate, input_ignored,
 input_age_s, sim_time_s.  Should the physics core raise, the node stays up and publishes ERROR
@@ -629,12 +631,14 @@ class SimulatorNode:
         c = self.config
         rest = c.scenario.geometry.rest_point_m
         disp = math.sqrt(sum((p - r) ** 2 for p, r in zip(snap.position_m, rest, strict=True)))
+        left_rest = disp > c.rest_tolerance_m or snap.speed_mps > c.rest_speed_mps
+        mode = snap.mode.value if snap.mode == Mode.FREE_FLIGHT or left_rest else Mode.REST.value
         errors, warns = [], []
         if margin < 0.0:
             errors.append(f'margin {margin:.3f} < 0')
         if snap.mode == Mode.FREE_FLIGHT:
             errors.append('load in free flight')
-        elif disp > c.rest_tolerance_m or snap.speed_mps > c.rest_speed_mps:
+        elif left_rest:
             errors.append(f'load left its rest point ({disp:.4f} m, {snap.speed_mps:.4f} m/s)')
         over = [s.name for s in snap.strings if s.tension_n > c.swl_n]
         over += [n for n in peak_over if n not in over]
@@ -649,7 +653,8 @@ class SimulatorNode:
         level = 2 if errors else 1 if warns else 0
         message = '; '.join(errors + warns) or 'ok'
         taut = [s.name for s in snap.strings if s.taut]
-        values = [('margin', repr(float(margin))), ('margin_warn', repr(c.margin_warn)), ('mode', snap.mode.value),
+        values = [('margin', repr(float(margin))), ('margin_warn', repr(c.margin_warn)), ('mode', mode),
+                  ('core_mode', snap.mode.value),
                   ('taut_strings', ','.join(taut)), ('displacement_m', repr(disp))]
         values += [(f'tension_n.{s.name}', repr(float(s.tension_n))) for s in snap.strings]
         values += [('peak_tension_n', repr(max(peaks.values()) if peaks else 0.0)),
