@@ -592,32 +592,35 @@ def write_heat_map(spec: SweepSpec, rows: Sequence[Mapping[str, Any]], path: Pat
     panels = [(d, h) for d in spec.designs for h in spec.headings_deg]
     ncol = min(3, len(panels))
     nrow = math.ceil(len(panels) / ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.6 * nrow), squeeze=False)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol + 1.0, 3.6 * nrow + 0.6), squeeze=False,
+                             layout='constrained')
     hs, tp = list(spec.hs_m), list(spec.tp_s)
     for ax, (d, h) in zip(axes.flat, panels, strict=False):
         grid = np.full((len(hs), len(tp)), np.nan)
+        label: dict[tuple[int, int], str] = {}
         for i, H in enumerate(hs):
             for j, T in enumerate(tp):
                 sel = [r for r in rows if r['design'] == d and r['heading_deg'] == h and r['hs_m'] == H
                        and r['tp_s'] == T]
                 if sel:
                     grid[i, j] = sum(bool(r['operable']) for r in sel) / len(sel)
+                    # which criterion fails (in any seed): S slack sling, W safe working load
+                    why = ('S' if any(not r['pass_slack'] for r in sel) else '') + \
+                          ('W' if any(not r['pass_swl'] for r in sel) else '')
+                    label[i, j] = 'ok' if not why else (why if grid[i, j] == 0.0 else f'{grid[i, j]:.2g} {why}')
         im = ax.imshow(grid, origin='lower', cmap='RdYlGn', vmin=0.0, vmax=1.0, aspect='auto')
         ax.set_xticks(range(len(tp)), [f'{t:g}' for t in tp])
         ax.set_yticks(range(len(hs)), [f'{x:g}' for x in hs])
         ax.set_xlabel('Tp, s')
         ax.set_ylabel('Hs, m')
         ax.set_title(f'{d}, heading {h:g} deg', fontsize=9)
-        for i in range(len(hs)):
-            for j in range(len(tp)):
-                if not np.isnan(grid[i, j]):
-                    ax.text(j, i, 'ok' if grid[i, j] == 1.0 else ('x' if grid[i, j] == 0.0 else f'{grid[i, j]:.1f}'),
-                            ha='center', va='center', fontsize=7)
+        for (i, j), text in label.items():
+            ax.text(j, i, text, ha='center', va='center', fontsize=7)
     for ax in list(axes.flat)[len(panels):]:
         ax.axis('off')
     swl = f'SWL {spec.safe_working_load_n:g} N' if math.isfinite(spec.safe_working_load_n) else 'no SWL'
-    fig.suptitle(f'{spec.name}: operable fraction of seeds (slack >= {spec.slack_fraction:g} static, {swl})',
-                 fontsize=10)
+    fig.suptitle(f'{spec.name}: operable fraction of seeds; S fails slack sling (>= {spec.slack_fraction:g} '
+                 f'static, no jump), W fails {swl}', fontsize=9)
     fig.colorbar(im, ax=axes.ravel().tolist(), shrink=0.8, label='operable fraction')
     fig.savefig(path, dpi=110)
     plt.close(fig)
