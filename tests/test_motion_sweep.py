@@ -169,3 +169,22 @@ def test_shipped_example_spec_validates():
     assert min(spec.hs_m) == 0.5 and max(spec.hs_m) == 4.0
     assert min(spec.tp_s) == 4.0 and max(spec.tp_s) == 14.0
     assert Path(spec.source).name == 'sweep_davit_rescue_boat.yaml'
+
+
+def test_rao_table_with_a_missing_frequency_is_refused_before_any_case_runs(tmp_path):
+    import yaml
+
+    from multistring_sim.motion.rao import SHIPPED_TABLES
+    lines = SHIPPED_TABLES['davit_vessel'].read_text().splitlines()
+    keep = [ln for ln in lines if not ln.startswith('0.5000,60.0,pitch')]
+    (tmp_path / 'holey.csv').write_text('\n'.join(keep) + '\n')
+    spec_path = tmp_path / 'spec.yaml'
+    spec_path.write_text(yaml.safe_dump({**SPEC, 'sea': {**SPEC['sea'], 'rao_table': 'holey.csv'}}))
+    parser = argparse.ArgumentParser()
+    sweep_cmd.register(parser.add_subparsers())
+    args = parser.parse_args(['sweep', str(spec_path), '--out', str(tmp_path / 'o'), '--no-progress'])
+    with pytest.raises(ConfigError) as err:
+        args.func(args)
+    assert err.value.key == 'sweep.sea.rao_table'
+    assert 'no row for frequency 0.5 rad/s, heading 60 deg, dof pitch' in str(err.value)
+    assert not (tmp_path / 'o').exists()  # nothing ran, nothing was written
