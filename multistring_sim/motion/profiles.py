@@ -28,13 +28,15 @@ Keys, by ``support.profile``:
     t >= 0.  ``amplitude_mps2`` [x, y, z]; ``period_s`` a number or [x, y, z] (> 0);
     ``phase_rad`` a number or [x, y, z] (default 0).
 ``sudden_stop``
-    the thesis's jump-making motion (Sec. II.D.3, Figs 95 and 100: "a sudden stop to a motion
-    that was previously under the effect of variable acceleration").  Phases, from
+    the thesis's jump-making motion (Ch. II, the driven 2-pendulum's "Evaluation of Results",
+    Figs 95 and 100: "a sudden stop to a motion that was previously under the effect of
+    variable acceleration"; the thesis drove its support from recorded data, so the shape
+    below is ours).  Phases, from
     ``start_s`` (default 0):
 
     1. build-up over ``build_s``: a variable acceleration
        a(tau) = (2 V / build_s) sin^2(pi tau / build_s), which brings the support from rest to
-       the velocity V = ``cruise_velocity_mps`` [x, y, z] (a horizontal V as in Fig. 95, or one with a
+       the velocity V = ``cruise_velocity_mps`` [x, y, z] (horizontal as in Fig. 95, or with a
        vertical part as in Fig. 100) smoothly, the acceleration starting and ending at zero;
     2. an optional coast at constant velocity V for ``coast_s`` (default 0);
     3. the stop: a constant deceleration -V / ``stop_duration_s`` brings the support to rest
@@ -43,6 +45,10 @@ Keys, by ``support.profile``:
        flight by the stop follows an exact parabola in the support frame.
 
     Breakpoints: the start and end of every phase, the stop's start and end included.
+    Example that makes the thesis's V (alpha 10 deg, drop 1 m) jump: ``cruise_velocity_mps:
+    [1.0, 0.0, 1.0]``, ``build_s: 3.0`` (peak 0.67 m/s^2, below g tan(alpha): the load stays at
+    rest), ``coast_s: 0.5``, ``stop_duration_s: 0.05`` (20 m/s^2, twice g, upward on the load):
+    free flight from the stop's start (tests/test_motion_jump.py).
 ``regular_wave``, ``irregular_sea``
     vessel motion, see :mod:`multistring_sim.motion.waves` and
     :mod:`multistring_sim.motion.irregular`.
