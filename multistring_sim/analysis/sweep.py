@@ -602,7 +602,9 @@ def write_heat_map(spec: SweepSpec, rows: Sequence[Mapping[str, Any]], path: Pat
             for j, T in enumerate(tp):
                 sel = [r for r in rows if r['design'] == d and r['heading_deg'] == h and r['hs_m'] == H
                        and r['tp_s'] == T]
-                if sel:
+                if not sel:
+                    label[i, j] = 'n/a'  # failed or not run: see failures.jsonl
+                else:
                     grid[i, j] = sum(bool(r['operable']) for r in sel) / len(sel)
                     # which criterion fails (in any seed): S slack sling, W safe working load
                     why = ('S' if any(not r['pass_slack'] for r in sel) else '') + \
@@ -619,8 +621,8 @@ def write_heat_map(spec: SweepSpec, rows: Sequence[Mapping[str, Any]], path: Pat
     for ax in list(axes.flat)[len(panels):]:
         ax.axis('off')
     swl = f'SWL {spec.safe_working_load_n:g} N' if math.isfinite(spec.safe_working_load_n) else 'no SWL'
-    fig.suptitle(f'{spec.name}: operable fraction of seeds; S fails slack sling (>= {spec.slack_fraction:g} '
-                 f'static, no jump), W fails {swl}', fontsize=9)
+    fig.suptitle(f'{spec.name}: operable fraction of seeds\nS: fails slack sling (>= {spec.slack_fraction:g} '
+                 f'static, no jump); W: fails {swl}; n/a: failed', fontsize=9)
     fig.colorbar(im, ax=axes.ravel().tolist(), shrink=0.8, label='operable fraction')
     fig.savefig(path, dpi=110)
     plt.close(fig)
