@@ -71,22 +71,30 @@ SPEED_TOL_MPS = 1e-11
 #: Time (s) within which two events count as simultaneous.
 SAME_TIME_S = 1e-13
 EPS = float(np.finfo(float).eps)
+#: A load slower than this (m/s) relative to the support, with a string taut, is at rest.
+REST_SPEED_MPS = 1e-12
 
 
 @dataclass(frozen=True)
 class IntegratorSettings:
     """Accuracy and housekeeping of the event-driven integration."""
 
-    rtol: float = 1e-12
-    atol: float = 1e-12
+    rtol: float = 1e-13
+    atol: float = 1e-13
     max_step_s: float = math.inf
     #: Project the state back onto the taut strings at least this often (s of simulated time).
     reproject_interval_s: float = 1.0
     #: A plastic chain of impacts is summed to its accumulation point below this speed (m/s).
-    zeno_speed_mps: float = 1e-5
+    #: Chosen where both errors are smallest: the tail model (intervals shrinking exactly like
+    #: the speed) is off by O(u^2 / g l) relative, while the speed itself, set by energy, carries
+    #: a round-off error g dz / u that grows as u falls (dz ~ 1e-16 m).  At 1e-4 m/s both stay
+    #: below 1e-9 s on the accumulation time of a metre-scale V.
+    zeno_speed_mps: float = 1e-4
     #: In the rest mode (three or more independent taut strings) the support's kinematics are
     #: scanned at this interval (s) for a tension going to zero, besides the motion's breakpoints.
     rest_scan_s: float = 0.005
+    #: A rebound (r > 0) slower than this along the string (m/s) is taken as its chatter's limit.
+    chatter_speed_mps: float = 1e-5
     #: At most this many events at one instant before the model is declared inconsistent.
     max_events_per_instant: int = 64
 
@@ -341,24 +349,30 @@ class Simulation:
         return Mode.REST if (self._fixed or self._at_rest) else Mode.SWING  # at_rest: v == 0
 
     def _accel(self, t: float, x: Sequence[float], v: Sequence[float]) -> list[float]:
+        return self._accel_tensions(t, x, v)[0]
+
+    def _accel_tensions(self, t: float, x: Sequence[float], v: Sequence[float]) -> tuple[list[float], list[float]]:
+        """Load acceleration and the taut strings' tensions per unit mass (in ``_active`` order)."""
         f = self._support(t).apparent_accel_mps2(x, v)
         ax, ay, az = f
         m = self._m
         active = self._active
         if self._elastic:
+            tms = []
             for i in active:
                 a = self._anchors[i]
                 dx, dy, dz = x[0] - a[0], x[1] - a[1], x[2] - a[2]
                 r = math.sqrt(dx * dx + dy * dy + dz * dz)
                 nx, ny, nz = dx / r, dy / r, dz / r
                 T = self._k[i] * (r - self._lengths[i]) + self._c[i] * (nx * v[0] + ny * v[1] + nz * v[2])
-                if T > 0.0:
-                    ax -= T * nx / m
-                    ay -= T * ny / m
-                    az -= T * nz / m
-            return [ax, ay, az]
+                tm = T / m if T > 0.0 else 0.0
+                tms.append(tm)
+                ax -= tm * nx
+                ay -= tm * ny
+                az -= tm * nz
+            return [ax, ay, az], tms
         if not active:
-            return [ax, ay, az]
+            return [ax, ay, az], []
         vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
         if len(active) == 1:
             a = self._anchors[active[0]]
@@ -367,7 +381,7 @@ class Simulation:
             nx, ny, nz = dx / r, dy / r, dz / r
             nv = nx * v[0] + ny * v[1] + nz * v[2]
             tm = nx * ax + ny * ay + nz * az + (vv - nv * nv) / r  # T / m
-            return [ax - tm * nx, ay - tm * ny, az - tm * nz]
+            return [ax - tm * nx, ay - tm * ny, az - tm * nz], [tm]
         if len(active) == 2:
             n1, r1 = self._unit(active[0], x)
             n2, r2 = self._unit(active[1], x)
@@ -379,14 +393,16 @@ class Simulation:
             t1 = (b1 - c * b2) / det
             t2 = (b2 - c * b1) / det
             return [ax - t1 * n1[0] - t2 * n2[0], ay - t1 * n1[1] - t2 * n2[1],
-                    az - t1 * n1[2] - t2 * n2[2]]
+                    az - t1 * n1[2] - t2 * n2[2]], [t1, t2]
         T = self._rigid_tensions(t, x, v, active, lcp=False)
         out = [ax, ay, az]
+        tms = []
         for i, Ti in T.items():
             n, _ = self._unit(i, x)
+            tms.append(Ti / m)
             for k in range(3):
                 out[k] -= Ti * n[k] / m
-        return out
+        return out, tms
 
     def _rhs(self, t: float, y: np.ndarray) -> list[float]:
         s = y.tolist()
@@ -406,11 +422,24 @@ class Simulation:
                 else:
                     out.append((i, +1, lambda t, x, v, i=i: self._elastic_activation(i, x, v)))
             elif i in self._active:
-                out.append((i, -1, lambda t, x, v, i=i: self._rigid_tensions(
-                    t, x, v, self._active, lcp=False)[i] / self._m))
+                k = self._active.index(i)
+                out.append((i, -1, lambda t, x, v, k=k: self._accel_tensions(t, x, v)[1][k]))
             else:
                 out.append((i, +1, lambda t, x, v, i=i: self._gap(i, x)))
         return out
+
+    def _peak_guards(self) -> list[tuple[int, Callable[[float, Sequence[float], Sequence[float]], float]]]:
+        """dT/dt of each taut elastic string: its downward zero is a tension maximum (not an event)."""
+        if not self._elastic:
+            return []
+        return [(i, lambda t, x, v, i=i: self._elastic_tension_rate(i, t, x, v)) for i in self._active]
+
+    def _elastic_tension_rate(self, i: int, t: float, x: Sequence[float], v: Sequence[float]) -> float:
+        n, r = self._unit(i, x)
+        nv = _dot(n, v)
+        a = self._accel(t, x, v)
+        e_ddot = _dot(n, a) + (_dot(v, v) - nv * nv) / r
+        return self._k[i] * nv + self._c[i] * e_ddot
 
     def _guard_eps(self, i: int, direction: int) -> float:
         """Round-off floor of a guard: gaps in m, rigid tensions per unit mass in m/s^2, elastic N."""
@@ -478,6 +507,8 @@ class Simulation:
                         max_step=min(st.max_step_s, max_step or math.inf), **kwargs)
         guards = self._guards()
         g_old = [g(self._t, self._x, self._v) for _, _, g in guards]
+        peaks = self._peak_guards()
+        p_old = [g(self._t, self._x, self._v) for _, g in peaks]
         eps = [self._guard_eps(i, d) for i, d, _ in guards]
         # A guard that starts on its surface (a string just released or just caught) must move
         # off it, beyond its round-off floor, before a crossing counts.
@@ -538,6 +569,16 @@ class Simulation:
                 return hit
             g_old = g_new
             self._record_peaks(t_new, x_new, v_new)
+            if peaks:
+                p_new = [g(t_new, x_new, v_new) for _, g in peaks]
+                for k, (i, g) in enumerate(peaks):
+                    if p_old[k] > 0.0 >= p_new[k]:  # tension rate through zero: a maximum
+                        if dense is None:
+                            dense = solver.dense_output()
+                        tp = self._locate(g, dense, solver.t_old, t_new, p_old[k], p_new[k])
+                        yp = dense(tp).tolist()
+                        self._peak[i] = max(self._peak[i], self._elastic_tension(i, yp[:3], yp[3:]))
+                p_old = p_new
         self._t, self._x, self._v = t_seg_end, solver.y[:3].tolist(), solver.y[3:].tolist()
         if t_seg_end >= t_end:
             self._t = t_end
@@ -555,11 +596,11 @@ class Simulation:
             return t1
         if (h(t0) > 0) == (h(t1) > 0):
             return t0
-        return float(brentq(h, t0, t1, xtol=4 * np.finfo(float).eps * max(1.0, abs(t1)), rtol=4 * np.finfo(float).eps,
+        return float(brentq(h, t0, t1, xtol=4 * np.finfo(float).eps * max(1.0, abs(t1)), rtol=1e-15,
                             maxiter=200))
 
     def _record_peaks(self, t: float, x: Sequence[float], v: Sequence[float]) -> None:
-        if self._at_rest and _dot(v, v) > 1e-18:
+        if self._at_rest and _dot(v, v) > REST_SPEED_MPS ** 2:
             self._at_rest = False
         if not self._active:
             return
@@ -609,13 +650,12 @@ class Simulation:
                     return self._rigid_tensions(t, x, v0, group, lcp=False)[i]
                 g0, g1 = tension(t0), tension(t1)
                 if (g0 > 0.0) != (g1 > 0.0):
-                    hits.append((float(brentq(tension, t0, t1, xtol=4e-16 * max(1.0, t1), rtol=4e-16)), i))
+                    hits.append((float(brentq(tension, t0, t1, xtol=4e-16 * max(1.0, t1), rtol=1e-15)), i))
         t_hit = min(hits)[0] if hits else t1
         self._t = t_hit
         left = [i for i in old if i not in new_set]
         for i in left:
             self._emit(EventKind.SLACK, i, 0.0, 0.0)
-        self._active = tuple(i for i in old if i not in left)
         self._resolve(self._t, released=left)
 
     def _on_breakpoint(self) -> None:
@@ -651,7 +691,6 @@ class Simulation:
         if direction < 0:
             # Tension zero: string i lets go.
             self._emit(EventKind.SLACK, i, speed, speed)
-            self._active = tuple(j for j in self._active if j != i)
             self._resolve(self._t, released=(i,))
         else:
             self._resolve(self._t, new_string=i)
@@ -697,7 +736,7 @@ class Simulation:
             self._fixed = self._rank(active, self._x) >= 3
             if self._fixed:
                 self._v = [0.0, 0.0, 0.0]
-            at_rest = bool(active) and (self._fixed or _dot(self._v, self._v) == 0.0)
+            at_rest = bool(active) and (self._fixed or _dot(self._v, self._v) <= REST_SPEED_MPS ** 2)
             if at_rest and not self._at_rest and not initial:
                 self._emit(EventKind.REST, None, speed, 0.0)
             self._at_rest = at_rest
@@ -713,6 +752,12 @@ class Simulation:
         N = np.array([self._unit(i, self._x)[0] for i in cand])
         G = N @ N.T
         nv = N @ v
+        if float(nv.max()) < self.settings.chatter_speed_mps:
+            # A rebound this slow starts a chatter whose bounces (each r times the last) sum to
+            # a finite time of order 2 u / a; taking the limit now, a plastic catch, moves the
+            # load by less than u^2 / a (~1e-11 m at the default threshold; the bounces must stay
+            # well above the gap guard's round-off floor to be seen at all).
+            r = 0.0
         q = -nv - r * np.maximum(nv, 0.0)
         P = solve_lcp_min_norm(G / self._m, q, 1e-12 * (1.0 + float(np.abs(nv).max())))
         v_plus = v - (N.T @ P) / self._m
@@ -726,8 +771,10 @@ class Simulation:
         self._emit(EventKind.IMPACT, hit, before, after)
         chain = self._last_impact
         self._last_impact = (self._t, after)
-        if chain is not None and after < self.settings.zeno_speed_mps and 0.0 < after < chain[1]:
-            rho = after / chain[1]
+        if chain is not None and after < self.settings.zeno_speed_mps and 0.0 < after < before:
+            # The impact's own speed ratio is exact geometry; between impacts this close together
+            # the speed barely changes, so the intervals shrink by the same ratio.
+            rho = after / before
             dt = self._t - chain[0]
             t_rest = self._t + dt * rho / (1.0 - rho)
             self._v = [0.0, 0.0, 0.0]
