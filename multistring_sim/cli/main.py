@@ -16,6 +16,7 @@ from ..errors import MultistringError
 
 #: Subcommand modules under multistring_sim.cli, in help order.
 COMMAND_MODULES = (
+    'demo_cmd',
     'simulate_cmd',
     'bag_cmd',
     'design_cmd',
