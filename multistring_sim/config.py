@@ -24,7 +24,7 @@ Keys (SI units, in the names; dotted form as used by ``--set`` and the node's pa
 ``initial.velocity_mps``       explicit start velocity [x, y, z]
 ``support.*``                  support motion, see :mod:`multistring_sim.motion.profiles`
 ``gravity_mps2``               g, m/s^2 (default 9.81, the thesis's value)
-``integrator.rtol``, ``integrator.atol``  DOP853 tolerances (default 1e-12)
+``integrator.rtol``, ``integrator.atol``  DOP853 tolerances (default 1e-13)
 """
 
 from __future__ import annotations
@@ -216,10 +216,9 @@ def scenario_from_mapping(raw: Mapping[str, Any] | None) -> ScenarioConfig:
     integ = _mapping('integrator', raw.get('integrator'))
     _no_unknown('integrator', integ, INTEGRATOR_KEYS)
     settings = IntegratorSettings(
-        rtol=_number('integrator.rtol', integ.get('rtol', 1e-12), positive=True),
-        atol=_number('integrator.atol', integ.get('atol', 1e-12), positive=True),
-        max_step_s=_number('integrator.max_step_s', integ.get('max_step_s', math.inf), positive=True)
-        if 'max_step_s' in integ else math.inf,
+        rtol=_number('integrator.rtol', integ.get('rtol', 1e-13), positive=True),
+        atol=_number('integrator.atol', integ.get('atol', 1e-13), positive=True),
+        max_step_s=_number('integrator.max_step_s', integ.get('max_step_s', 0.05), positive=True),
     )
     scenario = Scenario(geometry=geometry, mass_kg=mass, strings=strings, initial_position_m=pos,
                         initial_velocity_mps=vel, gravity_mps2=g)

@@ -81,7 +81,11 @@ class IntegratorSettings:
 
     rtol: float = 1e-13
     atol: float = 1e-13
-    max_step_s: float = math.inf
+    #: Largest integrator step (s).  Guards are checked at step ends, so a guard that crosses
+    #: zero twice within one step (a tension dipping below zero and back under a fast support
+    #: motion) would be missed: the cap makes the guards resolve support motion slower than
+    #: about 10 Hz even while the load is at rest, where the error estimate allows any step.
+    max_step_s: float = 0.05
     #: Project the state back onto the taut strings at least this often (s of simulated time).
     reproject_interval_s: float = 1.0
     #: A plastic chain of impacts is summed to its accumulation point below this speed (m/s).
