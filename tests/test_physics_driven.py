@@ -18,13 +18,20 @@ simulator's state just after each switch (the switch itself is the impact rule, 
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
 
-from multistring_sim.physics.model import EventKind
+from multistring_sim.config import load_scenario
+from multistring_sim.physics.model import EventKind, Mode
+from multistring_sim.physics.simulation import Simulation
+from multistring_sim.physics.statics import holding_tensions, quasi_static_tensions
 from tests.physics_helpers import G, make_sim
+
+CONFIG = Path(__file__).resolve().parent.parent / 'config'
 
 ALPHA_DEG = 10.0
 DROP_M = 1.0
@@ -153,3 +160,122 @@ def test_eq_2_61_tension_along_the_reference_trajectory():
     for t, _p, _v, tension in rows:
         th, w = ref.sol(t)
         assert tension == pytest.approx(eq_2_61_tension(sign, t, float(th), float(w)), abs=1e-6)
+
+
+# --------------------------------------------------------------------------- thesis ramp (Sec. III.A)
+
+def ramp_sim():
+    cfg = load_scenario(CONFIG / 'thesis_four_string_ramp.yaml')
+    return cfg, Simulation(cfg.scenario, cfg.motion, cfg.settings)
+
+
+def test_ramp_string_3_slackens_first_at_the_eq_3_9_zero_crossing():
+    # Eq. (3.9): T3 = 0 where 8 t = g / H ... (H = 2 m, ramp rates 2 and 4 m/s^3): t = g / 16.
+    _cfg, sim = ramp_sim()
+    snap = sim.advance_to(1.0)
+    first = snap.events[0]
+    assert (first.kind, first.string) == (EventKind.SLACK, 's3')
+    # located by Brent's method on the tension to round-off of the time
+    assert abs(first.t_s - G / 16.0) <= 1e-9
+    assert [e for e in snap.events if e.t_s < first.t_s] == []
+
+
+def test_ramp_three_strings_hold_the_load_at_rest_after_string_3_slackens():
+    cfg, sim = ramp_sim()
+    geo, m = cfg.scenario.geometry, cfg.scenario.mass_kg
+    x0 = np.array(geo.rest_point_m)
+    U = np.array([(np.array(s.anchor_m) - x0) / s.rest_length_m for s in geo.strings]).T  # columns: to anchors
+    i3 = geo.index('s3')
+    checked = 0
+    for t in np.linspace(0.3, 1.2, 19):
+        snap = sim.advance_to(float(t))
+        assert snap.mode is Mode.REST
+        np.testing.assert_allclose(snap.position_m, x0, atol=1e-12)
+        T = np.array([s.tension_n for s in snap.strings])
+        assert float(T.min()) >= 0.0
+        state = cfg.motion.state(float(t))
+        f_app = np.array(state.apparent_accel_mps2(tuple(x0), (0.0, 0.0, 0.0)))
+        # the strings balance the apparent weight: sum_i T_i u_i = -m f_app
+        np.testing.assert_allclose(U @ T, -m * f_app, atol=1e-10 * m * G)
+        eq_3_9 = quasi_static_tensions(geo, m, state)
+        if t < G / 16.0:
+            assert all(s.taut for s in snap.strings)
+            np.testing.assert_allclose(T, eq_3_9, rtol=1e-10)
+        else:
+            assert [s.name for s in snap.strings if s.taut] == ['s1', 's2', 's4']
+            assert T[i3] == 0.0
+            assert eq_3_9[i3] < 0.0  # the minimum-norm statics would have s3 push
+            np.testing.assert_allclose(T, holding_tensions(geo, m, state)[0], rtol=1e-10, atol=1e-12)
+            checked += 1
+    assert checked >= 10
+
+
+# --------------------------------------------------------------------------- jump (sudden stop)
+
+def jump_sim():
+    cfg = load_scenario(CONFIG / 'thesis_two_string_jump.yaml')
+    return cfg, Simulation(cfg.scenario, cfg.motion, cfg.settings)
+
+
+def test_sudden_stop_throws_the_load_into_free_flight_and_the_flight_is_the_exact_parabola():
+    cfg, sim = jump_sim()
+    stop_end = cfg.motion.stop_end_s
+    events = sim.advance_to(stop_end + 1.0).events
+    kinds = [e.kind for e in events]
+    i_ff = kinds.index(EventKind.FREE_FLIGHT)
+    assert cfg.motion.stop_start_s - 1e-9 <= events[i_ff].t_s < stop_end
+    catch = next(e for e in events[i_ff:] if e.kind is EventKind.IMPACT)
+    assert catch.t_s > stop_end
+    _, ref = jump_sim()
+    s0 = ref.advance_to(stop_end)
+    assert s0.mode is Mode.FREE_FLIGHT
+    p0, u0 = np.array(s0.position_m), np.array(s0.velocity_mps)
+    gvec = np.array([0.0, 0.0, -G])
+    for frac in np.linspace(0.02, 0.999, 25):
+        tau = frac * (catch.t_s - stop_end)
+        st = ref.advance_to(stop_end + tau)
+        assert st.mode is Mode.FREE_FLIGHT
+        # DOP853 is exact on a quadratic: only round-off remains
+        np.testing.assert_allclose(st.position_m, p0 + u0 * tau + 0.5 * gvec * tau * tau, atol=1e-12)
+        np.testing.assert_allclose(st.velocity_mps, u0 + gvec * tau, atol=1e-12)
+    # The catch is where the parabola reaches a string's full length, and the impact rule (r = 0)
+    # removes the speed along that string and keeps the rest.
+    geo = cfg.scenario.geometry
+    k = geo.index(catch.string)
+    a, L = np.array(geo.strings[k].anchor_m), geo.strings[k].rest_length_m
+
+    def gap(tau):
+        return float(np.linalg.norm(p0 + u0 * tau + 0.5 * gvec * tau * tau - a)) - L
+    tau_c = brentq(gap, 0.0, catch.t_s - stop_end + 1e-6, xtol=1e-15, rtol=1e-15)
+    assert abs(stop_end + tau_c - catch.t_s) <= 1e-9
+    p_c = p0 + u0 * tau_c + 0.5 * gvec * tau_c ** 2
+    v_before = u0 + gvec * tau_c
+    n = (p_c - a) / L
+    assert float(n @ v_before) > 0.0  # moving outward: an impact
+    v_after = v_before - n * float(n @ v_before)
+    assert catch.load_speed_before_mps == pytest.approx(float(np.linalg.norm(v_before)), rel=1e-9)
+    assert catch.load_speed_after_mps == pytest.approx(float(np.linalg.norm(v_after)), rel=1e-9)
+    # Just after the catch the velocity is v_after, moved by at most |a| eps (on the string
+    # |a| <= g + T / m, T / m = v^2 / L + g cos(psi) < 2 g + 1 m/s^2 here).
+    eps = 1e-9
+    after = ref.advance_to(catch.t_s + eps)
+    np.testing.assert_allclose(after.velocity_mps, v_after, rtol=0.0, atol=(3 * G + 1.0) * eps)
+    assert [s.name for s in after.strings if s.taut] == [catch.string]
+
+
+def test_jump_strings_never_push_and_taut_strings_keep_their_rest_length():
+    cfg, sim = jump_sim()
+    lengths = {s.name: s.rest_length_m for s in cfg.scenario.geometry.strings}
+    worst_taut, worst_over, taut_samples = 0.0, -math.inf, 0
+    for t in np.arange(0.002, 6.0, 0.002):
+        snap = sim.advance_to(float(t))
+        for s in snap.strings:
+            assert s.tension_n >= 0.0
+            over = s.length_m - lengths[s.name]
+            worst_over = max(worst_over, over)
+            if s.taut:
+                taut_samples += 1
+                worst_taut = max(worst_taut, abs(over))
+    assert taut_samples > 1000
+    assert worst_taut <= 1e-9
+    assert worst_over <= 1e-9
