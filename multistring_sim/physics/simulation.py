@@ -197,7 +197,44 @@ class Simulation:
         self._last_event_t_s: float | None = None
         self._last_event_gap_s: float | None = None
         self._since_projection_s = 0.0
+        if self._elastic and scenario.initial_position_m in (None, geo.rest_point_m) and not any(self._v):
+            self._x = self._elastic_equilibrium(self._x)
         self._start()
+
+    def _elastic_equilibrium(self, x0: Sequence[float]) -> Vec:
+        """Static equilibrium on elastic strings under the support's state at t0 (Newton).
+
+        Starts from the rigid rest point; each taut string stretches by about T / k.
+        """
+        x = np.array(x0, dtype=float)
+        f = np.array(self._support(self._t).apparent_accel_mps2(list(x), [0.0, 0.0, 0.0])) * self._m
+
+        def residual(p: np.ndarray) -> np.ndarray:
+            force = f.copy()
+            for i in range(self._n):
+                n, r = self._unit(i, p)
+                e = r - self._lengths[i]
+                if e > 0.0:
+                    force -= self._k[i] * e * np.array(n)
+            return force
+
+        scale = max(self._k) if self._k else 1.0
+        for _ in range(60):
+            res = residual(x)
+            if float(np.abs(res).max()) <= 1e-12 * self._m * self.scenario.gravity_mps2:
+                break
+            J = np.zeros((3, 3))
+            h = 1e-9 * max(1.0, float(np.abs(x).max()))
+            for k in range(3):
+                dx = np.zeros(3)
+                dx[k] = h
+                J[:, k] = (residual(x + dx) - residual(x - dx)) / (2 * h)
+            if float(np.abs(J).max()) < 1e-9 * scale:
+                # No string stretched yet: fall along the apparent gravity until one is.
+                x = x + f / (self._m * scale)
+                continue
+            x = x - np.linalg.lstsq(J, res, rcond=1e-12)[0]
+        return x.tolist()
 
     # ------------------------------------------------------------------ public API
 
@@ -496,6 +533,9 @@ class Simulation:
         if not self._elastic and self._active:
             self._x, self._v = self._project(self._x, self._v, self._active)
         t_seg_end = min(t_end, self._t + st.reproject_interval_s)
+        if max_step is not None:
+            # A retry with short steps covers only the step that needed them.
+            t_seg_end = min(t_seg_end, self._t + 16.0 * max_step)
         y0 = np.array(self._x + self._v)
         kwargs: dict[str, float] = {}
         h0 = self._h
@@ -591,17 +631,33 @@ class Simulation:
     @staticmethod
     def _locate(g: Callable[[float, Sequence[float], Sequence[float]], float],
                 dense: Callable[[float], np.ndarray], t0: float, t1: float, g0: float, g1: float) -> float:
+        """The first time in [t0, t1] at which the guard is on its far side (Brent, then ulps).
+
+        Brent's root may sit a few ulps before the crossing; the event is then moved to the first
+        representable time past it, so the state handled there has really crossed (this matters
+        where the support motion jumps and the guard with it).
+        """
         def h(t: float) -> float:
             y = dense(t).tolist()
             return g(t, y[:3], y[3:])
         if g0 == 0.0:
             return t0
+        sign1 = h(t1) > 0.0
         if h(t1) == 0.0:
             return t1
-        if (h(t0) > 0) == (h(t1) > 0):
+        if (h(t0) > 0.0) == sign1:
             return t0
-        return float(brentq(h, t0, t1, xtol=4 * np.finfo(float).eps * max(1.0, abs(t1)), rtol=1e-15,
-                            maxiter=200))
+        t = float(brentq(h, t0, t1, xtol=4 * EPS * max(1.0, abs(t1)), rtol=1e-15, maxiter=200))
+        step = EPS * max(1.0, abs(t))
+        for _ in range(64):
+            if t >= t1:
+                return t1
+            val = h(t)
+            if val != 0.0 and (val > 0.0) == sign1:
+                return t
+            t = min(t1, t + step)
+            step *= 2.0
+        return t1
 
     def _record_peaks(self, t: float, x: Sequence[float], v: Sequence[float]) -> None:
         if self._at_rest and _dot(v, v) > REST_SPEED_MPS ** 2:
