@@ -47,7 +47,8 @@ point (more than ``rest_tolerance_m`` from it or moving faster than ``rest_speed
 in free flight, or a string carries more than ``swl_n`` (now, or at a peak since the previous tick).
 Key values: margin, margin_warn, mode (rest while the load is within rest_tolerance_m of its rest
 point and slower than rest_speed_mps, else the core's swing / free_flight), core_mode, taut_strings,
-tension_n.<s>, peak_tension_n, last_event,
+tension_n.<s>, peak_tension_n, last_event, events (the core's events since the previous tick, exact:
+JSON of Event.as_dict(), see multistring_sim.logs.sim_messages),
 events_total, displacement_m, input, input_received, input_accepted, input_rejected_nonfinite,
 input_rejected_frame, input_dropped_out_of_order, input_dropped_duplicate, input_ignored,
 input_age_s, sim_time_s.  Should the physics core raise, the node stays up and publishes ERROR
@@ -64,8 +65,9 @@ from typing import Any
 
 from ..config import flatten, load_scenario_mapping, scenario_from_mapping, unflatten
 from ..errors import ConfigError
+from ..logs.sim_messages import AlertLimits, assess, event_text, level_and_message, suspension_values, wrench_force_n
 from ..physics.kinematics import STANDARD_GRAVITY_MPS2, SampledSupport, SupportState, Vec3
-from ..physics.model import Mode, Scenario
+from ..physics.model import Scenario
 from ..physics.simulation import IntegratorSettings, Simulation
 from ..physics.statics import stability_margin
 from .node_api import DEFAULT_QOS, Node, QoS, stamp_ns
@@ -542,7 +544,7 @@ class SimulatorNode:
         support_state = self.support.state(snap.t_s)
         margin = stability_margin(c.scenario.geometry, c.scenario.mass_kg, support_state)
         for e in snap.events:
-            self._last_event = f'{e.kind.value}{" " + e.string if e.string else ""} at {e.t_s:.6f} s'
+            self._last_event = event_text(e)
         peaks = self.sim.peak_tension_n
         peak_over = [n for n, p in peaks.items() if p > c.swl_n and p > self._peak_prev.get(n, 0.0)]
         self._peak_prev = peaks
@@ -570,11 +572,9 @@ class SimulatorNode:
             position=[float(s.length_m) for s in snap.strings], velocity=[float(s.rate_mps) for s in snap.strings],
             effort=[float(s.tension_n) for s in snap.strings]))
         for pub, s, a in zip(self.pub_wrench, snap.strings, self._anchors, strict=True):
-            d = (x[0] - a[0], x[1] - a[1], x[2] - a[2])
-            r = math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
-            k = s.tension_n / r if r > 0 else 0.0
+            f = wrench_force_n(x, a, s.tension_n)  # pulls the anchor to the load
             w = M['Wrench'](header=self._header(stamp))
-            w.wrench.force = M['Vector3'](x=k * d[0], y=k * d[1], z=k * d[2])  # pulls the anchor to the load
+            w.wrench.force = M['Vector3'](x=f[0], y=f[1], z=f[2])
             pub.publish(w)
 
     def _publish_markers(self, stamp: Any, snap: Any) -> None:
@@ -629,37 +629,16 @@ class SimulatorNode:
     def _publish_diagnostics(self, stamp: Any, snap: Any, margin: float, stale: bool, peaks: dict[str, float],
                              peak_over: list[str], now: int) -> None:
         c = self.config
-        rest = c.scenario.geometry.rest_point_m
-        disp = math.sqrt(sum((p - r) ** 2 for p, r in zip(snap.position_m, rest, strict=True)))
-        left_rest = disp > c.rest_tolerance_m or snap.speed_mps > c.rest_speed_mps
-        mode = snap.mode.value if snap.mode == Mode.FREE_FLIGHT or left_rest else Mode.REST.value
-        errors, warns = [], []
-        if margin < 0.0:
-            errors.append(f'margin {margin:.3f} < 0')
-        if snap.mode == Mode.FREE_FLIGHT:
-            errors.append('load in free flight')
-        elif left_rest:
-            errors.append(f'load left its rest point ({disp:.4f} m, {snap.speed_mps:.4f} m/s)')
-        over = [s.name for s in snap.strings if s.tension_n > c.swl_n]
-        over += [n for n in peak_over if n not in over]
-        if over:
-            errors.append(f'tension above swl_n {c.swl_n:g} N on {", ".join(over)}')
-        if 0.0 <= margin < c.margin_warn:
-            warns.append(f'margin {margin:.3f} < margin_warn {c.margin_warn:g}')
+        limits = AlertLimits(c.margin_warn, c.swl_n, c.rest_tolerance_m, c.rest_speed_mps)
+        a = assess(snap, margin, c.scenario.geometry.rest_point_m, limits, peak_over)
+        warns = list(a.warnings)
         if stale:
             warns.append(f'no input for more than {c.input_timeout_s:g} s (holding the last sample)')
         if self._rejected_at_tick == self._tick_count:
             warns.append(f'input rejected: {self._rejected_reason}')
-        level = 2 if errors else 1 if warns else 0
-        message = '; '.join(errors + warns) or 'ok'
-        taut = [s.name for s in snap.strings if s.taut]
-        values = [('margin', repr(float(margin))), ('margin_warn', repr(c.margin_warn)), ('mode', mode),
-                  ('core_mode', snap.mode.value),
-                  ('taut_strings', ','.join(taut)), ('displacement_m', repr(disp))]
-        values += [(f'tension_n.{s.name}', repr(float(s.tension_n))) for s in snap.strings]
-        values += [('peak_tension_n', repr(max(peaks.values()) if peaks else 0.0)),
-                   ('last_event', self._last_event), ('events_total', str(self.sim.events_total if self.sim else 0)),
-                   ('sim_time_s', repr(snap.t_s))]
+        level, message = level_and_message(a.errors, warns)
+        values = suspension_values(snap, margin, c.margin_warn, a, peaks, self._last_event,
+                                   self.sim.events_total if self.sim else 0)
         self._status(stamp, level, message, values + self._input_values(now))
 
 
