@@ -63,6 +63,8 @@ from .model import (
 )
 
 Vec = list[float]
+#: A signed guard g(t, x, v): its zero crossing is an event.
+Guard = Callable[[float, Sequence[float], Sequence[float]], float]
 
 #: A string within this distance (m) of its full length counts as taut (rigid model).
 TAUT_TOL_M = 1e-9
@@ -212,7 +214,7 @@ class Simulation:
         def residual(p: np.ndarray) -> np.ndarray:
             force = f.copy()
             for i in range(self._n):
-                n, r = self._unit(i, p)
+                n, r = self._unit(i, p.tolist())
                 e = r - self._lengths[i]
                 if e > 0.0:
                     force -= self._k[i] * e * np.array(n)
@@ -234,7 +236,7 @@ class Simulation:
                 x = x + f / (self._m * scale)
                 continue
             x = x - np.linalg.lstsq(J, res, rcond=1e-12)[0]
-        return x.tolist()
+        return [float(c) for c in x]
 
     # ------------------------------------------------------------------ public API
 
@@ -325,7 +327,7 @@ class Simulation:
             if max(abs(e) for e in res) < 1e-15:
                 break
             xa = xa - np.linalg.lstsq(J, np.array(res), rcond=1e-12)[0]
-        J = np.array([self._unit(i, xa)[0] for i in active])
+        J = np.array([self._unit(i, xa.tolist())[0] for i in active])
         va = np.array(v)
         va = va - J.T @ np.linalg.lstsq(J @ J.T, J @ va, rcond=1e-12)[0]
         return xa.tolist(), va.tolist()
@@ -435,10 +437,10 @@ class Simulation:
             t2 = (b2 - c * b1) / det
             return [ax - t1 * n1[0] - t2 * n2[0], ay - t1 * n1[1] - t2 * n2[1],
                     az - t1 * n1[2] - t2 * n2[2]], [t1, t2]
-        T = self._rigid_tensions(t, x, v, active, lcp=False)
+        tens = self._rigid_tensions(t, x, v, active, lcp=False)
         out = [ax, ay, az]
         tms = []
-        for i, Ti in T.items():
+        for i, Ti in tens.items():
             n, _ = self._unit(i, x)
             tms.append(Ti / m)
             for k in range(3):
@@ -453,27 +455,51 @@ class Simulation:
 
     # ------------------------------------------------------------------ guards (signed, as data)
 
-    def _guards(self) -> list[tuple[int, int, Callable[[float, Sequence[float], Sequence[float]], float]]]:
+    def _guards(self) -> list[tuple[int, int, Guard]]:
         """(string, direction, g(t, x, v)) for the current mode: g crosses 0 at the event."""
-        out: list[tuple[int, int, Callable[[float, Sequence[float], Sequence[float]], float]]] = []
+        out: list[tuple[int, int, Guard]] = []
         for i in range(self._n):
             if self._elastic:
                 if i in self._active:
-                    out.append((i, -1, lambda t, x, v, i=i: self._elastic_tension(i, x, v)))
+                    out.append((i, -1, self._guard_elastic_tension(i)))
                 else:
-                    out.append((i, +1, lambda t, x, v, i=i: self._elastic_activation(i, x, v)))
+                    out.append((i, +1, self._guard_elastic_activation(i)))
             elif i in self._active:
-                k = self._active.index(i)
-                out.append((i, -1, lambda t, x, v, k=k: self._accel_tensions(t, x, v)[1][k]))
+                out.append((i, -1, self._guard_rigid_tension(self._active.index(i))))
             else:
-                out.append((i, +1, lambda t, x, v, i=i: self._gap(i, x)))
+                out.append((i, +1, self._guard_gap(i)))
         return out
 
-    def _peak_guards(self) -> list[tuple[int, Callable[[float, Sequence[float], Sequence[float]], float]]]:
+    def _guard_elastic_tension(self, i: int) -> Guard:
+        def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
+            return self._elastic_tension(i, x, v)
+        return g
+
+    def _guard_elastic_activation(self, i: int) -> Guard:
+        def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
+            return self._elastic_activation(i, x, v)
+        return g
+
+    def _guard_rigid_tension(self, k: int) -> Guard:
+        def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
+            return self._accel_tensions(t, x, v)[1][k]
+        return g
+
+    def _guard_gap(self, i: int) -> Guard:
+        def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
+            return self._gap(i, x)
+        return g
+
+    def _peak_guards(self) -> list[tuple[int, Guard]]:
         """dT/dt of each taut elastic string: its downward zero is a tension maximum (not an event)."""
         if not self._elastic:
             return []
-        return [(i, lambda t, x, v, i=i: self._elastic_tension_rate(i, t, x, v)) for i in self._active]
+        out: list[tuple[int, Guard]] = []
+        for i in self._active:
+            def g(t: float, x: Sequence[float], v: Sequence[float], i: int = i) -> float:
+                return self._elastic_tension_rate(i, t, x, v)
+            out.append((i, g))
+        return out
 
     def _elastic_tension_rate(self, i: int, t: float, x: Sequence[float], v: Sequence[float]) -> float:
         n, r = self._unit(i, x)
@@ -591,7 +617,7 @@ class Simulation:
                     if t_lo is None:
                         step = t_new - solver.t_old
                         if step > 1e-12 * max(1.0, abs(t_new)):
-                            return step / 16.0
+                            return float(step) / 16.0
                         # It really left its surface the wrong way: the event is at the start.
                         t_lo, go = solver.t_old, 0.0
                 crossed = (direction > 0 and go <= 0.0 < gn) or (direction < 0 and go >= 0.0 > gn)
