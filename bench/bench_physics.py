@@ -6,7 +6,7 @@
     elliptic period (time error of the final state) and energy drift;
 (b) the V (alpha 10 deg, drop 1 m) driven by a periodic in-plane acceleration of 2.5 m/s^2
     (above its stability limit g tan(alpha) = 1.73 m/s^2) so that it keeps switching:
-    accuracy = largest event-time difference against a run at 100x tighter tolerance; beside it
+    accuracy = largest event-time difference against a run at 4x tighter tolerance over 20 s; beside it
     the thesis's own method (forward Euler, dt = 1 ms, Program_3) and its switch-time error;
 (c) the four-string suspension (H 2 m, L_front 2 m, L_side 1 m, 500 kg) on elastic steel-wire
     slings (EA 2e7 N, damping ratio 0.05) under a three-frequency support motion: accuracy =
@@ -42,7 +42,8 @@ def case_a(duration_s: float) -> None:
     from scipy.special import ellipk
     L, amp = 1.0, math.radians(85.0)
     v0 = math.sqrt(2 * G * L * (1 - math.cos(amp)))
-    raw = {'geometry': {'preset': 'custom', 'strings': [{'name': 's1', 'anchor_m': [0, 0, 0], 'rest_length_m': L}]},
+    one = [{'name': 's1', 'anchor_m': [0, 0, 0], 'rest_length_m': L}]
+    raw = {'geometry': {'preset': 'custom', 'strings': one},
            'mass_kg': 1.0, 'initial': {'position_m': [0.0, 0.0, -L], 'velocity_mps': [v0, 0.0, 0.0]}}
     cfg = scenario_from_mapping(raw)
     period = 4 * math.sqrt(L / G) * float(ellipk(math.sin(amp / 2) ** 2))
@@ -52,9 +53,10 @@ def case_a(duration_s: float) -> None:
     dt = math.hypot(snap.position_m[0], snap.position_m[2] + L) / v0
     e = 0.5 * v0 ** 2 - G * L
     e_end = 0.5 * snap.speed_mps ** 2 + G * snap.position_m[2]
+    drift = abs(e_end - e) / (G * L * (1 - math.cos(amp)))
     print(f'(a) one string 85 deg, {n * period:.0f} s: {n * period / cpu:8.0f} sim s / CPU s '
           f'(cpu {cpu:.2f} s); time error after {n} periods {dt:.2e} s '
-          f'({dt / (n * period):.1e} of the elapsed time); energy drift {abs(e_end - e) / (G * L * (1 - math.cos(amp))):.1e}')
+          f'({dt / (n * period):.1e} of the elapsed time); energy drift {drift:.1e}')
 
 
 def _driven_v(rtol: float) -> tuple[Simulation, FunctionSupport]:
@@ -68,9 +70,10 @@ def case_b(duration_s: float) -> None:
     sim, _ = _driven_v(1e-13)
     snap, cpu = _cpu(lambda: sim.advance_to(duration_s))
     ev = [e for e in snap.events if e.kind in (EventKind.IMPACT, EventKind.SLACK)]
-    # Reference at 100x tighter tolerance over a window: event times must agree.
-    window = min(duration_s, 60.0)
-    ref, _ = _driven_v(1e-15)
+    # Reference at a 4x tighter tolerance (DOP853's floor is rtol 2.2e-14) over the first 20 s:
+    # the driven V above its limit is chaotic, so any two runs part ways eventually.
+    window = min(duration_s, 20.0)
+    ref, _ = _driven_v(2.5e-14)
     ref_ev = [e for e in ref.advance_to(window).events if e.kind in (EventKind.IMPACT, EventKind.SLACK)]
     ours = [e for e in ev if e.t_s <= window]
     n = min(len(ours), len(ref_ev))
@@ -78,7 +81,7 @@ def case_b(duration_s: float) -> None:
     worst = max(abs(a.t_s - b.t_s) for a, b in zip(ours[:n], ref_ev[:n], strict=True)) if n else float('nan')
     impacts = [e for e in ev if e.kind is EventKind.IMPACT]
     print(f'(b) driven V alpha 10 deg, {duration_s:.0f} s: {duration_s / cpu:8.0f} sim s / CPU s '
-          f'(cpu {cpu:.2f} s); {len(impacts)} impacts; event times vs 100x tighter run over the first '
+          f'(cpu {cpu:.2f} s); {len(impacts)} impacts; event times vs a 4x tighter run over the first '
           f'{window:.0f} s ({n} events, same sequence: {same}): max diff {worst:.1e} s')
     # The thesis's forward Euler at 1 ms over the same window.
     accel = lambda t: (2.5 * math.sin(math.pi * t), 0.0, 0.0)  # noqa: E731
