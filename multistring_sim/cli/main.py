@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     'bag_cmd',
     'design_cmd',
     'sweep_cmd',
+    'analyze_cmd',
 )
 
 

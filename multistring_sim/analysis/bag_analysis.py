@@ -1,0 +1,453 @@
+"""Analysis of a simulator bag (live recording or ``simulate --out``): what the strings carried.
+
+:func:`analyze_records` takes the bag's records (``topic, type_name, log_time_ns, publish_time_ns,
+message`` as :class:`multistring_sim.logs.bag_reader.BagRecord` yields them; the caller reads the
+bag, so this module depends on no reader) and returns a :class:`BagAnalysis`:
+
+* per string: maximum and minimum tension (``strings/state`` effort) and when, the dynamic
+  amplification ``max / static``, the time spent below 10 % of static (DNV slack-sling criterion),
+  the slack and impact events of that string;
+* the free-flight events, the switches (impacts) with their speed ratio ``|v+| / |v-|`` and energy
+  loss ``1 - ratio^2``, for a V (two_string) next to the plastic-impact value ``cos 2 alpha``;
+* the margin over time (``stability/margin``): minimum and when, time below ``margin_warn``, time
+  negative.
+
+Where the figures come from:
+
+* **events** come from ``/diagnostics`` key ``events``: the core's events exactly (``t_s``, kind,
+  string, speeds before and after; see :mod:`multistring_sim.logs.sim_messages`), which both the
+  live node and offline bags carry.  A bag without that key (an older recording) falls back to
+  the ``last_event`` text (``slack s3 at 0.613125 s``: times to 1 us, no speeds; an event that is
+  not the last of its tick is missed) -- ``events_source`` says which was used.
+* **time** is the simulation's: ``t_s = stamp - start``, ``start`` from the first ``/diagnostics``
+  whose ``sim_time_s`` is known (stamp - sim_time_s), else the first ``strings/state`` stamp.
+  ``stability/margin`` (Float64, no header) is placed at its log time.
+* **durations below a level** (10 % of static, margin_warn, 0) are sums over samples of the hold
+  interval to the next sample: resolution one publish period.
+* **static tensions** from the scenario (``metadata.yaml`` custom data ``multistring_sim.scenario``
+  of offline bags, or the one given) through :func:`multistring_sim.physics.statics.static_tensions`;
+  without a scenario, the first ``strings/state`` sample is taken as static (``static_source``).
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import html
+import io
+import json
+import math
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..physics.geometry import Geometry
+from ..physics.model import Scenario
+from ..physics.statics import static_tensions
+
+SLACK_FRACTION = 0.1  # DNV: at least 10 % of the static tension must remain
+SUSPENSION_STATUS_SUFFIX = ': suspension'
+
+
+@dataclass
+class StringFigures:
+    name: str
+    static_n: float
+    max_n: float
+    max_t_s: float
+    min_n: float
+    min_t_s: float
+    amplification: float
+    below_slack_level_s: float
+    slack_events_t_s: list[float]
+    impact_events_t_s: list[float]
+
+
+@dataclass
+class Switch:
+    t_s: float
+    string: str | None
+    speed_before_mps: float
+    speed_after_mps: float
+
+    @property
+    def ratio(self) -> float:
+        return self.speed_after_mps / self.speed_before_mps if self.speed_before_mps > 0 else math.nan
+
+    @property
+    def energy_loss(self) -> float:
+        return 1.0 - self.ratio ** 2
+
+
+@dataclass
+class BagAnalysis:
+    """The figures of one bag (plus the time series the plots need)."""
+
+    namespace: str
+    duration_s: float
+    samples: int
+    static_source: str
+    events_source: str
+    strings: list[StringFigures]
+    events: list[dict[str, Any]]
+    switches: list[Switch]
+    expected_switch_ratio: float | None
+    free_flight_events_t_s: list[float]
+    margin_min: float
+    margin_min_t_s: float
+    margin_warn: float
+    margin_below_warn_s: float
+    margin_negative_s: float
+    series: dict[str, np.ndarray] = field(repr=False, default_factory=dict)
+    names: list[str] = field(default_factory=list)
+    anchors_m: list[tuple[float, float, float]] | None = None
+
+    def figures(self) -> dict[str, Any]:
+        """JSON-ready figures (no time series)."""
+        return {
+            'namespace': self.namespace, 'duration_s': self.duration_s, 'samples': self.samples,
+            'static_source': self.static_source, 'events_source': self.events_source,
+            'strings': {s.name: {k: v for k, v in asdict(s).items() if k != 'name'} for s in self.strings},
+            'events': self.events,
+            'switches': [{'t_s': s.t_s, 'string': s.string, 'speed_before_mps': s.speed_before_mps,
+                          'speed_after_mps': s.speed_after_mps, 'speed_ratio': s.ratio,
+                          'energy_loss': s.energy_loss} for s in self.switches],
+            'expected_switch_ratio_cos_2alpha': self.expected_switch_ratio,
+            'mean_energy_loss_per_switch': self.mean_energy_loss,
+            'free_flight_events_t_s': self.free_flight_events_t_s,
+            'margin': {'min': self.margin_min, 'min_t_s': self.margin_min_t_s, 'warn': self.margin_warn,
+                       'below_warn_s': self.margin_below_warn_s, 'negative_s': self.margin_negative_s},
+        }
+
+    @property
+    def mean_energy_loss(self) -> float | None:
+        losses = [s.energy_loss for s in self.switches if math.isfinite(s.energy_loss)]
+        return float(np.mean(losses)) if losses else None
+
+
+def _stamp_ns(header: Any) -> int:
+    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+
+
+def _split(topic: str) -> tuple[str, str]:
+    for suffix in ('strings/state', 'mass/pose', 'mass/twist', 'stability/margin'):
+        if topic.endswith('/' + suffix):
+            return topic[: -len(suffix) - 1] or '/', suffix
+    return '', topic
+
+
+def wanted_topic(topic: str) -> bool:
+    """True for the topics the analysis reads (the caller may filter the bag with it)."""
+    return topic == '/diagnostics' or bool(_split(topic)[0])
+
+
+def _parse_last_event(text: str) -> dict[str, Any] | None:
+    # "slack s3 at 0.613125 s" / "free_flight at 1.2 s"
+    parts = text.split()
+    if len(parts) < 4 or parts[-1] != 's' or parts[-3] != 'at':
+        return None
+    try:
+        t = float(parts[-2])
+    except ValueError:
+        return None
+    string = parts[1] if len(parts) == 5 else None
+    return {'t_s': t, 'kind': parts[0], 'string': string, 'load_speed_before_mps': math.nan,
+            'load_speed_after_mps': math.nan}
+
+
+def parse_events(text: str) -> list[dict[str, Any]]:
+    """The ``events`` key value of ``/diagnostics``: a JSON list of event records."""
+    value = json.loads(text)
+    if not isinstance(value, list) or not all(isinstance(v, dict) and 't_s' in v and 'kind' in v for v in value):
+        raise ValueError(f'not a list of events: {text[:80]!r}')
+    return value
+
+
+def _norm_ns(ns: str) -> str:
+    return '/' + ns.strip('/') if ns.strip('/') else '/'
+
+
+def _hold_durations(t: np.ndarray) -> np.ndarray:
+    if len(t) < 2:
+        return np.zeros(len(t))
+    return np.append(np.diff(t), 0.0)
+
+
+def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None, namespace: str | None = None,
+                    margin_warn: float = 0.1, progress: Callable[[int], None] | None = None) -> BagAnalysis:
+    """Figures of the simulator topics in ``records`` (see the module docstring).
+
+    ``namespace``: which simulator when the bag holds several (default: the first seen).
+    ``progress(n)`` is called every 1000 records with the count so far.
+    """
+    state_t: list[int] = []
+    names: list[str] | None = None
+    eff: list[Sequence[float]] = []
+    pose_t: list[int] = []
+    pose: list[tuple[float, float, float]] = []
+    twist_t: list[int] = []
+    twist: list[tuple[float, float, float]] = []
+    margin_t: list[int] = []
+    margin: list[float] = []
+    events: list[dict[str, Any]] = []
+    exact_events = False
+    fallback: list[dict[str, Any]] = []
+    start_ns: int | None = None
+    ns = _norm_ns(namespace) if namespace is not None else None
+    n = 0
+    for rec in records:
+        n += 1
+        if progress is not None and n % 1000 == 0:
+            progress(n)
+        topic = rec.topic
+        msg = rec.message
+        if topic == '/diagnostics':
+            for st in msg.status:
+                if not st.name.endswith(SUSPENSION_STATUS_SUFFIX):
+                    continue
+                if ns is not None and st.hardware_id and not st.hardware_id.startswith(ns.rstrip('/') + '/'):
+                    continue
+                values = {kv.key: kv.value for kv in st.values}
+                if start_ns is None and 'sim_time_s' in values:
+                    with contextlib.suppress(ValueError):  # 'nan' while waiting: try the next one
+                        start_ns = _stamp_ns(msg.header) - round(float(values['sim_time_s']) * 1e9)
+                if 'events' in values:
+                    exact_events = True
+                    try:
+                        events += parse_events(values['events'])
+                    except ValueError as exc:
+                        raise InputError(f'/diagnostics at log time {rec.log_time_ns} ns: key events: {exc}') from None
+                elif 'last_event' in values and values['last_event'] != 'none':
+                    e = _parse_last_event(values['last_event'])
+                    if e is not None and (not fallback or fallback[-1]['t_s'] != e['t_s']
+                                          or fallback[-1]['kind'] != e['kind']):
+                        fallback.append(e)
+            continue
+        prefix, kind = _split(topic)
+        if not prefix:
+            continue
+        if ns is None:
+            ns = prefix
+        elif prefix != ns:
+            continue
+        if kind == 'strings/state':
+            if names is None:
+                names = list(msg.name)
+            state_t.append(_stamp_ns(msg.header))
+            eff.append([float(v) for v in msg.effort])
+        elif kind == 'mass/pose':
+            p = msg.pose.position
+            pose_t.append(_stamp_ns(msg.header))
+            pose.append((float(p.x), float(p.y), float(p.z)))
+        elif kind == 'mass/twist':
+            v = msg.twist.linear
+            twist_t.append(_stamp_ns(msg.header))
+            twist.append((float(v.x), float(v.y), float(v.z)))
+        elif kind == 'stability/margin':
+            margin_t.append(int(rec.log_time_ns))
+            margin.append(float(msg.data))
+    if names is None or not state_t:
+        raise InputError('no strings/state messages: not a simulator bag')
+    if start_ns is None:
+        start_ns = state_t[0]
+    ts = (np.array(state_t, dtype=np.int64) - start_ns) * 1e-9
+    T = np.array(eff, dtype=float)
+    if scenario is not None and list(scenario.geometry.names) == names:
+        static = np.asarray(static_tensions(scenario.geometry, scenario.mass_kg, scenario.gravity_mps2), float)
+        static_source = 'scenario'
+    else:
+        static = T[0].copy()
+        static_source = 'first strings/state sample (no scenario given or in the bag)'
+    if not exact_events:
+        events = fallback
+    events_source = '/diagnostics events (exact)' if exact_events else \
+        ('/diagnostics last_event text (rounded to 1 us, no speeds)' if fallback else 'none in the bag')
+    hold = _hold_durations(ts)
+    figures = []
+    for i, name in enumerate(names):
+        col = T[:, i]
+        imax, imin = int(np.argmax(col)), int(np.argmin(col))
+        st = float(static[i])
+        figures.append(StringFigures(
+            name=name, static_n=st, max_n=float(col[imax]), max_t_s=float(ts[imax]), min_n=float(col[imin]),
+            min_t_s=float(ts[imin]), amplification=float(col[imax] / st) if st > 0 else math.inf,
+            below_slack_level_s=float(hold[col < SLACK_FRACTION * st].sum()),
+            slack_events_t_s=[e['t_s'] for e in events if e['kind'] == 'slack' and e['string'] == name],
+            impact_events_t_s=[e['t_s'] for e in events if e['kind'] == 'impact' and e['string'] == name]))
+    switches = [Switch(e['t_s'], e['string'], e['load_speed_before_mps'], e['load_speed_after_mps'])
+                for e in events if e['kind'] == 'impact']
+    expected = None
+    if scenario is not None and scenario.geometry.preset == 'two_string' and len(names) == 2:
+        expected = _cos_two_alpha(scenario.geometry)
+    mt = (np.array(margin_t, dtype=np.int64) - start_ns) * 1e-9 if margin_t else np.zeros(0)
+    mv = np.array(margin, dtype=float)
+    mhold = _hold_durations(mt)
+    if len(mv):
+        k = int(np.argmin(mv))
+        mmin, mmin_t = float(mv[k]), float(mt[k])
+    else:
+        mmin, mmin_t = math.nan, math.nan
+    series = {'t_s': ts, 'tension_n': T, 'margin_t_s': mt, 'margin': mv,
+              'pose_t_s': (np.array(pose_t, dtype=np.int64) - start_ns) * 1e-9, 'position_m': np.array(pose),
+              'twist_t_s': (np.array(twist_t, dtype=np.int64) - start_ns) * 1e-9, 'velocity_mps': np.array(twist)}
+    anchors = [s.anchor_m for s in scenario.geometry.strings] if static_source == 'scenario' and scenario else None
+    return BagAnalysis(
+        namespace=ns or '/', duration_s=float(ts[-1] - ts[0]), samples=len(ts), static_source=static_source,
+        events_source=events_source, strings=figures, events=events, switches=switches,
+        expected_switch_ratio=expected,
+        free_flight_events_t_s=[e['t_s'] for e in events if e['kind'] == 'free_flight'],
+        margin_min=mmin, margin_min_t_s=mmin_t, margin_warn=margin_warn,
+        margin_below_warn_s=float(mhold[mv < margin_warn].sum()) if len(mv) else 0.0,
+        margin_negative_s=float(mhold[mv < 0.0].sum()) if len(mv) else 0.0,
+        series=series, names=names, anchors_m=anchors)
+
+
+def _cos_two_alpha(geometry: Geometry) -> float:
+    """cos 2 alpha of a V from its anchors and rest point (alpha: each string's angle from the vertical)."""
+    x0 = np.array(geometry.rest_point_m)
+    a = np.array(geometry.strings[0].anchor_m)
+    d = a - x0
+    cos_alpha = d[2] / np.linalg.norm(d)
+    return float(2.0 * cos_alpha ** 2 - 1.0)
+
+
+# ---------------------------------------------------------------------------------------- report
+
+def _png(fig: Any) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format='png', dpi=110)
+    return buf.getvalue()
+
+
+def plots(a: BagAnalysis) -> dict[str, bytes]:
+    """PNG bytes of the figures: tensions, trajectory, phase portrait (first two strings), margin."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    s = a.series
+    out: dict[str, bytes] = {}
+    fig, ax = plt.subplots(figsize=(8, 4), layout='constrained')
+    for i, name in enumerate(a.names):
+        ax.plot(s['t_s'], s['tension_n'][:, i], label=name, lw=1)
+    for f in a.strings:
+        for t in f.slack_events_t_s:
+            ax.axvline(t, color='grey', ls=':', lw=0.8)
+    ax.set_xlabel('t (s)')
+    ax.set_ylabel('tension (N)')
+    ax.set_title('Tension per string (dotted: slack events)')
+    ax.legend()
+    out['tension'] = _png(fig)
+    plt.close(fig)
+
+    pos = s['position_m']
+    fig, axs = plt.subplots(1, 2, figsize=(9, 4), layout='constrained')
+    if len(pos):
+        for ax, (i, j, li, lj) in zip(axs, ((0, 2, 'x', 'z'), (0, 1, 'x', 'y')), strict=True):
+            ax.plot(pos[:, i], pos[:, j], lw=1)
+            ax.plot(pos[0, i], pos[0, j], 'go', label='start')
+            if a.anchors_m:
+                ax.plot([p[i] for p in a.anchors_m], [p[j] for p in a.anchors_m], 'k^', label='anchors')
+            ax.set_xlabel(f'{li} (m)')
+            ax.set_ylabel(f'{lj} (m)')
+            ax.set_aspect('equal', adjustable='datalim')
+            ax.legend(fontsize=8)
+    fig.suptitle('Load trajectory in the support frame')
+    out['trajectory'] = _png(fig)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 5), layout='constrained')
+    theta = phase_portrait(a)
+    for name, (th, dth) in theta.items():
+        ax.plot(np.degrees(th), np.degrees(dth), lw=0.8, label=name)
+    ax.set_xlabel('theta (deg)')
+    ax.set_ylabel('theta dot (deg/s)')
+    ax.set_title('Phase portrait, string angle in the x-z plane')
+    if theta:
+        ax.legend()
+    out['phase'] = _png(fig)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(8, 3.5), layout='constrained')
+    ax.plot(s['margin_t_s'], s['margin'], lw=1)
+    ax.axhline(a.margin_warn, color='orange', ls='--', lw=0.8, label=f'warn {a.margin_warn:g}')
+    ax.axhline(0.0, color='red', ls='--', lw=0.8, label='0')
+    ax.set_xlabel('t (s)')
+    ax.set_ylabel('margin')
+    ax.set_title('Quasi-static stability margin')
+    ax.legend()
+    out['margin'] = _png(fig)
+    plt.close(fig)
+    return out
+
+
+def phase_portrait(a: BagAnalysis) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """theta_i = atan2(dx, -dz) of the first two strings (x-z plane, from the vertical) and its rate."""
+    pos, vel = a.series['position_m'], a.series['velocity_mps']
+    if not a.anchors_m or len(pos) == 0 or len(vel) != len(pos):
+        return {}
+    out = {}
+    for i, name in enumerate(a.names[:2]):
+        anc = a.anchors_m[i]
+        dx, dz = pos[:, 0] - anc[0], pos[:, 2] - anc[2]
+        r2 = dx * dx + dz * dz
+        out[name] = (np.arctan2(dx, -dz), (-dz * vel[:, 0] + dx * vel[:, 2]) / r2)
+    return out
+
+
+def summary_lines(a: BagAnalysis) -> list[str]:
+    lines = [f'namespace {a.namespace}: {a.samples} samples over {a.duration_s:.3f} s; static tensions from '
+             f'{a.static_source}; events from {a.events_source}']
+    for f in a.strings:
+        slack = ', '.join(f'{t:.6f}' for t in f.slack_events_t_s[:6]) or 'none'
+        if len(f.slack_events_t_s) > 6:
+            slack += f' ... ({len(f.slack_events_t_s)} in all)'
+        lines.append(f'  {f.name}: max {f.max_n:.4f} N at {f.max_t_s:.3f} s, min {f.min_n:.4f} N, static '
+                     f'{f.static_n:.4f} N, amplification {f.amplification:.4f}, below 10 % static '
+                     f'{f.below_slack_level_s:.3f} s, slack at {slack} s, {len(f.impact_events_t_s)} impacts')
+    if a.switches:
+        exp = f' (cos 2 alpha = {a.expected_switch_ratio:.6f})' if a.expected_switch_ratio is not None else ''
+        lines.append(f'  switches: {len(a.switches)}, speed ratio |v+|/|v-|{exp}, mean energy loss '
+                     f'{a.mean_energy_loss:.4f} per switch')
+        for s in a.switches[:10]:
+            lines.append(f'    t = {s.t_s:.9f} s  {s.string or "-"}  {s.speed_before_mps:.6f} -> '
+                         f'{s.speed_after_mps:.6f} m/s  ratio {s.ratio:.9f}')
+        if len(a.switches) > 10:
+            lines.append(f'    ... {len(a.switches) - 10} more (--json)')
+    lines.append(f'  free flight: {len(a.free_flight_events_t_s)} events')
+    lines.append(f'  margin: min {a.margin_min:.4f} at {a.margin_min_t_s:.3f} s, below {a.margin_warn:g} for '
+                 f'{a.margin_below_warn_s:.3f} s, negative for {a.margin_negative_s:.3f} s')
+    return lines
+
+
+def html_report(a: BagAnalysis, pngs: dict[str, bytes], title: str) -> str:
+    """One self-contained HTML page: the figures as tables, the plots embedded (base64 PNG)."""
+    rows = ''.join(
+        f'<tr><td>{html.escape(f.name)}</td><td>{f.max_n:.4f}</td><td>{f.max_t_s:.3f}</td><td>{f.min_n:.4f}</td>'
+        f'<td>{f.static_n:.4f}</td><td>{f.amplification:.4f}</td><td>{f.below_slack_level_s:.3f}</td>'
+        f'<td>{html.escape(", ".join(f"{t:.6f}" for t in f.slack_events_t_s) or "none")}</td>'
+        f'<td>{len(f.impact_events_t_s)}</td></tr>' for f in a.strings)
+    sw = ''.join(f'<tr><td>{s.t_s:.9f}</td><td>{html.escape(s.string or "-")}</td><td>{s.speed_before_mps:.6f}</td>'
+                 f'<td>{s.speed_after_mps:.6f}</td><td>{s.ratio:.9f}</td><td>{s.energy_loss:.6f}</td></tr>'
+                 for s in a.switches)
+    imgs = ''.join(f'<h2>{html.escape(k)}</h2><img alt="{html.escape(k)}" src="data:image/png;base64,'
+                   f'{base64.b64encode(v).decode("ascii")}">' for k, v in pngs.items())
+    exp = '' if a.expected_switch_ratio is None else f'<p>cos 2 alpha = {a.expected_switch_ratio:.9f}</p>'
+    return f"""<!DOCTYPE html>
+<html><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse}}
+td,th{{border:1px solid #999;padding:2px 6px;text-align:right}}img{{max-width:100%}}</style></head>
+<body><h1>{html.escape(title)}</h1>
+<pre>{html.escape(chr(10).join(summary_lines(a)))}</pre>
+<h2>Strings</h2><table><tr><th>string</th><th>max N</th><th>at s</th><th>min N</th><th>static N</th>
+<th>amplification</th><th>below 10 % static, s</th><th>slack at, s</th><th>impacts</th></tr>{rows}</table>
+<h2>Switches (impacts)</h2>{exp}<table><tr><th>t s</th><th>string</th><th>speed before m/s</th>
+<th>after m/s</th><th>ratio</th><th>energy loss</th></tr>{sw}</table>
+<p>Margin: min {a.margin_min:.4f} at {a.margin_min_t_s:.3f} s; below {a.margin_warn:g} for
+{a.margin_below_warn_s:.3f} s; negative for {a.margin_negative_s:.3f} s.</p>
+{imgs}
+</body></html>
+"""

@@ -1,0 +1,129 @@
+"""``multistring-sim analyze``: the thesis cases read back from their bags, the report, the JSON."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from multistring_sim.cli import analyze_cmd
+from multistring_sim.cli.main import main
+from multistring_sim.errors import InputError
+from multistring_sim.logs.bag_writer import BagWriter
+from multistring_sim.logs.sim_bag import build
+
+G = 9.81  # the thesis configs' g
+RAMP = 'config/thesis_four_string_ramp.yaml'
+FREE = 'config/thesis_two_string_free.yaml'
+
+
+def _simulate(tmp_path, config, duration, name, *extra):
+    out = tmp_path / name
+    assert main(['simulate', config, '--duration', str(duration), '--out', str(out), *extra]) == 0
+    return out
+
+
+@pytest.fixture(scope='module')
+def ramp(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp('ramp')
+    bag = _simulate(tmp, RAMP, 1.0, 'ramp')
+    return bag, analyze_cmd.analyze_bag(bag, tmp / 'report')
+
+
+@pytest.fixture(scope='module')
+def free(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp('free')
+    bag = _simulate(tmp, FREE, 8.0, 'free')
+    return bag, analyze_cmd.analyze_bag(bag, tmp / 'report'), tmp / 'report'
+
+
+def test_four_string_ramp_reports_string_3_slack_at_0_613_s(ramp, capsys):
+    _bag, fig = ramp
+    # eq. (3.9): T3 = 0 when 8 t = g / H (H = 2 m): t = g / 16
+    assert fig['strings']['s3']['slack_events_t_s'] == [pytest.approx(G / 16.0, abs=1e-9)]
+    assert round(fig['strings']['s3']['slack_events_t_s'][0], 3) == 0.613
+    assert all(fig['strings'][s]['slack_events_t_s'] == [] for s in ('s1', 's2', 's4'))
+    assert fig['events_source'] == '/diagnostics events (exact)'
+
+
+def test_time_below_ten_percent_of_static_follows_the_linear_tension_decay(ramp):
+    _bag, fig = ramp
+    s3 = fig['strings']['s3']
+    # quasi-static T3 falls linearly with the ramp: T3 < 0.1 T_static from 0.9 * g / 16 on; the bag's
+    # 100 Hz samples hold their value to the next sample, the last sample (t = 1 s) holds for 0
+    first = math.ceil(0.9 * G / 16.0 * 100.0) / 100.0
+    assert s3['below_slack_level_s'] == pytest.approx(1.0 - first, abs=1e-9)
+    assert fig['strings']['s1']['below_slack_level_s'] == 0.0
+
+
+def test_static_tension_and_amplification_of_the_v(free):
+    _bag, fig, _ = free
+    alpha = math.radians(10.0)
+    static = 1.0 * G / (2.0 * math.cos(alpha))  # eq. 2.42: each string of the V at rest
+    for s in ('s1', 's2'):
+        f = fig['strings'][s]
+        assert f['static_n'] == pytest.approx(static, rel=1e-12)
+        assert f['amplification'] == pytest.approx(f['max_n'] / static, rel=1e-15)
+    assert fig['static_source'] == 'scenario'
+
+
+def test_two_string_free_swing_reports_each_switch_at_cos_two_alpha(free):
+    _bag, fig, _ = free
+    cos2a = math.cos(math.radians(20.0))
+    assert fig['expected_switch_ratio_cos_2alpha'] == pytest.approx(cos2a, rel=1e-14)
+    switches = fig['switches']
+    assert len(switches) >= 10
+    for s in switches:
+        assert s['speed_ratio'] == pytest.approx(cos2a, abs=1e-9), s
+        assert s['energy_loss'] == pytest.approx(1.0 - cos2a ** 2, abs=2e-9)
+    assert [s['string'] for s in switches[:4]] == ['s1', 's2', 's1', 's2']
+
+
+def test_report_is_one_self_contained_html_page_with_the_plots(free):
+    _bag, fig, out = free
+    html = (out / 'report.html').read_text()
+    assert html.count('src="data:image/png;base64,') == 4
+    assert 'http://' not in html and 'https://' not in html and '<script' not in html
+    for name in ('tension', 'trajectory', 'phase', 'margin'):
+        assert (out / f'{name}.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    saved = json.loads((out / 'analysis.json').read_text())
+    assert saved['switches'] == fig['switches']
+
+
+def test_json_flag_prints_strict_json(ramp, tmp_path, capsys):
+    bag, _ = ramp
+    assert main(['analyze', str(bag), '--out', str(tmp_path / 'r'), '--json']) == 0
+    fig = json.loads(capsys.readouterr().out, parse_constant=lambda c: pytest.fail(f'non-JSON {c}'))
+    assert fig['strings']['s3']['slack_events_t_s'][0] == pytest.approx(G / 16.0, abs=1e-9)
+    assert fig['margin']['min'] < 0.0
+
+
+def test_plain_progress_bar_on_stderr(ramp, tmp_path, capsys, monkeypatch):
+    bag, _ = ramp
+    monkeypatch.setattr(analyze_cmd, 'PROGRESS_MIN_MESSAGES', 1)
+    monkeypatch.setitem(__import__('sys').modules, 'tqdm', None)  # as if tqdm were not installed
+    fig = analyze_cmd.analyze_bag(bag, None, progress=True)
+    assert fig['progress_bar'] == 'plain'
+    assert 'analyze [' in capsys.readouterr().err
+
+
+def test_out_inside_the_bag_is_refused(ramp):
+    bag, _ = ramp
+    with pytest.raises(Exception, match='--out'):
+        analyze_cmd.analyze_bag(bag, bag / 'report')
+
+
+def test_bag_without_simulator_topics_is_refused_naming_it(tmp_path):
+    path = tmp_path / 'other'
+    with BagWriter(path) as w:
+        w.write('/chatter', build('std_msgs/msg/Float64', data=1.0), 1)
+    with pytest.raises(InputError, match=r'other.*no strings/state'):
+        analyze_cmd.analyze_bag(path, tmp_path / 'r')
+
+
+def test_last_event_text_is_the_fallback_without_the_events_key():
+    from multistring_sim.analysis.bag_analysis import _parse_last_event
+    assert _parse_last_event('slack s3 at 0.613125 s')['t_s'] == 0.613125
+    assert _parse_last_event('free_flight at 1.500000 s')['string'] is None
+    assert _parse_last_event('none') is None
