@@ -58,6 +58,8 @@ def bag_scenario(reader: BagReader, config: str | None, overrides: list[str]) ->
             raw = yaml.safe_load(text)
         except yaml.YAMLError as exc:
             raise BagError(f'{reader.path}: metadata.yaml custom_data {SCENARIO_KEY} is not YAML: {exc}') from None
+    if isinstance(raw, dict):
+        raw = {k: v for k, v in raw.items() if k != 'support'}  # only the suspension is needed
     try:
         return scenario_from_mapping(apply_overrides(raw, overrides)).scenario
     except ConfigError as exc:

@@ -22,6 +22,7 @@ COMMAND_MODULES = (
     'design_cmd',
     'sweep_cmd',
     'analyze_cmd',
+    'replay_cmd',
 )
 
 
