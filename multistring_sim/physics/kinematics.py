@@ -145,6 +145,8 @@ class SampledSupport:
     gravity_mps2: float = STANDARD_GRAVITY_MPS2
     _t: list[float] = field(default_factory=list)
     _rows: list[tuple[float, ...]] = field(default_factory=list)
+    #: The interpolation interval last used: (t0, t1, row at t0, slope per s).
+    _segment: tuple[float, float, tuple[float, ...], tuple[float, ...]] | None = None
 
     def append(self, t_s: float, state: SupportState) -> None:
         row = (*state.linear_accel_mps2, *state.angular_velocity_rps, *state.angular_accel_rps2,
@@ -169,21 +171,27 @@ class SampledSupport:
         if k > 0:
             del self._t[:k]
             del self._rows[:k]
+            self._segment = None
 
     def state(self, t_s: float) -> SupportState:
         if not self._t:
             return SupportState(gravity_mps2=(0.0, 0.0, -self.gravity_mps2))
-        k = bisect.bisect_right(self._t, t_s)
-        if k == 0:
-            row = self._rows[0]
-        elif k == len(self._t):
-            row = self._rows[-1]
+        seg = self._segment
+        if seg is not None and seg[0] <= t_s < seg[1]:
+            t0, r0, slope = seg[0], seg[2], seg[3]
         else:
+            k = bisect.bisect_right(self._t, t_s)
+            if k == 0 or k == len(self._t):
+                row = self._rows[0] if k == 0 else self._rows[-1]
+                return SupportState(row[0:3], row[3:6], row[6:9], row[9:12])  # type: ignore[arg-type]
             t0, t1 = self._t[k - 1], self._t[k]
-            w = (t_s - t0) / (t1 - t0)
             r0, r1 = self._rows[k - 1], self._rows[k]
-            row = tuple(a + w * (b - a) for a, b in zip(r0, r1, strict=True))
-        return SupportState(row[0:3], row[3:6], row[6:9], row[9:12])  # type: ignore[arg-type]
+            inv = 1.0 / (t1 - t0)
+            slope = tuple((b - a) * inv for a, b in zip(r0, r1, strict=True))
+            self._segment = (t0, t1, r0, slope)
+        dt = t_s - t0
+        v = [a + s * dt for a, s in zip(r0, slope, strict=True)]
+        return SupportState((v[0], v[1], v[2]), (v[3], v[4], v[5]), (v[6], v[7], v[8]), (v[9], v[10], v[11]))
 
     def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
         lo = bisect.bisect_right(self._t, t0_s)

@@ -745,11 +745,23 @@ class Simulation:
         self._resolve(self._t, released=left)
 
     def _on_breakpoint(self) -> None:
-        """At a kink of the support motion: re-derive the taut set (the LCP may change)."""
+        """At a breakpoint of the support motion: where it jumps, re-derive the taut set.
+
+        A kink (continuous acceleration, as between the samples of a stream) only restarts the
+        integrator; a jump (a sudden stop) may change the LCP's answer at once.
+        """
         if self._elastic:
             return
+        t = self._t
+        a = self._support(t)
+        b = self._support(t + 1e-9 * max(1.0, abs(t)))
+        jump = max(abs(p - q) for p, q in zip(
+            (*a.linear_accel_mps2, *a.angular_accel_rps2, *a.angular_velocity_rps, *a.gravity_mps2),
+            (*b.linear_accel_mps2, *b.angular_accel_rps2, *b.angular_velocity_rps, *b.gravity_mps2), strict=True))
+        if jump <= 1e-6:
+            return
         self._h = None
-        self._resolve(self._t)
+        self._resolve(t)
 
     # ------------------------------------------------------------------ events
 
