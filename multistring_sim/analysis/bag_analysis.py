@@ -21,7 +21,9 @@ Where the figures come from:
   not the last of its tick is missed) -- ``events_source`` says which was used.
 * **time** is the simulation's: ``t_s = stamp - start``, ``start`` from the first ``/diagnostics``
   whose ``sim_time_s`` is known (stamp - sim_time_s), else the first ``strings/state`` stamp.
-  ``stability/margin`` (Float64, no header) is placed at its log time.
+  The margin is taken from ``/diagnostics`` key ``margin`` (stamped, exact repr); without it from
+  ``stability/margin`` (Float64, no header), placed at the newest ``strings/state`` stamp (the
+  node publishes the state, then the margin, each tick).
 * **durations below a level** (10 % of static, margin_warn, 0) are sums over samples of the hold
   interval to the next sample: resolution one publish period.
 * **static tensions** from the scenario (``metadata.yaml`` custom data ``multistring_sim.scenario``
@@ -91,6 +93,7 @@ class BagAnalysis:
     samples: int
     static_source: str
     events_source: str
+    margin_source: str
     strings: list[StringFigures]
     events: list[dict[str, Any]]
     switches: list[Switch]
@@ -110,6 +113,7 @@ class BagAnalysis:
         return {
             'namespace': self.namespace, 'duration_s': self.duration_s, 'samples': self.samples,
             'static_source': self.static_source, 'events_source': self.events_source,
+            'margin_source': self.margin_source,
             'strings': {s.name: {k: v for k, v in asdict(s).items() if k != 'name'} for s in self.strings},
             'events': self.events,
             'switches': [{'t_s': s.t_s, 'string': s.string, 'speed_before_mps': s.speed_before_mps,
@@ -192,6 +196,7 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
     twist: list[tuple[float, float, float]] = []
     margin_t: list[int] = []
     margin: list[float] = []
+    diag_margin: list[tuple[int, float]] = []
     events: list[dict[str, Any]] = []
     exact_events = False
     fallback: list[dict[str, Any]] = []
@@ -211,6 +216,9 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
                 if ns is not None and st.hardware_id and not st.hardware_id.startswith(ns.rstrip('/') + '/'):
                     continue
                 values = {kv.key: kv.value for kv in st.values}
+                if 'margin' in values and 'sim_time_s' in values:
+                    with contextlib.suppress(ValueError):
+                        diag_margin.append((_stamp_ns(msg.header), float(values['margin'])))
                 if start_ns is None and 'sim_time_s' in values:
                     with contextlib.suppress(ValueError):  # 'nan' while waiting: try the next one
                         start_ns = _stamp_ns(msg.header) - round(float(values['sim_time_s']) * 1e9)
@@ -246,8 +254,8 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
             v = msg.twist.linear
             twist_t.append(_stamp_ns(msg.header))
             twist.append((float(v.x), float(v.y), float(v.z)))
-        elif kind == 'stability/margin':
-            margin_t.append(int(rec.log_time_ns))
+        elif kind == 'stability/margin':  # no header: the tick of the newest state (the node's order)
+            margin_t.append(state_t[-1] if state_t else int(rec.log_time_ns))
             margin.append(float(msg.data))
     if names is None or not state_t:
         raise InputError('no strings/state messages: not a simulator bag')
@@ -282,6 +290,12 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
     expected = None
     if scenario is not None and scenario.geometry.preset == 'two_string' and len(names) == 2:
         expected = _cos_two_alpha(scenario.geometry)
+    if diag_margin:  # stamped and exact (repr): preferred over the header-less Float64
+        margin_t = [t for t, _ in diag_margin]
+        margin = [v for _, v in diag_margin]
+        margin_source = '/diagnostics margin'
+    else:
+        margin_source = 'stability/margin at the newest strings/state stamp'
     mt = (np.array(margin_t, dtype=np.int64) - start_ns) * 1e-9 if margin_t else np.zeros(0)
     mv = np.array(margin, dtype=float)
     mhold = _hold_durations(mt)
@@ -296,7 +310,7 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
     anchors = [s.anchor_m for s in scenario.geometry.strings] if static_source == 'scenario' and scenario else None
     return BagAnalysis(
         namespace=ns or '/', duration_s=float(ts[-1] - ts[0]), samples=len(ts), static_source=static_source,
-        events_source=events_source, strings=figures, events=events, switches=switches,
+        events_source=events_source, margin_source=margin_source, strings=figures, events=events, switches=switches,
         expected_switch_ratio=expected,
         free_flight_events_t_s=[e['t_s'] for e in events if e['kind'] == 'free_flight'],
         margin_min=mmin, margin_min_t_s=mmin_t, margin_warn=margin_warn,
