@@ -3,14 +3,24 @@
 Simulates the thesis's V pendulum (alpha 10 deg, drop 1 m, 1 kg, released from 18 deg) with
 the event-driven core and prints what happened: the string switches, the speed ratio at each
 (cos 2 alpha), the accumulation of the switches at a finite time and the rest state.
+
+Then the live suite on the same scenario, without a ROS install: the simulator node and the
+recorder node start over Cyclone DDS (loopback only, private domain ``--domain``, default 89);
+the test harness (:mod:`multistring_sim.testing`) drives the simulator in lock step on ``/clock``
+with the scenario's support motion on ``support/accel``; the recorder writes a rosbag2 MCAP bag,
+which is analysed (``multistring-sim analyze``) and summarised.  The bag and the HTML report go to
+``--out`` (default: a temporary directory, kept and printed).  Without the ``cyclonedds``
+package the live part is skipped, saying so; ``--offline`` skips it on purpose.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+from typing import Any
 
 from ..config import DEFAULT_SCENARIO, scenario_from_mapping
+from ..errors import ConfigError
 from ..physics.model import EventKind
 from .simulate_cmd import run
 
@@ -19,6 +29,11 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser('demo', help='run the embedded default scenario and show the result',
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--duration', type=float, default=25.0, metavar='S', help='simulated time, s (default 25)')
+    p.add_argument('--live-duration', type=float, default=5.0, metavar='S',
+                   help='simulated time of the live part, s (default 5)')
+    p.add_argument('--offline', action='store_true', help='skip the live part (DDS simulator and recorder)')
+    p.add_argument('--domain', type=int, default=89, help='ROS_DOMAIN_ID of the live part (default 89)')
+    p.add_argument('--out', metavar='DIR', help='directory for the live bag and report (default: a new temp dir)')
     p.set_defaults(func=command)
 
 
@@ -43,4 +58,80 @@ def command(args: argparse.Namespace) -> int:
     print(f"final: mode {f['mode']}, tensions {tensions} "
           f"(eq. 2.42: m g / (2 cos alpha) = {9.81 / (2 * math.cos(math.radians(alpha))):.6f} N)")
     print('peak tension: ' + ', '.join(f'{k} {v:.4f} N' for k, v in result['peak_tension_n'].items()))
+    if args.offline:
+        return 0
+    try:
+        import cyclonedds  # noqa: F401
+    except ImportError:
+        print('live part skipped: the cyclonedds package is not installed (pip install cyclonedds); '
+              'the offline part above is all that ran')
+        return 0
+    return live_demo(cfg, args.live_duration, args.domain, args.out)
+
+
+def live_demo(cfg: Any, duration_s: float, domain_id: int, out: str | None) -> int:
+    """Simulator + recorder over DDS, driven by the harness; analyse the bag.  0 on success, 1 if it failed."""
+    import signal
+    import subprocess
+    import sys
+    import tempfile
+    import time
+    from pathlib import Path
+
+    import yaml
+
+    from ..testing import SimulatorProcess
+    from .analyze_cmd import analyze_bag
+
+    if not (math.isfinite(duration_s) and duration_s > 0.0):
+        raise ConfigError('--live-duration', duration_s, 'a finite time > 0 in s')
+    if not 0 <= domain_id <= 232:
+        raise ConfigError('--domain', domain_id, 'a ROS_DOMAIN_ID in [0, 232]')
+    work = Path(out) if out else Path(tempfile.mkdtemp(prefix='multistring_demo_'))
+    work.mkdir(parents=True, exist_ok=True)
+    bag = work / 'live_bag'
+    if bag.exists():
+        raise ConfigError('--out', str(work), 'a directory without a live_bag from an earlier run')
+    scenario_file = work / 'scenario.yaml'
+    scenario_file.write_text(yaml.safe_dump(dict(cfg.raw), sort_keys=False))
+    names = list(cfg.scenario.geometry.names)
+    print(f'live: simulator and recorder over Cyclone DDS (loopback, domain {domain_id}), {duration_s:g} s '
+          f'in lock step on /clock; bag {bag}')
+    t0 = time.monotonic()
+    with SimulatorProcess({'scenario_file': str(scenario_file)}, domain_id=domain_id) as sim:
+        env = sim.env()
+        rec = subprocess.Popen(
+            [sys.executable, '-m', 'multistring_sim.ros.recorder_node', '--transport', 'dds', '--ros-args',
+             '-p', f'bag_path:={bag}', '-p', f'string_names:=[{", ".join(names)}]'],
+            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            deadline = time.monotonic() + 60.0
+            while sim.pub_accel.matched_count() < 2:  # the simulator and the recorder
+                if rec.poll() is not None or time.monotonic() > deadline:
+                    print(f'live part failed: the recorder did not start: {rec.communicate()[1][-2000:]}')
+                    return 1
+                sim._node.spin_some(0.05)
+            sim._node.spin_some(1.0)  # let the recorder match the simulator's outputs too
+            motion = cfg.motion
+            ticks = sim.run_accel(lambda t: motion.state(t).linear_accel_mps2, duration_s,
+                                  angular=lambda t: motion.state(t).angular_accel_rps2)
+            sim._node.spin_some(0.5)
+        finally:
+            if rec.poll() is None:
+                rec.send_signal(signal.SIGINT)
+            try:
+                _, err = rec.communicate(timeout=30)
+            except subprocess.TimeoutExpired:
+                rec.kill()
+                _, err = rec.communicate()
+    wall = time.monotonic() - t0
+    if rec.returncode != 0:
+        print(f'live part failed: recorder exit code {rec.returncode}: {err[-2000:]}')
+        return 1
+    print(f'live: {len(ticks)} simulator ticks in {wall:.1f} s wall; recorder: '
+          + (err.strip().splitlines()[-1] if err.strip() else 'no output'))
+    figures = analyze_bag(bag, work / 'report', config=str(scenario_file))
+    for line in figures['summary']:
+        print(line)
+    print(f'live report: {work / "report" / "report.html"}')
     return 0
