@@ -155,3 +155,17 @@ def test_events_key_is_json_with_round_trip_floats():
     e = Simulation(cfg.scenario, cfg.motion, cfg.settings).advance_to(0.5).events[0]
     from multistring_sim.logs.sim_messages import events_json
     assert json.loads(events_json([e]))[0]['t_s'] == e.t_s
+
+
+def test_offline_bag_analysis_and_replay_import_no_middleware(tmp_path):
+    import subprocess
+    import sys
+    code = ('import sys\n'
+            'from multistring_sim.cli.main import main\n'
+            f'assert main(["simulate", "{RAMP}", "--duration", "0.2", "--out", "{tmp_path / "b"}"]) == 0\n'
+            f'assert main(["analyze", "{tmp_path / "b"}", "--out", "{tmp_path / "r"}"]) == 0\n'
+            f'assert main(["replay", "{tmp_path / "b"}", "--config", "{RAMP}", "--out", "{tmp_path / "c"}"]) == 0\n'
+            'import multistring_sim.logs.sim_messages, multistring_sim.logs.support_playback\n'
+            'bad = [m for m in sys.modules if m.split(".")[0] in ("rclpy", "cyclonedds")]\n'
+            'assert not bad, bad')
+    subprocess.run([sys.executable, '-c', code], check=True, capture_output=True)
