@@ -45,6 +45,7 @@ import math
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.integrate import DOP853, ode
@@ -580,7 +581,7 @@ class Simulation:
         armed = [abs(val) > e for val, e in zip(g_old, eps, strict=True)]
         peaks = self._peak_guards()
         p_old = [g(t0, self._x, self._v) for _, g in peaks]
-        last = {'t': t0, 'y': self._x + self._v, 'h': 0.0, 'stop': False}
+        last: dict[str, Any] = {'t': t0, 'y': self._x + self._v, 'h': 0.0, 'stop': False}
 
         def solout(t: float, y: np.ndarray) -> int:
             if t <= last['t']:
@@ -607,7 +608,7 @@ class Simulation:
                 return -1
             g_old[:] = g_new
             self._record_peaks(t, x, v)
-            last['h'] = t - float(last['t'])  # type: ignore[arg-type]
+            last['h'] = t - float(last['t'])
             last['t'], last['y'] = t, ys
             return 0
 
@@ -619,15 +620,15 @@ class Simulation:
             warnings.simplefilter('ignore', UserWarning)  # a failed step is handled below
             solver.integrate(t_seg_end)
         if last['h']:
-            self._h = float(last['h'])  # type: ignore[arg-type]
-        yl: list[float] = last['y']  # type: ignore[assignment]
-        self._t, self._x, self._v = float(last['t']), yl[:3], yl[3:]  # type: ignore[arg-type]
+            self._h = float(last['h'])
+        yl: list[float] = last['y']
+        self._t, self._x, self._v = float(last['t']), yl[:3], yl[3:]
         if not last['stop'] and not solver.successful():
             # The compiled stepper gave up (a step too small near a kink): finish on the dense path.
             return self._integrate_segment_dense(t_seg_end)
         if last['stop']:
             # Take the step that needs attention again on the exact (dense-output) path.
-            return self._integrate_segment_dense(float(last['t_stop']))  # type: ignore[arg-type]
+            return self._integrate_segment_dense(float(last['t_stop']))
         if self._t >= t_seg_end or t_seg_end - self._t <= 4 * EPS * max(1.0, abs(t_seg_end)):
             self._t = t_seg_end if t_seg_end < t_end else t_end
         return None
