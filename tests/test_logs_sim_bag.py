@@ -123,6 +123,12 @@ def test_offline_bag_metadata_carries_the_scenario(ramp_bag):
     scenario = yaml.safe_load(meta['custom_data'][SCENARIO_KEY])
     assert scenario['geometry']['preset'] == 'four_string'
     assert meta['version'] == 9 and meta['storage_identifier'] == 'mcap'
+    from rosbags.rosbag2 import Reader as Rosbag2Reader
+    with Rosbag2Reader(path) as reader:
+        for conn in reader.connections:
+            assert conn.digest == JAZZY.schema(conn.msgtype).type_hash, conn.topic
+            assert conn.ext.serialization_format == 'cdr'
+            assert conn.ext.offered_qos_profiles[0].reliability.name == 'RELIABLE'
 
 
 @pytest.mark.parametrize('roll_deg, pitch_deg', [(0, 0), (10, 0), (0, -15), (20, 25), (-30, 5)])
