@@ -106,19 +106,19 @@ def _four_elastic(rtol: float) -> Simulation:
 
 
 def case_c(duration_s: float) -> None:
-    rtol = 1e-9
-    sim = _four_elastic(rtol)
-    snap, cpu = _cpu(lambda: sim.advance_to(duration_s))
-    window = min(duration_s, 60.0)
-    a, b = _four_elastic(rtol), _four_elastic(rtol / 100)
-    worst = 0.0
-    for k in range(1, int(window * 10) + 1):
-        pa, pb = a.advance_to(k / 10).position_m, b.advance_to(k / 10).position_m
-        worst = max(worst, float(np.max(np.abs(np.subtract(pa, pb)))))
-    peak = max(sim.peak_tension_n.values())
-    print(f'(c) four-string elastic (EA 2e7 N, zeta 0.05, 500 kg), {duration_s:.0f} s, rtol {rtol:g}: '
-          f'{duration_s / cpu:8.0f} sim s / CPU s (cpu {cpu:.2f} s); {sim.events_total} events; '
-          f'peak tension {peak:.0f} N; position vs 100x tighter run over {window:.0f} s: max diff {worst:.1e} m')
+    for rtol in (1e-9, 1e-8):
+        sim = _four_elastic(rtol)
+        snap, cpu = _cpu(lambda sim=sim: sim.advance_to(duration_s))
+        window = min(duration_s, 60.0)
+        a, b = _four_elastic(rtol), _four_elastic(rtol / 100)
+        worst = 0.0
+        for k in range(1, int(window * 10) + 1):
+            pa, pb = a.advance_to(k / 10).position_m, b.advance_to(k / 10).position_m
+            worst = max(worst, float(np.max(np.abs(np.subtract(pa, pb)))))
+        peak = max(sim.peak_tension_n.values())
+        print(f'(c) four-string elastic (EA 2e7 N, zeta 0.05, 500 kg), {duration_s:.0f} s, rtol {rtol:g}: '
+              f'{duration_s / cpu:8.0f} sim s / CPU s (cpu {cpu:.2f} s); {sim.events_total} events; '
+              f'peak tension {peak:.0f} N; position vs 100x tighter run over {window:.0f} s: max diff {worst:.1e} m')
 
 
 def main() -> None:

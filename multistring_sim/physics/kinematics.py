@@ -20,6 +20,7 @@ plus the string forces.  A ``SupportMotion`` gives a ``SupportState`` at any tim
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -51,14 +52,15 @@ class SupportState:
 
     @property
     def is_rotating(self) -> bool:
-        return any(self.angular_velocity_rps) or any(self.angular_accel_rps2)
+        w, dw = self.angular_velocity_rps, self.angular_accel_rps2
+        return bool(w[0] or w[1] or w[2] or dw[0] or dw[1] or dw[2])
 
     def apparent_accel_mps2(self, x: Sequence[float], v: Sequence[float]) -> Vec3:
         """Per-unit-mass non-string force on a load at ``x`` moving at ``v`` (support frame)."""
         g, a = self.gravity_mps2, self.linear_accel_mps2
         fx, fy, fz = g[0] - a[0], g[1] - a[1], g[2] - a[2]
-        if self.is_rotating:
-            w, dw = self.angular_velocity_rps, self.angular_accel_rps2
+        w, dw = self.angular_velocity_rps, self.angular_accel_rps2
+        if w[0] or w[1] or w[2] or dw[0] or dw[1] or dw[2]:
             wx = _cross(w, x)
             t1 = _cross(dw, x)
             t2 = _cross(w, v)
@@ -93,7 +95,7 @@ class FixedSupport:
     gravity_mps2: float = STANDARD_GRAVITY_MPS2
 
     def state(self, t_s: float) -> SupportState:
-        return SupportState(gravity_mps2=(0.0, 0.0, -self.gravity_mps2))
+        return _fixed_state(self.gravity_mps2)
 
     def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
         return ()
@@ -116,11 +118,11 @@ class FunctionSupport:
     breaks_s: tuple[float, ...] = ()
 
     def state(self, t_s: float) -> SupportState:
-        a = self.linear_accel(t_s)
-        w = self.angular_velocity(t_s) if self.angular_velocity else ZERO3
-        dw = self.angular_accel(t_s) if self.angular_accel else ZERO3
-        g = self.gravity(t_s) if self.gravity else (0.0, 0.0, -self.gravity_mps2)
-        return SupportState(_v3(a), _v3(w), _v3(dw), _v3(g))
+        a = _v3(self.linear_accel(t_s))
+        w = _v3(self.angular_velocity(t_s)) if self.angular_velocity else ZERO3
+        dw = _v3(self.angular_accel(t_s)) if self.angular_accel else ZERO3
+        g = _v3(self.gravity(t_s)) if self.gravity else (0.0, 0.0, -self.gravity_mps2)
+        return SupportState(a, w, dw, g)
 
     def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
         return tuple(b for b in sorted(self.breaks_s) if t0_s < b < t1_s)
@@ -128,6 +130,11 @@ class FunctionSupport:
 
 def _v3(v: Sequence[float]) -> Vec3:
     return (float(v[0]), float(v[1]), float(v[2]))
+
+
+@functools.lru_cache(maxsize=64)
+def _fixed_state(g_mps2: float) -> SupportState:
+    return SupportState(gravity_mps2=(0.0, 0.0, -g_mps2))
 
 
 @dataclass

@@ -200,6 +200,8 @@ class Simulation:
         self._last_impact: tuple[float, float] | None = None  # (t_s, speed after) of the chain
         self._peak = [0.0] * self._n
         self._h: float | None = None
+        self._rate_key: tuple[float, ...] = ()
+        self._rate_accel: list[float] = []
         self._last_event_t_s: float | None = None
         self._last_event_gap_s: float | None = None
         self._since_projection_s = 0.0
@@ -400,7 +402,7 @@ class Simulation:
 
     def _accel_tensions(self, t: float, x: Sequence[float], v: Sequence[float]) -> tuple[list[float], list[float]]:
         """Load acceleration and the taut strings' tensions per unit mass (in ``_active`` order)."""
-        f = self._support(t).apparent_accel_mps2(x, v)
+        f = self.motion.state(t).apparent_accel_mps2(x, v)
         ax, ay, az = f
         m = self._m
         active = self._active
@@ -453,8 +455,8 @@ class Simulation:
 
     def _rhs(self, t: float, y: np.ndarray) -> list[float]:
         s = y.tolist()
-        x, v = s[:3], s[3:]
-        a = self._accel(t, x, v)
+        v = s[3:]
+        a = self._accel_tensions(t, s[:3], v)[0]
         return [v[0], v[1], v[2], a[0], a[1], a[2]]
 
     # ------------------------------------------------------------------ guards (signed, as data)
@@ -508,7 +510,10 @@ class Simulation:
     def _elastic_tension_rate(self, i: int, t: float, x: Sequence[float], v: Sequence[float]) -> float:
         n, r = self._unit(i, x)
         nv = _dot(n, v)
-        a = self._accel(t, x, v)
+        key = (t, *x, *v)
+        if key != self._rate_key:  # every string's rate at one state shares one acceleration
+            self._rate_key, self._rate_accel = key, self._accel(t, x, v)
+        a = self._rate_accel
         e_ddot = _dot(n, a) + (_dot(v, v) - nv * nv) / r
         return self._k[i] * nv + self._c[i] * e_ddot
 
