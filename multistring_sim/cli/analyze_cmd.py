@@ -127,7 +127,7 @@ def analyze_bag(path: Path, out: Path | None, *, config: str | None = None, over
         raise InputError(f'{path}: {exc}') from None
     finally:
         bar.close()
-    figures = finite_or_none(a.figures())
+    figures: dict[str, Any] = finite_or_none(a.figures())
     figures['bag'] = str(path)
     figures['progress_bar'] = bar.kind
     if out is not None:

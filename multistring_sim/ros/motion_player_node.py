@@ -179,7 +179,7 @@ class MotionPlayer:
             fn = getattr(p, name, None)
             if fn is not None:
                 return int(fn())
-        return self.wait_subs  # a transport that cannot tell: do not wait
+        return int(self.wait_subs)  # a transport that cannot tell: do not wait
 
     def tick(self) -> None:
         if self.done:  # re-send the final /clock (BEST_EFFORT) for linger_s, then stop
