@@ -26,6 +26,7 @@ from typing import Any
 
 import yaml
 
+from ..config import flatten as config_flatten
 from ..errors import ConfigError
 
 TRANSPORTS = ('dds', 'rclpy')
@@ -173,15 +174,9 @@ def _check_value(name: str, value: Any) -> Any:
 
 
 def flatten(mapping: Mapping[str, Any], prefix: str = '') -> dict[str, Any]:
-    """``{'a': {'b': 1}}`` -> ``{'a.b': 1}`` (what rcl does with nested parameter mappings)."""
-    out: dict[str, Any] = {}
-    for k, v in mapping.items():
-        key = f'{prefix}{k}'
-        if isinstance(v, Mapping):
-            out.update(flatten(v, key + '.'))
-        else:
-            out[key] = _check_value(key, v)
-    return out
+    """``{'a': {'b': 1}}`` -> ``{'a.b': 1}`` (what rcl does with nested parameter mappings),
+    every value checked as a ROS parameter value."""
+    return {key: _check_value(key, v) for key, v in config_flatten(mapping, prefix).items()}
 
 
 def _name_pattern(key: str) -> re.Pattern[str]:
