@@ -11,6 +11,7 @@ import math
 import os
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -249,7 +250,17 @@ def test_sensor_data_publisher_reaches_the_default_best_effort_input():
     with SimulatorProcess({**V30, 'input': 'imu', 'input_reliability': 'best_effort'}, domain_id=68) as sim:
         sim.pub_imu = sim._node.create_publisher('sensor_msgs/msg/Imu', 'support/imu', SENSOR_DATA_QOS)
         sim.wait_for(lambda: sim.pub_imu.matched_count() >= 1, 'a match with the best-effort IMU writer')
-        ticks = sim.run(lambda t: sim.publish_imu(t, (0.0, 0.0, G)), until_s=0.1)
+        # Best effort: the writer may see the match before the node's reader does, and a sample
+        # sent in between is gone.  Send the first samples until the node has ticked once (the
+        # repeats are dropped as duplicates and counted, as a real MRU driver's would be).
+        for _ in range(40):
+            sim.publish_imu(0.0, (0.0, 0.0, G))
+            sim.publish_imu(sim.period_ns * 1e-9, (0.0, 0.0, G))
+            sim.publish_clock(0)
+            time.sleep(0.05)
+            if sim.outputs():
+                break
+        ticks = sim.run(lambda t: sim.publish_imu(t, (0.0, 0.0, G)), until_s=0.1, from_s=0.0)
     assert int(ticks[-1].values['input_accepted']) >= 1
     assert ticks[-1].margin == pytest.approx(1.0, abs=1e-9)
 
