@@ -39,7 +39,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import BagError, ConfigError
-from .node_api import CLOCK_QOS, DEFAULT_QOS, Node, configure_logging
+from .node_api import CLOCK_QOS, DEFAULT_QOS, Node
 
 NODE_NAME = 'motion_player'
 ACCEL_TYPE = 'geometry_msgs/msg/AccelStamped'
@@ -250,32 +250,8 @@ class MotionPlayer:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``motion_player`` executable: 0 when played (or stopped), 1 on a bag error, 2 on a bad configuration."""
-    import sys
-
-    from .args import parse_command_line
-    from .runtime import create_node
-
-    configure_logging()
-    argv = list(sys.argv[1:] if argv is None else argv)
-    node: Node | None = None
-    try:
-        args = parse_command_line(argv)
-        node = create_node(args, NODE_NAME)
-        player = MotionPlayer(node)
-        node.spin()
-        del player
-        return 0
-    except ConfigError as exc:
-        print(f'{NODE_NAME}: invalid configuration: {exc}', file=sys.stderr)
-        return 2
-    except BagError as exc:
-        print(f'{NODE_NAME}: {exc}', file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        return 0
-    finally:
-        if node is not None:
-            node.destroy()
+    from .runtime import run
+    return run(argv, NODE_NAME, MotionPlayer)
 
 
 if __name__ == '__main__':  # pragma: no cover

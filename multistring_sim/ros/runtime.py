@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Sequence
 
-from ..errors import ConfigError
+from ..errors import BagError, ConfigError
 from .args import RosArgs, parse_command_line
 from .node_api import Node, configure_logging, join_name
 
@@ -27,7 +27,8 @@ def run(argv: Sequence[str] | None, default_name: str, build: Callable[[Node], o
         help_text: Callable[[], str] | None = None) -> int:
     """``main()`` of a node: parse, create, ``build(node)``, spin until SIGINT/SIGTERM or external
     shutdown, destroy.  A ConfigError (bad parameter, params file, command line) is printed with
-    its key, value and what is allowed, and the exit code is 2; a clean stop exits 0."""
+    its key, value and what is allowed, and the exit code is 2; a BagError (an unreadable or
+    unwritable bag) exits 1; a clean stop exits 0."""
     configure_logging()
     argv = list(sys.argv[1:] if argv is None else argv)
     node: Node | None = None
@@ -44,6 +45,9 @@ def run(argv: Sequence[str] | None, default_name: str, build: Callable[[Node], o
     except ConfigError as exc:
         print(f'{default_name}: invalid configuration: {exc}', file=sys.stderr)
         return 2
+    except BagError as exc:
+        print(f'{default_name}: {exc}', file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         return 0
     finally:
