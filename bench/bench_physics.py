@@ -48,15 +48,19 @@ def case_a(duration_s: float) -> None:
     cfg = scenario_from_mapping(raw)
     period = 4 * math.sqrt(L / G) * float(ellipk(math.sin(amp / 2) ** 2))
     n = int(duration_s // period)
-    sim = Simulation(cfg.scenario, cfg.motion, cfg.settings)
-    snap, cpu = _cpu(lambda: sim.advance_to(n * period))
-    dt = math.hypot(snap.position_m[0], snap.position_m[2] + L) / v0
-    e = 0.5 * v0 ** 2 - G * L
-    e_end = 0.5 * snap.speed_mps ** 2 + G * snap.position_m[2]
-    drift = abs(e_end - e) / (G * L * (1 - math.cos(amp)))
-    print(f'(a) one string 85 deg, {n * period:.0f} s: {n * period / cpu:8.0f} sim s / CPU s '
-          f'(cpu {cpu:.2f} s); time error after {n} periods {dt:.2e} s '
-          f'({dt / (n * period):.1e} of the elapsed time); energy drift {drift:.1e}')
+    for closed in (True, False):
+        settings = IntegratorSettings(closed_form_flows=closed)
+        sim = Simulation(cfg.scenario, cfg.motion, settings)
+        # 100 calls, as a node or a sweep would make them.
+        snap, cpu = _cpu(lambda sim=sim: [sim.advance_to(k * n * period / 100) for k in range(1, 101)][-1])
+        dt = math.hypot(snap.position_m[0], snap.position_m[2] + L) / v0
+        e = 0.5 * v0 ** 2 - G * L
+        e_end = 0.5 * snap.speed_mps ** 2 + G * snap.position_m[2]
+        drift = abs(e_end - e) / (G * L * (1 - math.cos(amp)))
+        how = 'closed-form flow' if closed else 'DOP853 only     '
+        print(f'(a) one string 85 deg, {n * period:.0f} s, {how}: {n * period / max(cpu, 1e-9):9.0f} sim s / CPU s '
+              f'(cpu {cpu:.3f} s); time error after {n} periods {dt:.2e} s '
+              f'({dt / (n * period):.1e} of the elapsed time); energy drift {drift:.1e}')
 
 
 def _driven_v(rtol: float) -> tuple[Simulation, FunctionSupport]:

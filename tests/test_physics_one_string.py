@@ -95,3 +95,22 @@ def test_free_flight_after_slack_follows_parabola_and_is_caught():
     v_expect = v_before - n * float(n @ v_before)
     assert catch.load_speed_before_mps == pytest.approx(float(np.linalg.norm(v_before)), rel=1e-9)
     assert catch.load_speed_after_mps == pytest.approx(float(np.linalg.norm(v_expect)), rel=1e-9)
+
+
+def test_closed_form_flow_equals_the_integrated_flow():
+    """The exact elliptic-function flow (support at rest) and DOP853 agree on a swing and its events."""
+    from multistring_sim.physics.simulation import IntegratorSettings, Simulation
+    L = 1.0
+    phi_max = math.radians(130.0)  # passes 90 deg: slack, free flight, catch
+    v0 = math.sqrt(2 * G * L * (1 - math.cos(phi_max)))
+    ref = one_string((0.0, 0.0, -L), (v0, 0.0, 0.0), L)
+    runs = []
+    for closed in (True, False):
+        sim = Simulation(ref.scenario, ref.motion, IntegratorSettings(closed_form_flows=closed))
+        runs.append((sim, sim.advance_to(2.5)))
+    (a, sa), (b, sb) = runs
+    assert np.allclose(sa.position_m, sb.position_m, atol=1e-9)
+    assert [(e.kind, e.string) for e in sa.events] == [(e.kind, e.string) for e in sb.events]
+    for ea, eb in zip(sa.events, sb.events, strict=True):
+        assert abs(ea.t_s - eb.t_s) <= 1e-10
+    assert a.peak_tension_n['s1'] == pytest.approx(b.peak_tension_n['s1'], rel=1e-9)

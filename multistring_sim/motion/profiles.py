@@ -59,6 +59,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from ..errors import ConfigError
 from ..physics.kinematics import SupportState
@@ -109,6 +110,9 @@ class _Level:
 @dataclass(frozen=True)
 class FixedProfile(_Level):
     """At rest, level."""
+
+    #: Tells the physics core the support never moves (it may then use closed-form flows).
+    at_rest_level: ClassVar[bool] = True
 
     _state: SupportState = field(init=False, repr=False, compare=False)
 

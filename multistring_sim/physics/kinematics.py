@@ -24,7 +24,7 @@ import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -93,6 +93,8 @@ class FixedSupport:
     """A support at rest, level, under gravity ``g`` (m/s^2) along -z."""
 
     gravity_mps2: float = STANDARD_GRAVITY_MPS2
+    #: The support never moves and stays level (the core may then use closed-form flows).
+    at_rest_level: ClassVar[bool] = True
 
     def state(self, t_s: float) -> SupportState:
         return _fixed_state(self.gravity_mps2)

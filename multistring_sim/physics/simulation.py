@@ -63,6 +63,7 @@ from .model import (
     Snapshot,
     StringReading,
 )
+from .pendulum_flow import PlanarPendulumFlow
 
 Vec = list[float]
 #: A signed guard g(t, x, v): its zero crossing is an event.
@@ -101,6 +102,8 @@ class IntegratorSettings:
     #: In the rest mode (three or more independent taut strings) the support's kinematics are
     #: scanned at this interval (s) for a tension going to zero, besides the motion's breakpoints.
     rest_scan_s: float = 0.005
+    #: With the support at rest, swing a load on one string along the exact elliptic-function flow.
+    closed_form_flows: bool = True
     #: Take the bulk of each segment on scipy's compiled DOP853 (events stay on the dense path).
     compiled_stepper: bool = True
     #: A rebound (r > 0) slower than this along the string (m/s) is taken as its chatter's limit.
@@ -439,12 +442,20 @@ class Simulation:
             b2 = _dot(n2, f) + (vv - v2 * v2) / r2
             c = _dot(n1, n2)
             det = 1.0 - c * c
+            if det < 1e-12:  # parallel strings: a redundant pair, minimum-norm tensions below
+                return self._accel_tensions_general(t, x, v, f)
             t1 = (b1 - c * b2) / det
             t2 = (b2 - c * b1) / det
             return [ax - t1 * n1[0] - t2 * n2[0], ay - t1 * n1[1] - t2 * n2[1],
                     az - t1 * n1[2] - t2 * n2[2]], [t1, t2]
-        tens = self._rigid_tensions(t, x, v, active, lcp=False)
-        out = [ax, ay, az]
+        return self._accel_tensions_general(t, x, v, f)
+
+    def _accel_tensions_general(self, t: float, x: Sequence[float], v: Sequence[float],
+                                f: Sequence[float]) -> tuple[list[float], list[float]]:
+        """Any number of taut strings: minimum-norm tensions (lstsq)."""
+        m = self._m
+        tens = self._rigid_tensions(t, x, v, self._active, lcp=False)
+        out = [f[0], f[1], f[2]]
         tms = []
         for i, Ti in tens.items():
             n, _ = self._unit(i, x)
@@ -545,7 +556,8 @@ class Simulation:
             if self._fixed:
                 self._advance_fixed(t_end)
                 continue
-            event = self._integrate_segment(t_end)
+            flow = self._closed_form_flow()
+            event = self._closed_form_segment(flow, t_end) if flow is not None else self._integrate_segment(t_end)
             retries = 0
             while isinstance(event, float):  # a step too long to see a guard's excursion: shorten it
                 retries += 1
@@ -557,6 +569,52 @@ class Simulation:
             guard_count += 1
             if guard_count > 100000:
                 raise ArithmeticError('event loop did not terminate')
+
+    def _closed_form_flow(self) -> PlanarPendulumFlow | None:
+        """The exact pendulum flow when it applies: rigid, one taut string, support at rest, planar swing."""
+        if (self._elastic or len(self._active) != 1 or not self.settings.closed_form_flows
+                or not getattr(self.motion, 'at_rest_level', False)):
+            return None
+        g = self.motion.state(self._t).gravity_mps2
+        if g[0] != 0.0 or g[1] != 0.0 or g[2] >= 0.0:
+            return None
+        i = self._active[0]
+        self._x, self._v = self._project(self._x, self._v, self._active)
+        return PlanarPendulumFlow.start(self._anchors[i], self._lengths[i], -g[2], self._t, self._x, self._v)
+
+    def _closed_form_segment(self, flow: PlanarPendulumFlow, t_end: float) -> tuple[float, int] | None:
+        """Advance on the exact flow to t_end or to its first event (slack, another string taut)."""
+        t0 = self._t
+        i = self._active[0]
+        hits: list[tuple[float, int, int]] = []  # (time, string, direction)
+        c = flow.cos_phi_max
+        if c < 0.0:  # the swing would pass 90 deg: the string lets go where cos(phi) = 2/3 cos(phi_max)
+            phi_s = math.acos(2.0 * c / 3.0)
+            for phi, inc in ((phi_s, True), (-phi_s, False)):
+                t = flow.next_time_at(phi, inc, t0)
+                if t is not None:
+                    hits.append((t, i, -1))
+        for j in range(self._n):
+            if j == i:
+                continue
+            for phi in flow.angles_at_distance(self._anchors[j], self._lengths[j]):
+                inc = flow.distance_rate_sign(self._anchors[j], phi) > 0.0
+                t = flow.next_time_at(phi, inc, t0)
+                if t is not None:
+                    hits.append((t, j, +1))
+        hits = [h for h in hits if h[0] > t0]
+        first = min(hits) if hits else None
+        t_stop = first[0] if first is not None and first[0] <= t_end else t_end
+        if flow.passes_bottom(t0, t_stop):
+            self._peak[i] = max(self._peak[i], flow.peak_tension_n(self._m))
+        x, v = flow.state(t_stop)
+        self._record_peaks(t_stop, x, v)
+        self._t, self._x, self._v = t_stop, x, v
+        if first is None or first[0] > t_end:
+            return None
+        _, j, direction = first
+        self._handle_guard(j, direction)
+        return (t_stop, j)
 
     def _integrate_segment(self, t_end: float, max_step: float | None = None) -> tuple[float, int] | float | None:
         """One smooth segment, the bulk on scipy's compiled DOP853, every event on the exact path.
