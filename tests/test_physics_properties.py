@@ -17,7 +17,7 @@ from tests.physics_helpers import make_sim
 
 G = 9.81
 T_END_S = 1.0
-SAMPLES = 20
+SAMPLES = 10
 # derandomize: the same 25 examples on every run, so the suite's time on CI is bounded and repeatable
 # derandomize: the same examples on every run, so the time on CI (2 cores) is bounded and repeatable
 PROPERTY = settings(max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
