@@ -942,6 +942,29 @@ class Simulation:
         else:
             self._resolve(self._t, new_string=i)
 
+    def _elastic_engaged(self, t: float, i: int) -> bool:
+        """Whether elastic string i pulls now: stretched with a positive tension, or at its full
+        length to round-off with the load moving, or being pulled, outward along it.
+
+        The second case (a load released still on a string's full length, off the vertical) has
+        its activation guard on its surface; it would never be seen off it and the integrator
+        would shrink its steps without end.
+        """
+        x, v = self._x, self._v
+        gap = self._gap(i, x)
+        if gap > 0.0 and self._elastic_tension(i, x, v) > 0.0:
+            return True
+        if abs(gap) > self._guard_eps(i, +1):
+            return False
+        n, r = self._unit(i, x)
+        nv = _dot(n, v)
+        if nv > SPEED_TOL_MPS:
+            return True
+        if nv < -SPEED_TOL_MPS:
+            return False
+        f = self._support(t).apparent_accel_mps2(x, v)
+        return _dot(n, f) + (_dot(v, v) - nv * nv) / r > 0.0  # free radial acceleration outward
+
     def _resolve(self, t: float, new_string: int | None = None, initial: bool = False,
                  released: Sequence[int] = ()) -> None:
         """At an event instant: impulses, then the taut set (rigid LCP); the taut set (elastic).
@@ -949,8 +972,7 @@ class Simulation:
         ``released`` strings have just reached zero tension: they stay slack at this instant.
         """
         if self._elastic:
-            self._active = tuple(i for i in range(self._n)
-                                 if self._gap(i, self._x) > 0.0 and self._elastic_tension(i, self._x, self._v) > 0.0)
+            self._active = tuple(i for i in range(self._n) if self._elastic_engaged(t, i))
             return
         impacted: set[int] = set()
         for _ in range(self.settings.max_events_per_instant):
