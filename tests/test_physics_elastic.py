@@ -193,3 +193,27 @@ def test_elastic_v_converges_to_the_rigid_v_with_restitution_of_its_damping_rati
     # decade of stiffness (measured 2.9 and 3.7 here: 4.1 mm, 1.4 mm, 0.39 mm).
     assert errors[0] / errors[1] > 2.5 and errors[1] / errors[2] > 2.5
     assert errors[2] < 1e-3
+
+
+@pytest.mark.timeout(60)
+@pytest.mark.parametrize('angle_deg', [0.0, 30.0, 70.0])
+def test_elastic_load_released_still_at_full_length_engages_its_string_at_once(angle_deg):
+    # On the string's full length to round-off, pulled outward by gravity: taut from the start
+    # (this start used to shrink the integrator's steps without end).  Undamped, the elastic
+    # pendulum keeps its energy, the string's strain energy k e^2 / 2 included.
+    m, L, ea = 1.5, 1.0, 1e5
+    k = ea / L
+    a = math.radians(angle_deg)
+    sim = one_elastic((L * math.sin(a), 0.0, -L * math.cos(a)), (0.0, 0.0, 0.0), ea, 0.0, m, L)
+
+    def energy():
+        y = sim.state_vector()
+        e = max(0.0, float(np.linalg.norm(y[:3])) - L)
+        return 0.5 * m * float(y[3:] @ y[3:]) + m * G * float(y[2]) + 0.5 * k * e * e
+    e0 = energy()
+    first = sim.advance_to(1e-3)
+    assert first.strings[0].taut and first.strings[0].tension_n > 0.0
+    assert not [ev for ev in first.events if ev.kind is EventKind.IMPACT]
+    snap = sim.advance_to(0.5)
+    assert snap.strings[0].taut and not snap.events
+    assert abs(energy() - e0) <= 1e-9 * m * G * L
