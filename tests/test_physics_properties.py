@@ -10,9 +10,11 @@ over at most a few hundred events: 1e-7 of the energy scale m g (L + v^2 / 2g).
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from multistring_sim.physics.model import EventKind
 from tests.physics_helpers import make_sim
 
 G = 9.81
@@ -24,7 +26,10 @@ PROPERTY = settings(max_examples=25, deadline=None, derandomize=True, suppress_h
 
 mass = st.floats(0.05, 200.0)
 restitution = st.one_of(st.just(0.0), st.just(1.0), st.floats(0.0, 1.0))
-component = st.floats(-2.0, 2.0)
+# Coordinates on a 1 mm grid: Hypothesis otherwise mixes in constants from every loaded module
+# (1e-6, 1e-11, ...), so the derandomized examples, and the suite's time, changed with the test
+# selection.  The near-degenerate crease those constants found is its own test below.
+component = st.integers(-2000, 2000).map(lambda k: k / 1000.0)
 
 
 def energy_j(snap, m, g=G):
@@ -84,8 +89,8 @@ def test_one_string_energy_never_grows_for_restitution_at_most_one(anchor, lengt
 
 
 @PROPERTY
-@given(a1=st.tuples(component, component, st.floats(-0.5, 0.5)),
-       a2=st.tuples(component, component, st.floats(-0.5, 0.5)),
+@given(a1=st.tuples(component, component, component.map(lambda c: c / 4)),
+       a2=st.tuples(component, component, component.map(lambda c: c / 4)),
        below=st.floats(0.3, 2.0), slack=st.tuples(st.one_of(st.just(0.0), st.floats(0.0, 0.5)),
                                                   st.one_of(st.just(0.0), st.floats(0.0, 0.5))),
        m=mass, r=restitution, velocity=st.tuples(component, component, component))
@@ -99,3 +104,25 @@ def test_two_string_custom_energy_never_grows_for_restitution_at_most_one(a1, a2
            'mass_kg': m, 'strings': {'model': 'rigid', 'restitution': r},
            'initial': {'position_m': start.tolist(), 'velocity_mps': list(velocity)}}
     check_energy_never_grows(raw, max(lengths))
+
+
+# Found by the property above: two equal strings whose anchors lie (to 1e-6 m) on the y axis, the
+# load moving along the circle where both spheres meet.  Both strings are taut there, but the core
+# alternates plastic impacts on a and b about every 1e-7 s, each keeping the speed to 3e-13
+# (no Zeno accumulation: the speed does not fall), ~30 ms of CPU per event.
+CREASE = {'geometry': {'preset': 'custom', 'strings': [
+    {'name': 'a', 'anchor_m': [-1e-06, 0.0, 0.0], 'rest_length_m': 0.7532027214469602},
+    {'name': 'b', 'anchor_m': [1e-11, 1.0515427165782452, 0.0], 'rest_length_m': 0.7532027214469602}]},
+    'mass_kg': 0.05, 'strings': {'model': 'rigid', 'restitution': 0.0},
+    'initial': {'position_m': [-4.999949999999999e-07, 0.5257713582891226, -0.5393318258711585],
+                'velocity_mps': [1.0515427165782452, -2.0, 0.987579509458747]}}
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.xfail(strict=True, reason='known core defect: a/b impact chatter on the crease of two taut strings')
+def test_load_on_the_crease_of_two_taut_strings_does_not_chatter_between_them():
+    sim = make_sim(CREASE)
+    snap = sim.advance_to(0.46845)  # the first impact on a is at 0.4537 s
+    impacts = [e for e in snap.events if e.kind is EventKind.IMPACT]
+    # catching the second string once, then both taut: a handful of events, not ~100
+    assert len(impacts) <= 10
