@@ -107,9 +107,12 @@ def test_two_string_custom_energy_never_grows_for_restitution_at_most_one(a1, a2
 
 
 # Found by the property above: two equal strings whose anchors lie (to 1e-6 m) on the y axis, the
-# load moving along the circle where both spheres meet.  Both strings are taut there, but the core
-# alternates plastic impacts on a and b about every 1e-7 s, each keeping the speed to 3e-13
-# (no Zeno accumulation: the speed does not fall), ~30 ms of CPU per event.
+# load moving along the circle where both spheres meet.  Each plastic impact on one string sends
+# the load inward on the other, which catches it again ~1e-7 s later: a chain whose speed *normal
+# to the crease* falls geometrically while the speed along it stays (ratio 1 - 3e-13 per impact).
+# The core's Zeno tail looks at the total speed (< zeno_speed_mps) and puts the load at rest, so it
+# never fires here; the limit is both strings taut, the load sliding along the crease.  ~30 ms of
+# CPU per event; this is what makes the two-string property above slow (~80 s).
 CREASE = {'geometry': {'preset': 'custom', 'strings': [
     {'name': 'a', 'anchor_m': [-1e-06, 0.0, 0.0], 'rest_length_m': 0.7532027214469602},
     {'name': 'b', 'anchor_m': [1e-11, 1.0515427165782452, 0.0], 'rest_length_m': 0.7532027214469602}]},
