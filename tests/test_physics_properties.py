@@ -110,9 +110,8 @@ def test_two_string_custom_energy_never_grows_for_restitution_at_most_one(a1, a2
 # load moving along the circle where both spheres meet.  Each plastic impact on one string sends
 # the load inward on the other, which catches it again ~1e-7 s later: a chain whose speed *normal
 # to the crease* falls geometrically while the speed along it stays (ratio 1 - 3e-13 per impact).
-# The core's Zeno tail looks at the total speed (< zeno_speed_mps) and puts the load at rest, so it
-# never fires here; the limit is both strings taut, the load sliding along the crease.  ~30 ms of
-# CPU per event; this is what makes the two-string property above slow (~80 s).
+# The core takes the chain's limit once the speed across the crease is below zeno_speed_mps: both
+# strings taut, the load sliding along the crease.
 CREASE = {'geometry': {'preset': 'custom', 'strings': [
     {'name': 'a', 'anchor_m': [-1e-06, 0.0, 0.0], 'rest_length_m': 0.7532027214469602},
     {'name': 'b', 'anchor_m': [1e-11, 1.0515427165782452, 0.0], 'rest_length_m': 0.7532027214469602}]},
@@ -122,10 +121,14 @@ CREASE = {'geometry': {'preset': 'custom', 'strings': [
 
 
 @pytest.mark.timeout(120)
-@pytest.mark.xfail(strict=True, reason='known core defect: a/b impact chatter on the crease of two taut strings')
 def test_load_on_the_crease_of_two_taut_strings_does_not_chatter_between_them():
     sim = make_sim(CREASE)
+    m = sim.scenario.mass_kg
+    e0 = energy_j(sim.snapshot(), m)
     snap = sim.advance_to(0.46845)  # the first impact on a is at 0.4537 s
     impacts = [e for e in snap.events if e.kind is EventKind.IMPACT]
     # catching the second string once, then both taut: a handful of events, not ~100
     assert len(impacts) <= 10
+    assert all(s.taut for s in snap.strings)
+    assert all(abs(s.length_m - 0.7532027214469602) <= 1e-9 for s in snap.strings)
+    assert energy_j(snap, m) <= e0 + 1e-9

@@ -73,8 +73,6 @@ Guard = Callable[[float, Sequence[float], Sequence[float]], float]
 TAUT_TOL_M = 1e-9
 #: Relative speed (m/s) below which a string is neither extending nor retracting.
 SPEED_TOL_MPS = 1e-11
-#: Time (s) within which two events count as simultaneous.
-SAME_TIME_S = 1e-13
 EPS = float(np.finfo(float).eps)
 #: A load slower than this (m/s) relative to the support, with a string taut, is at rest.
 REST_SPEED_MPS = 1e-12
@@ -206,8 +204,8 @@ class Simulation:
         self._rate_key: tuple[float, ...] = ()
         self._rate_accel: list[float] = []
         self._last_event_t_s: float | None = None
+        self._last_impact_string: int | None = None
         self._last_event_gap_s: float | None = None
-        self._since_projection_s = 0.0
         if self._elastic and scenario.initial_position_m in (None, geo.rest_point_m) and not any(self._v):
             self._x = self._elastic_equilibrium(self._x)
         self._start()
@@ -1040,6 +1038,23 @@ class Simulation:
         self._emit(EventKind.IMPACT, hit, before, after)
         chain = self._last_impact
         self._last_impact = (self._t, after)
+        prev = self._last_impact_string
+        self._last_impact_string = hit
+        if (chain is not None and prev is not None and prev != hit and after >= self.settings.zeno_speed_mps
+                and self._gap(prev, self._x) > -1e-6):
+            # Two strings catching the load in turn while it keeps moving along the crease where
+            # their spheres meet: the speed across the crease falls geometrically, the speed along
+            # it stays.  Below zeno_speed_mps across it, take the chain's limit now: both strings
+            # taut, the load sliding along the crease (no time shift: the tail lasts ~1e-6 s, so
+            # the position error is below 1e-10 m).
+            pair = sorted({*cand, prev})
+            Np = np.array([self._unit(i, self._x)[0] for i in pair])
+            across = Np.T @ np.linalg.lstsq(Np @ Np.T, Np @ v_plus, rcond=1e-12)[0]
+            if float(np.linalg.norm(across)) < self.settings.zeno_speed_mps:
+                self._x, _ = self._project(self._x, self._v, pair)
+                self._v = (v_plus - across).tolist()
+                self._last_impact = None
+                return hit
         if chain is not None and after < self.settings.zeno_speed_mps and 0.0 < after < before:
             # The impact's own speed ratio is exact geometry; between impacts this close together
             # the speed barely changes, so the intervals shrink by the same ratio.
