@@ -213,6 +213,12 @@ def scenario_from_mapping(raw: Mapping[str, Any] | None) -> ScenarioConfig:
             pos, vel = geometry.rest_point_m, (0.0, 0.0, 0.0)
         else:
             pos, vel = swing_state(geometry, theta, rate)
+            for spec in geometry.strings:
+                reach = math.dist(pos, spec.anchor_m) - spec.rest_length_m
+                if reach > 1e-7 and not isinstance(strings, ElasticStrings):
+                    raise ConfigError('initial.swing_angle_deg', math.degrees(theta),
+                                      f'a swing that string {spec.name} can reach (it would be stretched '
+                                      f'{reach:.3g} m past its rest length)')
     integ = _mapping('integrator', raw.get('integrator'))
     _no_unknown('integrator', integ, INTEGRATOR_KEYS)
     settings = IntegratorSettings(
