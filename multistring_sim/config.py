@@ -216,7 +216,7 @@ def scenario_from_mapping(raw: Mapping[str, Any] | None) -> ScenarioConfig:
             for spec in geometry.strings:
                 reach = math.dist(pos, spec.anchor_m) - spec.rest_length_m
                 if reach > 1e-7 and not isinstance(strings, ElasticStrings):
-                    raise ConfigError('initial.swing_angle_deg', math.degrees(theta),
+                    raise ConfigError('initial.swing_angle_deg', init.get('swing_angle_deg'),
                                       f'a swing that string {spec.name} can reach (it would be stretched '
                                       f'{reach:.3g} m past its rest length)')
     integ = _mapping('integrator', raw.get('integrator'))
