@@ -42,22 +42,13 @@ from ..errors import BagError, ConfigError
 from ..logs.bag_writer import DEFAULT_QOS as BAG_DEFAULT_QOS
 from ..logs.bag_writer import BagWriter, BagWriterConfig
 from ..logs.schemas import JAZZY
+from ..logs.sim_messages import INPUT_TOPICS, OUTPUT_TOPICS, WRENCH_TYPE
 from .node_api import Node, QoS, configure_logging, stamp_ns
 
 NODE_NAME = 'recorder'
 
 #: The simulator's contract (DESIGN.md), relative to the namespace; wrench topics are added per string.
-CONTRACT_TOPICS: tuple[tuple[str, str], ...] = (
-    ('support/accel', 'geometry_msgs/msg/AccelStamped'),
-    ('support/imu', 'sensor_msgs/msg/Imu'),
-    ('mass/pose', 'geometry_msgs/msg/PoseStamped'),
-    ('mass/twist', 'geometry_msgs/msg/TwistStamped'),
-    ('strings/state', 'sensor_msgs/msg/JointState'),
-    ('stability/margin', 'std_msgs/msg/Float64'),
-    ('markers', 'visualization_msgs/msg/MarkerArray'),
-    ('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray'),
-)
-WRENCH_TYPE = 'geometry_msgs/msg/WrenchStamped'
+CONTRACT_TOPICS: tuple[tuple[str, str], ...] = INPUT_TOPICS + OUTPUT_TOPICS
 
 
 def parse_topic_entry(entry: str, key: str) -> tuple[str, str]:
