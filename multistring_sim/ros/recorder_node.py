@@ -43,7 +43,7 @@ from ..logs.bag_writer import DEFAULT_QOS as BAG_DEFAULT_QOS
 from ..logs.bag_writer import BagWriter, BagWriterConfig
 from ..logs.schemas import JAZZY
 from ..logs.sim_messages import INPUT_TOPICS, OUTPUT_TOPICS, WRENCH_TYPE
-from .node_api import Node, QoS, configure_logging, stamp_ns
+from .node_api import Node, QoS, stamp_ns
 
 NODE_NAME = 'recorder'
 
@@ -246,6 +246,10 @@ class Recorder:
     def message_counts(self) -> dict[str, int]:
         return self.writer.message_counts
 
+    def exit_code(self) -> int:
+        """0 after a clean recording, 1 after a write error."""
+        return 0 if self.error is None else 1
+
     def close(self) -> None:
         """Finish the bag (idempotent) and log what it holds."""
         try:
@@ -260,33 +264,8 @@ class Recorder:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``recorder`` executable: exit 0 on a clean stop, 1 on a write error, 2 on a bad configuration."""
-    from .args import parse_command_line
-    from .runtime import create_node
-
-    configure_logging()
-    argv = list(sys.argv[1:] if argv is None else argv)
-    node: Node | None = None
-    recorder: Recorder | None = None
-    try:
-        args = parse_command_line(argv)
-        node = create_node(args, NODE_NAME)
-        recorder = Recorder(node)
-        node.spin()
-        recorder.close()
-        return 0 if recorder.error is None else 1
-    except ConfigError as exc:
-        print(f'{NODE_NAME}: invalid configuration: {exc}', file=sys.stderr)
-        return 2
-    except BagError as exc:
-        print(f'{NODE_NAME}: {exc}', file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        return 0
-    finally:
-        if recorder is not None:
-            recorder.close()
-        if node is not None:
-            node.destroy()
+    from .runtime import run
+    return run(argv, NODE_NAME, Recorder)
 
 
 if __name__ == '__main__':  # pragma: no cover

@@ -28,10 +28,12 @@ def run(argv: Sequence[str] | None, default_name: str, build: Callable[[Node], o
     """``main()`` of a node: parse, create, ``build(node)``, spin until SIGINT/SIGTERM or external
     shutdown, destroy.  A ConfigError (bad parameter, params file, command line) is printed with
     its key, value and what is allowed, and the exit code is 2; a BagError (an unreadable or
-    unwritable bag) exits 1; a clean stop exits 0."""
+    unwritable bag) exits 1; a clean stop exits 0, or ``app.exit_code()`` where the app has one.
+    ``app.close()``, where the app has one, is called on every way out (it must be idempotent)."""
     configure_logging()
     argv = list(sys.argv[1:] if argv is None else argv)
     node: Node | None = None
+    app: object = None
     try:
         args = parse_command_line(argv)
         if help_text is not None and ('-h' in args.other_args or '--help' in args.other_args):
@@ -40,8 +42,11 @@ def run(argv: Sequence[str] | None, default_name: str, build: Callable[[Node], o
         node = create_node(args, default_name)
         app = build(node)
         node.spin()
-        del app
-        return 0
+        close = getattr(app, 'close', None)
+        if close is not None:
+            close()
+        exit_code = getattr(app, 'exit_code', None)
+        return int(exit_code()) if exit_code is not None else 0
     except ConfigError as exc:
         print(f'{default_name}: invalid configuration: {exc}', file=sys.stderr)
         return 2
@@ -51,5 +56,8 @@ def run(argv: Sequence[str] | None, default_name: str, build: Callable[[Node], o
     except KeyboardInterrupt:
         return 0
     finally:
+        close = getattr(app, 'close', None)  # an app holding a file (the recorder's bag) finishes it
+        if close is not None:
+            close()
         if node is not None:
             node.destroy()
