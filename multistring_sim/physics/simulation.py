@@ -42,13 +42,12 @@ from __future__ import annotations
 
 import itertools
 import math
-import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.integrate import DOP853, ode
+from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
 from ..errors import ConfigError
@@ -64,6 +63,7 @@ from .model import (
     StringReading,
 )
 from .pendulum_flow import PlanarPendulumFlow
+from .stepper import CompiledDop853
 
 Vec = list[float]
 #: A signed guard g(t, x, v): its zero crossing is an event.
@@ -201,6 +201,7 @@ class Simulation:
         self._last_impact: tuple[float, float] | None = None  # (t_s, speed after) of the chain
         self._peak = [0.0] * self._n
         self._h: float | None = None
+        self._stepper: CompiledDop853 | None = None  # made on first use, reused
         self._rate_key: tuple[float, ...] = ()
         self._rate_accel: list[float] = []
         self._last_event_t_s: float | None = None
@@ -673,18 +674,14 @@ class Simulation:
             last['t'], last['y'] = t, ys
             return 0
 
-        solver = ode(self._rhs).set_integrator('dop853', rtol=st.rtol, atol=st.atol, nsteps=2**31 - 1,
-                                               max_step=st.max_step_s, first_step=first)
-        solver.set_solout(solout)
-        solver.set_initial_value(np.array(self._x + self._v), t0)
-        with warnings.catch_warnings():
-            warnings.simplefilter('ignore', UserWarning)  # a failed step is handled below
-            solver.integrate(t_seg_end)
+        if self._stepper is None:
+            self._stepper = CompiledDop853(st.rtol, st.atol)
+        ok = self._stepper.run(self._rhs, solout, self._x + self._v, t0, t_seg_end, first, st.max_step_s)
         if last['h']:
             self._h = float(last['h'])
         yl: list[float] = last['y']
         self._t, self._x, self._v = float(last['t']), yl[:3], yl[3:]
-        if not last['stop'] and not solver.successful():
+        if not last['stop'] and not ok:
             # The compiled stepper gave up (a step too small near a kink): finish on the dense path.
             return self._integrate_segment_dense(t_seg_end)
         if last['stop']:

@@ -1,0 +1,66 @@
+"""scipy's compiled DOP853 (``scipy.integrate.ode('dop853')``), reused and leak-free.
+
+scipy's Fortran wrapper keeps one reference to the right-hand side and to the step callback it
+is handed on every run and never releases it (scipy 1.11-1.17): a solver built per segment with
+bound methods as callbacks stays alive for ever, with its work arrays and everything the
+callbacks reach (2,000 input gaps, 2,000 live solvers).  Here the wrapper only ever sees two
+module-level trampolines, whose leaked references cost nothing, and they dispatch to the
+callbacks of the run in progress (kept per thread).  One :class:`CompiledDop853` per
+simulation is reused for every segment.
+"""
+
+from __future__ import annotations
+
+import threading
+import warnings
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from scipy.integrate import ode
+
+#: rhs(t, y) -> dy/dt
+Rhs = Callable[[float, np.ndarray], Sequence[float]]
+#: solout(t, y) -> 0 to go on, -1 to stop after this step
+Solout = Callable[[float, np.ndarray], int]
+
+_current = threading.local()
+
+
+def _rhs_trampoline(t: float, y: np.ndarray) -> Sequence[float]:
+    rhs: Rhs = _current.rhs
+    return rhs(t, y)
+
+
+def _solout_trampoline(t: float, y: np.ndarray) -> int:
+    solout: Solout = _current.solout
+    return solout(t, y)
+
+
+class CompiledDop853:
+    """One reusable compiled DOP853 run at a time: ``run(...)`` integrates from t0 towards t1."""
+
+    def __init__(self, rtol: float, atol: float) -> None:
+        self._ode = ode(_rhs_trampoline).set_integrator('dop853', rtol=rtol, atol=atol, nsteps=2**31 - 1)
+        integrator = self._ode._integrator
+        # The wrapper is handed ``integrator._solout`` at every reset: make it the trampoline
+        # (an instance attribute, so the bound method scipy would create each time is never made).
+        integrator._solout = _solout_trampoline
+        integrator.set_solout(_solout_trampoline)
+        self._integrator = integrator
+
+    def run(self, rhs: Rhs, solout: Solout, y0: Sequence[float], t0_s: float, t1_s: float,
+            first_step_s: float, max_step_s: float) -> bool:
+        """Integrate; ``solout`` sees every accepted step.  Returns whether scipy reported success
+        (an interruption by ``solout`` counts as success)."""
+        integ = self._integrator
+        integ.first_step = float(first_step_s)
+        integ.max_step = float(max_step_s)
+        self._ode.set_initial_value(np.asarray(y0, dtype=float), t0_s)
+        _current.rhs, _current.solout = rhs, solout
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter('ignore', UserWarning)  # a failed step: the caller decides
+                self._ode.integrate(t1_s)
+        finally:
+            _current.rhs = _current.solout = None
+        return bool(self._ode.successful())
