@@ -127,3 +127,16 @@ def test_last_event_text_is_the_fallback_without_the_events_key():
     assert _parse_last_event('slack s3 at 0.613125 s')['t_s'] == 0.613125
     assert _parse_last_event('free_flight at 1.500000 s')['string'] is None
     assert _parse_last_event('none') is None
+
+
+@pytest.mark.parametrize('command', ['analyze', 'replay', 'bag info'])
+def test_cli_calls_a_file_that_is_not_mcap_so_never_truncated(tmp_path, capsys, command):
+    bogus = tmp_path / 'notes.mcap'
+    bogus.write_text('a text file, not a bag\n')
+    extra = {'analyze': ['--out', str(tmp_path / 'r')],
+             'replay': ['--config', FREE, '--out', str(tmp_path / 'b2')],
+             'bag info': []}[command]
+    assert main([*command.split(), str(bogus), *extra]) == 2
+    err = capsys.readouterr().err
+    assert 'notes.mcap: not an MCAP file' in err
+    assert 'truncated' not in err and 'repair' not in err and 'Traceback' not in err

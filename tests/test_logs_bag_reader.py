@@ -99,6 +99,24 @@ def test_file_that_is_not_mcap_is_named(tmp_path):
         read_bag(bogus, allow_truncated=True)
 
 
+@pytest.mark.parametrize('allow_truncated', [False, True])
+@pytest.mark.parametrize('head', [b'this is a text file, not a bag\n', b'\x89MCAP1\r\n rest', b'PK'])
+def test_foreign_file_is_not_an_mcap_file_never_truncated(tmp_path, head, allow_truncated):
+    bogus = tmp_path / 'bogus.mcap'
+    bogus.write_bytes(head)
+    with pytest.raises(BagError, match=r'bogus\.mcap: not an MCAP file') as err:
+        list(BagReader(bogus, allow_truncated=allow_truncated))
+    assert 'truncated' not in str(err.value) and 'repair' not in str(err.value)
+
+
+def test_file_shorter_than_the_magic_that_begins_it_is_truncated(tmp_path):
+    short = tmp_path / 'short.mcap'
+    short.write_bytes(b'\x89MCA')
+    with pytest.raises(BagError, match=r'short\.mcap: truncated'):
+        BagReader(short)
+    assert list(BagReader(short, allow_truncated=True)) == []
+
+
 def test_truncated_file_is_refused_naming_it(bag):
     mcap = bag / 'master_0.mcap'
     start, end, _ = _chunks(mcap)[4]

@@ -100,6 +100,25 @@ def file_is_complete(path: Path) -> bool:
     return tail[-8:] == MCAP_MAGIC and opcode == Opcode.FOOTER and length == 20
 
 
+def check_mcap_magic(path: Path, head: bytes | None = None) -> bool:
+    """BagError "not an MCAP file" unless ``path`` starts with the MCAP magic; ``head``: its first
+    8 bytes when the caller has read them.  False for a file shorter than the magic whose bytes
+    begin it (a writer killed at once: truncated, not foreign), True otherwise."""
+    if head is None:
+        try:
+            with path.open('rb') as f:
+                head = f.read(len(MCAP_MAGIC))
+        except FileNotFoundError:
+            raise BagError(f'{path}: no such file') from None
+        except OSError as exc:
+            raise BagError(f'{path}: cannot open: {exc.strerror or exc}') from exc
+    if head == MCAP_MAGIC:
+        return True
+    if len(head) < len(MCAP_MAGIC) and MCAP_MAGIC.startswith(head):
+        return False
+    raise BagError(f'{path}: not an MCAP file (starts with {head!r}, expected {MCAP_MAGIC!r})')
+
+
 class _Scanner:
     """Walks the records of one MCAP file, yielding messages chunk by chunk."""
 
@@ -134,14 +153,9 @@ class _Scanner:
             scan.size = os.fstat(f.fileno()).st_size
             self.tail_complete = file_is_complete(path)
             magic = f.read(8)
-            if len(magic) < 8:
-                if MCAP_MAGIC.startswith(magic):
-                    self._truncated(len(magic), 'shorter than the MCAP magic')
-                    return
-                raise BagError(f'{path}: not an MCAP file (starts with {magic!r})')
-            if magic != MCAP_MAGIC:
-                raise BagError(f'{path}: not an MCAP file (starts with {magic!r}, '
-                               f'expected {MCAP_MAGIC!r})')
+            if not check_mcap_magic(path, magic):
+                self._truncated(len(magic), 'shorter than the MCAP magic')
+                return
             offset = 8
             while True:
                 head = f.read(9)
@@ -386,7 +400,7 @@ class BagReader:
         self.files, self.metadata = bag_files(self.path, allow_missing_metadata=allow_truncated)
         if not allow_truncated:
             for f in self.files:
-                if f.exists() and f.is_file() and not file_is_complete(f):
+                if f.exists() and f.is_file() and not (check_mcap_magic(f) and file_is_complete(f)):
                     raise BagError(f'{f}: truncated: no MCAP footer (the writer was probably killed; '
                                    '"multistring-sim bag repair" rebuilds it)')
         self.scans: list[FileScan] = []
