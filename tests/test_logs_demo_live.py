@@ -1,4 +1,4 @@
-"""``multistring-sim demo``: the offline part, then the live suite over DDS (domain 86) analysed from its bag."""
+"""``multistring-sim demo``: the offline part, then the live suite over DDS analysed from its bag."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import pytest
 
 from multistring_sim.cli.main import main
 from multistring_sim.logs.bag_reader import BagReader
+from tests.dds_domains import allocate_domain_id
 
 
 def test_demo_offline_only_runs_no_live_part(capsys):
@@ -19,7 +20,8 @@ def test_demo_offline_only_runs_no_live_part(capsys):
 @pytest.mark.timeout(180)
 def test_demo_records_the_live_simulator_and_analyses_the_bag(tmp_path, capsys):
     pytest.importorskip('cyclonedds', reason='the live part needs the cyclonedds package')
-    assert main(['demo', '--duration', '2', '--live-duration', '1.5', '--domain', '86', '--out', str(tmp_path)]) == 0
+    assert main(['demo', '--duration', '2', '--live-duration', '1.5', '--domain', str(allocate_domain_id()),
+                 '--out', str(tmp_path)]) == 0
     out = capsys.readouterr().out
     topics = BagReader(tmp_path / 'live_bag').topics()
     assert {'/support/accel', '/mass/pose', '/strings/state', '/diagnostics', '/strings/s1/wrench'} <= set(topics)

@@ -1,4 +1,4 @@
-"""The motion_player node: a bag's support motion drives a running simulator over DDS (domain 84)."""
+"""The motion_player node: a bag's support motion drives a running simulator over DDS."""
 
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ from multistring_sim.ros.motion_player_node import samples_from_bag, samples_fro
 pytest.importorskip('cyclonedds', reason='the DDS transport needs the cyclonedds package')
 
 from multistring_sim.testing import SimulatorProcess  # noqa: E402
+from tests.dds_domains import allocate_domain_id
 
 G = 9.81
 RAMP = 'config/thesis_four_string_ramp.yaml'
@@ -38,7 +39,7 @@ def _player(env, *params):
 
 @pytest.mark.timeout(120)
 def test_played_bag_drives_the_simulator_to_the_recorded_slack_at_twice_real_time(ramp_bag):
-    with SimulatorProcess(FOUR, domain_id=84) as sim:
+    with SimulatorProcess(FOUR, domain_id=allocate_domain_id()) as sim:
         t0 = time.monotonic()
         proc = _player(sim.env(), f'bag_path:={ramp_bag}', 'publish_clock:=true', 'rate:=2.0')
         while proc.poll() is None and time.monotonic() - t0 < 60:
@@ -80,5 +81,5 @@ def test_scenario_samples_come_from_its_support_source():
 def test_player_needs_exactly_one_source():
     r = subprocess.run([sys.executable, '-m', 'multistring_sim.ros.motion_player_node', '--transport', 'dds',
                         '--ros-args'], capture_output=True, text=True, timeout=60,
-                       env={**__import__('os').environ, 'ROS_DOMAIN_ID': '85', 'MULTISTRING_SIM_DDS_LOOPBACK': '1'})
+                       env={**__import__('os').environ, 'ROS_DOMAIN_ID': str(allocate_domain_id()), 'MULTISTRING_SIM_DDS_LOOPBACK': '1'})
     assert r.returncode == 2 and 'exactly one of bag_path and scenario_file' in r.stderr

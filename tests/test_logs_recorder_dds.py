@@ -1,6 +1,6 @@
 """The recorder node over Cyclone DDS (loopback): 10 topics at 1 kHz for 10 s, zero loss per topic.
 
-ROS_DOMAIN_ID 91 to 95 are this file's.
+Each test takes ROS_DOMAIN_IDs no other process on this host holds (tests/dds_domains.py).
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from multistring_sim.logs.samples import CONTRACT_TOPICS, contract_messages  # n
 from multistring_sim.logs.schemas import JAZZY  # noqa: E402
 from multistring_sim.ros.node_api import DEFAULT_QOS  # noqa: E402
 from multistring_sim.ros.transport_dds import DdsNode, msg_type  # noqa: E402
+from tests.dds_domains import allocate_domain_id  # noqa: E402
 from tests.logs_helpers import plain  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -94,7 +95,7 @@ def wait_idle(proc, timeout_s=60.0) -> float:
 
 
 def test_recorder_takes_10_topics_at_1khz_for_10s_without_loss(tmp_path):
-    domain, bag = 91, tmp_path / 'load'
+    domain, bag = allocate_domain_id(), tmp_path / 'load'
     proc = start_recorder(bag, domain)
     node = DdsNode('player', '/lars', domain_id=domain, loopback=True)
     try:
@@ -193,8 +194,9 @@ def publish_some(domain, proc, topics, count, rate_hz):
     return sent
 
 
-@pytest.mark.parametrize(('raw', 'domain'), [(True, 93), (False, 94)])
-def test_recorder_stores_the_published_cdr_bytes_and_times(tmp_path, raw, domain):
+@pytest.mark.parametrize('raw', [True, False])
+def test_recorder_stores_the_published_cdr_bytes_and_times(tmp_path, raw):
+    domain = allocate_domain_id()
     topics = ['/lars/mass/pose', '/lars/stability/margin', '/diagnostics']
     bag = tmp_path / 'bytes'
     proc = start_recorder(bag, domain, '-p', f'raw_samples:={str(raw).lower()}')
@@ -271,10 +273,11 @@ def test_recorder_on_a_full_disk_stops_with_a_clear_error_and_keeps_the_bag(tmp_
               'python -m multistring_sim.ros.recorder_node --transport dds --ros-args -r __ns:=/lars '
               '-p bag_path:="$1/bag" -p string_names:=[s1,s2,s3,s4] -p chunk_interval_s:=0.05; '
               'echo "EXIT $?"; cp -r "$1/bag" "$2"')
-    env = dict(os.environ, PYTHONPATH=str(REPO), ROS_DOMAIN_ID='92', MULTISTRING_SIM_DDS_LOOPBACK='1')
+    domain = allocate_domain_id()
+    env = dict(os.environ, PYTHONPATH=str(REPO), ROS_DOMAIN_ID=str(domain), MULTISTRING_SIM_DDS_LOOPBACK='1')
     proc = subprocess.Popen(['unshare', '-Urm', 'sh', '-c', script, 'sh', str(disk), str(saved)],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    node = DdsNode('player', '/lars', domain_id=92, loopback=True)
+    node = DdsNode('player', '/lars', domain_id=domain, loopback=True)
     try:
         pub = node.create_publisher(CONTRACT_TOPICS['/lars/markers'], '/lars/markers', DEFAULT_QOS)
         wait_matched([pub], proc)

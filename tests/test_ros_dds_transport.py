@@ -10,6 +10,7 @@ import pytest
 
 from multistring_sim.ros.node_api import stamp_ns
 from multistring_sim.ros.transport_dds import DdsNode, msg_type, to_rosbags, type_hash, typestore
+from tests.dds_domains import allocate_domain_id
 
 pytestmark = pytest.mark.dds
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -114,7 +115,7 @@ def test_pub_sub_between_two_processes_with_ros_names_qos_and_user_data():
     """A child process publishes; here we see its endpoint as a ROS 2 peer would, and its data."""
     from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsParticipant, BuiltinTopicDcpsPublication
     from cyclonedds.core import Policy
-    domain = 40
+    domain = allocate_domain_id()
     node = DdsNode('listener', '/t', domain_id=domain, loopback=True)
     got = []
     node.create_subscription('geometry_msgs/msg/PoseStamped', 'mass/pose', got.append)
@@ -166,7 +167,7 @@ def test_node_is_announced_on_ros_discovery_info_with_its_gids():
 
     from multistring_sim.ros.node_api import QoS
     from multistring_sim.ros.transport_dds import dds_qos
-    domain = 41
+    domain = allocate_domain_id()
     node = DdsNode('simulator', '/crane', domain_id=domain, loopback=True)
     pub = node.create_publisher('std_msgs/msg/Float64', 'stability/margin')
     sub = node.create_subscription('geometry_msgs/msg/AccelStamped', 'support/accel', lambda m: None)
@@ -193,7 +194,7 @@ def test_node_is_announced_on_ros_discovery_info_with_its_gids():
 
 
 def test_timers_and_clock_follow_clock_topic_under_use_sim_time():
-    domain = 42
+    domain = allocate_domain_id()
     node = DdsNode('sim', domain_id=domain, loopback=True, parameter_overrides={'use_sim_time': True})
     assert node.use_sim_time and node.now_ns() == 0
     ticks = []
@@ -218,17 +219,18 @@ def test_timers_and_clock_follow_clock_topic_under_use_sim_time():
 
 
 def test_ros_domain_id_is_honoured(monkeypatch):
-    monkeypatch.setenv('ROS_DOMAIN_ID', '43')
+    domain = allocate_domain_id()
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
     node = DdsNode('d', loopback=True)
     try:
-        assert node.domain_id == 43
-        assert node._dp.get_domain_id() == 43
+        assert node.domain_id == domain
+        assert node._dp.get_domain_id() == domain
     finally:
         node.destroy()
 
 
 def test_stamp_round_trips_through_time_msg():
-    node = DdsNode('s', domain_id=44, loopback=True)
+    node = DdsNode('s', domain_id=allocate_domain_id(), loopback=True)
     try:
         assert stamp_ns(node.time_msg(12_345_678_901)) == 12_345_678_901
     finally:

@@ -12,6 +12,7 @@ rclpy = pytest.importorskip('rclpy', reason='rclpy is not importable: source a R
 from multistring_sim.errors import ConfigError  # noqa: E402
 from multistring_sim.ros.args import parse_command_line  # noqa: E402
 from multistring_sim.testing import running_simulator  # noqa: E402
+from tests.dds_domains import allocate_domain_id  # noqa: E402
 
 pytestmark = pytest.mark.rclpy
 
@@ -59,6 +60,6 @@ def test_run_time_out_of_range_set_is_refused_with_a_reason(rclpy_node):
                     ('rmw_cyclonedds_cpp', 'rmw_fastrtps_cpp'), reason='needs a DDS rmw')
 def test_simulator_on_rclpy_at_rest_carries_mg_over_two_cos_alpha():
     params = {'geometry.alpha_deg': 30.0, 'mass_kg': 2.0}
-    with running_simulator(params, domain_id=70, transport='rclpy') as sim:
+    with running_simulator(params, domain_id=allocate_domain_id(), transport='rclpy') as sim:
         ticks = sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.2)
     assert ticks[-1].tensions_n['s1'] == pytest.approx(2.0 * 9.81 / (2 * math.cos(math.radians(30))), rel=1e-9)

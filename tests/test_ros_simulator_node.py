@@ -16,6 +16,7 @@ import time
 import pytest
 
 from multistring_sim.testing import SimulatorProcess, running_simulator
+from tests.dds_domains import allocate_domain_id
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 G = 9.81
@@ -29,7 +30,7 @@ def _v_static_tension(m, alpha_deg):
 
 
 def test_at_rest_two_strings_carry_mg_over_two_cos_alpha_margin_one_level_ok():
-    with running_simulator(V30, domain_id=47) as sim:
+    with running_simulator(V30, domain_id=allocate_domain_id()) as sim:
         ticks = sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.3)
     expected = _v_static_tension(2.0, 30.0)
     for tk in ticks:
@@ -41,11 +42,11 @@ def test_at_rest_two_strings_carry_mg_over_two_cos_alpha_margin_one_level_ok():
         assert tk.values['mode'] == 'rest'
 
 
-@pytest.mark.parametrize(('f', 'level', 'domain'), [(0.85, OK, 48), (0.95, WARN, 49), (1.05, ERROR, 50)])
-def test_constant_support_acceleration_gives_margin_one_minus_f(f, level, domain):
+@pytest.mark.parametrize(('f', 'level'), [(0.85, OK), (0.95, WARN), (1.05, ERROR)])
+def test_constant_support_acceleration_gives_margin_one_minus_f(f, level):
     """X'' = f g tan(alpha): margin 1 - f (eq. 2.63); the load stays put below the limit."""
     a = f * G * math.tan(math.radians(30.0))
-    with running_simulator(V30, domain_id=domain) as sim:
+    with running_simulator(V30, domain_id=allocate_domain_id()) as sim:
         ticks = sim.run_accel(lambda t: (a, 0.0, 0.0), until_s=0.3)
     for tk in ticks:
         assert tk.margin == pytest.approx(1.0 - f, abs=1e-9)
@@ -68,7 +69,7 @@ def test_constant_support_acceleration_gives_margin_one_minus_f(f, level, domain
 def test_four_string_thesis_ramp_slackens_string_3_at_0_613_s_and_turns_error():
     params = {'geometry.preset': 'four_string', 'geometry.height_m': 2.0, 'geometry.length_front_m': 2.0,
               'geometry.length_side_m': 1.0, 'mass_kg': 1.0}
-    with running_simulator(params, domain_id=51) as sim:
+    with running_simulator(params, domain_id=allocate_domain_id()) as sim:
         ticks = sim.run_accel(lambda t: (2.0 * t, -4.0 * t, 0.0), until_s=0.7)
     failed = [tk.status.message for tk in ticks if tk.values['mode'] == 'failed']
     assert not failed, failed[0]
@@ -83,7 +84,7 @@ def test_four_string_thesis_ramp_slackens_string_3_at_0_613_s_and_turns_error():
 
 
 def test_nan_input_is_rejected_and_counted_and_outputs_stay_finite():
-    with running_simulator(V30, domain_id=52) as sim:
+    with running_simulator(V30, domain_id=allocate_domain_id()) as sim:
         first = sim.run_accel(lambda t: (0.5, 0.0, 0.0), until_s=0.1)
         sim.publish_accel(0.115, (float('nan'), 0.0, 0.0))
         sim.publish_accel(0.116, (0.0, float('inf'), 0.0))
@@ -99,7 +100,7 @@ def test_nan_input_is_rejected_and_counted_and_outputs_stay_finite():
 
 
 def test_input_stopping_turns_warn_within_input_timeout():
-    with running_simulator({**V30, 'input_timeout_s': 0.5}, domain_id=53) as sim:
+    with running_simulator({**V30, 'input_timeout_s': 0.5}, domain_id=allocate_domain_id()) as sim:
         fed = sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=1.0)
         silent = sim.run(None, until_s=1.7, from_s=1.0)
     assert all(tk.level == OK for tk in fed)
@@ -120,14 +121,14 @@ def _swinging_run(domain):
 
 
 def test_same_inputs_twice_give_identical_output_sequences():
-    one = _swinging_run(54)
-    two = _swinging_run(55)
+    one = _swinging_run(allocate_domain_id())
+    two = _swinging_run(allocate_domain_id())
     assert max(float(tk.values['displacement_m']) for tk in one) > 1e-2, 'the run is not trivial'
     assert [tk.key() for tk in one] == [tk.key() for tk in two]
 
 
-def _run_simulator_cli(*ros_args, domain=56):
-    env = SimulatorProcess(domain_id=domain).env()
+def _run_simulator_cli(*ros_args):
+    env = SimulatorProcess(domain_id=allocate_domain_id()).env()
     return subprocess.run([sys.executable, '-m', 'multistring_sim.ros.simulator_node', '--transport', 'dds',
                            '--ros-args', *ros_args], env=env, capture_output=True, text=True, timeout=60)
 
@@ -153,7 +154,7 @@ def test_unknown_parameter_is_refused_by_name():
 
 
 def test_input_with_unexpected_frame_id_is_rejected_and_reported():
-    with running_simulator(V30, domain_id=57) as sim:
+    with running_simulator(V30, domain_id=allocate_domain_id()) as sim:
         sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.1)
         sim.publish_accel(0.115, (5.0, 0.0, 0.0), frame_id='world')
         ticks = sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.2, from_s=0.1)
@@ -167,7 +168,7 @@ def test_imu_input_reads_specific_force_with_gravity_up():
     """An MRU at rest reads +g up; adding f g tan(alpha) forward gives margin 1 - f as support/accel does."""
     f = 0.5
     a = f * G * math.tan(math.radians(30.0))
-    with running_simulator({**V30, 'input': 'imu'}, domain_id=58) as sim:
+    with running_simulator({**V30, 'input': 'imu'}, domain_id=allocate_domain_id()) as sim:
         ticks = sim.run(lambda t: sim.publish_imu(t, (a, 0.0, G)), until_s=0.2)
     assert ticks[-1].margin == pytest.approx(1.0 - f, abs=1e-9)
     assert ticks[-1].values['input_accepted'] == str(int(ticks[-1].values['input_received']))
@@ -175,7 +176,8 @@ def test_imu_input_reads_specific_force_with_gravity_up():
 
 def test_params_file_and_namespace_from_the_command_line():
     params_file = os.path.join(REPO, 'config', 'simulator_params.yaml')
-    with SimulatorProcess({'mass_kg': 3.0}, params_file=params_file, namespace='/crane', domain_id=59) as sim:
+    with SimulatorProcess({'mass_kg': 3.0}, params_file=params_file, namespace='/crane',
+                          domain_id=allocate_domain_id()) as sim:
         ticks = sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.05)
         rc = sim.stop()
     assert rc == 0, 'SIGINT stops the node cleanly'
@@ -188,14 +190,14 @@ def test_tilted_imu_at_rest_gives_the_tilted_v_margin_sin_alpha_minus_pitch_over
     p = math.radians(10.0)
     q = (0.0, math.sin(p / 2), 0.0, math.cos(p / 2))  # frame -> world, about y
     f = (-G * math.sin(p), 0.0, G * math.cos(p))
-    with running_simulator({**V30, 'input': 'imu'}, domain_id=64) as sim:
+    with running_simulator({**V30, 'input': 'imu'}, domain_id=allocate_domain_id()) as sim:
         ticks = sim.run(lambda t: sim.publish_imu(t, f, orientation_xyzw=q), until_s=0.1)
     alpha = math.radians(30.0)
     assert ticks[-1].margin == pytest.approx(math.sin(alpha - p) / math.sin(alpha), abs=1e-9)
 
 
 def test_tension_above_safe_working_load_is_an_error():
-    with running_simulator({**V30, 'swl_n': 11.0}, domain_id=65) as sim:  # static tension 11.33 N
+    with running_simulator({**V30, 'swl_n': 11.0}, domain_id=allocate_domain_id()) as sim:  # static tension 11.33 N
         ticks = sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.05)
     assert ticks[-1].level == ERROR
     assert 'tension above swl_n 11 N on s1, s2' in ticks[-1].status.message
@@ -210,7 +212,8 @@ def test_node_is_announced_on_ros_discovery_info_with_its_writers():
 
     from multistring_sim.ros.node_api import QoS
     from multistring_sim.ros.transport_dds import dds_qos, msg_type
-    with SimulatorProcess(V30, namespace='/crane', domain_id=66) as sim:
+    with SimulatorProcess(V30, namespace='/crane',
+                          domain_id=allocate_domain_id()) as sim:
         dp = sim._node._dp
         Info = msg_type('rmw_dds_common/msg/ParticipantEntitiesInfo')
         reader = DataReader(dp, Topic(dp, 'ros_discovery_info', Info),
@@ -229,7 +232,7 @@ def test_node_is_announced_on_ros_discovery_info_with_its_writers():
 
 
 def test_help_lists_the_parameters_with_what_is_allowed():
-    env = SimulatorProcess(domain_id=56).env()
+    env = SimulatorProcess(domain_id=allocate_domain_id()).env()
     r = subprocess.run([sys.executable, '-m', 'multistring_sim.ros.simulator_node', '--help'], env=env,
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 0
@@ -239,7 +242,7 @@ def test_help_lists_the_parameters_with_what_is_allowed():
 
 def test_sigterm_stops_the_node_cleanly():
     import signal
-    with SimulatorProcess(V30, domain_id=67) as sim:
+    with SimulatorProcess(V30, domain_id=allocate_domain_id()) as sim:
         sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.02)
         assert sim.stop(signal.SIGTERM) == 0
 
@@ -247,7 +250,8 @@ def test_sigterm_stops_the_node_cleanly():
 def test_sensor_data_publisher_reaches_the_default_best_effort_input():
     """An MRU driver publishing with the sensor-data QoS (BEST_EFFORT) matches the node's default input."""
     from multistring_sim.ros.node_api import SENSOR_DATA_QOS
-    with SimulatorProcess({**V30, 'input': 'imu', 'input_reliability': 'best_effort'}, domain_id=68) as sim:
+    with SimulatorProcess({**V30, 'input': 'imu', 'input_reliability': 'best_effort'},
+                          domain_id=allocate_domain_id()) as sim:
         sim.pub_imu = sim._node.create_publisher('sensor_msgs/msg/Imu', 'support/imu', SENSOR_DATA_QOS)
         sim.wait_for(lambda: sim.pub_imu.matched_count() >= 1, 'a match with the best-effort IMU writer')
         # Best effort: the writer may see the match before the node's reader does, and a sample
@@ -271,7 +275,7 @@ def test_scenario_file_gives_the_defaults_and_parameters_win(tmp_path):
     f = tmp_path / 'four.yaml'
     f.write_text('name: lift\ngeometry: {preset: four_string, height_m: 2.0, length_front_m: 2.0, '
                  'length_side_m: 1.0}\nmass_kg: 1.0\nsupport: {profile: fixed}\n')
-    with running_simulator({'scenario_file': str(f), 'mass_kg': 3.0}, domain_id=72) as sim:
+    with running_simulator({'scenario_file': str(f), 'mass_kg': 3.0}, domain_id=allocate_domain_id()) as sim:
         ticks = sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.05)
     length = math.sqrt(2.0 ** 2 + 1.0 ** 2 + 0.5 ** 2)
     for t in ticks[-1].tensions_n.values():

@@ -14,6 +14,7 @@ from multistring_sim.testing import (  # noqa: F401 - fixtures used by name
     simulator_domain_id,
     simulator_params,
 )
+from tests.dds_domains import allocate_domain_id
 
 pytestmark = pytest.mark.dds
 
@@ -26,7 +27,7 @@ def simulator_params():  # noqa: F811 - overrides the harness default, as users 
 
 @pytest.fixture
 def simulator_domain_id():  # noqa: F811
-    return 61
+    return allocate_domain_id()
 
 
 def test_fixture_runs_the_simulator_with_the_overridden_parameters(simulator):  # noqa: F811
@@ -41,13 +42,14 @@ def test_fixture_runs_the_simulator_with_the_overridden_parameters(simulator):  
 
 
 def test_a_simulator_that_cannot_start_raises_with_its_message():
-    with pytest.raises(SimulatorTimeoutError) as err, running_simulator({'mass_kg': 0.0}, domain_id=62):
+    with pytest.raises(SimulatorTimeoutError) as err, running_simulator({'mass_kg': 0.0},
+                                                                        domain_id=allocate_domain_id()):
         pass
     assert 'mass_kg = 0.0' in str(err.value)
 
 
 def test_run_time_parameter_changes_are_validated_and_scenario_keys_are_read_only():
-    node = DdsNode('simulator', domain_id=63, loopback=True)
+    node = DdsNode('simulator', domain_id=allocate_domain_id(), loopback=True)
     try:
         app = SimulatorNode(node)
         with pytest.raises(ConfigError) as err:
