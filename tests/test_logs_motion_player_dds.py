@@ -81,5 +81,6 @@ def test_scenario_samples_come_from_its_support_source():
 def test_player_needs_exactly_one_source():
     r = subprocess.run([sys.executable, '-m', 'multistring_sim.ros.motion_player_node', '--transport', 'dds',
                         '--ros-args'], capture_output=True, text=True, timeout=60,
-                       env={**__import__('os').environ, 'ROS_DOMAIN_ID': str(allocate_domain_id()), 'MULTISTRING_SIM_DDS_LOOPBACK': '1'})
+                       env={**__import__('os').environ, 'ROS_DOMAIN_ID': str(allocate_domain_id()),
+                            'MULTISTRING_SIM_DDS_LOOPBACK': '1'})
     assert r.returncode == 2 and 'exactly one of bag_path and scenario_file' in r.stderr
