@@ -3,7 +3,7 @@
     from multistring_sim.testing import running_simulator
 
     def test_my_stack_sees_a_slack_sling():
-        with running_simulator({'geometry.alpha_deg': 30.0, 'mass_kg': 2.0}, domain_id=61) as sim:
+        with running_simulator({'geometry.alpha_deg': 30.0, 'mass_kg': 2.0}) as sim:  # a free domain id
             sim.run_accel(lambda t: (2.0 * t, 0.0, 0.0), until_s=1.0)
             assert sim.last_diagnostics().level == 2
 
@@ -20,27 +20,79 @@ same samples before each clock tick, whatever the machine's load, and the same i
 same output sequences.
 
 Everything runs over Cyclone DDS on loopback (``MULTISTRING_SIM_DDS_LOOPBACK=1``) on the given
-``ROS_DOMAIN_ID``; give each concurrently running test its own domain id.
+``ROS_DOMAIN_ID``; give each concurrently running test its own domain id: :func:`allocate_domain_id`
+hands out ids that no other live process on this host holds.
 """
 
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from pathlib import Path
+from typing import IO, Any
 
 import yaml
 
+from .errors import ConfigError
+from .ros.args import TRANSPORT_ENV
 from .ros.node_api import stamp_ns
 
 Vec3 = tuple[float, float, float]
 OUTPUT_TOPICS = ('mass/pose', 'mass/twist', 'strings/state', 'stability/margin', 'markers', '/diagnostics')
+
+
+#: ROS_DOMAIN_IDs handed out by :func:`allocate_domain_id`: Cyclone DDS computes its ports from the
+#: domain id and refuses ids above 232; ids below 100 stay free for a developer's own ROS 2 graph
+#: (ROS's default 0, the ROS bundle's 42).
+FIRST_DOMAIN_ID = 100
+LAST_DOMAIN_ID = 230
+DOMAIN_LOCK_DIR = Path(tempfile.gettempdir()) / 'multistring_sim_dds_domains'
+
+_held_domains: dict[int, IO[bytes]] = {}
+
+
+class NoFreeDomainError(RuntimeError):
+    """Every id from FIRST_DOMAIN_ID to LAST_DOMAIN_ID is held by some live process."""
+
+
+def allocate_domain_id() -> int:
+    """A ROS_DOMAIN_ID that no other live process on this host holds, held until this process exits.
+
+    Each id is taken by an exclusive ``flock`` on a file of its own in the system temporary
+    directory; the kernel releases it when the process ends, even when it is killed, so two test
+    runs (or a demo beside a test run) on one host never share a domain and nothing needs cleaning."""
+    DOMAIN_LOCK_DIR.mkdir(parents=True, exist_ok=True)
+    span = LAST_DOMAIN_ID - FIRST_DOMAIN_ID + 1
+    start = os.getpid() % span  # spread concurrent runs apart
+    for k in range(span):
+        domain_id = FIRST_DOMAIN_ID + (start + k) % span
+        if domain_id in _held_domains:
+            continue
+        f = open(DOMAIN_LOCK_DIR / f'{domain_id}.lock', 'wb')  # noqa: SIM115 - held open on purpose
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _held_domains[domain_id] = f
+        return domain_id
+    raise NoFreeDomainError(f'no free ROS_DOMAIN_ID in [{FIRST_DOMAIN_ID}, {LAST_DOMAIN_ID}] on this host '
+                            f'(each is held by a live process; see {DOMAIN_LOCK_DIR})')
+
+
+def release_domain_id(domain_id: int) -> None:
+    """Give an id back before this process exits (a no-op for an id this process does not hold)."""
+    f = _held_domains.pop(domain_id, None)
+    if f is not None:
+        f.close()
 
 
 class SimulatorTimeoutError(AssertionError):
@@ -106,17 +158,27 @@ def _yaml_value(v: Any) -> str:
 
 
 class SimulatorProcess:
-    """A simulator process and a harness node on a private domain (use as a context manager)."""
+    """A simulator process and a harness node on a private domain (use as a context manager).
 
-    def __init__(self, params: Mapping[str, Any] | None = None, *, domain_id: int = 60,
-                 namespace: str = '/', params_file: str | None = None, transport: str = 'dds',
+    ``domain_id`` None takes a free one (:func:`allocate_domain_id`).  ``transport``: the simulator
+    process's (``dds`` or ``rclpy``; None: ``MULTISTRING_SIM_TRANSPORT``, else ``dds``), so that a
+    whole suite can rerun its node tests on rclpy inside a sourced ROS 2 environment; the harness
+    node itself always speaks Cyclone DDS."""
+
+    def __init__(self, params: Mapping[str, Any] | None = None, *, domain_id: int | None = None,
+                 namespace: str = '/', params_file: str | None = None, transport: str | None = None,
                  start_timeout_s: float = 30.0, step_timeout_s: float = 10.0,
                  extra_ros_args: Sequence[str] = (), use_sim_time: bool = True) -> None:
         self.params = dict(params or {})
         self.use_sim_time = use_sim_time
-        self.domain_id = domain_id
+        self._own_domain = domain_id is None  # None: a free one, given back by stop()
+        self.domain_id = allocate_domain_id() if domain_id is None else domain_id
         self.namespace = namespace
         self.params_file = params_file
+        if transport is None:
+            transport = os.environ.get(TRANSPORT_ENV, '').strip() or 'dds'
+            if transport not in ('dds', 'rclpy'):
+                raise ConfigError(TRANSPORT_ENV, transport, "'dds' or 'rclpy' (the simulator process's transport)")
         self.transport = transport
         self.start_timeout_s = start_timeout_s
         self.step_timeout_s = step_timeout_s
@@ -194,6 +256,14 @@ class SimulatorProcess:
             return False
         return all(len(s.reader.get_matched_publications()) >= 1 for s in self._subs)
 
+    def input_subscriber_count(self) -> int:
+        """How many readers (the simulator, a recorder, ...) match the harness's ``support/accel``."""
+        return int(self.pub_accel.matched_count())
+
+    def spin(self, duration_s: float) -> None:
+        """Receive for ``duration_s`` (outputs land in :attr:`ticks`) without publishing anything."""
+        self._node.spin_some(duration_s)
+
     def stop(self, sig: int = signal.SIGINT, timeout_s: float = 10.0) -> int:
         """Stop the process (SIGINT by default); its exit code."""
         rc = 0
@@ -209,6 +279,8 @@ class SimulatorProcess:
         if self._node is not None:
             self._node.destroy()
             self._node = None
+        if self._own_domain:
+            release_domain_id(self.domain_id)
         return rc
 
     def stderr(self) -> str:
@@ -294,6 +366,8 @@ class SimulatorProcess:
 
     # -- stepping ---------------------------------------------------------------------------------
     def wait_for(self, predicate: Callable[[], bool], what: str, timeout_s: float | None = None) -> None:
+        """Receive until ``predicate()`` holds; :class:`SimulatorTimeoutError` naming ``what`` after
+        ``timeout_s`` (default ``step_timeout_s``) or as soon as the simulator process exits."""
         deadline = time.monotonic() + (self.step_timeout_s if timeout_s is None else timeout_s)
         while not predicate():
             if self.proc is not None and self.proc.poll() is not None:
@@ -362,7 +436,7 @@ class SimulatorProcess:
 
 @contextlib.contextmanager
 def running_simulator(params: Mapping[str, Any] | None = None, **kwargs: Any) -> Iterator[SimulatorProcess]:
-    """``with running_simulator({...}, domain_id=61) as sim:`` -- see :class:`SimulatorProcess`."""
+    """``with running_simulator({...}) as sim:`` -- see :class:`SimulatorProcess`."""
     sim = SimulatorProcess(params, **kwargs)
     with sim:
         yield sim
@@ -378,8 +452,10 @@ try:  # the pytest fixtures (only when pytest is there)
 
     @pytest.fixture
     def simulator_domain_id() -> int:
-        """ROS_DOMAIN_ID of the ``simulator`` fixture (``MULTISTRING_SIM_TEST_DOMAIN`` or 60)."""
-        return int(os.environ.get('MULTISTRING_SIM_TEST_DOMAIN', '60'))
+        """ROS_DOMAIN_ID of the ``simulator`` fixture (``MULTISTRING_SIM_TEST_DOMAIN``, else one that no
+        other live process on this host holds: :func:`allocate_domain_id`)."""
+        raw = os.environ.get('MULTISTRING_SIM_TEST_DOMAIN')
+        return int(raw) if raw else allocate_domain_id()
 
     @pytest.fixture
     def simulator(simulator_params: dict[str, Any], simulator_domain_id: int) -> Iterator[SimulatorProcess]:

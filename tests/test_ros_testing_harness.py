@@ -1,6 +1,9 @@
 """multistring_sim.testing: the fixture and context manager users drive the simulator with."""
 
+import fcntl
 import math
+import subprocess
+import sys
 
 import pytest
 
@@ -8,12 +11,18 @@ from multistring_sim.errors import ConfigError
 from multistring_sim.ros.simulator_node import SimulatorNode
 from multistring_sim.ros.transport_dds import DdsNode
 from multistring_sim.testing import (  # noqa: F401 - fixtures used by name
+    DOMAIN_LOCK_DIR,
+    FIRST_DOMAIN_ID,
+    LAST_DOMAIN_ID,
+    SimulatorProcess,
     SimulatorTimeoutError,
+    release_domain_id,
     running_simulator,
     simulator,
     simulator_domain_id,
     simulator_params,
 )
+from multistring_sim.testing import allocate_domain_id as harness_allocate_domain_id
 from tests.dds_domains import allocate_domain_id
 
 pytestmark = pytest.mark.dds
@@ -63,3 +72,40 @@ def test_run_time_parameter_changes_are_validated_and_scenario_keys_are_read_onl
         assert node.get_parameter('margin_warn') == 0.2
     finally:
         node.destroy()
+
+
+def test_domain_ids_held_by_another_process_are_never_handed_out():
+    code = ('import sys; from multistring_sim.testing import allocate_domain_id; '
+            'print(allocate_domain_id(), flush=True); sys.stdin.read()')
+    other = subprocess.Popen([sys.executable, '-c', code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    mine: list[int] = []
+    try:
+        held = int(other.stdout.readline())
+        mine = [harness_allocate_domain_id() for _ in range(5)]
+        assert held not in mine and len(set(mine)) == 5
+        assert all(FIRST_DOMAIN_ID <= d <= LAST_DOMAIN_ID for d in [held, *mine])
+    finally:
+        other.stdin.close()
+        other.wait(timeout=10)
+        for d in mine:
+            release_domain_id(d)
+
+
+def _held_elsewhere(domain_id: int) -> bool:
+    """True when the id's lock file is locked through another open file (flock is per open file)."""
+    with (DOMAIN_LOCK_DIR / f'{domain_id}.lock').open('wb') as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            return True
+        fcntl.flock(f, fcntl.LOCK_UN)
+        return False
+
+
+def test_a_simulator_process_without_a_domain_id_takes_a_free_one_and_gives_it_back():
+    sim = SimulatorProcess()
+    d = sim.domain_id
+    assert FIRST_DOMAIN_ID <= d <= LAST_DOMAIN_ID
+    assert _held_elsewhere(d)
+    sim.stop()
+    assert not _held_elsewhere(d)

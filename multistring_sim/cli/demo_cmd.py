@@ -5,11 +5,12 @@ the event-driven core and prints what happened: the string switches, the speed r
 (cos 2 alpha), the accumulation of the switches at a finite time and the rest state.
 
 Then the live suite on the same scenario, without a ROS install: the simulator node and the
-recorder node start over Cyclone DDS (loopback only, private domain ``--domain``, default 89);
+recorder node start over Cyclone DDS (loopback only, on domain ``--domain``, by default one that no
+other live process on this host holds);
 the test harness (:mod:`multistring_sim.testing`) drives the simulator in lock step on ``/clock``
 with the scenario's support motion on ``support/accel``; the recorder writes a rosbag2 MCAP bag,
 which is analysed (``multistring-sim analyze``) and summarised.  The bag and the HTML report go to
-``--out`` (default: a temporary directory, kept and printed).  Without the ``cyclonedds``
+``--out`` (default: a temporary directory, removed at the end).  Without the ``cyclonedds``
 package the live part is skipped, saying so; ``--offline`` skips it on purpose.
 """
 
@@ -32,8 +33,10 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument('--live-duration', type=float, default=5.0, metavar='S',
                    help='simulated time of the live part, s (default 5)')
     p.add_argument('--offline', action='store_true', help='skip the live part (DDS simulator and recorder)')
-    p.add_argument('--domain', type=int, default=89, help='ROS_DOMAIN_ID of the live part (default 89)')
-    p.add_argument('--out', metavar='DIR', help='directory for the live bag and report (default: a new temp dir)')
+    p.add_argument('--domain', type=int, default=None,
+                   help='ROS_DOMAIN_ID of the live part (default: one no other process on this host holds)')
+    p.add_argument('--out', metavar='DIR',
+                   help='keep the live bag and report in DIR (default: a temporary directory, removed at the end)')
     p.set_defaults(func=command)
 
 
@@ -60,62 +63,79 @@ def command(args: argparse.Namespace) -> int:
     print('peak tension: ' + ', '.join(f'{k} {v:.4f} N' for k, v in result['peak_tension_n'].items()))
     if args.offline:
         return 0
-    try:
-        import cyclonedds  # noqa: F401
-    except ImportError:
+    import importlib.util
+    if importlib.util.find_spec('cyclonedds') is None:  # found, not imported: the cli loads no middleware
         print('live part skipped: the cyclonedds package is not installed (pip install cyclonedds); '
               'the offline part above is all that ran')
         return 0
     return live_demo(cfg, args.live_duration, args.domain, args.out)
 
 
-def live_demo(cfg: Any, duration_s: float, domain_id: int, out: str | None) -> int:
-    """Simulator + recorder over DDS, driven by the harness; analyse the bag.  0 on success, 1 if it failed."""
-    import signal
-    import subprocess
-    import sys
+def live_demo(cfg: Any, duration_s: float, domain_id: int | None, out: str | None) -> int:
+    """Simulator + recorder over DDS, driven by the harness; analyse the bag.  0 on success, 1 if it failed.
+
+    ``domain_id`` None takes a free one (:func:`multistring_sim.testing.allocate_domain_id`);
+    ``out`` None works in a temporary directory that is removed at the end."""
     import tempfile
-    import time
     from pathlib import Path
-
-    import yaml
-
-    from ..testing import SimulatorProcess
-    from .analyze_cmd import analyze_bag
 
     if not (math.isfinite(duration_s) and duration_s > 0.0):
         raise ConfigError('--live-duration', duration_s, 'a finite time > 0 in s')
-    if not 0 <= domain_id <= 232:
+    if domain_id is not None and not 0 <= domain_id <= 232:
         raise ConfigError('--domain', domain_id, 'a ROS_DOMAIN_ID in [0, 232]')
-    work = Path(out) if out else Path(tempfile.mkdtemp(prefix='multistring_demo_'))
-    work.mkdir(parents=True, exist_ok=True)
+    if out is not None:
+        work = Path(out)
+        work.mkdir(parents=True, exist_ok=True)
+        if (work / 'live_bag').exists():
+            raise ConfigError('--out', str(work), 'a directory without a live_bag from an earlier run')
+        rc = _live_demo_in(cfg, duration_s, domain_id, work)
+        if rc == 0:
+            print(f'live report: {work / "report" / "report.html"}')
+        return rc
+    with tempfile.TemporaryDirectory(prefix='multistring_demo_') as tmp:
+        rc = _live_demo_in(cfg, duration_s, domain_id, Path(tmp))
+    print('(the live bag and report were in a temporary directory, now removed: --out DIR keeps them)')
+    return rc
+
+
+def _live_demo_in(cfg: Any, duration_s: float, domain_id: int | None, work: Any) -> int:
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import yaml
+
+    from ..testing import SimulatorProcess, SimulatorTimeoutError
+    from .analyze_cmd import analyze_bag
+
     bag = work / 'live_bag'
-    if bag.exists():
-        raise ConfigError('--out', str(work), 'a directory without a live_bag from an earlier run')
     scenario_file = work / 'scenario.yaml'
     scenario_file.write_text(yaml.safe_dump(dict(cfg.raw), sort_keys=False))
     names = list(cfg.scenario.geometry.names)
-    print(f'live: simulator and recorder over Cyclone DDS (loopback, domain {domain_id}), {duration_s:g} s '
-          f'in lock step on /clock; bag {bag}')
     t0 = time.monotonic()
     with SimulatorProcess({'scenario_file': str(scenario_file)}, domain_id=domain_id) as sim:
-        env = sim.env()
+        print(f'live: simulator and recorder over Cyclone DDS (loopback, domain {sim.domain_id}), {duration_s:g} s '
+              f'in lock step on /clock; bag {bag}')
         rec = subprocess.Popen(
             [sys.executable, '-m', 'multistring_sim.ros.recorder_node', '--transport', 'dds', '--ros-args',
              '-p', f'bag_path:={bag}', '-p', f'string_names:=[{", ".join(names)}]'],
-            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            env=sim.env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
-            deadline = time.monotonic() + 60.0
-            while sim.pub_accel.matched_count() < 2:  # the simulator and the recorder
-                if rec.poll() is not None or time.monotonic() > deadline:
-                    print(f'live part failed: the recorder did not start: {rec.communicate()[1][-2000:]}')
-                    return 1
-                sim._node.spin_some(0.05)
-            sim._node.spin_some(1.0)  # let the recorder match the simulator's outputs too
+            try:  # the simulator and the recorder read support/accel
+                sim.wait_for(lambda: sim.input_subscriber_count() >= 2 or rec.poll() is not None,
+                             'recorder matching support/accel', timeout_s=60.0)
+            except SimulatorTimeoutError as e:
+                print(f'live part failed: {e}')
+                return 1
+            if rec.poll() is not None:
+                print(f'live part failed: the recorder did not start: {rec.communicate()[1][-2000:]}')
+                return 1
+            sim.spin(1.0)  # let the recorder match the simulator's outputs too
             motion = cfg.motion
             ticks = sim.run_accel(lambda t: motion.state(t).linear_accel_mps2, duration_s,
                                   angular=lambda t: motion.state(t).angular_accel_rps2)
-            sim._node.spin_some(0.5)
+            sim.spin(0.5)
         finally:
             if rec.poll() is None:
                 rec.send_signal(signal.SIGINT)
@@ -133,5 +153,4 @@ def live_demo(cfg: Any, duration_s: float, domain_id: int, out: str | None) -> i
     figures = analyze_bag(bag, work / 'report', config=str(scenario_file))
     for line in figures['summary']:
         print(line)
-    print(f'live report: {work / "report" / "report.html"}')
     return 0
