@@ -1,22 +1,79 @@
 """Linear complementarity problems of the rigid strings: tensions and impulses.
 
-``solve_lcp_min_norm(G, q, tol)`` returns the least-norm solution of
+Both rigid problems of :mod:`multistring_sim.physics.simulation` are an LCP
 
-    z >= 0,  w = G z + q >= 0,  z . w = 0
+    z >= 0,  w = G z + q >= 0,  z . w = 0,                                     (1)
 
-for a small symmetric positive semidefinite ``G`` (a Gram matrix ``G_ij = n_i . n_j``, possibly
-scaled by 1/m), see the module docstring of :mod:`multistring_sim.physics.simulation`.
+with ``G = A A^T`` a Gram matrix (rows of ``A``: the taut strings' unit vectors ``n_i``,
+scaled by ``1/sqrt(m)`` for the impulses), so ``G`` is symmetric positive semidefinite and,
+for a point load, of rank <= 3 whatever the number of strings.  When more strings are taut
+than the load has degrees of freedom (1) has a whole polyhedron of solutions; the physics takes
+the one of least norm |z| (the minimum-norm statics, eq. 3.9 of the thesis for four strings).
+
+Why it has one such answer, and how it is computed here.  (1) is the Karush-Kuhn-Tucker system
+of the least-distance problem in the load's coordinates
+
+    minimise  |y|^2 / 2   subject to   A y + q >= 0,                           (2)
+
+(Lagrangian |y|^2/2 - z.(A y + q): stationarity y = A^T z, so w = A y + q = G z + q).  (2) is
+strictly convex, so y (the acceleration or velocity change, up to a factor) and w are the same
+for every solution of (1) (for symmetric PSD G, G z is the same for all of them), and so is the
+set S = {i : w_i = 0} of strings that may pull.  The solutions of (1) are then the z >= 0 with
+z_i = 0 off S and G_SS z_S = -q_S, and the least-norm one is the unique solution of a second
+strictly convex problem
+
+    minimise  |z_S|^2   subject to   A_S^T z_S = y,  z_S >= 0.                 (3)
+
+``solve_lcp_min_norm_active_set`` solves (2) by the dual active-set method of Goldfarb and
+Idnani (Math. Programming 27, 1983) written for the identity Hessian and in terms of G alone
+(y = A^T z is never formed: A y = G z).  It starts from the unconstrained minimum y = 0 (or from
+a warm-start set of strings), adds the most violated constraint, and drops a string whose
+multiplier would turn negative; every iterate is dual feasible (z >= 0) and |y| grows strictly at
+each addition, so no set repeats and the method ends, in practice after about rank(G) additions,
+each costing O(N r + r^3) for r <= rank(G) taut strings in the working set.  Infeasibility of
+(2) (a violated constraint that depends linearly on the working set with no multiplier to
+shift) is exactly "no complementary solution".  The resulting basic z is re-solved on its
+working set as the enumeration does; if more strings have w_i <= tol than the working set
+holds, the least-norm solution on S is ``lstsq(G_SS, -q_S)`` and, in the rare case that has a
+negative entry, (3) is reduced to the same least-distance form (z_S = z_p + K xi with K a basis
+of ker G_SS, K K^T = P0 the projector onto it) and solved by the same method: z_S = P0 u + z_p
+with u >= 0 complementary to it, an LCP with matrix P0 and vector z_p.
+
+Against the alternatives: Lemke's pivoting finds some solution of (1), not the least-norm one,
+and needs lexicographic anti-cycling on the degenerate rank-deficient G; ``scipy.optimize.nnls``
+solves (2) through Lawson and Hanson's LDP reduction but has no warm start, returns a basic z
+(the tie-break still needs step (3)), and its implementation changed between scipy 1.11 and
+1.15.  The active-set method gives the exact KKT point, reuses the previous taut set, and each
+step is one r x r solve.
+
+Tolerances are those of the enumeration (``solve_lcp_min_norm_enumerated``, kept as the
+reference): ``tol`` bounds the violations w_i >= -tol and z_i >= -tol, and systems on a set of
+strings are solved with ``rcond = 1e-12`` on G (strings closer than ~1e-6 rad to parallel count as
+parallel).
 """
 
 from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+#: Singular values of a Gram block below this fraction of the largest count as zero (the
+#: enumeration's ``rcond``); a constraint whose distance |t|^2 to the span of the working set is
+#: below this fraction of |n_p|^2 depends on it.
+RCOND = 1e-12
+#: A dual step direction component below this (relative) does not bound the step.
+_STEP_RTOL = 1e-12
+#: Additions of the dual active-set method allowed per constraint (it needs about rank(G)).
+_ADDITIONS_PER_ROW = 8
 
 
-def solve_lcp_min_norm_enumerated(G: np.ndarray, q: np.ndarray, tol: float) -> np.ndarray:
+def solve_lcp_min_norm_enumerated(G: FloatArray, q: FloatArray, tol: float) -> FloatArray:
     """Solve the LCP  z >= 0, w = G z + q >= 0, z.w = 0  for a small PSD ``G``.
 
     Every complementary basis is tried (N is small: the strings of one suspension); among the
@@ -25,7 +82,7 @@ def solve_lcp_min_norm_enumerated(G: np.ndarray, q: np.ndarray, tol: float) -> n
     happen for a Gram matrix and a consistent q).
     """
     n = len(q)
-    best: np.ndarray | None = None
+    best: FloatArray | None = None
     best_norm = math.inf
     for size in range(n + 1):
         for subset in itertools.combinations(range(n), size):
@@ -52,4 +109,201 @@ def solve_lcp_min_norm_enumerated(G: np.ndarray, q: np.ndarray, tol: float) -> n
     return best
 
 
-solve_lcp_min_norm = solve_lcp_min_norm_enumerated
+def _independent(G: FloatArray, W: Sequence[int], p: int) -> tuple[FloatArray, float]:
+    """Coefficients r of n_p on the working set and |t|^2, t = n_p - sum_j r_j n_j (from G)."""
+    if not W:
+        return np.zeros(0), float(G[p, p])
+    gw = G[np.ix_(W, W)]
+    r = np.asarray(np.linalg.solve(gw, G[W, p]), dtype=np.float64)
+    return r, float(G[p, p] - G[p, W] @ r)
+
+
+def _add_constraint(G: FloatArray, q: FloatArray, p: int, z: FloatArray, W: list[int]) -> None:
+    """Goldfarb-Idnani: make constraint p active, dropping strings whose multiplier reaches 0.
+
+    Primal direction t = n_p - N_W^T r (r = G_WW^-1 G_Wp), dual direction (-r, 1).  The full
+    step -w_p / |t|^2 makes w_p = 0; the partial step min_j z_j / r_j (r_j > 0) drops string j.
+    With t = 0 (n_p depends on the working set) only the partial step exists; with no r_j > 0
+    the constraints are inconsistent and (1) has no solution.  ``z`` and ``W`` are updated.
+    """
+    for _ in range(len(W) + 2):
+        r, t2 = _independent(G, W, p)
+        dependent = t2 <= RCOND * float(G[p, p]) or t2 <= 0.0
+        bound = r > _STEP_RTOL * max(1.0, float(np.abs(r).max(initial=0.0)))
+        ratios = np.where(bound, z[W] / np.where(bound, r, 1.0), math.inf)
+        k = int(np.argmin(ratios)) if W else -1
+        partial = float(ratios[k]) if W else math.inf
+        if dependent and partial == math.inf:
+            raise ArithmeticError('no complementary solution')
+        full = math.inf if dependent else -float(G[p] @ z + q[p]) / t2
+        step = min(partial, full)
+        z[W] -= step * r
+        z[p] += step
+        if full <= partial:
+            W.append(p)
+            return
+        z[W[k]] = 0.0
+        del W[k]
+    raise ArithmeticError('dual active-set step did not settle')
+
+
+def _warm_set(G: FloatArray, q: FloatArray, warm: Sequence[int]) -> tuple[list[int], FloatArray]:
+    """A dual-feasible start from a guessed taut set: an independent subset W, z_W = -G_WW^-1 q_W.
+
+    Accepted only when z_W >= 0 (then y = A_W^T z_W is the least-distance point on W's
+    constraints as equalities, a valid Goldfarb-Idnani start); otherwise the cold start y = 0.
+    """
+    z = np.zeros(len(q))
+    W: list[int] = []
+    for i in warm:
+        if G[i, i] > 0.0 and _independent(G, W, i)[1] > RCOND * float(G[i, i]):
+            W.append(i)
+    if W:
+        zw = np.linalg.solve(G[np.ix_(W, W)], -q[W])
+        if float(zw.min()) >= 0.0:
+            z[W] = zw
+            return W, z
+    return [], np.zeros(len(q))
+
+
+def _dual_active_set(G: FloatArray, q: FloatArray, tol: float,
+                     warm: Sequence[int]) -> tuple[FloatArray, list[int]]:
+    """A basic solution z of (1) (support W, independent strings) by Goldfarb-Idnani on (2)."""
+    W, z = _warm_set(G, q, warm)
+    for _ in range(_ADDITIONS_PER_ROW * (len(q) + 1)):
+        w = G @ z + q
+        w[W] = 0.0   # active by construction; round-off must not pick them again
+        p = int(np.argmin(w))
+        if float(w[p]) >= -tol:
+            return z, W
+        _add_constraint(G, q, p, z, W)
+    raise ArithmeticError(f'dual active-set method did not converge in '
+                          f'{_ADDITIONS_PER_ROW * (len(q) + 1)} additions')
+
+
+def _least_norm_on_set(gs: FloatArray, qs: FloatArray, tol: float) -> FloatArray:
+    """Problem (3) on the set S (Gram block ``gs``, ``qs``): the least-norm z_S >= 0, G_SS z_S = -q_S.
+
+    The least-squares z_p = lstsq(G_SS, -q_S) when it is >= -tol; otherwise z_S = z_p + P0 u with
+    P0 the projector onto ker G_SS and u the LCP (P0, z_p) solution, then re-solved by least
+    squares on the strings left free (the enumeration's solve on that subset).
+    """
+    zs = np.asarray(np.linalg.lstsq(gs, -qs, rcond=RCOND)[0], dtype=np.float64)
+    if float(zs.min()) >= -tol:
+        return np.maximum(zs, 0.0)
+    lam, V = np.linalg.eigh(gs)
+    top = float(lam.max())
+    vr = V[:, lam > RCOND * top] if top > 0.0 else V[:, :0]
+    p0 = np.eye(len(qs)) - vr @ vr.T
+    _, zeroed = _dual_active_set(p0, zs, tol, ())
+    free = [k for k in range(len(qs)) if k not in zeroed]
+    out = np.zeros(len(qs))
+    if free:
+        out[free] = np.maximum(np.linalg.lstsq(gs[np.ix_(free, free)], -qs[free], rcond=RCOND)[0], 0.0)
+    return out
+
+
+def _least_norm_on_taut(G: FloatArray, q: FloatArray, W: list[int], tol: float) -> FloatArray:
+    """The least-norm solution from the working set W of a basic solution (module doc, (3))."""
+    out = np.zeros(len(q))
+    if W:   # re-solve on the working set (independent strings), as the enumeration does
+        out[W] = np.maximum(np.linalg.solve(G[np.ix_(W, W)], -q[W]), 0.0)
+    w = G @ out + q
+    S = sorted(set(W) | {int(i) for i in np.flatnonzero(w <= tol)})
+    if len(S) == len(W):
+        return out
+    out[:] = 0.0
+    out[S] = _least_norm_on_set(G[np.ix_(S, S)], q[S], tol)
+    return out
+
+
+def _verified_guess(G: FloatArray, q: FloatArray, tol: float,
+                    guess: Sequence[int]) -> FloatArray | None:
+    """The least-norm solution if the strings ``guess`` are exactly the set S, else None.
+
+    On a guessed S the least-norm candidate is ``lstsq(G_SS, -q_S)`` (the enumeration's solve on
+    that subset); it is the answer when z_S >= -tol, |w_S| <= tol, w >= -tol, and no string off
+    S has w_i <= tol (then S is the whole set that may pull, and among all z with G_SS z = -q_S
+    the least-squares one is the least-norm one).
+    """
+    S = sorted(guess)
+    if not S:
+        return None
+    zs = np.linalg.lstsq(G[np.ix_(S, S)], -q[S], rcond=RCOND)[0]
+    if float(zs.min()) < -tol:
+        return None
+    z = np.zeros(len(q))
+    z[S] = np.maximum(zs, 0.0)
+    w = G @ z + q
+    off = np.ones(len(q), dtype=bool)
+    off[S] = False
+    ok_s = float(np.abs(G[S][:, S] @ zs + q[S]).max()) <= tol
+    return z if ok_s and bool((w[off] > tol).all() and (w >= -tol).all()) else None
+
+
+def _checked(G: FloatArray, q: FloatArray, z: FloatArray, tol: float) -> FloatArray:
+    """``z`` if it passes the enumeration's test (|w_i| <= tol where z_i > 0, w >= -tol).
+
+    A problem so ill-conditioned that the solve on the pulling strings leaves a residual above
+    tol has, to that tolerance, no solution (the enumeration rejects that subset likewise).
+    """
+    w = G @ z + q
+    if float(w.min()) < -tol or float(np.abs(w[z > 0.0]).max(initial=0.0)) > tol:
+        raise ArithmeticError('no complementary solution (to tol: the solve on the pulling strings '
+                              f'leaves a residual {float(np.abs(np.minimum(w, 0) + w * (z > 0)).max()):.3g}'
+                              f' > tol {tol:.3g})')
+    return z
+
+
+def _strings(warm_start: Sequence[int] | None, n: int) -> list[int]:
+    """The guessed set as distinct indices in 0..n-1 (all strings when None)."""
+    if warm_start is None:
+        return list(range(n))
+    out = list(dict.fromkeys(int(i) for i in warm_start))
+    for i in out:
+        if not 0 <= i < n:
+            raise ValueError(f'warm_start index {i} is outside 0..{n - 1}')
+    return out
+
+
+def _check_problem(G: FloatArray, q: FloatArray, tol: float) -> None:
+    n = len(q)
+    if q.shape != (n,) or G.shape != (n, n):
+        raise ValueError(f'G must be {n} x {n} for q of length {n}, got G of shape {G.shape}')
+    if not (np.isfinite(G).all() and np.isfinite(q).all()):
+        raise ValueError('G and q must be finite')
+    if not (math.isfinite(tol) and tol >= 0.0):
+        raise ValueError(f'tol must be a finite number >= 0, got {tol}')
+    if n and float(np.abs(G - G.T).max()) > 1e-12 * (1.0 + float(np.abs(G).max())):
+        raise ValueError('G must be symmetric (a Gram matrix)')
+
+
+def solve_lcp_min_norm_active_set(G: FloatArray, q: FloatArray, tol: float,
+                                  warm_start: Sequence[int] | None = None) -> FloatArray:
+    """Least-norm solution of the LCP (1)  z >= 0, w = G z + q >= 0, z.w = 0  (see module doc).
+
+    ``G`` symmetric positive semidefinite (n x n), ``q`` (n,), ``tol`` >= 0 the admitted
+    violation of w >= 0 and z >= 0 (units of q and z).  ``warm_start``: the strings expected to
+    pull, e.g. those that pulled in the previous solve (default: all of them; the tension
+    problem is posed over the taut strings, which nearly always all pull).  The guess is first
+    verified as the whole set S with one least-squares solve; otherwise the independent part of
+    a given ``warm_start`` starts the dual active-set method (by default it starts at y = 0).
+    The guess changes the work, not the answer beyond round-off.  Same answer as
+    :func:`solve_lcp_min_norm_enumerated` (to the round-off of a solve on G_SS, ~ n eps
+    cond(G_SS) relative) in O(N r (N + r^2)) work per addition instead of 2^N least-squares
+    solves.  Raises ``ArithmeticError`` when (1) has no solution.
+    """
+    G = np.asarray(G, dtype=np.float64)
+    q = np.asarray(q, dtype=np.float64)
+    _check_problem(G, q, tol)
+    if not len(q):
+        return np.zeros(0)
+    guess = _strings(warm_start, len(q))
+    z = _verified_guess(G, q, tol, guess)
+    if z is not None:
+        return z
+    _, W = _dual_active_set(G, q, tol, guess if warm_start is not None else ())
+    return _checked(G, q, _least_norm_on_taut(G, q, W, tol), tol)
+
+
+solve_lcp_min_norm = solve_lcp_min_norm_active_set
