@@ -90,3 +90,37 @@ def test_depth_alone_means_the_default_reliable_volatile_profile():
     assert QoS(5, False, False) == SENSOR_DATA_QOS
     with pytest.raises(ConfigError):
         QoS(depth=0)
+
+
+def test_exclusive_lower_bound_is_advertised_as_the_nearest_double_inside_it():
+    from multistring_sim.ros.node_api import descriptor_fields
+    spec = ParameterSpec('mass_kg', 1.0, 'load mass', range=(0.0, math.inf), exclusive_low=True)
+    f = descriptor_fields(spec)
+    lo, hi = f.floating_point_range
+    assert lo == math.nextafter(0.0, math.inf) == 5e-324 and hi == 1.7976931348623157e308
+    # the inclusive ROS range [lo, hi] allows exactly the doubles the exclusive one does
+    assert not (lo <= 0.0) and lo <= 5e-324 and spec.check(5e-324) == 5e-324
+    assert f.additional_constraints == 'allowed: a double in (0, inf)'
+    g = descriptor_fields(ParameterSpec('alpha_deg', 30.0, range=(0.0, 90.0), exclusive_low=True, exclusive_high=True))
+    assert g.floating_point_range == (5e-324, math.nextafter(90.0, 0.0))
+    n = descriptor_fields(ParameterSpec('n', 5, range=(0, 10), exclusive_low=True))
+    assert n.integer_range == (1, 10) and n.type == 2
+
+
+def test_parameters_rclpy_declares_itself_are_not_unknown_overrides():
+    """A `ros2 param dump` file carries use_sim_time and start_type_description_service."""
+    from multistring_sim.ros.node_api import Node
+
+    class Bare(Node):
+        use_sim_time = False
+        logger = None
+        msg_type = create_publisher = create_subscription = create_timer = now_ns = _spin_once = destroy = \
+            lambda *a, **k: None
+
+    node = Bare('simulator', '/', {'use_sim_time': False, 'start_type_description_service': True,
+                                   'mass_kg': 2.0, 'mas_kg': 3.0})
+    node.declare_parameter('mass_kg', 1.0, range=(0.0, math.inf), exclusive_low=True)
+    assert node.undeclared_overrides() == {'mas_kg': 3.0}
+    with pytest.raises(ConfigError) as err:
+        node.refuse_undeclared_overrides()
+    assert err.value.key == 'mas_kg' and 'mass_kg' in err.value.allowed

@@ -48,12 +48,31 @@ def test_out_of_range_override_is_refused_at_declaration(rclpy_node):
 
 
 def test_run_time_out_of_range_set_is_refused_with_a_reason(rclpy_node):
+    """rclpy's own range check answers first (its wording); what the descriptor cannot express
+    (choices) is refused by the node's check, with the key, value and what is allowed."""
     from rclpy.parameter import Parameter
     node = rclpy_node()
     node.declare_parameter('margin_warn', 0.1, range=(0.0, 1.0))
+    node.declare_parameter('input', 'accel', choices=('accel', 'imu'))
     (result,) = node._ros.set_parameters([Parameter('margin_warn', value=1.5)])
-    assert not result.successful and 'margin_warn = 1.5' in result.reason
+    assert not result.successful
+    assert result.reason == 'Parameter margin_warn out of range Min: 0.0, Max: 1.0, value: 1.5'
     assert node._ros.get_parameter('margin_warn').value == 0.1
+    (result,) = node._ros.set_parameters([Parameter('input', value='gps')])
+    assert not result.successful and result.reason == "input = 'gps' is invalid: expected a string in {accel, imu}"
+
+
+def test_exclusive_lower_bound_is_advertised_and_enforced_by_rclpy(rclpy_node):
+    from rclpy.parameter import Parameter
+    node = rclpy_node()
+    node.declare_parameter('mass_kg', 1.0, 'load mass', range=(0.0, float('inf')), exclusive_low=True)
+    d = node._ros.describe_parameter('mass_kg')
+    assert d.floating_point_range[0].from_value == 5e-324  # the smallest double > 0
+    assert d.additional_constraints == 'allowed: a double in (0, inf)'
+    (result,) = node._ros.set_parameters([Parameter('mass_kg', value=0.0)])
+    assert not result.successful and result.reason.startswith('Parameter mass_kg out of range Min: 5e-324')
+    (result,) = node._ros.set_parameters([Parameter('mass_kg', value=1e-300)])
+    assert result.successful
 
 
 @pytest.mark.skipif(os.environ.get('RMW_IMPLEMENTATION', 'rmw_cyclonedds_cpp') not in

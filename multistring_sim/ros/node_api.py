@@ -34,6 +34,12 @@ from ..errors import ConfigError
 
 #: Parameters every node has (rclpy declares ``use_sim_time`` itself).
 USE_SIM_TIME = 'use_sim_time'
+#: Declared by rclpy (Jazzy) on every node, so ``ros2 param dump`` of any node writes it: a dumped
+#: file loaded back with ``--params-file`` must not be refused for it.  The DDS transport serves
+#: no type description service and ignores it.
+START_TYPE_DESCRIPTION_SERVICE = 'start_type_description_service'
+#: Overrides a node accepts without declaring them itself.
+TRANSPORT_PARAMETERS = frozenset({USE_SIM_TIME, START_TYPE_DESCRIPTION_SERVICE})
 
 
 @dataclass(frozen=True)
@@ -113,7 +119,7 @@ class ParameterSpec:
 
     def allowed(self) -> str:
         """What values are allowed, in words (used in refusals and descriptors)."""
-        text = f'a {self.kind}'
+        text = f'{"an" if self.kind[0] in "aeiou" else "a"} {self.kind}'
         if self.range is not None:
             lo, hi = self.range
             lb = '(' if self.exclusive_low or math.isinf(lo) else '['
@@ -176,6 +182,53 @@ class ParameterSpec:
         return out
 
 
+#: rcl_interfaces/msg/ParameterType values.
+PARAMETER_TYPES = {'bool': 1, 'integer': 2, 'double': 3, 'string': 4, 'bool array': 6,
+                   'integer array': 7, 'double array': 8, 'string array': 9}
+_DOUBLE_MAX = sys.float_info.max
+_INT64_MAX = 2 ** 63 - 1
+
+
+@dataclass(frozen=True)
+class DescriptorFields:
+    """What a ``rcl_interfaces/msg/ParameterDescriptor`` of a spec holds, on both transports.
+
+    ROS ranges are inclusive (``from_value <= x <= to_value``).  An exclusive bound is advertised
+    as the nearest value inside it -- ``math.nextafter(0.0, inf)`` = 5e-324 for ``mass_kg > 0``,
+    ``lo + 1`` for integers -- which allows exactly the same doubles (no double lies between a bound
+    and its neighbour), so rclpy's own range check refuses the bound itself; the words
+    (``additional_constraints``) still say ``(0, inf)``.  An unbounded side is +-DBL_MAX
+    (+-2^63-1 for integers).  Arrays carry no range (rcl ranges are for scalars); their elements
+    are checked by the node.
+    """
+
+    name: str
+    type: int
+    description: str
+    additional_constraints: str
+    read_only: bool
+    dynamic_typing: bool
+    floating_point_range: tuple[float, float] | None
+    integer_range: tuple[int, int] | None
+
+
+def descriptor_fields(spec: ParameterSpec) -> DescriptorFields:
+    fp = ir = None
+    if spec.range is not None and not isinstance(spec.default, list):
+        lo, hi = spec.range
+        if isinstance(spec.default, float):
+            flo = -_DOUBLE_MAX if math.isinf(lo) else (math.nextafter(lo, math.inf) if spec.exclusive_low else lo)
+            fhi = _DOUBLE_MAX if math.isinf(hi) else (math.nextafter(hi, -math.inf) if spec.exclusive_high else hi)
+            fp = (float(flo), float(fhi))
+        elif isinstance(spec.default, int) and not isinstance(spec.default, bool):
+            ilo = -_INT64_MAX if math.isinf(lo) else int(lo) + (1 if spec.exclusive_low else 0)
+            ihi = _INT64_MAX if math.isinf(hi) else int(hi) - (1 if spec.exclusive_high else 0)
+            ir = (ilo, ihi)
+    empty_list = isinstance(spec.default, list) and not spec.default
+    return DescriptorFields(spec.name, 0 if empty_list else PARAMETER_TYPES[spec.kind], spec.description,
+                            f'allowed: {spec.allowed()}', spec.read_only, empty_list, fp, ir)
+
+
 class Logger(Protocol):
     def debug(self, msg: str) -> Any: ...
     def info(self, msg: str) -> Any: ...
@@ -187,6 +240,9 @@ class Publisher(Protocol):
     topic: str
 
     def publish(self, msg: Any) -> None: ...
+
+    def matched_count(self) -> int:
+        """How many subscriptions match this publisher now."""
 
 
 ParameterCallback = Callable[[dict[str, Any]], None]
@@ -298,9 +354,19 @@ class Node(ABC):
         return set(self._overrides)
 
     def undeclared_overrides(self) -> dict[str, Any]:
-        """Overrides (params file, ``-p``) that name no declared parameter: usually typos."""
-        known = set(self._specs) | {USE_SIM_TIME}
+        """Overrides (params file, ``-p``) that name no declared parameter: usually typos.  The
+        parameters the transports declare themselves (``TRANSPORT_PARAMETERS``) are not among them."""
+        known = set(self._specs) | TRANSPORT_PARAMETERS
         return {k: v for k, v in self._overrides.items() if k not in known}
+
+    def refuse_undeclared_overrides(self) -> None:
+        """ConfigError naming the first override no declared parameter takes (a typo, or a
+        parameter of another node): every node refuses them alike, after declaring its own."""
+        unknown = self.undeclared_overrides()
+        if unknown:
+            key, value = sorted(unknown.items())[0]
+            raise ConfigError(key, value, f'a parameter {self.name} declares: '
+                                          + ', '.join(sorted(self._specs)))
 
     def add_on_set_parameters_callback(self, callback: ParameterCallback) -> None:
         """``callback(changes)`` runs after run-time changes pass validation; it may raise

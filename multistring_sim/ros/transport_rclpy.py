@@ -16,8 +16,9 @@ bad params file stops the node at start with the key, value and allowed range on
 from __future__ import annotations
 
 import importlib
-import math
+import signal
 import sys
+import threading
 from collections.abc import Callable
 from typing import Any
 
@@ -27,13 +28,21 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node as RosNode
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 from ..errors import ConfigError
 from .args import RosArgs
-from .node_api import DEFAULT_QOS, USE_SIM_TIME, Logger, Node, ParameterSpec, QoS, as_qos, join_name
-
-_DOUBLE_MAX = sys.float_info.max
-_INT_MAX = 2 ** 63 - 1
+from .node_api import (
+    DEFAULT_QOS,
+    USE_SIM_TIME,
+    Logger,
+    Node,
+    ParameterSpec,
+    QoS,
+    as_qos,
+    descriptor_fields,
+    join_name,
+)
 
 
 def msg_type(type_name: str) -> Any:
@@ -53,19 +62,17 @@ def ros_qos(qos: QoS) -> QoSProfile:
 
 
 def descriptor(spec: ParameterSpec) -> ParameterDescriptor:
-    """A ParameterDescriptor carrying the spec's description, range and read-only flag."""
-    d = ParameterDescriptor(description=spec.description, read_only=False,
-                            additional_constraints=f'allowed: {spec.allowed()}')
-    if spec.range is not None and not isinstance(spec.default, list):  # rcl ranges are for scalars
-        lo, hi = spec.range
-        proto = spec.default
-        if isinstance(proto, float):
-            d.floating_point_range = [FloatingPointRange(
-                from_value=max(-_DOUBLE_MAX, float(lo)), to_value=min(_DOUBLE_MAX, float(hi)), step=0.0)]
-        elif isinstance(proto, int) and not isinstance(proto, bool):
-            d.integer_range = [IntegerRange(
-                from_value=-_INT_MAX if math.isinf(lo) else int(lo),
-                to_value=_INT_MAX if math.isinf(hi) else int(hi), step=0)]
+    """A ParameterDescriptor carrying the spec's description, range and read-only flag
+    (``node_api.descriptor_fields``: the same fields the DDS transport serves)."""
+    f = descriptor_fields(spec)
+    d = ParameterDescriptor(name=f.name, type=f.type, description=f.description,
+                            additional_constraints=f.additional_constraints, read_only=f.read_only,
+                            dynamic_typing=f.dynamic_typing)
+    if f.floating_point_range is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=f.floating_point_range[0],
+                                                     to_value=f.floating_point_range[1], step=0.0)]
+    if f.integer_range is not None:
+        d.integer_range = [IntegerRange(from_value=f.integer_range[0], to_value=f.integer_range[1], step=0)]
     return d
 
 
@@ -77,13 +84,20 @@ class _Publisher:
     def publish(self, msg: Any) -> None:
         self._pub.publish(msg)
 
+    def matched_count(self) -> int:
+        return int(self._pub.get_subscription_count())
+
 
 class RclpyNode(Node):
     """A Node on rclpy; name, namespace and parameter overrides resolved by rcl."""
 
     def __init__(self, name: str, namespace: str, args: RosArgs) -> None:
         if not rclpy.ok():
-            rclpy.init(args=[sys.argv[0] if sys.argv else 'simulator', *args.ros_argv])
+            # The node's own SIGINT/SIGTERM handlers (Node.spin) stop it: rclpy's would shut the
+            # context down first, and the last log lines (the recorder's summary) could no longer
+            # reach /rosout ("publisher's context is invalid").
+            rclpy.init(args=[sys.argv[0] if sys.argv else 'simulator', *args.ros_argv],
+                       signal_handler_options=SignalHandlerOptions.NO)
         # rcl applies -r __node:= / __ns:= over these
         self._ros = RosNode(name, namespace=None if namespace in ('', '/') else namespace)
         fq_ns = self._ros.get_namespace()
@@ -94,7 +108,6 @@ class RclpyNode(Node):
     # -- parameters -----------------------------------------------------------------------------
     def _declare_on_transport(self, spec: ParameterSpec, value: Any) -> None:
         d = descriptor(spec)
-        d.read_only = spec.read_only
         if isinstance(value, list) and not value:
             d.dynamic_typing = True  # rclpy would type an empty list as a bool array
         # The value is already the override (checked and coerced, e.g. 2 -> 2.0): declare it as is.
@@ -144,7 +157,11 @@ class RclpyNode(Node):
         rclpy.spin_once(self._ros, timeout_sec=timeout_s)
 
     def spin(self, install_signal_handlers: bool = True) -> None:
-        """Spin until Ctrl-C, SIGTERM (rclpy's signal handlers) or an external shutdown."""
+        """Spin until SIGINT/SIGTERM (the node's handlers, as on DDS), an external shutdown or
+        ``request_shutdown``; the context stays valid until ``destroy``."""
+        if install_signal_handlers and threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, lambda *_: self.request_shutdown())
         try:
             while self.ok() and rclpy.ok():
                 rclpy.spin_once(self._ros, timeout_sec=0.1)
