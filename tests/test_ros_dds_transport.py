@@ -235,3 +235,44 @@ def test_stamp_round_trips_through_time_msg():
         assert stamp_ns(node.time_msg(12_345_678_901)) == 12_345_678_901
     finally:
         node.destroy()
+
+
+def test_discovery_info_carries_jazzys_type_hash():
+    """rosbags hashes Gid's char[16] differently from rosidl; a Jazzy peer shows RIHS01_91a059..."""
+    assert type_hash('rmw_dds_common/msg/ParticipantEntitiesInfo') == \
+        'RIHS01_91a0593bacdcc50ea9bdcf849a938b128412cc1ea821245c663bcd26f83c295e'
+    assert type_hash('geometry_msgs/msg/PoseStamped') == str(typestore().hash_rihs01('geometry_msgs/msg/PoseStamped'))
+
+
+def test_destroyed_node_leaves_the_graph_at_once():
+    """destroy() withdraws the node from ros_discovery_info and deletes the participant, so its
+    readers unmatch at once instead of after the ~10 s lease."""
+    from cyclonedds.sub import DataReader
+    from cyclonedds.topic import Topic
+
+    from multistring_sim.ros.node_api import QoS
+    from multistring_sim.ros.transport_dds import dds_qos
+    domain = allocate_domain_id()
+    node = DdsNode('simulator', domain_id=domain, loopback=True)
+    node.create_subscription('std_msgs/msg/Float64', 'probe', lambda m: None)
+    watcher = DdsNode('watcher', domain_id=domain, loopback=True)
+    pub = watcher.create_publisher('std_msgs/msg/Float64', 'probe')
+    Info = msg_type('rmw_dds_common/msg/ParticipantEntitiesInfo')
+    reader = DataReader(watcher._dp, Topic(watcher._dp, 'ros_discovery_info', Info),
+                        qos=dds_qos(QoS(100, True, True), 'rmw_dds_common/msg/ParticipantEntitiesInfo'))
+    try:
+        deadline = time.monotonic() + 10
+        while pub.matched_count() < 1 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert pub.matched_count() == 1
+        gid = node.guid
+        node.destroy()
+        t0 = time.monotonic()
+        while pub.matched_count() and time.monotonic() - t0 < 5:
+            time.sleep(0.01)
+        assert pub.matched_count() == 0 and time.monotonic() - t0 < 1.0
+        entries = [s for s in reader.take(N=100) if hasattr(s, 'gid') and bytes(s.gid.data) == gid]
+        assert entries and entries[-1].node_entities_info_seq == []  # withdrawn before the participant went
+        node.destroy()  # idempotent
+    finally:
+        watcher.destroy()

@@ -172,8 +172,19 @@ def _to_rb_value(v: Any) -> Any:
     return v
 
 
+#: RIHS01 hashes that Jazzy's own type descriptions give and rosbags' computation does not: rosbags
+#: hashes ``char`` (``rmw_dds_common/msg/Gid``'s ``char[16]``) with another field type id than rosidl
+#: (from ``share/rmw_dds_common/msg/ParticipantEntitiesInfo.json`` of Jazzy's rmw_dds_common 3.1.0).
+JAZZY_TYPE_HASHES = {
+    'rmw_dds_common/msg/ParticipantEntitiesInfo':
+        'RIHS01_91a0593bacdcc50ea9bdcf849a938b128412cc1ea821245c663bcd26f83c295e',
+}
+
+
 def type_hash(type_name: str) -> str:
-    return str(typestore().hash_rihs01(type_name))
+    """The RIHS01 hash a Jazzy peer advertises for ``type_name``."""
+    known = JAZZY_TYPE_HASHES.get(type_name)
+    return known if known is not None else str(typestore().hash_rihs01(type_name))
 
 
 def dds_topic_name(fq_topic: str) -> str:
@@ -438,6 +449,9 @@ class DdsNode(Node):
             self._spin_once(min(0.01, max(0.0, end - time.monotonic())))
 
     def destroy(self) -> None:
+        """Leave the ROS graph at once: withdraw the node from ``ros_discovery_info`` (an entry
+        without nodes, as rmw does when a node is destroyed), then delete the participant, which
+        tells every peer that it is gone (otherwise peers keep it until its lease expires, ~10 s)."""
         if self._destroyed:
             return
         self._destroyed = True
@@ -445,7 +459,20 @@ class DdsNode(Node):
         self._subs.clear()
         self._writers.clear()
         self._clock_sub = None
+        if self._dp is not None:
+            Gid = msg_type('rmw_dds_common/msg/Gid')
+            try:
+                self._info_writer.write(self._info_type(gid=Gid(data=list(self.guid)), node_entities_info_seq=[]))
+            except Exception as exc:  # noqa: BLE001 - leaving anyway; the participant's deletion withdraws it too
+                self._logger.debug(f'withdrawing from ros_discovery_info: {exc}')
+            _delete_entity(self._dp)  # deletes every reader, writer, topic and condition under it
         for attr in ('_waitset', '_guard', '_info_writer', '_publisher', '_subscriber'):
             setattr(self, attr, None)
         self._topics.clear()
         self._dp = None  # type: ignore[assignment]
+
+
+def _delete_entity(entity: Any) -> None:
+    """Delete a cyclonedds entity now (cyclonedds-python deletes it only when the object is
+    collected, which a reference held anywhere postpones)."""
+    entity.__del__()
