@@ -269,13 +269,14 @@ def _unshare_tmpfs_works() -> bool:
                     reason='needs unprivileged user+mount namespaces (unshare -Urm) for a small tmpfs')
 def test_recorder_on_a_full_disk_stops_with_a_clear_error_and_keeps_the_bag(tmp_path):
     disk, saved = tmp_path / 'disk', tmp_path / 'saved'
+    # "$3" is this interpreter: a bare `python` need not be the one with the package (a venv not on PATH)
     script = ('set -e; mkdir -p "$1"; mount -t tmpfs -o size=192k none "$1"; set +e; '
-              'python -m multistring_sim.ros.recorder_node --transport dds --ros-args -r __ns:=/lars '
+              '"$3" -m multistring_sim.ros.recorder_node --transport dds --ros-args -r __ns:=/lars '
               '-p bag_path:="$1/bag" -p string_names:=[s1,s2,s3,s4] -p chunk_interval_s:=0.05; '
               'echo "EXIT $?"; cp -r "$1/bag" "$2"')
     domain = allocate_domain_id()
     env = dict(os.environ, PYTHONPATH=str(REPO), ROS_DOMAIN_ID=str(domain), MULTISTRING_SIM_DDS_LOOPBACK='1')
-    proc = subprocess.Popen(['unshare', '-Urm', 'sh', '-c', script, 'sh', str(disk), str(saved)],
+    proc = subprocess.Popen(['unshare', '-Urm', 'sh', '-c', script, 'sh', str(disk), str(saved), sys.executable],
                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     node = DdsNode('player', '/lars', domain_id=domain, loopback=True)
     try:

@@ -25,7 +25,9 @@ message whose time has come, in time order.
 ``/clock`` carries the stamp of the newest sample sent, so a follower never runs past its input;
 at the end it is re-sent for ``linger_s`` (it is BEST_EFFORT), then the node stops.
 ``wait_for_subscribers`` (default 1) holds the start until that many subscribers matched
-``support/accel`` (both transports); ``start_delay_s`` waits longer.  At the end the node logs what
+``support/accel`` (both transports count matched subscriptions); if they do not come within
+``wait_timeout_s`` the player logs an error, plays nothing and exits 1.  ``start_delay_s`` waits longer.
+At the end the node logs what
 it sent and stops (``loop:=true`` starts again; with ``/clock`` the stamps then continue past the
 end so they keep increasing).
 """
@@ -34,7 +36,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -64,8 +66,16 @@ def _v(v: Any) -> Vec3:
     return (float(v.x), float(v.y), float(v.z))
 
 
-def samples_from_bag(path: str, namespace: str = '') -> list[Sample]:
-    """The support samples of a bag, in stamp order (accel and imu interleaved)."""
+def samples_from_bag(path: str, namespace: str = '', note: Callable[[str], Any] | None = None) -> list[Sample]:
+    """The support samples of a bag, in stamp order (accel and imu interleaved).
+
+    Each topic's samples go through the simulator's conditioner
+    (:class:`~multistring_sim.app.conditioner.SupportConditioner`, no frame check, no clock), so the
+    player sends only what the node would take: a non-finite or implausible sample, a non-unit
+    orientation, a stamp at or before the topic's newest is left out and counted; ``note`` (the
+    node's logger) is told how many and why.
+    """
+    from ..app.conditioner import Accepted, SupportConditioner, accel_values, imu_values
     from ..logs.bag_reader import BagReader
     from ..logs.support_playback import check_types, support_topics
 
@@ -78,17 +88,29 @@ def samples_from_bag(path: str, namespace: str = '') -> list[Sample]:
     nss = {t.rsplit('/support/', 1)[0] for t in topics}
     if len(nss) > 1:
         raise ConfigError('source_namespace', namespace, f'one of the bag\'s namespaces {sorted(nss)}')
+    cond = {t: SupportConditioner('accel' if ty == ACCEL_TYPE else 'imu') for t, ty in topics.items()}
     out: list[Sample] = []
+    reasons: dict[str, str] = {}
     for rec in reader.records(list(topics)):
         m = rec.message
-        t_ns = int(m.header.stamp.sec) * 1_000_000_000 + int(m.header.stamp.nanosec)
+        c = cond[rec.topic]
         if topics[rec.topic] == ACCEL_TYPE:
-            out.append(Sample(t_ns, 'accel', m.header.frame_id, _v(m.accel.linear), _v(m.accel.angular)))
+            a = accel_values(m)
+            taken = c.take_accel(m)
+            sample = Sample(a.stamp_ns, 'accel', a.frame_id, a.linear_mps2, a.angular_rps2)
         else:
-            o = m.orientation
-            q = None if float(m.orientation_covariance[0]) == -1.0 else (float(o.x), float(o.y), float(o.z),
-                                                                         float(o.w))
-            out.append(Sample(t_ns, 'imu', m.header.frame_id, _v(m.linear_acceleration), _v(m.angular_velocity), q))
+            i = imu_values(m)
+            taken = c.take_imu(m)
+            sample = Sample(i.stamp_ns, 'imu', i.frame_id, i.specific_force_mps2, i.angular_velocity_rps,
+                            i.orientation_xyzw)
+        if isinstance(taken, Accepted):
+            out.append(sample)
+        elif taken is not None:
+            reasons[rec.topic] = taken.reason
+    for topic, c in cond.items():
+        if c.counts.rejected and note is not None:
+            note(f'{path}: {c.counts.rejected} of {c.counts.received} samples on {topic} left out as the '
+                 f'simulator would reject them (last: {reasons[topic]})')
     out.sort(key=lambda s: (s.t_ns, s.kind))
     return out
 
@@ -112,36 +134,56 @@ def samples_from_scenario(path: str, sample_rate_hz: float, duration_s: float, f
     return out
 
 
+def declare_parameters(node: Any) -> dict[str, Any]:
+    """Declare the motion player's parameters on ``node``; their values by name (also builds --help)."""
+    d = node.declare_parameter
+    return {
+        'bag_path': d('bag_path', '', 'Bag whose support/accel and support/imu messages are played.', read_only=True),
+        'scenario_file': d('scenario_file', '', 'Scenario YAML whose support: motion is played (instead of a bag).',
+                           read_only=True),
+        'source_namespace': d('source_namespace', '', "Namespace of the simulator in the bag ('' = the only one).",
+                              read_only=True),
+        'rate': d('rate', 1.0, 'Play speed, multiple of real time.', range=(1e-3, 1e3), read_only=True),
+        'publish_clock': d('publish_clock', False, 'Publish /clock with the play time (recorded stamps kept); '
+                           'else restamp each message with the send time.', read_only=True),
+        'sample_rate_hz': d('sample_rate_hz', 100.0, 'scenario_file: sample rate of the motion, Hz.',
+                            range=(0.1, 1e4), read_only=True),
+        'duration_s': d('duration_s', 10.0, 'scenario_file: duration played, s.', range=(0.0, 1e7),
+                        exclusive_low=True, read_only=True),
+        'frame_id': d('frame_id', 'support', 'scenario_file: frame of the samples.', read_only=True),
+        'tick_rate_hz': d('tick_rate_hz', 1000.0, 'How often due messages are sent, Hz.', range=(1.0, 1e5),
+                          read_only=True),
+        'wait_for_subscribers': d('wait_for_subscribers', 1, 'Start once this many subscribers matched '
+                                  'support/accel.', range=(0, 1000), read_only=True),
+        'start_delay_s': d('start_delay_s', 0.0, 'Extra wait before playing, s.', range=(0.0, 3600.0),
+                           read_only=True),
+        'linger_s': d('linger_s', 0.5, 'At the end, keep re-sending the last /clock this long, s.',
+                      range=(0.0, 3600.0), read_only=True),
+        'loop': d('loop', False, 'Start again at the end.', read_only=True),
+        'wait_timeout_s': d('wait_timeout_s', 30.0, 'Give up waiting for subscribers after this long, s '
+                            '(then exit 1).', range=(0.0, 1e6), exclusive_low=True, read_only=True),
+    }
+
+
+def parameters_help() -> str:
+    from .runtime import parameters_help as help_from
+    return help_from(NODE_NAME, declare_parameters, 'Plays the support motion of a bag (bag_path) or of a '
+                     'scenario (scenario_file) on support/accel and support/imu.')
+
+
 class MotionPlayer:
     """The node's behaviour on any transport."""
 
     def __init__(self, node: Node) -> None:
         self.node = node
-        d = node.declare_parameter
-        bag = d('bag_path', '', 'Bag whose support/accel and support/imu messages are played.', read_only=True)
-        scen = d('scenario_file', '', "Scenario YAML whose support: motion is played (instead of a bag).",
-                 read_only=True)
-        src_ns = d('source_namespace', '', "Namespace of the simulator in the bag ('' = the only one).",
-                   read_only=True)
-        self.rate = d('rate', 1.0, 'Play speed, multiple of real time.', range=(1e-3, 1e3), read_only=True)
-        self.publish_clock = d('publish_clock', False, 'Publish /clock with the play time (recorded stamps kept); '
-                               'else restamp each message with the send time.', read_only=True)
-        rate_hz = d('sample_rate_hz', 100.0, 'scenario_file: sample rate of the motion, Hz.', range=(0.1, 1e4),
-                    read_only=True)
-        duration = d('duration_s', 10.0, 'scenario_file: duration played, s.', range=(0.0, 1e7),
-                     exclusive_low=True, read_only=True)
-        frame = d('frame_id', 'support', 'scenario_file: frame of the samples.', read_only=True)
-        tick_hz = d('tick_rate_hz', 1000.0, 'How often due messages are sent, Hz.', range=(1.0, 1e5),
-                    read_only=True)
-        self.wait_subs = d('wait_for_subscribers', 1, 'Start once this many subscribers matched support/accel.',
-                           range=(0, 1000), read_only=True)
-        self.start_delay_s = d('start_delay_s', 0.0, 'Extra wait before playing, s.', range=(0.0, 3600.0),
-                               read_only=True)
-        self.linger_s = d('linger_s', 0.5, 'At the end, keep re-sending the last /clock this long, s.',
-                          range=(0.0, 3600.0), read_only=True)
-        self.loop = d('loop', False, 'Start again at the end.', read_only=True)
-        self.wait_timeout_s = d('wait_timeout_s', 30.0, 'Give up waiting for subscribers after this long, s.',
-                                range=(0.0, 1e6), exclusive_low=True, read_only=True)
+        v = declare_parameters(node)
+        node.refuse_undeclared_overrides()
+        bag, scen, src_ns = v['bag_path'], v['scenario_file'], v['source_namespace']
+        self.rate, self.publish_clock = v['rate'], v['publish_clock']
+        rate_hz, duration, frame, tick_hz = v['sample_rate_hz'], v['duration_s'], v['frame_id'], v['tick_rate_hz']
+        self.wait_subs, self.start_delay_s, self.linger_s = v['wait_for_subscribers'], v['start_delay_s'], v['linger_s']
+        self.loop, self.wait_timeout_s = v['loop'], v['wait_timeout_s']
+        self.timed_out = False
         if bool(bag) == bool(scen):
             raise ConfigError('bag_path', bag, 'exactly one of bag_path and scenario_file')
         self.samples = samples_from_bag(bag, src_ns) if bag else samples_from_scenario(scen, rate_hz, duration, frame)
@@ -174,12 +216,11 @@ class MotionPlayer:
                          f'{self._span_ns * 1e-9:.3f} s at {self.rate:g}x, /clock {self.publish_clock}')
 
     def _matched(self) -> int:
-        p = self.pub['accel']
-        for name in ('matched_count', 'get_subscription_count'):
-            fn = getattr(p, name, None)
-            if fn is not None:
-                return int(fn())
-        return int(self.wait_subs)  # a transport that cannot tell: do not wait
+        return int(self.pub['accel'].matched_count())
+
+    def exit_code(self) -> int:
+        """0 when played (or stopped by a signal), 1 when no subscriber came within wait_timeout_s."""
+        return 1 if self.timed_out else 0
 
     def tick(self) -> None:
         if self.done:  # re-send the final /clock (BEST_EFFORT) for linger_s, then stop
@@ -192,7 +233,11 @@ class MotionPlayer:
             waited = time.monotonic() - self._created_s
             if self._matched() < self.wait_subs:
                 if waited > self.wait_timeout_s:
-                    self.node.logger.error(f'no subscriber on support/accel within {self.wait_timeout_s:g} s')
+                    self.node.logger.error(
+                        f'motion player: {self._matched()} of {self.wait_subs} subscriber(s) on '
+                        f'{self.pub["accel"].topic} within wait_timeout_s = {self.wait_timeout_s:g} s: nothing '
+                        f'played (start the simulator first, or set wait_for_subscribers:=0)')
+                    self.timed_out = True
                     self.done = True
                     self.node.request_shutdown()
                 return
@@ -249,9 +294,10 @@ class MotionPlayer:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``motion_player`` executable: 0 when played (or stopped), 1 on a bag error, 2 on a bad configuration."""
+    """``motion_player`` executable: 0 when played (or stopped), 1 on a bag error or when no subscriber
+    came within ``wait_timeout_s``, 2 on a bad configuration."""
     from .runtime import run
-    return run(argv, NODE_NAME, MotionPlayer)
+    return run(argv, NODE_NAME, MotionPlayer, parameters_help)
 
 
 if __name__ == '__main__':  # pragma: no cover

@@ -134,34 +134,50 @@ def cdr_bytes(msg: Any) -> bytes:
     return bytes(serialize_message(msg))
 
 
+def declare_parameters(node: Any) -> dict[str, Any]:
+    """Declare the recorder's parameters on ``node``; their values by name (also builds --help)."""
+    p = node.declare_parameter
+    return {
+        'bag_path': p('bag_path', '', 'Bag directory to create (must not exist); empty: '
+                      'rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory.', read_only=True),
+        'string_names': p('string_names', ['s1', 's2'], 'Strings whose strings/<name>/wrench topics are '
+                          'recorded (the simulator config\'s string names).', read_only=True),
+        'topics': p('topics', [''], 'Replace the default topic list: "topic:pkg/msg/Type" entries '
+                    '(relative names are put in the namespace); [""]: the simulator contract.', read_only=True),
+        'extra_topics': p('extra_topics', [''], 'More "topic:pkg/msg/Type" entries to record.', read_only=True),
+        'qos_depth': p('qos_depth', 10000, 'History depth of each subscription (RELIABLE, KEEP_LAST): '
+                       'how many samples per topic may wait while the recorder is busy (10 s at 1 kHz).',
+                       range=(1, 100000), read_only=True),
+        'max_bag_size_bytes': p('max_bag_size_bytes', 0, 'Split into a new .mcap file at this size (0: never).',
+                                range=(0, 2**62), read_only=True),
+        'max_bag_duration_s': p('max_bag_duration_s', 0.0, 'Split into a new .mcap file after this log-time '
+                                'span, s (0: never).', range=(0.0, 1e9), read_only=True),
+        'chunk_interval_s': p('chunk_interval_s', 1.0, 'Finish a chunk after this log-time span, s: bounds '
+                              'what a SIGKILL loses (0: by size only).', range=(0.0, 3600.0), read_only=True),
+        'compression': p('compression', 'zstd', 'Chunk compression.', choices=('zstd', 'lz4', 'none'),
+                         read_only=True),
+        'raw_samples': p('raw_samples', True, 'DDS transport: store the CDR bytes as received instead of '
+                         'decoding and re-encoding each message (same bytes, several times faster).',
+                         read_only=True),
+    }
+
+
+def parameters_help() -> str:
+    from .runtime import parameters_help as help_from
+    return help_from(NODE_NAME, declare_parameters, 'Records the simulator\'s topics into a rosbag2 bag '
+                     '(MCAP storage); SIGINT or SIGTERM finishes the bag.')
+
+
 class Recorder:
     """Subscribes to the configured topics and writes what arrives into one bag."""
 
     def __init__(self, node: Node) -> None:
         self.node = node
-        p = node.declare_parameter
-        bag_path = p('bag_path', '', 'Bag directory to create (must not exist); empty: '
-                     'rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory.', read_only=True)
-        names = p('string_names', ['s1', 's2'], 'Strings whose strings/<name>/wrench topics are '
-                  'recorded (the simulator config\'s string names).', read_only=True)
-        topics = p('topics', [''], 'Replace the default topic list: "topic:pkg/msg/Type" entries '
-                   '(relative names are put in the namespace); [""]: the simulator contract.',
-                   read_only=True)
-        extra = p('extra_topics', [''], 'More "topic:pkg/msg/Type" entries to record.', read_only=True)
-        depth = p('qos_depth', 10000, 'History depth of each subscription (RELIABLE, KEEP_LAST): '
-                  'how many samples per topic may wait while the recorder is busy (10 s at 1 kHz).',
-                  range=(1, 100000), read_only=True)
-        size = p('max_bag_size_bytes', 0, 'Split into a new .mcap file at this size (0: never).',
-                 range=(0, 2**62), read_only=True)
-        duration_s = p('max_bag_duration_s', 0.0, 'Split into a new .mcap file after this log-time '
-                       'span, s (0: never).', range=(0.0, 1e9), read_only=True)
-        chunk_s = p('chunk_interval_s', 1.0, 'Finish a chunk after this log-time span, s: bounds '
-                    'what a SIGKILL loses (0: by size only).', range=(0.0, 3600.0), read_only=True)
-        compression = p('compression', 'zstd', 'Chunk compression.', choices=('zstd', 'lz4', 'none'),
-                        read_only=True)
-        raw = p('raw_samples', True, 'DDS transport: store the CDR bytes as received instead of '
-                'decoding and re-encoding each message (same bytes, several times faster).',
-                read_only=True)
+        v = declare_parameters(node)
+        node.refuse_undeclared_overrides()  # before the bag folder exists
+        bag_path, names, topics, extra = v['bag_path'], v['string_names'], v['topics'], v['extra_topics']
+        depth, size, duration_s = v['qos_depth'], v['max_bag_size_bytes'], v['max_bag_duration_s']
+        chunk_s, compression, raw = v['chunk_interval_s'], v['compression'], v['raw_samples']
         if size and size < 1024:
             raise ConfigError('max_bag_size_bytes', size, '0 or at least 1024')
         for name in names:
@@ -181,6 +197,7 @@ class Recorder:
         self.writer = BagWriter(self.bag_path, config=config,
                                 custom_data={'recorder': node.fully_qualified_name})
         self.error: BagError | None = None
+        self._closed = False
         self.topics: list[str] = []
         self.raw = False
         qos = QoS(depth=int(depth), reliable=True)
@@ -251,7 +268,10 @@ class Recorder:
         return 0 if self.error is None else 1
 
     def close(self) -> None:
-        """Finish the bag (idempotent) and log what it holds."""
+        """Finish the bag and log what it holds, once (later calls do nothing)."""
+        if self._closed:
+            return
+        self._closed = True
         try:
             self.writer.close()
         except BagError as exc:
@@ -265,7 +285,7 @@ class Recorder:
 def main(argv: Sequence[str] | None = None) -> int:
     """``recorder`` executable: exit 0 on a clean stop, 1 on a write error, 2 on a bad configuration."""
     from .runtime import run
-    return run(argv, NODE_NAME, Recorder)
+    return run(argv, NODE_NAME, Recorder, parameters_help)
 
 
 if __name__ == '__main__':  # pragma: no cover
