@@ -188,3 +188,55 @@ def test_rao_table_with_a_missing_frequency_is_refused_before_any_case_runs(tmp_
     assert err.value.key == 'sweep.sea.rao_table'
     assert 'no row for frequency 0.5 rad/s, heading 60 deg, dof pitch' in str(err.value)
     assert not (tmp_path / 'o').exists()  # nothing ran, nothing was written
+
+
+def test_sweep_says_its_case_count_and_eta_before_the_first_case(tmp_path):
+    stream = io.StringIO()
+    sw.run_sweep(_spec(), tmp_path / 'out', workers=1, progress=False, progress_stream=stream)
+    first = stream.getvalue().splitlines()[0]
+    assert first.startswith('sweep tiny: 4 cases of 3 s simulated; 4 to run (12 s of simulated time); '
+                            'estimated wall time about ')
+    assert 'from a short calibration run' in first
+    again = io.StringIO()
+    sw.run_sweep(_spec(), tmp_path / 'out', workers=1, progress=False, progress_stream=again)
+    assert again.getvalue().splitlines()[0].endswith('4 already done in ' + str(tmp_path / 'out' / 'cases.jsonl')
+                                                     + '; nothing to run')
+
+
+@pytest.mark.timeout(300)
+def test_ctrl_c_keeps_every_finished_case_and_exits_within_5_s(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import yaml
+
+    raw = json.loads(json.dumps(SPEC))
+    raw.update(duration_s=12.0, seeds=[1, 2, 3])  # 12 cases of a few seconds each
+    spec_file = tmp_path / 'spec.yaml'
+    spec_file.write_text(yaml.safe_dump(raw))
+    out = tmp_path / 'out'
+    proc = subprocess.Popen([sys.executable, '-m', 'multistring_sim.cli.main', 'sweep', str(spec_file), '--out',
+                             str(out), '--workers', '2', '--no-progress'],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=dict(os.environ, PYTHONUNBUFFERED='1'))
+    cases = out / 'cases.jsonl'
+    for _ in range(2400):  # until the first case is kept (at most 120 s)
+        if cases.exists() and cases.read_text().count('\n') >= 1 or proc.poll() is not None:
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(signal.SIGINT)
+    t0 = time.monotonic()
+    _, err = proc.communicate(timeout=30)
+    assert time.monotonic() - t0 < 5.0
+    assert proc.returncode == 130
+    kept = [json.loads(line) for line in cases.read_text().splitlines()]
+    assert 1 <= len(kept) < 12
+    assert f'interrupted: {len(kept)} of 12 cases are done and kept in {cases}' in err
+    assert 'Traceback' not in err
+    # the next run takes them as they are
+    spec = sw.load_sweep_spec(spec_file)
+    assert {r['case_id'] for r in kept} <= {c.case_id for c in spec.cases}

@@ -60,17 +60,20 @@ Spec (YAML; unknown keys are refused, every case is validated before any runs)::
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import csv
 import hashlib
 import io
 import json
 import math
+import multiprocessing
 import os
+import signal
 import sys
+import threading
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -383,6 +386,41 @@ def run_case(case: Case) -> dict[str, Any]:
     return row
 
 
+def calibrate_sim_s_per_wall_s(cases: Sequence[Case], budget_s: float = 1.5) -> float:
+    """Simulated seconds per wall second of one worker on these cases: a short run (about
+    ``budget_s`` of wall time in all) of the first, middle and last case, sampled as the sweep
+    samples.  A rough figure for the ETA: the start of a case is not its average."""
+    from ..config import scenario_from_mapping
+    from ..physics.simulation import Simulation
+
+    picks = list({id(c): c for c in (cases[0], cases[len(cases) // 2], cases[-1])}.values()) if cases else []
+    sim_s = wall_s = 0.0
+    for case in picks:
+        t0 = time.perf_counter()
+        cfg = scenario_from_mapping(case.scenario)
+        sim = Simulation(cfg.scenario, cfg.motion, cfg.settings)
+        n_steps = max(1, int(round(case.duration_s / case.sample_dt_s)))
+        t = 0.0
+        for k in range(1, n_steps + 1):
+            t = case.duration_s * k / n_steps
+            sim.advance_to(t)
+            if time.perf_counter() - t0 > budget_s / len(picks):
+                break
+        sim_s += t
+        wall_s += time.perf_counter() - t0
+    return sim_s / wall_s if wall_s > 0.0 else math.nan
+
+
+def _duration_text(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return 'unknown'
+    if seconds < 90.0:
+        return f'{seconds:.0f} s'
+    if seconds < 5400.0:
+        return f'{seconds / 60.0:.0f} min'
+    return f'{seconds / 3600.0:.1f} h'
+
+
 def run_case_safe(case: Case) -> dict[str, Any]:
     """``run_case``, with any exception turned into a failure record (so one case cannot stop others)."""
     try:
@@ -431,22 +469,35 @@ class Progress:
         self.stream.flush()
 
 
+def _ignore_sigint() -> None:
+    """Pool worker initializer: Ctrl-C (SIGINT to the whole process group) is the parent's to handle."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _local_map(cases: Sequence[Case], workers: int, on_result: Callable[[dict[str, Any]], None]) -> None:
+    """Run ``cases`` on ``workers`` processes, ``on_result`` for each as it finishes.
+
+    On KeyboardInterrupt every result already finished is handed to ``on_result`` first, then the
+    workers are terminated (cases still running are lost and rerun on the next run) and the
+    interrupt goes on: the parent is free in well under a second, whatever the cases cost."""
     if workers <= 1:
         for c in cases:
             on_result(run_case_safe(c))
         return
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        pending: set[Future[dict[str, Any]]] = {pool.submit(run_case_safe, c) for c in cases}
+    with multiprocessing.Pool(min(workers, len(cases)) or 1, initializer=_ignore_sigint) as pool:
+        results = pool.imap_unordered(run_case_safe, cases, chunksize=1)
         try:
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for f in done:
-                    on_result(f.result())
-        except BaseException:
-            for f in pending:
-                f.cancel()
+            for res in results:
+                on_result(res)
+        except KeyboardInterrupt:
+            while True:  # keep what finished while the interrupt arrived
+                try:
+                    res = results.next(timeout=0.0)
+                except (StopIteration, multiprocessing.TimeoutError):
+                    break
+                on_result(res)
             raise
+        # leaving the with block terminates the workers (Pool.__exit__ is terminate())
 
 
 def _dask_map(cases: Sequence[Case], scheduler: Any, on_result: Callable[[dict[str, Any]], None]) -> None:
@@ -459,10 +510,16 @@ def _dask_map(cases: Sequence[Case], scheduler: Any, on_result: Callable[[dict[s
     client = Client(scheduler) if own else scheduler  # type: ignore[no-untyped-call]
     try:
         futures = [client.submit(run_case_safe, c, pure=False) for c in cases]
+        handed: set[int] = set()
         try:
             for f in as_completed(futures):  # type: ignore[no-untyped-call]
+                handed.add(id(f))
                 on_result(f.result())
         except BaseException:
+            for f in futures:  # keep what finished while the interrupt arrived
+                if id(f) not in handed and f.done() and f.status == 'finished':
+                    handed.add(id(f))
+                    on_result(f.result())
             client.cancel(futures)
             raise
     finally:
@@ -506,6 +563,23 @@ def _append_jsonl(path: Path, obj: Mapping[str, Any]) -> None:
         os.fsync(f.fileno())
 
 
+@contextlib.contextmanager
+def _sigint_deferred() -> Iterator[None]:
+    """Inside the block a SIGINT is held back and raised as KeyboardInterrupt when it ends, so that
+    Ctrl-C never cuts a result line or its count (main thread only; elsewhere a no-op)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: pending.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if pending:
+        raise KeyboardInterrupt
+
+
 def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = None, scheduler: Any = None,
               progress: bool = True, progress_stream: Any = None) -> SweepResult:
     """Run every case not already in ``OUT/cases.jsonl``; write the table and the heat map."""
@@ -521,6 +595,10 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
         os.replace(tmp, cases_path)
     todo = [c for c in spec.cases if c.case_id not in done_by_id]
     reused = len(spec.cases) - len(todo)
+    n_workers = workers if workers is not None else (os.cpu_count() or 1)
+    stream = progress_stream or sys.stderr
+    print(sweep_plan(spec, todo, reused, n_workers, scheduler, list(done_by_id.values()), cases_path),
+          file=stream, flush=True)
     failures: list[dict[str, Any]] = []
     bar = Progress(len(spec.cases), reused, progress_stream, progress)
     computed = 0
@@ -528,6 +606,10 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
     t0 = time.perf_counter()
 
     def on_result(res: dict[str, Any]) -> None:
+        with _sigint_deferred():  # a Ctrl-C here waits until the case is written and counted
+            _record(res)
+
+    def _record(res: dict[str, Any]) -> None:
         nonlocal computed, sim_s
         if res['ok']:
             row = res['row']
@@ -544,15 +626,49 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
                   file=progress_stream or sys.stderr)
         bar.update(res['ok'])
 
-    if scheduler is not None:
-        _dask_map(todo, scheduler, on_result)
-    else:
-        _local_map(todo, workers if workers is not None else (os.cpu_count() or 1), on_result)
+    try:
+        if scheduler is not None:
+            _dask_map(todo, scheduler, on_result)
+        else:
+            _local_map(todo, n_workers, on_result)
+    except KeyboardInterrupt:
+        print(f'\ninterrupted: {reused + computed} of {len(spec.cases)} cases are done and kept in {cases_path} '
+              f'({computed} finished in this run); the same command resumes from there', file=stream, flush=True)
+        raise
     rows = [done_by_id[c.case_id] for c in spec.cases if c.case_id in done_by_id]
     write_table(rows, out)
     if rows:
         write_heat_map(spec, rows, out / 'operability.png')
     return SweepResult(rows, failures, computed, reused, out, time.perf_counter() - t0, sim_s)
+
+
+def sweep_plan(spec: SweepSpec, todo: Sequence[Case], reused: int, workers: int, scheduler: Any,
+               done_rows: Sequence[Mapping[str, Any]], cases_path: Path) -> str:
+    """The line printed before a sweep starts: its case count, simulated time and an ETA.
+
+    The rate comes from the finished cases of an earlier run in ``cases.jsonl`` when there are
+    some (their simulated and wall seconds), else from a short calibration run of a few cases."""
+    sim_total_s = sum(c.duration_s for c in todo)
+    head = (f'sweep {spec.name}: {len(spec.cases)} cases of {spec.cases[0].duration_s:g} s simulated'
+            if spec.cases else f'sweep {spec.name}: no cases')
+    if reused:
+        head += f', {reused} already done in {cases_path}'
+    if not todo:
+        return head + '; nothing to run'
+    head += f'; {len(todo)} to run ({_duration_text(sim_total_s)} of simulated time)'
+    done_sim = sum(float(r.get('sim_s', 0.0)) for r in done_rows)
+    done_wall = sum(float(r.get('wall_s', 0.0)) for r in done_rows)
+    if done_sim > 0.0 and done_wall > 0.0:
+        rate, source = done_sim / done_wall, 'from the finished cases'
+    else:
+        rate, source = calibrate_sim_s_per_wall_s(todo), 'from a short calibration run'
+    if scheduler is not None:
+        return head + f'; about {rate:.1f} simulated s per wall s per worker ({source}) on the Dask scheduler'
+    parallel = max(1, min(workers, len(todo), os.cpu_count() or 1))
+    eta = sim_total_s / (rate * parallel) if rate > 0.0 else math.inf
+    return (head + f'; estimated wall time about {_duration_text(eta)} on {parallel} worker'
+            f'{"s" if parallel > 1 else ""} ({rate:.1f} simulated s per wall s per worker, {source}; '
+            'Ctrl-C keeps the finished cases, the same command resumes)')
 
 
 def table_rows(rows: Iterable[Mapping[str, Any]]) -> list[dict[str, Any]]:
