@@ -335,11 +335,6 @@ class _FileSink:
     def tell(self) -> int:
         return self.pos
 
-    @property
-    def open_chunk_since_ns(self) -> int | None:
-        """Log time of the first message of the chunk not yet on disk (None: nothing pending)."""
-        return self._file.chunk_open_since_ns if self._file is not None else None
-
     def flush(self) -> None:
         return None
 
