@@ -1,0 +1,1 @@
+"""The application layer: scenario schema, support-input conditioner, monitor, offline orchestration."""
