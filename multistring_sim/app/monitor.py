@@ -1,0 +1,217 @@
+"""The one monitor: advance the simulation to a time and report the state, the margin, the peaks, the alert.
+
+``Monitor(simulation, support, limits).tick(t_s) -> Report`` is what the simulator node does at each
+publish tick and what the offline bag does at each of its ticks, so both see the same reports for
+the same call times:
+
+* the :class:`~multistring_sim.physics.model.Snapshot` at ``t_s`` with every event since the
+  previous report (exact times);
+* the stability margin under the support state at ``t_s`` (eq. 2.63 for the V, see
+  :func:`~multistring_sim.physics.statics.stability_margin`);
+* the peak tension of each string in the interval since the previous report, and the largest so far;
+* the alert assessment (DESIGN.md "Stability margin and alerts"): ERROR when the margin is
+  negative, the load is in free flight or has left its rest point (more than ``rest_tolerance_m``
+  from it, or faster than ``rest_speed_mps``), or a string carried more than ``swl_n`` at any
+  instant of the interval (so every interval whose peak exceeds the safe working load raises
+  ERROR, not only the first); WARN when ``0 <= margin < margin_warn``.  ``mode`` is ``rest``
+  while the load is within the rest limits, else the core's mode.
+
+The work per tick is bounded: the core is advanced in chunks of at most ``chunk_s`` of simulated
+time and the tick stops after the chunk that exhausts ``budget_s`` of wall time (``Report.t_s``
+then lags the asked time; the next tick carries on).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+
+from ..errors import ConfigError
+from ..physics.kinematics import SupportMotion, SupportState
+from ..physics.model import Event, Mode, Snapshot
+from ..physics.simulation import Simulation
+from ..physics.statics import stability_margin
+
+OK, WARN, ERROR = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class AlertLimits:
+    """The thresholds of the alerts (the node's parameters of the same names)."""
+
+    margin_warn: float = 0.1
+    swl_n: float = 1.0e5
+    rest_tolerance_m: float = 1e-3
+    rest_speed_mps: float = 1e-3
+
+    def __post_init__(self) -> None:
+        for name in ('margin_warn', 'swl_n', 'rest_tolerance_m', 'rest_speed_mps'):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0.0:
+                raise ConfigError(name, v, 'a finite number >= 0')
+
+
+def event_text(e: Event) -> str:
+    """``impact s1 at 0.394292 s``: the ``last_event`` key value."""
+    return f'{e.kind.value}{" " + e.string if e.string else ""} at {e.t_s:.6f} s'
+
+
+def events_json(events: Iterable[Event]) -> str:
+    """The ``events`` key value: the events as a JSON list, floats exact (shortest repr)."""
+    return json.dumps([e.as_dict() for e in events], separators=(',', ':'), allow_nan=True)
+
+
+def level_and_message(errors: Sequence[str], warnings: Sequence[str]) -> tuple[int, str]:
+    """0 OK, 1 WARN, 2 ERROR and the message joining the reasons ('ok' when none)."""
+    level = ERROR if errors else WARN if warnings else OK
+    return level, '; '.join([*errors, *warnings]) or 'ok'
+
+
+@dataclass(frozen=True)
+class Report:
+    """Everything one tick of the simulator reports (the message builder turns it into messages)."""
+
+    t_s: float
+    snapshot: Snapshot
+    support: SupportState
+    margin: float
+    margin_warn: float
+    interval_peak_n: Mapping[str, float]
+    peak_n: Mapping[str, float]
+    mode: str
+    displacement_m: float
+    errors: tuple[str, ...]
+    warnings: tuple[str, ...]
+    last_event: str
+    events_total: int
+    #: The asked time was not reached within the tick's budget (the rest comes next tick).
+    behind_s: float = 0.0
+    extra_values: tuple[tuple[str, str], ...] = field(default=())
+
+    @property
+    def level(self) -> int:
+        return level_and_message(self.errors, self.warnings)[0]
+
+    @property
+    def message(self) -> str:
+        return level_and_message(self.errors, self.warnings)[1]
+
+    def with_alerts(self, errors: Sequence[str] = (), warnings: Sequence[str] = (),
+                    values: Sequence[tuple[str, str]] = ()) -> Report:
+        """The same report with more reasons (the node's input and clock findings) and key values."""
+        return replace(self, errors=self.errors + tuple(errors), warnings=self.warnings + tuple(warnings),
+                       extra_values=self.extra_values + tuple(values))
+
+    def values(self) -> list[tuple[str, str]]:
+        """The ``/diagnostics`` key values of the suspension state, then the extra ones."""
+        snap = self.snapshot
+        taut = [s.name for s in snap.strings if s.taut]
+        out = [('margin', repr(float(self.margin))), ('margin_warn', repr(float(self.margin_warn))),
+               ('mode', self.mode), ('core_mode', snap.mode.value), ('taut_strings', ','.join(taut)),
+               ('displacement_m', repr(float(self.displacement_m)))]
+        out += [(f'tension_n.{s.name}', repr(float(s.tension_n))) for s in snap.strings]
+        out += [(f'interval_peak_tension_n.{n}', repr(float(p))) for n, p in self.interval_peak_n.items()]
+        out += [('peak_tension_n', repr(max(self.peak_n.values()) if self.peak_n else 0.0)),
+                ('last_event', self.last_event), ('events', events_json(snap.events)),
+                ('events_total', str(self.events_total)), ('sim_time_s', repr(float(snap.t_s)))]
+        return out + list(self.extra_values)
+
+
+def assess(snap: Snapshot, margin: float, rest_point_m: Sequence[float], limits: AlertLimits,
+           interval_peak_n: Mapping[str, float]) -> tuple[tuple[str, ...], tuple[str, ...], str, float]:
+    """``(errors, warnings, mode, displacement_m)`` of a state (the alert policy, one place)."""
+    disp = math.sqrt(sum((p - r) ** 2 for p, r in zip(snap.position_m, rest_point_m, strict=True)))
+    left_rest = disp > limits.rest_tolerance_m or snap.speed_mps > limits.rest_speed_mps
+    mode = snap.mode.value if snap.mode == Mode.FREE_FLIGHT or left_rest else Mode.REST.value
+    errors: list[str] = []
+    warns: list[str] = []
+    if margin < 0.0:
+        errors.append(f'margin {margin:.3f} < 0')
+    if snap.mode == Mode.FREE_FLIGHT:
+        errors.append('load in free flight')
+    elif left_rest:
+        errors.append(f'load left its rest point ({disp:.4f} m, {snap.speed_mps:.4f} m/s)')
+    over = [s.name for s in snap.strings
+            if max(s.tension_n, interval_peak_n.get(s.name, 0.0)) > limits.swl_n]
+    if over:
+        peak = max(max(interval_peak_n.get(n, 0.0), snap.tensions_n[n]) for n in over)
+        errors.append(f'tension above swl_n {limits.swl_n:g} N on {", ".join(over)} (peak {peak:.1f} N)')
+    if 0.0 <= margin < limits.margin_warn:
+        warns.append(f'margin {margin:.3f} < margin_warn {limits.margin_warn:g}')
+    return tuple(errors), tuple(warns), mode, disp
+
+
+class Monitor:
+    """Advances one simulation tick by tick and reports (see the module docstring)."""
+
+    def __init__(self, simulation: Simulation, support: SupportMotion, limits: AlertLimits | None = None, *,
+                 chunk_s: float = 0.1, budget_s: float = math.inf) -> None:
+        if not (chunk_s > 0.0 and budget_s > 0.0):
+            raise ConfigError('chunk_s / budget_s', (chunk_s, budget_s), 'both > 0 s')
+        self.limits = limits or AlertLimits()
+        self.support = support
+        self.chunk_s = float(chunk_s)
+        self.budget_s = float(budget_s)
+        self.last_event = 'none'
+        self.sim = simulation
+        self._reset_interval()
+
+    def _reset_interval(self) -> None:
+        self._peak_prev = dict(self.sim.peak_tension_n)
+        self._tension_prev = {s.name: 0.0 for s in self.sim.scenario.geometry.strings}
+        taker = getattr(self.sim, 'take_interval_peaks_n', None)
+        if taker is not None:
+            taker()
+
+    def restart(self, simulation: Simulation) -> None:
+        """Carry on with another simulation (a restart after a failure or a clock re-anchor)."""
+        self.sim = simulation
+        self._reset_interval()
+
+    def _interval_peaks(self, snap: Snapshot) -> dict[str, float]:
+        taker = getattr(self.sim, 'take_interval_peaks_n', None)
+        now = snap.tensions_n
+        if taker is not None:
+            peaks = dict(taker())
+        else:  # cumulative peak where it rose in the interval, else the larger end value (a lower bound)
+            total = self.sim.peak_tension_n
+            peaks = {n: total[n] if total[n] > self._peak_prev.get(n, 0.0) else
+                     max(now[n], self._tension_prev.get(n, 0.0)) for n in total}
+            self._peak_prev = dict(total)
+        self._tension_prev = dict(now)
+        return {n: max(p, now[n]) for n, p in peaks.items()}
+
+    def advance(self, t_s: float) -> tuple[Snapshot, float]:
+        """Advance to ``t_s`` in bounded chunks; the snapshot (with all the events) and how far behind."""
+        sim = self.sim
+        t0 = time.perf_counter()
+        events: list[Event] = []
+        while True:
+            target = min(t_s, sim.t_s + self.chunk_s)
+            snap = sim.advance_to(target)
+            events += snap.events
+            if target >= t_s or time.perf_counter() - t0 >= self.budget_s:
+                break
+        if len(events) != len(snap.events):
+            snap = replace(snap, events=tuple(events))
+        return snap, max(0.0, t_s - snap.t_s)
+
+    def tick(self, t_s: float) -> Report:
+        """Advance to ``t_s`` (within the budget) and report."""
+        snap, behind = self.advance(t_s)
+        return self.report(snap, behind)
+
+    def report(self, snap: Snapshot, behind_s: float = 0.0) -> Report:
+        sim = self.sim
+        support = self.support.state(snap.t_s)
+        scen = sim.scenario
+        margin = stability_margin(scen.geometry, scen.mass_kg, support)
+        for e in snap.events:
+            self.last_event = event_text(e)
+        interval = self._interval_peaks(snap)
+        errors, warns, mode, disp = assess(snap, margin, scen.geometry.rest_point_m, self.limits, interval)
+        return Report(snap.t_s, snap, support, float(margin), self.limits.margin_warn, interval,
+                      sim.peak_tension_n, mode, disp, errors, warns, self.last_event, sim.events_total, behind_s)
