@@ -25,3 +25,16 @@ class BagError(MultistringError):
 
 class DesignInfeasibleError(MultistringError, ValueError):
     """A design problem with no feasible answer: names the constraint and by how much."""
+
+
+class SimulationError(MultistringError, ArithmeticError):
+    """The physics cannot go on from a state (non-finite input or state, no consistent taut set,
+    an event that cannot be resolved): names the time and the state.  The simulation is left at
+    its last good state; ``Simulation.restart_from`` / ``reset_to_rest`` carry on from there."""
+
+    def __init__(self, what: str, t_s: float, state: object = None) -> None:
+        self.what = what
+        self.t_s = t_s
+        self.state = state
+        where = f' (state {state!r})' if state is not None else ''
+        super().__init__(f'simulation failed at t = {t_s!r} s: {what}{where}')

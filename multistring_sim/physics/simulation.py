@@ -50,7 +50,7 @@ import numpy as np
 from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
-from ..errors import ConfigError
+from ..errors import ConfigError, SimulationError
 from .kinematics import SupportMotion, SupportState
 from .model import (
     ElasticStrings,
@@ -108,9 +108,15 @@ class IntegratorSettings:
     chatter_speed_mps: float = 1e-5
     #: At most this many events at one instant before the model is declared inconsistent.
     max_events_per_instant: int = 64
+    #: Work bound of one ``advance_to`` call: at most ``max_steps_base + max_steps_per_s * (t1 - t0)``
+    #: integrator steps (an input no real suspension sees, e.g. 1e30 m/s^2, would otherwise take
+    #: steps of 1e-16 s for ever); beyond it the call raises ``SimulationError``.
+    max_steps_base: int = 10_000
+    max_steps_per_s: float = 1e6
 
     def __post_init__(self) -> None:
-        for key in ('rtol', 'atol', 'reproject_interval_s', 'zeno_speed_mps', 'rest_scan_s'):
+        for key in ('rtol', 'atol', 'reproject_interval_s', 'zeno_speed_mps', 'rest_scan_s', 'max_steps_base',
+                    'max_steps_per_s'):
             value = getattr(self, key)
             if not (math.isfinite(value) and value > 0.0):
                 raise ConfigError(f'integrator.{key}', value, 'a finite number > 0')
@@ -202,6 +208,7 @@ class Simulation:
         self._peak = [0.0] * self._n
         self._h: float | None = None
         self._stepper: CompiledDop853 | None = None  # made on first use, reused
+        self._evals_left = 0  # work bound of the advance_to in progress (rhs evaluations)
         self._rate_key: tuple[float, ...] = ()
         self._rate_accel: list[float] = []
         self._last_event_t_s: float | None = None
@@ -262,18 +269,112 @@ class Simulation:
         return self._events_total
 
     def advance_to(self, t_s: float) -> Snapshot:
-        """Integrate to ``t_s`` (>= the current time) and return the state there."""
+        """Integrate to ``t_s`` (>= the current time) and return the state there.
+
+        Raises ``SimulationError`` (never loops, never returns a non-finite state) when the
+        support's kinematics or the state become non-finite, the work bound of the call
+        (``IntegratorSettings.max_steps_base/per_s``) is exceeded, or an event cannot be
+        resolved; the simulation is then left exactly as it was before the call, and
+        :meth:`restart_from` or :meth:`reset_to_rest` carry on from a state of the caller's choice.
+        """
         if not math.isfinite(t_s):
             raise ConfigError('t_s', t_s, 'a finite time')
         if t_s < self._t - 1e-12:
             raise ConfigError('t_s', t_s, f'a time >= the simulation time {self._t}')
-        while self._t < t_s:
-            bps = [b for b in self.motion.breakpoints_s(self._t, t_s) if b > self._t]
-            t_stop = bps[0] if bps else t_s
-            self._advance_smooth(t_stop)
-            if bps and self._t >= t_stop:
-                self._on_breakpoint()
+        saved = self._save()
+        st = self.settings
+        # DOP853 takes 12 evaluations a step (more on rejected steps): count evaluations.
+        self._evals_left = int(16 * (st.max_steps_base + st.max_steps_per_s * max(0.0, t_s - self._t)))
+        try:
+            with np.errstate(over='ignore', invalid='ignore', divide='ignore'):  # non-finite: checked
+                self._check_support(self._t)
+                while self._t < t_s:
+                    bps = [b for b in self.motion.breakpoints_s(self._t, t_s) if b > self._t]
+                    t_stop = bps[0] if bps else t_s
+                    self._advance_smooth(t_stop)
+                    if bps and self._t >= t_stop:
+                        self._check_support(self._t)
+                        self._on_breakpoint()
+                self._check_state()
+        except SimulationError:
+            self._restore(saved)
+            raise
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+            # numpy/scipy refusing non-finite or degenerate numbers deep inside a step
+            t_fail = self._t
+            self._restore(saved)
+            raise SimulationError(f'{type(exc).__name__}: {exc}', t_fail, self._state_repr()) from exc
         return self.snapshot()
+
+    def restart_from(self, state: Snapshot | Sequence[float], t_s: float | None = None) -> None:
+        """Carry on from ``state`` at ``t_s`` (default: the snapshot's time, else the current time).
+
+        ``state`` is a :class:`Snapshot` (e.g. the last good one) or ``[x, y, z, vx, vy, vz]``
+        (support frame, m and m/s).  The taut set is derived afresh there (as at the start); the
+        pending events, the event count and the peak tensions are kept.  A position no rigid
+        string can reach raises ``ConfigError``.
+        """
+        if isinstance(state, Snapshot):
+            x, v = list(state.position_m), list(state.velocity_mps)
+            t = state.t_s if t_s is None else t_s
+        else:
+            vals = [float(c) for c in state]
+            if len(vals) != 6:
+                raise ConfigError('state', list(state), '[x, y, z, vx, vy, vz]')
+            x, v = vals[:3], vals[3:]
+            t = self._t if t_s is None else t_s
+        if not (math.isfinite(t) and all(math.isfinite(c) for c in (*x, *v))):
+            raise ConfigError('state', (t, *x, *v), 'a finite time, position and velocity')
+        self._check_reach(x)
+        self._reset_mode(float(t), [float(c) for c in x], [float(c) for c in v])
+
+    def reset_to_rest(self, t_s: float) -> None:
+        """Carry on from the load at rest at its rest point (elastic: static equilibrium) at ``t_s``."""
+        if not math.isfinite(t_s):
+            raise ConfigError('t_s', t_s, 'a finite time')
+        x = list(self.scenario.geometry.rest_point_m)
+        self._reset_mode(float(t_s), x, [0.0, 0.0, 0.0])
+        if self._elastic:
+            self._x = self._elastic_equilibrium(self._x)
+            self._reset_mode(self._t, self._x, [0.0, 0.0, 0.0])
+
+    def _reset_mode(self, t_s: float, x: Vec, v: Vec) -> None:
+        self._t, self._x, self._v = t_s, x, v
+        self._active, self._fixed, self._at_rest = (), False, False
+        self._last_impact = None
+        self._h = None
+        self._last_event_t_s = self._last_impact_string = self._last_event_gap_s = None
+        self._start()
+
+    _MUTABLE = ('_t', '_x', '_v', '_active', '_fixed', '_at_rest', '_pending', '_events_total', '_last_impact',
+                '_peak', '_h', '_last_event_t_s', '_last_impact_string', '_last_event_gap_s')
+
+    def _save(self) -> dict[str, Any]:
+        return {k: (list(val) if isinstance(val, list) else val)
+                for k in self._MUTABLE for val in (getattr(self, k),)}
+
+    def _restore(self, saved: dict[str, Any]) -> None:
+        for k, val in saved.items():
+            setattr(self, k, list(val) if isinstance(val, list) else val)
+
+    def _state_repr(self) -> tuple[float, ...]:
+        return (*self._x, *self._v)
+
+    def _check_support(self, t: float) -> None:
+        st = self.motion.state(t)
+        vals = (*st.linear_accel_mps2, *st.angular_velocity_rps, *st.angular_accel_rps2, *st.gravity_mps2)
+        if not all(math.isfinite(c) for c in vals):
+            raise SimulationError(f'non-finite support kinematics {st}', t, self._state_repr())
+
+    def _check_state(self) -> None:
+        if not all(math.isfinite(c) for c in (self._t, *self._x, *self._v)):
+            raise SimulationError('non-finite state', self._t, self._state_repr())
+
+    def _over_budget(self, t: float, y: Sequence[float]) -> SimulationError:
+        st = self.settings
+        return SimulationError(f'more than {st.max_steps_base} + {st.max_steps_per_s:g} per s of simulated time '
+                               'integrator steps in one advance (integrator.max_steps_base/per_s)',
+                               t, tuple(float(c) for c in y))
 
     def snapshot(self) -> Snapshot:
         """The current state, taking the events accumulated since the last snapshot."""
@@ -464,6 +565,9 @@ class Simulation:
         return out, tms
 
     def _rhs(self, t: float, y: np.ndarray) -> list[float]:
+        self._evals_left -= 1
+        if self._evals_left < 0:
+            raise self._over_budget(t, y)
         s = y.tolist()
         v = s[3:]
         a = self._accel_tensions(t, s[:3], v)[0]
@@ -561,13 +665,13 @@ class Simulation:
             while isinstance(event, float):  # a step too long to see a guard's excursion: shorten it
                 retries += 1
                 if retries > 40:
-                    raise ArithmeticError(f'cannot resolve a guard near t = {self._t}')
+                    raise SimulationError('cannot resolve a guard', self._t, self._state_repr())
                 event = self._integrate_segment(t_end, max_step=event)
             if event is None:
                 continue
             guard_count += 1
             if guard_count > 100000:
-                raise ArithmeticError('event loop did not terminate')
+                raise SimulationError('more than 100000 events in one smooth stretch', self._t, self._state_repr())
 
     def _closed_form_flow(self) -> PlanarPendulumFlow | None:
         """The exact pendulum flow when it applies: rigid, one taut string, support at rest, planar swing."""
@@ -649,6 +753,9 @@ class Simulation:
             if t <= last['t']:
                 return 0
             ys = y.tolist()
+            if not all(map(math.isfinite, ys)):
+                last['fail'] = True
+                return -1
             x, v = ys[:3], ys[3:]
             g_new = [g(t, x, v) for _, _, g in guards]
             for k, (_i, direction, _g) in enumerate(guards):
@@ -681,6 +788,8 @@ class Simulation:
             self._h = float(last['h'])
         yl: list[float] = last['y']
         self._t, self._x, self._v = float(last['t']), yl[:3], yl[3:]
+        if last.get('fail'):
+            raise SimulationError('non-finite state in a step', self._t, self._state_repr())
         if not last['stop'] and not ok:
             # The compiled stepper gave up (a step too small near a kink): finish on the dense path.
             return self._integrate_segment_dense(t_seg_end)
@@ -727,11 +836,13 @@ class Simulation:
         # off it, beyond its round-off floor, before a crossing counts.
         armed = [abs(val) > e for val, e in zip(g_old, eps, strict=True)]
         while solver.status == 'running':
-            solver.step()
+            message = solver.step()
             if solver.status == 'failed':
-                raise ArithmeticError(f'integrator failed at t = {solver.t}: {solver.status}')
+                raise SimulationError(f'integrator failed: {message}', float(solver.t), self._state_repr())
             t_new = solver.t
             ys = solver.y.tolist()
+            if not all(map(math.isfinite, ys)):
+                raise SimulationError('non-finite state in a step', float(t_new), self._state_repr())
             x_new, v_new = ys[:3], ys[3:]
             g_new = [g(t_new, x_new, v_new) for _, _, g in guards]
             hit: tuple[float, int] | None = None
@@ -1007,7 +1118,8 @@ class Simulation:
             for i in active:
                 self._peak[i] = max(self._peak[i], T[i])
             return
-        raise ArithmeticError(f'more than {self.settings.max_events_per_instant} events at t = {self._t}')
+        raise SimulationError(f'more than {self.settings.max_events_per_instant} events at one instant',
+                              self._t, self._state_repr())
 
     def _impact(self, cand: list[int], outward: dict[int, float], new_string: int | None) -> int:
         """Impulse complementarity over the taut strings; Zeno chains summed to their limit."""

@@ -7,10 +7,16 @@ callbacks reach (2,000 input gaps, 2,000 live solvers).  Here the wrapper only e
 module-level trampolines, whose leaked references cost nothing, and they dispatch to the
 callbacks of the run in progress (kept per thread).  One :class:`CompiledDop853` per
 simulation is reused for every segment.
+
+An exception raised by a callback cannot cross the compiled code (scipy 1.17 goes on
+stepping): the trampolines keep the first one, make the run stop (``solout`` returns -1, the
+right-hand side returns NaN, on which DOP853 gives up within a few hundred evaluations), and
+``run`` raises it afterwards.
 """
 
 from __future__ import annotations
 
+import math
 import threading
 import warnings
 from collections.abc import Callable, Sequence
@@ -26,14 +32,27 @@ Solout = Callable[[float, np.ndarray], int]
 _current = threading.local()
 
 
+_NAN6 = [math.nan] * 6
+
+
 def _rhs_trampoline(t: float, y: np.ndarray) -> Sequence[float]:
-    rhs: Rhs = _current.rhs
-    return rhs(t, y)
+    if _current.error is None:
+        rhs: Rhs = _current.rhs
+        try:
+            return rhs(t, y)
+        except Exception as exc:  # re-raised by run()
+            _current.error = exc
+    return _NAN6[:len(y)] if len(y) <= 6 else [math.nan] * len(y)
 
 
 def _solout_trampoline(t: float, y: np.ndarray) -> int:
-    solout: Solout = _current.solout
-    return solout(t, y)
+    if _current.error is None:
+        solout: Solout = _current.solout
+        try:
+            return solout(t, y)
+        except Exception as exc:  # re-raised by run()
+            _current.error = exc
+    return -1
 
 
 class CompiledDop853:
@@ -51,16 +70,19 @@ class CompiledDop853:
     def run(self, rhs: Rhs, solout: Solout, y0: Sequence[float], t0_s: float, t1_s: float,
             first_step_s: float, max_step_s: float) -> bool:
         """Integrate; ``solout`` sees every accepted step.  Returns whether scipy reported success
-        (an interruption by ``solout`` counts as success)."""
+        (an interruption by ``solout`` counts as success); raises what a callback raised."""
         integ = self._integrator
         integ.first_step = float(first_step_s)
         integ.max_step = float(max_step_s)
         self._ode.set_initial_value(np.asarray(y0, dtype=float), t0_s)
-        _current.rhs, _current.solout = rhs, solout
+        _current.rhs, _current.solout, _current.error = rhs, solout, None
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter('ignore', UserWarning)  # a failed step: the caller decides
                 self._ode.integrate(t1_s)
+            error = _current.error
         finally:
-            _current.rhs = _current.solout = None
+            _current.rhs = _current.solout = _current.error = None
+        if error is not None:
+            raise error
         return bool(self._ode.successful())
