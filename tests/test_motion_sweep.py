@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from multistring_sim.analysis import sweep as sw
+from multistring_sim.app import sweep as sw
 from multistring_sim.cli import sweep_cmd
 from multistring_sim.errors import ConfigError
 

@@ -1,4 +1,4 @@
-"""``multistring-sim sweep SPEC.yaml --out DIR``: an operability sweep (see analysis.sweep)."""
+"""``multistring-sim sweep SPEC.yaml --out DIR``: an operability sweep (see app.sweep)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from ..analysis import sweep as sw
+from ..app import sweep as sw
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

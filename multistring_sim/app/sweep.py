@@ -30,8 +30,9 @@ run).  At the end the table is written in case order -- ``results.parquet`` (pya
 deterministic columns (no wall times), so the same spec gives the same table, bit for bit,
 whatever the executor; wall times are in ``cases.jsonl``.
 
-Layering note: the sweep builds scenarios with :mod:`multistring_sim.config` and seas with
-:mod:`multistring_sim.motion`; neither imports a transport.
+Layering: offline orchestration of the application layer (docs/DESIGN.md): it builds each case's
+scenario with the application's scenario reader and its sea with :mod:`multistring_sim.motion`,
+runs the physics core and imports no transport.
 
 Spec (YAML; unknown keys are refused, every case is validated before any runs)::
 
