@@ -9,12 +9,12 @@ import math
 import pytest
 from mcap.writer import Writer
 
+from multistring_sim.app.support_playback import support_from_bag
 from multistring_sim.cli.analyze_cmd import analyze_bag
 from multistring_sim.cli.main import main
 from multistring_sim.errors import BagError
 from multistring_sim.logs.bag_writer import BagWriter
 from multistring_sim.logs.sim_bag import build
-from multistring_sim.logs.support_playback import support_from_bag
 
 G = 9.81
 RAMP = 'config/thesis_four_string_ramp.yaml'

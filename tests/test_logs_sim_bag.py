@@ -12,21 +12,18 @@ import yaml
 from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 
-from multistring_sim.config import load_scenario
+from multistring_sim.app.conditioner import gravity_from_quaternion, quaternion_from_gravity
+from multistring_sim.app.monitor import events_json
+from multistring_sim.config import load_scenario, scenario_from_mapping
 from multistring_sim.errors import BagError
 from multistring_sim.logs.bag_reader import BagReader, read_bag
 from multistring_sim.logs.schemas import JAZZY
-from multistring_sim.logs.sim_bag import (
-    SCENARIO_KEY,
-    BagOptions,
-    build,
-    quaternion_from_gravity,
-    write_simulation_bag,
-)
+from multistring_sim.logs.sim_bag import SCENARIO_KEY, build
 from multistring_sim.physics.simulation import Simulation
 from multistring_sim.physics.statics import stability_margin
+from multistring_sim.ros.messages import TF_TOPICS
+from multistring_sim.ros.offline_bag import BagOptions, write_simulation_bag
 from multistring_sim.ros.recorder_node import CONTRACT_TOPICS, WRENCH_TYPE
-from multistring_sim.ros.simulator_node import gravity_from_quaternion
 from tests.logs_helpers import plain
 
 with warnings.catch_warnings():
@@ -57,12 +54,15 @@ def test_offline_bag_has_the_recorder_contract_topics_types_and_frames(ramp_bag)
     cfg, path = ramp_bag
     expected = {('/diagnostics' if t.startswith('/') else f'/lars/{t}'): ty for t, ty in CONTRACT_TOPICS}
     expected.update({f'/lars/strings/{n}/wrench': WRENCH_TYPE for n in cfg.scenario.geometry.names})
+    expected.update(dict(TF_TOPICS))
     topics = BagReader(path).topics()
     assert {t: c.type_name for t, c in topics.items()} == expected
     for rec in read_bag(path):
         header = getattr(rec.message, 'header', None)
         if rec.topic == '/diagnostics':
             assert header.frame_id == ''
+        elif rec.topic in ('/tf', '/tf_static'):
+            assert {t.header.frame_id for t in rec.message.transforms} == {'support'}
         elif rec.topic.endswith('/markers'):
             assert {m.header.frame_id for m in rec.message.markers} == {'support'}
         elif header is not None:
@@ -77,7 +77,9 @@ def test_offline_bag_reads_the_same_with_rosbags_and_mcap_ros2(free_bag):
     with (path / 'free_0.mcap').open('rb') as f:
         decoded = [(ch.topic, m.log_time, plain(d)) for _s, ch, m, d in
                    make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(log_time_order=False)]
-    assert len(mine) == sum(counts.values()) == 151 * 9 + 30
+    # 151 ticks of accel, imu, pose, twist, state, 2 wrenches, margin, /tf, /diagnostics; markers on the
+    # 10 Hz grid (t = 0, 0.1, ... 3.0); /tf_static once
+    assert len(mine) == sum(counts.values()) == 151 * 10 + 31 + 1
     assert sorted(theirs, key=repr) == sorted(mine, key=repr)
     assert decoded == mine
 
@@ -159,7 +161,6 @@ def test_existing_output_is_refused_naming_it(tmp_path):
 def test_events_key_is_json_with_round_trip_floats():
     cfg = load_scenario(FREE)
     e = Simulation(cfg.scenario, cfg.motion, cfg.settings).advance_to(0.5).events[0]
-    from multistring_sim.logs.sim_messages import events_json
     assert json.loads(events_json([e]))[0]['t_s'] == e.t_s
 
 
@@ -171,7 +172,35 @@ def test_offline_bag_analysis_and_replay_import_no_middleware(tmp_path):
             f'assert main(["simulate", "{RAMP}", "--duration", "0.2", "--out", "{tmp_path / "b"}"]) == 0\n'
             f'assert main(["analyze", "{tmp_path / "b"}", "--out", "{tmp_path / "r"}"]) == 0\n'
             f'assert main(["replay", "{tmp_path / "b"}", "--config", "{RAMP}", "--out", "{tmp_path / "c"}"]) == 0\n'
-            'import multistring_sim.logs.sim_messages, multistring_sim.logs.support_playback\n'
+            'import multistring_sim.app.support_playback, multistring_sim.ros.offline_bag\n'
             'bad = [m for m in sys.modules if m.split(".")[0] in ("rclpy", "cyclonedds")]\n'
             'assert not bad, bad')
     subprocess.run([sys.executable, '-c', code], check=True, capture_output=True)
+
+
+@pytest.mark.parametrize('f', [0.5, 0.9])
+def test_bag_margin_is_one_minus_f_under_a_constant_acceleration_f_g_tan_alpha(tmp_path, f):
+    """Eq. 2.63, independent of the writer's own margin call: X'' = f g tan(alpha) leaves the V 1 - f."""
+    a = f * 9.81 * math.tan(math.radians(30.0))
+    cfg = scenario_from_mapping({'geometry': {'preset': 'two_string', 'alpha_deg': 30.0, 'drop_m': 1.0},
+                                 'mass_kg': 2.0, 'support': {'profile': 'constant', 'accel_mps2': [a, 0.0, 0.0]}})
+    write_simulation_bag(cfg, 0.2, tmp_path / 'b', publish_rate_hz=50.0)
+    margins = [r.message.data for r in read_bag(tmp_path / 'b', ['/stability/margin'])]
+    assert len(margins) == 11 and margins == pytest.approx([1.0 - f] * 11, abs=1e-12)
+
+
+def test_tf_carries_the_load_pose_and_tf_static_the_anchors(ramp_bag):
+    cfg, path = ramp_bag
+    recs = read_bag(path, ['/tf', '/tf_static', '/lars/mass/pose'])
+    static = [r.message for r in recs if r.topic == '/tf_static']
+    assert len(static) == 1
+    anchors = {t.child_frame_id: (t.transform.translation.x, t.transform.translation.y, t.transform.translation.z)
+               for t in static[0].transforms}
+    assert anchors == {f'support_anchor_{s.name}': tuple(s.anchor_m) for s in cfg.scenario.geometry.strings}
+    tfs = [r.message.transforms[0] for r in recs if r.topic == '/tf']
+    poses = [r.message for r in recs if r.topic == '/lars/mass/pose']
+    assert len(tfs) == len(poses) == 101
+    for t, p in zip(tfs, poses, strict=True):
+        assert t.child_frame_id == 'load' and t.header.stamp == p.header.stamp
+        tr = t.transform.translation
+        assert (tr.x, tr.y, tr.z) == (p.pose.position.x, p.pose.position.y, p.pose.position.z)

@@ -1,0 +1,268 @@
+"""The one message builder: a monitor :class:`~multistring_sim.app.monitor.Report` -> the simulator's messages.
+
+The live node (any transport) and the offline bag (:mod:`multistring_sim.ros.offline_bag`) build
+every message here, through the message-class factory they are given: ``factory(type_name)``
+returns a class (or callable) built with rclpy's keyword fields -- a transport's ``msg_type``, or
+:func:`multistring_sim.logs.sim_bag.rosbags_factory` for rosbags' classes.  No middleware import.
+
+The topic contract (names relative to the node's namespace; DESIGN.md):
+
+=============================  ==========================================  ===============================
+topic                          type                                        when
+=============================  ==========================================  ===============================
+``mass/pose``                  geometry_msgs/msg/PoseStamped               every tick (first)
+``mass/twist``                 geometry_msgs/msg/TwistStamped              every tick
+``strings/state``              sensor_msgs/msg/JointState                  every tick (position = anchor-to-
+                                                                           load distance, velocity, effort
+                                                                           = tension)
+``strings/<name>/wrench``      geometry_msgs/msg/WrenchStamped             every tick (force on the anchor)
+``stability/margin``           std_msgs/msg/Float64                        every tick
+``/tf``                        tf2_msgs/msg/TFMessage                      every tick: ``frame_id`` ->
+                                                                           ``load_frame_id`` (the load)
+``/tf_static``                 tf2_msgs/msg/TFMessage                      once, latched: ``frame_id`` ->
+                                                                           ``<frame_id>_anchor_<name>``
+``markers``                    visualization_msgs/msg/MarkerArray          ``markers_rate_hz``
+``/diagnostics``               diagnostic_msgs/msg/DiagnosticArray         ``diagnostics_rate_hz`` (1 Hz),
+                                                                           and at once when the level
+                                                                           changes
+=============================  ==========================================  ===============================
+
+Rates other than "every tick" are on the time grid (:class:`RateGate`): a message goes out at the
+first tick of each period ``k / rate``, so the node and the offline bag, ticking at the same
+times, publish at the same stamps.  ``/diagnostics`` key ``events`` carries every event since the
+previous ``/diagnostics`` message (:class:`DiagnosticsGate` collects those of the ticks between).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+from ..app.monitor import Report
+from ..physics.kinematics import SupportState
+from ..physics.model import Event
+
+Vec3 = tuple[float, float, float]
+MessageFactory = Callable[[str], Any]
+
+#: Name of the one DiagnosticStatus the simulator publishes (``<node>: suspension``).
+STATUS_NAME = 'suspension'
+#: The simulator's topics relative to its namespace (wrench topics are per string), with types.
+OUTPUT_TOPICS: tuple[tuple[str, str], ...] = (
+    ('mass/pose', 'geometry_msgs/msg/PoseStamped'),
+    ('mass/twist', 'geometry_msgs/msg/TwistStamped'),
+    ('strings/state', 'sensor_msgs/msg/JointState'),
+    ('stability/margin', 'std_msgs/msg/Float64'),
+    ('markers', 'visualization_msgs/msg/MarkerArray'),
+    ('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray'),
+)
+INPUT_TOPICS: tuple[tuple[str, str], ...] = (
+    ('support/accel', 'geometry_msgs/msg/AccelStamped'),
+    ('support/imu', 'sensor_msgs/msg/Imu'),
+)
+WRENCH_TYPE = 'geometry_msgs/msg/WrenchStamped'
+TF_TYPE = 'tf2_msgs/msg/TFMessage'
+TF_TOPICS: tuple[tuple[str, str], ...] = (('/tf', TF_TYPE), ('/tf_static', TF_TYPE))
+
+_TYPES = {
+    'Time': 'builtin_interfaces/msg/Time', 'Header': 'std_msgs/msg/Header',
+    'PoseStamped': 'geometry_msgs/msg/PoseStamped', 'Pose': 'geometry_msgs/msg/Pose',
+    'TwistStamped': 'geometry_msgs/msg/TwistStamped', 'Twist': 'geometry_msgs/msg/Twist',
+    'JointState': 'sensor_msgs/msg/JointState', 'WrenchStamped': WRENCH_TYPE, 'Wrench': 'geometry_msgs/msg/Wrench',
+    'Float64': 'std_msgs/msg/Float64', 'DiagnosticArray': 'diagnostic_msgs/msg/DiagnosticArray',
+    'DiagnosticStatus': 'diagnostic_msgs/msg/DiagnosticStatus', 'KeyValue': 'diagnostic_msgs/msg/KeyValue',
+    'MarkerArray': 'visualization_msgs/msg/MarkerArray', 'Marker': 'visualization_msgs/msg/Marker',
+    'Point': 'geometry_msgs/msg/Point', 'Vector3': 'geometry_msgs/msg/Vector3',
+    'Quaternion': 'geometry_msgs/msg/Quaternion', 'ColorRGBA': 'std_msgs/msg/ColorRGBA',
+    'TFMessage': TF_TYPE, 'TransformStamped': 'geometry_msgs/msg/TransformStamped',
+    'Transform': 'geometry_msgs/msg/Transform', 'AccelStamped': 'geometry_msgs/msg/AccelStamped',
+    'Accel': 'geometry_msgs/msg/Accel', 'Imu': 'sensor_msgs/msg/Imu',
+}
+
+
+def wrench_force_n(position_m: Sequence[float], anchor_m: Sequence[float], tension_n: float) -> Vec3:
+    """Force of a string of tension ``tension_n`` on its anchor: it pulls the anchor towards the load."""
+    d = (position_m[0] - anchor_m[0], position_m[1] - anchor_m[1], position_m[2] - anchor_m[2])
+    r = math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
+    k = tension_n / r if r > 0 else 0.0
+    return (k * d[0], k * d[1], k * d[2])
+
+
+def anchor_frame_id(frame_id: str, string_name: str) -> str:
+    """The TF frame of a string's anchor (on ``/tf_static``)."""
+    return f'{frame_id}_anchor_{string_name}'
+
+
+class RateGate:
+    """True at the first tick of each period of a time grid (``t_ns // period_ns`` changed)."""
+
+    def __init__(self, rate_hz: float) -> None:
+        self.period_ns = max(1, round(1e9 / rate_hz))
+        self._slot: int | None = None
+
+    def due(self, t_ns: int) -> bool:
+        slot = int(t_ns) // self.period_ns
+        if slot == self._slot:
+            return False
+        self._slot = slot
+        return True
+
+
+class DiagnosticsGate:
+    """When ``/diagnostics`` goes out: on the ``rate_hz`` grid and at once when the level changes.
+
+    ``offer(t_ns, report)`` returns the report to publish (its snapshot carrying every event since
+    the previous published one) or None; the events of the reports held back are kept.
+    """
+
+    def __init__(self, rate_hz: float) -> None:
+        self._grid = RateGate(rate_hz)
+        self._level: int | None = None
+        self._events: list[Event] = []
+
+    def due(self, t_ns: int, level: int) -> bool:
+        """Whether a status of ``level`` at ``t_ns`` goes out (the grid's next period, or a new level)."""
+        grid = self._grid.due(t_ns)
+        if not grid and level == self._level:
+            return False
+        self._level = level
+        return True
+
+    def offer(self, t_ns: int, report: Report) -> Report | None:
+        """The report to publish now, carrying every event since the last one published, or None."""
+        self._events += report.snapshot.events
+        if not self.due(t_ns, report.level):
+            return None
+        if self._events != list(report.snapshot.events):
+            report = replace(report, snapshot=replace(report.snapshot, events=tuple(self._events)))
+        self._events = []
+        return report
+
+
+@dataclass(frozen=True)
+class Identity:
+    """Who publishes: the frames, the DiagnosticStatus name and hardware id, the strings."""
+
+    frame_id: str
+    load_frame_id: str
+    status_name: str
+    hardware_id: str
+    names: tuple[str, ...]
+    anchors_m: tuple[Vec3, ...]
+
+
+class MessageBuilder:
+    """Builds the simulator's messages with the classes of ``factory``."""
+
+    def __init__(self, factory: MessageFactory, identity: Identity) -> None:
+        self.T = {k: factory(v) for k, v in _TYPES.items()}
+        self.id = identity
+
+    # -- small parts ------------------------------------------------------------------------------
+    def time(self, t_ns: int) -> Any:
+        sec, nsec = divmod(int(t_ns), 1_000_000_000)
+        return self.T['Time'](sec=sec, nanosec=nsec)
+
+    def header(self, t_ns: int, frame_id: str | None = None) -> Any:
+        return self.T['Header'](stamp=self.time(t_ns), frame_id=self.id.frame_id if frame_id is None else frame_id)
+
+    def v3(self, v: Sequence[float]) -> Any:
+        return self.T['Vector3'](x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+    def point(self, v: Sequence[float]) -> Any:
+        return self.T['Point'](x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+    def identity_q(self) -> Any:
+        return self.T['Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)
+
+    # -- every tick -------------------------------------------------------------------------------
+    def pose(self, t_ns: int, r: Report) -> Any:
+        T = self.T
+        pose = T['Pose'](position=self.point(r.snapshot.position_m), orientation=self.identity_q())
+        return T['PoseStamped'](header=self.header(t_ns), pose=pose)
+
+    def twist(self, t_ns: int, r: Report) -> Any:
+        T = self.T
+        return T['TwistStamped'](header=self.header(t_ns),
+                                 twist=T['Twist'](linear=self.v3(r.snapshot.velocity_mps), angular=self.v3((0, 0, 0))))
+
+    def joint_state(self, t_ns: int, r: Report) -> Any:
+        s = r.snapshot.strings
+        return self.T['JointState'](header=self.header(t_ns), name=[x.name for x in s],
+                                    position=[float(x.length_m) for x in s], velocity=[float(x.rate_mps) for x in s],
+                                    effort=[float(x.tension_n) for x in s])
+
+    def wrenches(self, t_ns: int, r: Report) -> list[Any]:
+        T = self.T
+        x = r.snapshot.position_m
+        return [T['WrenchStamped'](header=self.header(t_ns), wrench=T['Wrench'](
+            force=self.v3(wrench_force_n(x, a, s.tension_n)), torque=self.v3((0, 0, 0))))
+            for s, a in zip(r.snapshot.strings, self.id.anchors_m, strict=True)]
+
+    def margin(self, r: Report) -> Any:
+        return self.T['Float64'](data=float(r.margin))
+
+    def tf(self, t_ns: int, r: Report) -> Any:
+        """The load's pose as the transform ``frame_id`` -> ``load_frame_id``."""
+        T = self.T
+        tr = T['TransformStamped'](header=self.header(t_ns), child_frame_id=self.id.load_frame_id,
+                                   transform=T['Transform'](translation=self.v3(r.snapshot.position_m),
+                                                            rotation=self.identity_q()))
+        return T['TFMessage'](transforms=[tr])
+
+    def tf_static(self, t_ns: int) -> Any:
+        """The string anchors as fixed transforms ``frame_id`` -> ``<frame_id>_anchor_<name>``."""
+        T = self.T
+        trs = [T['TransformStamped'](header=self.header(t_ns), child_frame_id=anchor_frame_id(self.id.frame_id, n),
+                                     transform=T['Transform'](translation=self.v3(a), rotation=self.identity_q()))
+               for n, a in zip(self.id.names, self.id.anchors_m, strict=True)]
+        return T['TFMessage'](transforms=trs)
+
+    # -- slower -----------------------------------------------------------------------------------
+    def markers(self, t_ns: int, r: Report, swl_n: float) -> Any:
+        """RViz / Foxglove: the strings as lines (green to red with tension / swl_n, grey when slack), the load."""
+        T = self.T
+        M = T['Marker']
+        x = r.snapshot.position_m
+        pts, cols = [], []
+        for s, a in zip(r.snapshot.strings, self.id.anchors_m, strict=True):
+            frac = min(1.0, max(0.0, s.tension_n / swl_n))
+            col = T['ColorRGBA'](r=frac, g=1.0 - frac, b=0.0, a=1.0) if s.taut else \
+                T['ColorRGBA'](r=0.5, g=0.5, b=0.5, a=0.6)
+            pts += [self.point(a), self.point(x)]
+            cols += [col, col]
+        lines = M(header=self.header(t_ns), ns='strings', id=0, type=M.LINE_LIST, action=M.ADD,
+                  pose=T['Pose'](position=self.point((0, 0, 0)), orientation=self.identity_q()),
+                  scale=self.v3((0.01, 0.0, 0.0)), points=pts, colors=cols,
+                  color=T['ColorRGBA'](r=0.0, g=1.0, b=0.0, a=1.0))
+        load = M(header=self.header(t_ns), ns='load', id=1, type=M.SPHERE, action=M.ADD,
+                 pose=T['Pose'](position=self.point(x), orientation=self.identity_q()),
+                 scale=self.v3((0.1, 0.1, 0.1)), color=T['ColorRGBA'](r=0.2, g=0.4, b=1.0, a=1.0))
+        return T['MarkerArray'](markers=[lines, load])
+
+    def status(self, t_ns: int, level: int, message: str, values: Sequence[tuple[str, str]]) -> Any:
+        """A DiagnosticArray with the one status ``<node>: suspension``."""
+        T = self.T
+        S = T['DiagnosticStatus']
+        lv = (S.OK, S.WARN, S.ERROR)[level]
+        st = S(level=lv, name=self.id.status_name, message=message, hardware_id=self.id.hardware_id,
+               values=[T['KeyValue'](key=k, value=v) for k, v in values])
+        return T['DiagnosticArray'](header=self.header(t_ns, ''), status=[st])
+
+    def diagnostics(self, t_ns: int, r: Report) -> Any:
+        return self.status(t_ns, r.level, r.message, r.values())
+
+    # -- inputs (the offline bag writes the support motion it was driven by) -----------------------
+    def accel(self, t_ns: int, s: SupportState) -> Any:
+        T = self.T
+        return T['AccelStamped'](header=self.header(t_ns), accel=T['Accel'](linear=self.v3(s.linear_accel_mps2),
+                                                                            angular=self.v3(s.angular_accel_rps2)))
+
+    def imu(self, t_ns: int, s: SupportState, orientation_xyzw: Sequence[float]) -> Any:
+        q = orientation_xyzw
+        return self.T['Imu'](header=self.header(t_ns),
+                             orientation=self.T['Quaternion'](x=q[0], y=q[1], z=q[2], w=q[3]),
+                             angular_velocity=self.v3(s.angular_velocity_rps),
+                             linear_acceleration=self.v3(s.specific_force_mps2))
