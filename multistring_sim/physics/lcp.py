@@ -24,27 +24,34 @@ strictly convex problem
 
     minimise  |z_S|^2   subject to   A_S^T z_S = y,  z_S >= 0.                 (3)
 
-``solve_lcp_min_norm_active_set`` solves (2) by the dual active-set method of Goldfarb and
-Idnani (Math. Programming 27, 1983) written for the identity Hessian and in terms of G alone
-(y = A^T z is never formed: A y = G z).  It starts from the unconstrained minimum y = 0 (or from
-a warm-start set of strings), adds the most violated constraint, and drops a string whose
-multiplier would turn negative; every iterate is dual feasible (z >= 0) and |y| grows strictly at
-each addition, so no set repeats and the method ends, in practice after about rank(G) additions,
-each costing O(N r + r^3) for r <= rank(G) taut strings in the working set.  Infeasibility of
-(2) (a violated constraint that depends linearly on the working set with no multiplier to
-shift) is exactly "no complementary solution".  The resulting basic z is re-solved on its
-working set as the enumeration does; if more strings have w_i <= tol than the working set
-holds, the least-norm solution on S is ``lstsq(G_SS, -q_S)`` and, in the rare case that has a
-negative entry, (3) is reduced to the same least-distance form (z_S = z_p + K xi with K a basis
-of ker G_SS, K K^T = P0 the projector onto it) and solved by the same method: z_S = P0 u + z_p
-with u >= 0 complementary to it, an LCP with matrix P0 and vector z_p.
+``solve_lcp_min_norm_active_set`` first checks the guessed set (by default every string, the
+common case of the tension problem: all taut strings pull): if z_S = lstsq(G_SS, -q_S) is
+>= -tol, solves its rows to tol, leaves every other w_i > tol and every w_i >= -tol, then S is
+the whole set that may pull and z is the answer (one solve, the enumeration's on that subset).
+Otherwise it solves (2) by the dual active-set method of Goldfarb and Idnani (Math. Programming
+27, 1983), written for the identity Hessian and in terms of G alone (y = A^T z is never formed:
+A y = G z).  It starts from the unconstrained minimum y = 0 (or from a given warm-start set of
+strings), adds the most violated constraint, and drops a string whose multiplier would turn
+negative; every iterate is dual feasible (z >= 0) and |y| grows strictly at each addition, so
+no working set repeats and the method ends, in practice after about rank(G) additions, each
+costing O(N r + r^3) for r <= rank(G) independent strings in the working set W.  A violated
+constraint that depends linearly on W with no multiplier to shift makes (2) infeasible, which
+is exactly "no complementary solution".  The basic z is then re-solved on W; if more strings
+have w_i <= tol than W holds, the least-norm solution on that set S is lstsq(G_SS, -q_S) and,
+in the rare case that has a negative entry, (3) is brought to the same least-distance form
+(z_S = z_p + K xi with K an orthonormal basis of ker G_SS, K K^T = P0 the projector onto it),
+i.e. z_S = P0 u + z_p with u the solution of the LCP (P0, z_p), solved by the same method;
+the strings it leaves free are re-solved by least squares.  Last, the enumeration's acceptance
+test (|w_i| <= tol where z_i > 0, w >= -tol) is applied to the result.
 
 Against the alternatives: Lemke's pivoting finds some solution of (1), not the least-norm one,
 and needs lexicographic anti-cycling on the degenerate rank-deficient G; ``scipy.optimize.nnls``
 solves (2) through Lawson and Hanson's LDP reduction but has no warm start, returns a basic z
-(the tie-break still needs step (3)), and its implementation changed between scipy 1.11 and
-1.15.  The active-set method gives the exact KKT point, reuses the previous taut set, and each
-step is one r x r solve.
+(the tie-break still needs step (3)), and its implementation is not the same across the scipy
+versions this package supports (a Python FNNLS from 1.12 with reported failures, scipy issues
+20813 and 20984, the Fortran algorithm again in Cython from 1.15, scipy PR 21021).  The
+active-set method gives the exact KKT point, reuses the previous taut set, and each step is one
+r x r solve.
 
 Tolerances are those of the enumeration (``solve_lcp_min_norm_enumerated``, kept as the
 reference): ``tol`` bounds the violations w_i >= -tol and z_i >= -tol, and systems on a set of
@@ -229,16 +236,17 @@ def _verified_guess(G: FloatArray, q: FloatArray, tol: float,
     S = sorted(guess)
     if not S:
         return None
-    zs = np.linalg.lstsq(G[np.ix_(S, S)], -q[S], rcond=RCOND)[0]
-    if float(zs.min()) < -tol:
+    gs = G if len(S) == len(q) else G[np.ix_(S, S)]
+    zs = np.linalg.lstsq(gs, -q[S], rcond=RCOND)[0]
+    if float(zs.min()) < -tol or float(np.abs(gs @ zs + q[S]).max()) > tol:
         return None
     z = np.zeros(len(q))
     z[S] = np.maximum(zs, 0.0)
     w = G @ z + q
-    off = np.ones(len(q), dtype=bool)
-    off[S] = False
-    ok_s = float(np.abs(G[S][:, S] @ zs + q[S]).max()) <= tol
-    return z if ok_s and bool((w[off] > tol).all() and (w >= -tol).all()) else None
+    if float(w.min()) < -tol:
+        return None
+    w[S] = math.inf
+    return z if float(w.min()) > tol else None
 
 
 def _checked(G: FloatArray, q: FloatArray, z: FloatArray, tol: float) -> FloatArray:
