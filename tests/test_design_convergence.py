@@ -36,7 +36,6 @@ def test_euler_free_swing_period_converges_to_the_piecewise_model_at_first_order
 
 
 def test_euler_converges_to_the_core_at_first_order_on_the_sudden_stop() -> None:
-    pytest.importorskip('multistring_sim.physics.simulation', reason='the event-driven core is not in the tree yet')
     core, rows = convergence_study(dts_s=(0.001, 0.002, 0.005, 0.01), t_end_s=3.0)
     assert len(core.jumps) == 1                      # the stop throws the load into free flight
     errs = [r.max_position_error_m for r in rows]
@@ -52,7 +51,6 @@ def test_euler_converges_to_the_core_at_first_order_on_the_sudden_stop() -> None
 def test_large_steps_skip_the_short_stop_and_its_jump() -> None:
     # The 0.03 s stop starting at 0.77 s falls between the 0.05 s steps 0.75 and 0.80: Euler never
     # sees the deceleration and the jump is skipped (the thesis's Fig. 106 observation).
-    pytest.importorskip('multistring_sim.physics.simulation', reason='the event-driven core is not in the tree yet')
     _, rows = convergence_study(dts_s=(0.05,), t_end_s=2.0)
     assert rows[0].skipped_jumps == 1
 

@@ -10,8 +10,6 @@ from multistring_sim.analysis import closed_forms as cf
 from multistring_sim.analysis.v_sweeps import comparison_rows, excursions_m, simulate_free_swing, v_release_point_m
 from multistring_sim.physics.geometry import two_string
 
-pytest.importorskip('multistring_sim.physics.simulation', reason='the event-driven core is not in the tree yet')
-
 G = 9.81
 CASES = [(math.pi / 6, math.pi / 6), (math.pi / 18, math.pi / 10), (math.pi / 36, math.pi / 20),
          (math.pi / 180, math.pi / 30), (math.pi / 18, math.pi / 6)]

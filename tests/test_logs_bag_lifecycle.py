@@ -22,6 +22,7 @@ from multistring_sim.logs.samples import CONTRACT_TOPICS
 
 REPO = Path(__file__).resolve().parents[1]
 CHUNK_INTERVAL_S = 0.05
+ON_DISK = 2000  #: the signal comes once at least this many messages are in finished chunks
 
 WRITER = textwrap.dedent(f"""
     import sys, time
@@ -34,13 +35,19 @@ WRITER = textwrap.dedent(f"""
     for topic, type_name in CONTRACT_TOPICS.items():
         writer.add_topic(topic, type_name)
     print('READY', flush=True)
-    k = n = 0
+    k = n = on_disk = 0
+    last_since = -1
     try:
         while not stop.is_set():
             stamp = time.time_ns()
             for topic, msg in contract_messages(k, stamp).items():
                 writer.write(topic, msg, time.time_ns())
                 n += 1
+                since = writer.open_chunk_since_ns  # changes when a chunk has gone to disk
+                if since != last_since:
+                    on_disk, last_since = max(on_disk, n - 1), since
+                    if on_disk >= {ON_DISK}:
+                        print('ON_DISK', on_disk, flush=True)
             k += 1
     except BagClosedError:
         pass
@@ -58,7 +65,8 @@ def _start(bag: Path) -> subprocess.Popen:
     assert proc.stdout is not None
     line = proc.stdout.readline()
     assert line.strip() == 'READY', (line, proc.stderr.read() if proc.poll() is not None else '')
-    time.sleep(1.0)  # about 20 chunks written, one open
+    line = proc.stdout.readline()  # a count, not a time: at least ON_DISK messages in finished chunks
+    assert line.startswith('ON_DISK'), (line, proc.stderr.read() if proc.poll() is not None else '')
     return proc
 
 
@@ -70,7 +78,7 @@ def test_stop_signal_mid_write_leaves_a_complete_bag(tmp_path, sig):
     out, err = proc.communicate(timeout=30)
     assert proc.returncode == 0, err
     n = int(out.split('DONE')[1])
-    assert n > 1000
+    assert n >= ON_DISK
     assert file_is_complete(bag / 'stopped_0.mcap')
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     assert info['message_count'] == n
@@ -93,7 +101,7 @@ def test_sigkill_mid_write_is_readable_to_the_last_chunk_and_complete_after_repa
         BagReader(bag)
     reader = BagReader(bag, allow_truncated=True)
     records = list(reader.records())
-    assert len(records) > 1000 and reader.problems
+    assert len(records) >= ON_DISK and reader.problems
     # at most the open chunk is lost: the last message read is at most one chunk interval old
     # (plus scheduling slack on a shared 2-core machine)
     assert kill_ns - records[-1].log_time_ns < (CHUNK_INTERVAL_S + 0.5) * 1e9
