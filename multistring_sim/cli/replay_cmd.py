@@ -2,7 +2,7 @@
 
 "What would another suspension have done in that sea": re-simulates the support motion recorded
 in ``BAG`` (``support/accel`` or ``support/imu``, read as the live node reads them, see
-:mod:`multistring_sim.logs.support_playback`) with the scenario ``OTHER.yaml`` (its own
+:mod:`multistring_sim.app.support_playback`) with the scenario ``OTHER.yaml`` (its own
 ``support:`` is replaced by the recording), writes the result as a simulator bag ``BAG2`` (the
 same topics as ``simulate --out``), analyses both bags and prints how they differ: peak tension
 and time below 10 % of static per string, slack events, impacts (switches) and the mean energy
@@ -22,10 +22,10 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ..app.support_playback import support_from_bag
 from ..config import DEFAULT_SCENARIO, apply_overrides, load_scenario_mapping, scenario_from_mapping
 from ..errors import ConfigError
-from ..logs.sim_bag import write_simulation_bag
-from ..logs.support_playback import support_from_bag
+from ..ros.offline_bag import write_simulation_bag
 from .analyze_cmd import analyze_bag, finite_or_none
 
 
