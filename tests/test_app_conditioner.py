@@ -114,3 +114,12 @@ def test_bad_limits_and_input_are_refused_by_name():
     with pytest.raises(ConfigError) as err:
         SupportConditioner('gps')
     assert err.value.key == 'input'
+
+
+def test_a_gap_beyond_history_gap_starts_the_angular_integration_afresh():
+    c = SupportConditioner('accel', G, history_gap_s=1.0)
+    c.accel(AccelValues(0, 'support', (0, 0, 0), (0.0, 0.0, 0.1)))
+    b = c.accel(AccelValues(3600 * 10**9, 'support', (0, 0, 0), (0.0, 0.0, 0.1)))  # an hour later
+    assert isinstance(b, Accepted) and b.state.angular_velocity_rps == (0.0, 0.0, 0.0)  # not 360 rad/s
+    d = c.accel(AccelValues(3600 * 10**9 + 10 * MS, 'support', (0, 0, 0), (0.0, 0.0, 0.1)))
+    assert isinstance(d, Accepted) and d.state.angular_velocity_rps[2] == pytest.approx(1e-3, rel=1e-12)

@@ -221,11 +221,14 @@ class SupportConditioner:
     """Turns one support topic's samples into support states, with the checks and counts above.
 
     ``input_kind`` is ``accel`` or ``imu`` (the topic that drives the support; a sample of the other
-    kind is counted as ``ignored``); ``expected_frame_id`` None skips the frame check.
+    kind is counted as ``ignored``); ``expected_frame_id`` None skips the frame check.  A sample more
+    than ``history_gap_s`` after the previous accepted one starts the angular integration (accel) or
+    difference (imu) afresh, as the first sample does (None: never).
     """
 
     def __init__(self, input_kind: str, gravity_mps2: float = STANDARD_GRAVITY_MPS2,
-                 expected_frame_id: str | None = None, limits: InputLimits | None = None) -> None:
+                 expected_frame_id: str | None = None, limits: InputLimits | None = None,
+                 history_gap_s: float | None = None) -> None:
         if input_kind not in TOPICS:
             raise ConfigError('input', input_kind, 'accel or imu')
         self.input_kind = input_kind
@@ -234,6 +237,7 @@ class SupportConditioner:
         self.expected_frame_id = expected_frame_id
         self.limits = limits or InputLimits()
         self.counts = InputCounts()
+        self.history_gap_ns = None if history_gap_s is None else round(history_gap_s * 1e9)
         self.last_stamp_ns: int | None = None
         #: (stamp, angular velocity, angular acceleration) of the newest accepted sample.
         self._prev: tuple[int, Vec3, Vec3] | None = None
@@ -300,6 +304,13 @@ class SupportConditioner:
                                                         f'plausibility limit {limit:g} {unit}')
         return None
 
+    def _previous(self, t_ns: int) -> tuple[int, Vec3, Vec3] | None:
+        """The previous accepted sample's rates, unless it is more than ``history_gap_s`` ago."""
+        p = self._prev
+        if p is not None and self.history_gap_ns is not None and t_ns - p[0] > self.history_gap_ns:
+            return None
+        return p
+
     def _accept(self, t_ns: int, state: SupportState) -> Accepted:
         self.last_stamp_ns = t_ns
         self._prev = (t_ns, state.angular_velocity_rps, state.angular_accel_rps2)
@@ -317,10 +328,11 @@ class SupportConditioner:
         if bad is not None:
             return bad
         dw = s.angular_rps2
-        if self._prev is None:
+        prev = self._previous(s.stamp_ns)
+        if prev is None:
             w: Vec3 = (0.0, 0.0, 0.0)
         else:
-            t0, w0, dw0 = self._prev
+            t0, w0, dw0 = prev
             h = (s.stamp_ns - t0) * 1e-9
             w = (w0[0] + 0.5 * h * (dw0[0] + dw[0]), w0[1] + 0.5 * h * (dw0[1] + dw[1]),
                  w0[2] + 0.5 * h * (dw0[2] + dw[2]))
@@ -348,10 +360,11 @@ class SupportConditioner:
         f, w = s.specific_force_mps2, s.angular_velocity_rps
         grav = gravity_from_quaternion(*q, self.g_mps2) if q is not None else (0.0, 0.0, -self.g_mps2)
         a = (f[0] + grav[0], f[1] + grav[1], f[2] + grav[2])
-        if self._prev is None:
+        prev = self._previous(s.stamp_ns)
+        if prev is None:
             dw: Vec3 = (0.0, 0.0, 0.0)
         else:
-            t0, w0, _ = self._prev
+            t0, w0, _ = prev
             h = (s.stamp_ns - t0) * 1e-9
             dw = ((w[0] - w0[0]) / h, (w[1] - w0[1]) / h, (w[2] - w0[2]) / h)
         bad = self._check_plausible(a, w, dw)
