@@ -23,7 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from multistring_sim.analysis import sweep as sw
+from multistring_sim.app import sweep as sw
 from multistring_sim.config import scenario_from_mapping
 from multistring_sim.physics.simulation import Simulation
 

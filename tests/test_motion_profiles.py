@@ -213,7 +213,7 @@ def test_state_is_cheap_plain_floats():
 def test_importing_motion_imports_no_transport():
     code = ('import sys, multistring_sim.motion.profiles, multistring_sim.motion.sample, '
             'multistring_sim.motion.waves, multistring_sim.motion.irregular, multistring_sim.motion.rao, '
-            'multistring_sim.motion.spectrum, multistring_sim.motion.vessel, multistring_sim.analysis.sweep; '
+            'multistring_sim.motion.spectrum, multistring_sim.motion.vessel, multistring_sim.app.sweep; '
             'bad = [m for m in ("rclpy", "cyclonedds") if m in sys.modules]; '
             'sys.exit(1 if bad else 0)')
     assert subprocess.run([sys.executable, '-c', code], check=False).returncode == 0
