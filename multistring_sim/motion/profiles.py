@@ -62,7 +62,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from ..errors import ConfigError
-from ..physics.kinematics import SupportState
+from ..physics.kinematics import Steadiness, SupportState
 from ._spec import Spec, Vec3, check_number, check_vec3
 from .sample import IDENTITY_XYZW, MotionSample, MotionSource, sample_from_state
 
@@ -112,7 +112,7 @@ class FixedProfile(_Level):
     """At rest, level."""
 
     #: Tells the physics core the support never moves (it may then use closed-form flows).
-    at_rest_level: ClassVar[bool] = True
+    steadiness: ClassVar[Steadiness] = Steadiness.AT_REST_LEVEL
 
     _state: SupportState = field(init=False, repr=False, compare=False)
 
@@ -140,6 +140,8 @@ class ConstantProfile(_Level):
     """a(t) = accel for t >= 0."""
 
     accel_mps2: Vec3 = ZERO3
+    #: Constant on each side of its breakpoint at t = 0 (the core skips rest scans).
+    steadiness: ClassVar[Steadiness] = Steadiness.PIECEWISE_CONSTANT
 
     def linear_accel_mps2(self, t_s: float) -> Vec3:
         return self.accel_mps2 if t_s >= 0.0 else ZERO3

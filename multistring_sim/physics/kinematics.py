@@ -24,6 +24,7 @@ import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from enum import IntEnum
 from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
@@ -75,9 +76,33 @@ def _cross(a: Sequence[float], b: Sequence[float]) -> Vec3:
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
+class Steadiness(IntEnum):
+    """How a support motion varies, as far as the core can exploit it (larger = steadier).
+
+    A motion declares it as a class attribute ``steadiness`` (see :class:`SupportMotion`);
+    :func:`steadiness_of` reads it, ``VARYING`` when absent.
+    """
+
+    #: Anything (the default): the core integrates and scans as needed.
+    VARYING = 0
+    #: ``state(t)`` is the same at every time between consecutive breakpoints (a constant
+    #: acceleration, a constant rotation): a load held still by three taut strings stays held
+    #: until the next breakpoint, so the core skips straight to it.
+    PIECEWISE_CONSTANT = 1
+    #: Never moves and stays level (gravity along -z, no acceleration, no rotation): also the
+    #: exact elliptic-function flow of a load on one string applies.
+    AT_REST_LEVEL = 2
+
+
 @runtime_checkable
 class SupportMotion(Protocol):
-    """A source of support-frame kinematics."""
+    """A source of support-frame kinematics.
+
+    Required: ``state(t_s)`` and ``breakpoints_s(t0_s, t1_s)``.  Optional capability: a class
+    attribute ``steadiness: ClassVar[Steadiness]`` declaring how steady the motion is (it lets
+    the core use closed-form flows and skip rest scans; read it with :func:`steadiness_of`).
+    A motion that does not declare it is ``Steadiness.VARYING``.
+    """
 
     def state(self, t_s: float) -> SupportState:
         """The support's kinematics at time ``t_s``."""
@@ -88,13 +113,19 @@ class SupportMotion(Protocol):
         ...
 
 
+def steadiness_of(motion: object) -> Steadiness:
+    """The steadiness ``motion`` declares (:class:`SupportMotion`), ``VARYING`` if none."""
+    value = getattr(motion, 'steadiness', Steadiness.VARYING)
+    return value if isinstance(value, Steadiness) else Steadiness.VARYING
+
+
 @dataclass(frozen=True)
 class FixedSupport:
     """A support at rest, level, under gravity ``g`` (m/s^2) along -z."""
 
     gravity_mps2: float = STANDARD_GRAVITY_MPS2
     #: The support never moves and stays level (the core may then use closed-form flows).
-    at_rest_level: ClassVar[bool] = True
+    steadiness: ClassVar[Steadiness] = Steadiness.AT_REST_LEVEL
 
     def state(self, t_s: float) -> SupportState:
         return _fixed_state(self.gravity_mps2)

@@ -40,7 +40,6 @@ intervals is summed in closed form and the load is put at rest at the accumulati
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -51,7 +50,8 @@ from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
 from ..errors import ConfigError, SimulationError
-from .kinematics import SupportMotion, SupportState
+from .kinematics import Steadiness, SupportMotion, SupportState, steadiness_of
+from .lcp import solve_lcp_min_norm
 from .model import (
     ElasticStrings,
     Event,
@@ -126,42 +126,6 @@ def _dot(a: Sequence[float], b: Sequence[float]) -> float:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-def solve_lcp_min_norm(G: np.ndarray, q: np.ndarray, tol: float) -> np.ndarray:
-    """Solve the LCP  z >= 0, w = G z + q >= 0, z.w = 0  for a small PSD ``G``.
-
-    Every complementary basis is tried (N is small: the strings of one suspension); among the
-    solutions the one of least norm is returned, which for a redundant set of strings is the
-    minimum-norm statics (eq. 3.9).  Raises ``ArithmeticError`` when there is none (cannot
-    happen for a Gram matrix and a consistent q).
-    """
-    n = len(q)
-    best: np.ndarray | None = None
-    best_norm = math.inf
-    for size in range(n + 1):
-        for subset in itertools.combinations(range(n), size):
-            z = np.zeros(n)
-            if size:
-                idx = list(subset)
-                sub = G[np.ix_(idx, idx)]
-                zs = np.linalg.lstsq(sub, -q[idx], rcond=1e-12)[0]
-                if np.any(np.abs(sub @ zs + q[idx]) > tol):
-                    continue  # not solvable exactly on this basis
-                if np.any(zs < -tol):
-                    continue
-                z[idx] = np.maximum(zs, 0.0)
-            w = G @ z + q
-            if np.any(w < -tol):
-                continue
-            norm = float(z @ z)
-            if norm < best_norm - tol * tol:
-                best, best_norm = z, norm
-        if best is not None and size >= 1 and best_norm == 0.0:
-            break
-    if best is None:
-        raise ArithmeticError('no complementary solution')
-    return best
-
-
 class Simulation:
     """Advance a load hung by N strings from a moving support; see the module docstring.
 
@@ -209,6 +173,7 @@ class Simulation:
         self._h: float | None = None
         self._stepper: CompiledDop853 | None = None  # made on first use, reused
         self._evals_left = 0  # work bound of the advance_to in progress (rhs evaluations)
+        self._tension_memo: tuple[tuple[Any, ...] | None, dict[int, float]] = (None, {})
         self._rate_key: tuple[float, ...] = ()
         self._rate_accel: list[float] = []
         self._last_event_t_s: float | None = None
@@ -458,6 +423,9 @@ class Simulation:
         if not active:
             return {}
         f = self._support(t).apparent_accel_mps2(x, v)
+        key = (f, *x, *v, *active, lcp)
+        if key == self._tension_memo[0]:  # the same problem again (a load held still, a snapshot)
+            return dict(self._tension_memo[1])
         vv = _dot(v, v)
         ns, b = [], []
         for i in active:
@@ -473,7 +441,9 @@ class Simulation:
             T = solve_lcp_min_norm(G, -bb, 1e-10 * scale)
         else:
             T = np.linalg.lstsq(G, bb, rcond=1e-12)[0]
-        return {i: float(T[k]) for k, i in enumerate(active)}
+        out = {i: float(T[k]) for k, i in enumerate(active)}
+        self._tension_memo = (key, out)
+        return dict(out)
 
     def _elastic_tension(self, i: int, x: Sequence[float], v: Sequence[float]) -> float:
         n, r = self._unit(i, x)
@@ -655,9 +625,15 @@ class Simulation:
     def _advance_smooth(self, t_end: float) -> None:
         """Integrate the current mode up to ``t_end`` (no motion breakpoint inside)."""
         guard_count = 0
+        stalled = 0  # passes of this loop in a row that did not advance the time
         while self._t < t_end:
+            t_before = self._t
+            if stalled > self.settings.max_events_per_instant:
+                raise SimulationError(f'no progress in {stalled} passes (taut set {self._active})', self._t,
+                                      self._state_repr())
             if self._fixed:
                 self._advance_fixed(t_end)
+                stalled = stalled + 1 if self._t <= t_before else 0
                 continue
             flow = self._closed_form_flow()
             event = self._closed_form_segment(flow, t_end) if flow is not None else self._integrate_segment(t_end)
@@ -667,6 +643,7 @@ class Simulation:
                 if retries > 40:
                     raise SimulationError('cannot resolve a guard', self._t, self._state_repr())
                 event = self._integrate_segment(t_end, max_step=event)
+            stalled = stalled + 1 if self._t <= t_before else 0
             if event is None:
                 continue
             guard_count += 1
@@ -676,7 +653,7 @@ class Simulation:
     def _closed_form_flow(self) -> PlanarPendulumFlow | None:
         """The exact pendulum flow when it applies: rigid, one taut string, support at rest, planar swing."""
         if (self._elastic or len(self._active) != 1 or not self.settings.closed_form_flows
-                or not getattr(self.motion, 'at_rest_level', False)):
+                or steadiness_of(self.motion) < Steadiness.AT_REST_LEVEL):
             return None
         g = self.motion.state(self._t).gravity_mps2
         if g[0] != 0.0 or g[1] != 0.0 or g[2] >= 0.0:
@@ -965,7 +942,9 @@ class Simulation:
         """
         st = self.settings
         t0 = self._t
-        t1 = min(t_end, t0 + st.rest_scan_s)
+        # A support constant up to t_end (its next breakpoint at the latest): nothing to scan.
+        steady = steadiness_of(self.motion) >= Steadiness.PIECEWISE_CONSTANT
+        t1 = t_end if steady else min(t_end, t0 + st.rest_scan_s)
         x, v0 = self._x, [0.0, 0.0, 0.0]
         cand = [i for i in range(self._n) if self._gap(i, x) >= -TAUT_TOL_M]
 
@@ -998,6 +977,14 @@ class Simulation:
         for i in left:
             self._emit(EventKind.SLACK, i, 0.0, 0.0)
         self._resolve(self._t, released=left)
+        if self._t <= t0 and self._active == old and self._fixed:
+            # The change is at t0 itself (a tension exactly zero there, as -0.0): the LCP at t0
+            # still answers the old set, the one just after is new_set's.  Take it from t0 on.
+            for i in new_set:
+                if i not in old:
+                    self._emit(EventKind.TAUT, i, 0.0, 0.0)
+            self._active = new_set
+            self._fixed = self._rank(new_set, self._x) >= 3
 
     def _on_breakpoint(self) -> None:
         """At a breakpoint of the support motion: where it jumps, re-derive the taut set.
@@ -1128,11 +1115,12 @@ class Simulation:
         N = np.array([self._unit(i, self._x)[0] for i in cand])
         G = N @ N.T
         nv = N @ v
-        if float(nv.max()) < self.settings.chatter_speed_mps:
-            # A rebound this slow starts a chatter whose bounces (each r times the last) sum to
-            # a finite time of order 2 u / a; taking the limit now, a plastic catch, moves the
-            # load by less than u^2 / a (~1e-11 m at the default threshold; the bounces must stay
-            # well above the gap guard's round-off floor to be seen at all).
+        if r * float(nv.max()) < self.settings.chatter_speed_mps:
+            # A rebound this slow (u = r times the approach speed) starts a chatter whose bounces
+            # (each r times the last) sum to a finite time of order 2 u / a; taking the limit now,
+            # a plastic catch, moves the load by less than u^2 / a (~1e-11 m at the default
+            # threshold; the bounces must stay well above the gap guard's round-off floor to be
+            # seen at all: with a small r, a fast approach still rebounds below it).
             r = 0.0
         q = -nv - r * np.maximum(nv, 0.0)
         P = solve_lcp_min_norm(G / self._m, q, 1e-12 * (1.0 + float(np.abs(nv).max())))
