@@ -7,11 +7,11 @@ solve on G_SS leaves a relative error of a few n eps cond(G_SS) (Higham, Accurac
 ch. 7, 20), hence the bound ``16 n eps cond(G_SS) (1 + |z|)`` below (the largest seen over the
 families here is ~6 eps cond).  On problems without a solution both raise ArithmeticError.
 
-Beyond the seeds here, 120,000 problems of the same families (n <= 6, and 1,200 with n <= 10)
-agreed but for one impulse problem (cond(G_SS) 5e3, |z| 2e4) whose solution the enumeration
-rejects because its own SVD solve leaves a residual 2.3e-12 above tol 1.8e-12, while the
-active-set method's leaves 4e-14 (same z): at that conditioning the tolerance, not the method,
-decides.
+Beyond the seeds here, 140,000 problems of the same families (n <= 6, and 1,200 with n <= 10)
+agreed but for two ill-conditioned ones (cond(G_SS) 5e3 and 8e5, |z| 2e4 and 1e5) whose solution
+the enumeration rejects because its own SVD solve leaves a residual just above tol, while the
+active-set method's solve passes it (same z): at that conditioning the tolerance, not the
+method, decides.
 """
 
 from __future__ import annotations
@@ -244,6 +244,24 @@ def test_duplicate_strings_share_the_load_equally(solver):
 def test_no_complementary_solution_raises(solver, G, q):
     with pytest.raises(ArithmeticError, match='no complementary solution'):
         solver(G, q, 1e-12)
+
+
+def test_strings_exactly_at_the_boundary_are_slack_not_taut_by_round_off():
+    # A vertical string and a symmetric pair at angle theta in the x-z plane hold the weight; two
+    # horizontal strings (+-y) are exactly at the boundary (w = 0) with least-norm tension 0.
+    # Least norm of T0^2 + 2 t^2 with T0 + 2 t cos(theta) = g: T0 = g / (1 + 2 c^2), t = c T0.
+    # In a rotated frame round-off leaves the horizontal pair ~1e-16 of tension of either sign
+    # (the simulation would count it taut): it must come out exactly 0.
+    theta = 0.7
+    c, s = math.cos(theta), math.sin(theta)
+    rows = np.array([[0, 0, -1.0], [s, 0, -c], [-s, 0, -c], [0, 1.0, 0], [0, -1.0, 0]])
+    T0 = G_MPS2 / (1 + 2 * c * c)
+    for seed in range(50):
+        R = np.linalg.qr(np.random.default_rng(seed).normal(size=(3, 3)))[0]
+        N = rows @ R.T
+        T = solve_lcp_min_norm_active_set(N @ N.T, -(N @ (R @ [0.0, 0.0, -G_MPS2])), 1e-9)
+        assert T[3] == 0.0 and T[4] == 0.0
+        assert np.allclose(T[:3], [T0, c * T0, c * T0], rtol=1e-13)
 
 
 def test_thirty_two_strings_at_rest_take_the_least_norm_statics():

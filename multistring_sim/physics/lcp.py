@@ -42,7 +42,9 @@ in the rare case that has a negative entry, (3) is brought to the same least-dis
 (z_S = z_p + K xi with K an orthonormal basis of ker G_SS, K K^T = P0 the projector onto it),
 i.e. z_S = P0 u + z_p with u the solution of the LCP (P0, z_p), solved by the same method;
 the strings it leaves free are re-solved by least squares.  Last, the enumeration's acceptance
-test (|w_i| <= tol where z_i > 0, w >= -tol) is applied to the result.
+test (|w_i| <= tol where z_i > 0, w >= -tol) is applied to the result, and a string whose
+share is at most tol (round-off on a string exactly at the boundary, w_i = 0 = z_i) is made
+slack by a re-solve on the others.
 
 Against the alternatives: Lemke's pivoting finds some solution of (1), not the least-norm one,
 and needs lexicographic anti-cycling on the degenerate rank-deficient G; ``scipy.optimize.nnls``
@@ -263,6 +265,28 @@ def _checked(G: FloatArray, q: FloatArray, z: FloatArray, tol: float) -> FloatAr
     return z
 
 
+def _without_negligible(G: FloatArray, q: FloatArray, z: FloatArray, tol: float) -> FloatArray:
+    """Strings whose least-norm share is at most tol are slack: z re-solved without them.
+
+    A string exactly at the boundary (w_i = 0 and least-norm z_i = 0, e.g. one of a symmetric
+    pair in a degenerate tie) keeps a round-off share (~1e-12 of the tensions) whose sign depends
+    on the order of operations, and callers tell taut from slack by z_i > 0.  The least-squares
+    solve on the strings above tol (the enumeration's on that subset) replaces z when it passes
+    the enumeration's test (z >= -tol, residual <= tol on them, w >= -tol); otherwise z stays.
+    """
+    if not bool(((z > 0.0) & (z <= tol)).any()):
+        return z
+    P = np.flatnonzero(z > tol)
+    out = np.zeros(len(q))
+    if len(P):
+        gp = G[np.ix_(P, P)]
+        zp = np.linalg.lstsq(gp, -q[P], rcond=RCOND)[0]
+        if float(zp.min()) < -tol or float(np.abs(gp @ zp + q[P]).max()) > tol:
+            return z
+        out[P] = np.maximum(zp, 0.0)
+    return out if float((G @ out + q).min()) >= -tol else z
+
+
 def _strings(warm_start: Sequence[int] | None, n: int) -> list[int]:
     """The guessed set as distinct indices in 0..n-1 (all strings when None)."""
     if warm_start is None:
@@ -308,10 +332,10 @@ def solve_lcp_min_norm_active_set(G: FloatArray, q: FloatArray, tol: float,
         return np.zeros(0)
     guess = _strings(warm_start, len(q))
     z = _verified_guess(G, q, tol, guess)
-    if z is not None:
-        return z
-    _, W = _dual_active_set(G, q, tol, guess if warm_start is not None else ())
-    return _checked(G, q, _least_norm_on_taut(G, q, W, tol), tol)
+    if z is None:
+        _, W = _dual_active_set(G, q, tol, guess if warm_start is not None else ())
+        z = _checked(G, q, _least_norm_on_taut(G, q, W, tol), tol)
+    return _without_negligible(G, q, z, tol)
 
 
 solve_lcp_min_norm = solve_lcp_min_norm_active_set
