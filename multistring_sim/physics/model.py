@@ -101,13 +101,15 @@ class Scenario:
 
 @dataclass(frozen=True)
 class StringReading:
-    """One string at one instant: anchor-to-load distance, its rate, tension, taut flag."""
+    """One string at one instant: anchor-to-load distance, its rate, tension, taut flag, and the
+    largest tension since the previous snapshot (including this instant and every jump between)."""
 
     name: str
     length_m: float
     rate_mps: float
     tension_n: float
     taut: bool
+    peak_tension_n: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -124,6 +126,11 @@ class Snapshot:
     @property
     def tensions_n(self) -> dict[str, float]:
         return {s.name: s.tension_n for s in self.strings}
+
+    @property
+    def interval_peak_tensions_n(self) -> dict[str, float]:
+        """Largest tension of each string since the previous snapshot (N)."""
+        return {s.name: s.peak_tension_n for s in self.strings}
 
     @property
     def speed_mps(self) -> float:

@@ -169,7 +169,9 @@ class Simulation:
         self._pending: list[Event] = []
         self._events_total = 0
         self._last_impact: tuple[float, float] | None = None  # (t_s, speed after) of the chain
-        self._peak = [0.0] * self._n
+        self._peak = [0.0] * self._n         # largest tension so far (N)
+        self._report_peak = [0.0] * self._n  # since the last take_interval_peaks_n
+        self._snap_peak = [0.0] * self._n    # since the last snapshot
         self._h: float | None = None
         self._stepper: CompiledDop853 | None = None  # made on first use, reused
         self._evals_left = 0  # work bound of the advance_to in progress (rhs evaluations)
@@ -182,6 +184,7 @@ class Simulation:
         if self._elastic and scenario.initial_position_m in (None, geo.rest_point_m) and not any(self._v):
             self._x = self._elastic_equilibrium(self._x)
         self._start()
+        self._note_now()
 
     def _elastic_equilibrium(self, x0: Sequence[float]) -> Vec:
         """Static equilibrium on elastic strings under the support's state at t0 (Newton).
@@ -226,8 +229,19 @@ class Simulation:
 
     @property
     def peak_tension_n(self) -> dict[str, float]:
-        """Largest tension each string carried so far (over integrator steps and events), N."""
+        """Largest tension each string carried so far, N: every instant it jumps (t = 0, a catch,
+        a restart) and its located maxima between, whatever the step size."""
         return dict(zip(self._names, self._peak, strict=True))
+
+    def take_interval_peaks_n(self) -> dict[str, float]:
+        """Largest tension of each string since the previous call (or the start), N, including
+        the current instant; the next interval starts from the current tensions."""
+        now = self._tensions(self._t, self._x, self._v)
+        out = {name: max(p, T) for name, p, T in zip(self._names, self._report_peak, now, strict=True)}
+        self._report_peak = list(now)
+        return out
+
+    take_interval_peaks = take_interval_peaks_n
 
     @property
     def events_total(self) -> int:
@@ -310,9 +324,11 @@ class Simulation:
         self._h = None
         self._last_event_t_s = self._last_impact_string = self._last_event_gap_s = None
         self._start()
+        self._note_now()
 
     _MUTABLE = ('_t', '_x', '_v', '_active', '_fixed', '_at_rest', '_pending', '_events_total', '_last_impact',
-                '_peak', '_h', '_last_event_t_s', '_last_impact_string', '_last_event_gap_s')
+                '_peak', '_report_peak', '_snap_peak', '_h', '_last_event_t_s', '_last_impact_string',
+                '_last_event_gap_s')
 
     def _save(self) -> dict[str, Any]:
         return {k: (list(val) if isinstance(val, list) else val)
@@ -346,6 +362,8 @@ class Simulation:
         events = tuple(self._pending)
         self._pending = []
         tensions = self._tensions(self._t, self._x, self._v)
+        peaks = [max(p, T) for p, T in zip(self._snap_peak, tensions, strict=True)]
+        self._snap_peak = list(tensions)
         readings = []
         for i in range(self._n):
             a = self._anchors[i]
@@ -353,7 +371,7 @@ class Simulation:
             r = math.sqrt(_dot(d, d))
             rate = _dot(d, self._v) / r if r > 0 else 0.0
             readings.append(StringReading(self._names[i], r, rate, float(tensions[i]),
-                                          self._is_taut(i, tensions)))
+                                          self._is_taut(i, tensions), float(peaks[i])))
         return Snapshot(self._t, (self._x[0], self._x[1], self._x[2]),
                         (self._v[0], self._v[1], self._v[2]), tuple(readings), self._mode(tensions),
                         events)
@@ -686,7 +704,7 @@ class Simulation:
         first = min(hits) if hits else None
         t_stop = first[0] if first is not None and first[0] <= t_end else t_end
         if flow.passes_bottom(t0, t_stop):
-            self._peak[i] = max(self._peak[i], flow.peak_tension_n(self._m))
+            self._note_peak(i, flow.peak_tension_n(self._m))
         x, v = flow.state(t_stop)
         self._record_peaks(t_stop, x, v)
         self._t, self._x, self._v = t_stop, x, v
@@ -711,6 +729,7 @@ class Simulation:
             return self._integrate_segment_dense(t_end, max_step)
         if not self._elastic and self._active:
             self._x, self._v = self._project(self._x, self._v, self._active)
+        self._record_peaks(self._t, self._x, self._v)  # the segment's start: a jump may end there
         t0 = self._t
         t_seg_end = min(t_end, t0 + st.reproject_interval_s)
         h0 = self._h
@@ -787,6 +806,7 @@ class Simulation:
         st = self.settings
         if not self._elastic and self._active:
             self._x, self._v = self._project(self._x, self._v, self._active)
+        self._record_peaks(self._t, self._x, self._v)  # the segment's start: a jump may end there
         t_seg_end = min(t_end, self._t + st.reproject_interval_s)
         if max_step is not None:
             # A retry with short steps covers only the step that needed them.
@@ -878,7 +898,7 @@ class Simulation:
                             dense = solver.dense_output()
                         tp = self._locate(g, dense, solver.t_old, t_new, p_old[k], p_new[k])
                         yp = dense(tp).tolist()
-                        self._peak[i] = max(self._peak[i], self._elastic_tension(i, yp[:3], yp[3:]))
+                        self._note_peak(i, self._elastic_tension(i, yp[:3], yp[3:]))
                 p_old = p_new
         self._t, self._x, self._v = t_seg_end, solver.y[:3].tolist(), solver.y[3:].tolist()
         if t_seg_end >= t_end:
@@ -923,14 +943,25 @@ class Simulation:
             return
         if self._elastic:
             for i in self._active:
-                T = self._elastic_tension(i, x, v)
-                if self._peak[i] < T:
-                    self._peak[i] = T
+                self._note_peak(i, self._elastic_tension(i, x, v))
             return
         m = self._m
         for i, tm in zip(self._active, self._accel_tensions(t, x, v)[1], strict=True):
-            if self._peak[i] < tm * m:
-                self._peak[i] = tm * m
+            self._note_peak(i, tm * m)
+
+    def _note_peak(self, i: int, tension_n: float) -> None:
+        """A tension string i carries at some instant: the total, report and snapshot peaks."""
+        if tension_n > self._peak[i]:
+            self._peak[i] = tension_n
+        if tension_n > self._report_peak[i]:
+            self._report_peak[i] = tension_n
+        if tension_n > self._snap_peak[i]:
+            self._snap_peak[i] = tension_n
+
+    def _note_now(self) -> None:
+        """Take the tensions of the current instant into the peaks (t = 0, a restart, a jump)."""
+        for i, T in enumerate(self._tensions(self._t, self._x, self._v)):
+            self._note_peak(i, T)
 
     def _advance_fixed(self, t_end: float) -> None:
         """Three or more independent taut strings hold the load still; only tensions change.
@@ -956,7 +987,7 @@ class Simulation:
         self._v = v0
         if new_set == self._active:
             for i, T in T1.items():
-                self._peak[i] = max(self._peak[i], T)
+                self._note_peak(i, T)
             self._t = t1
             return
         old = self._active
@@ -1022,6 +1053,7 @@ class Simulation:
                 outward = _dot(n, self._v)
                 self._active = tuple(sorted((*self._active, i)))
                 self._emit(EventKind.IMPACT if outward > SPEED_TOL_MPS else EventKind.TAUT, i, speed, speed)
+                self._record_peaks(self._t, self._x, self._v)  # a damped catch jumps to c de/dt here
             else:
                 self._active = tuple(j for j in self._active if j != i)
                 self._emit(EventKind.SLACK, i, speed, speed)
@@ -1066,6 +1098,7 @@ class Simulation:
         """
         if self._elastic:
             self._active = tuple(i for i in range(self._n) if self._elastic_engaged(t, i))
+            self._record_peaks(self._t, self._x, self._v)
             return
         impacted: set[int] = set()
         for _ in range(self.settings.max_events_per_instant):
@@ -1103,7 +1136,7 @@ class Simulation:
                 self._emit(EventKind.REST, None, speed, 0.0)
             self._at_rest = at_rest
             for i in active:
-                self._peak[i] = max(self._peak[i], T[i])
+                self._note_peak(i, T[i])
             return
         raise SimulationError(f'more than {self.settings.max_events_per_instant} events at one instant',
                               self._t, self._state_repr())
