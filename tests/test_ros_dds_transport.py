@@ -186,8 +186,12 @@ def test_node_is_announced_on_ros_discovery_info_with_its_gids():
         assert found is not None, 'transient-local announcement received'
         (info,) = found.node_entities_info_seq
         assert (info.node_namespace, info.node_name) == ('/crane', 'simulator')
-        assert [bytes(g.data) for g in info.writer_gid_seq] == [pub.gid]
-        assert [bytes(g.data) for g in info.reader_gid_seq] == [sub.gid]
+        writers = [bytes(g.data) for g in info.writer_gid_seq]
+        readers = [bytes(g.data) for g in info.reader_gid_seq]
+        # /rosout and /parameter_events first, then the node's own, then the parameter services
+        assert writers[:3] == [node._rosout.guid.bytes, node._events.guid.bytes, pub.gid]
+        assert readers[0] == sub.gid
+        assert len(readers) - 1 == len(writers) - 3 == 6  # one request reader, one reply writer per service
     finally:
         watcher.destroy()
         node.destroy()
@@ -276,3 +280,63 @@ def test_destroyed_node_leaves_the_graph_at_once():
         node.destroy()  # idempotent
     finally:
         watcher.destroy()
+
+
+def test_parameter_services_answer_in_rmw_cyclonedds_wire_format():
+    """A client as rmw_cyclonedds makes one (request header: writer handle + sequence number,
+    clientid user data) gets values, descriptors and rclpy's refusals; changes reach /parameter_events."""
+    from cyclonedds.core import Policy, Qos
+    from cyclonedds.pub import DataWriter
+    from cyclonedds.sub import DataReader
+    from cyclonedds.topic import Topic
+
+    from multistring_sim.ros.transport_dds import PARAMETERS_QOS, dds_qos, service_types
+    domain = allocate_domain_id()
+    node = DdsNode('simulator', '/crane', domain_id=domain, loopback=True)
+    node.declare_parameter('margin_warn', 0.1, 'WARN below', range=(0.0, 1.0))
+    node.declare_parameter('mass_kg', 1.0, range=(0.0, float('inf')), exclusive_low=True, read_only=True)
+    client = DdsNode('client', domain_id=domain, loopback=True)
+    qos = Qos(*dds_qos(PARAMETERS_QOS), Policy.Userdata(data=b'clientid=1.2.3;'))
+    events = DataReader(client._dp, Topic(client._dp, 'rt/parameter_events',
+                                          msg_type('rcl_interfaces/msg/ParameterEvent')), qos=dds_qos(PARAMETERS_QOS))
+
+    def call(service, srv_type, **fields):
+        Req, Rep = service_types(srv_type)
+        w = DataWriter(client._dp, Topic(client._dp, f'rq/crane/simulator/{service}Request', Req), qos=qos)
+        r = DataReader(client._dp, Topic(client._dp, f'rr/crane/simulator/{service}Reply', Rep), qos=qos)
+        end = time.monotonic() + 10
+        while (not w.get_matched_subscriptions() or not r.get_matched_publications()) and time.monotonic() < end:
+            node.spin_some(0.01)
+        handle = w.get_instance_handle() % 2**64  # the writer's instance handle, unsigned as rmw keeps it
+        w.write(Req(client_guid=handle, sequence_number=7, **fields))
+        while time.monotonic() < end:
+            node.spin_some(0.01)
+            for rep in r.take(N=4):
+                assert (rep.client_guid, rep.sequence_number) == (handle, 7)
+                return rep
+        raise AssertionError(f'no reply from {service}')
+
+    PV, P = msg_type('rcl_interfaces/msg/ParameterValue'), msg_type('rcl_interfaces/msg/Parameter')
+    try:
+        listed = call('list_parameters', 'rcl_interfaces/srv/ListParameters', prefixes=[], depth=0)
+        assert listed.result.names == ['use_sim_time', 'margin_warn', 'mass_kg']
+        got = call('get_parameters', 'rcl_interfaces/srv/GetParameters', names=['mass_kg', 'use_sim_time'])
+        assert [(v.type, v.double_value, v.bool_value) for v in got.values] == [(3, 1.0, False), (1, 0.0, False)]
+        (d,) = call('describe_parameters', 'rcl_interfaces/srv/DescribeParameters', names=['mass_kg']).descriptors
+        assert d.read_only and d.floating_point_range[0].from_value == 5e-324
+        results = call('set_parameters', 'rcl_interfaces/srv/SetParameters', parameters=[
+            P(name='margin_warn', value=PV(type=3, double_value=1.5)),
+            P(name='mass_kg', value=PV(type=3, double_value=2.0)),
+            P(name='margin_warn', value=PV(type=2, integer_value=1)),
+            P(name='margin_warn', value=PV(type=3, double_value=0.3))]).results
+        assert [(r.successful, r.reason) for r in results] == [
+            (False, 'Parameter margin_warn out of range Min: 0.0, Max: 1.0, value: 1.5'),
+            (False, 'Trying to set a read-only parameter: mass_kg.'),
+            (False, "Wrong parameter type, expected 'Type.DOUBLE' got 'Type.INTEGER'"),
+            (True, '')]
+        assert node.get_parameter('margin_warn') == 0.3
+        changed = [p for e in events.take(N=100) for p in e.changed_parameters]
+        assert [(p.name, p.value.double_value) for p in changed] == [('margin_warn', 0.3)]
+    finally:
+        client.destroy()
+        node.destroy()

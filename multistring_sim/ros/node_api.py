@@ -350,8 +350,21 @@ class Node(ABC):
         return dict(self._specs)
 
     def overridden_names(self) -> set[str]:
-        """Names given a value by a params file or ``-p`` (declared or not)."""
-        return set(self._overrides)
+        """Names a params file or ``-p`` gives a value other than the declared default (and every
+        override of an undeclared name).  An override equal to the default says nothing the default
+        does not: a ``ros2 param dump`` lists every parameter, the keys of other presets included,
+        and must load back as the node it came from."""
+        out = set()
+        for name, value in self._overrides.items():
+            spec = self._specs.get(name)
+            if spec is not None:
+                try:
+                    if spec.check(value) == spec.check(spec.default):
+                        continue
+                except ConfigError:
+                    pass
+            out.add(name)
+        return out
 
     def undeclared_overrides(self) -> dict[str, Any]:
         """Overrides (params file, ``-p``) that name no declared parameter: usually typos.  The

@@ -21,9 +21,10 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 import os
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from cyclonedds.core import (
@@ -44,7 +45,7 @@ from cyclonedds.pub import DataWriter, Publisher
 from cyclonedds.sub import DataReader, Subscriber
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 try:
     from rosbags.interfaces import Nodetype
@@ -52,7 +53,20 @@ except ImportError:  # older rosbags
     from rosbags.typesys.base import Nodetype  # type: ignore[attr-defined,no-redef,unused-ignore]
 
 from ..errors import ConfigError
-from .node_api import CLOCK_QOS, DEFAULT_QOS, LATCHED_QOS, USE_SIM_TIME, Logger, Node, QoS, as_qos, stamp_ns
+from .node_api import (
+    CLOCK_QOS,
+    DEFAULT_QOS,
+    LATCHED_QOS,
+    PARAMETER_TYPES,
+    USE_SIM_TIME,
+    Logger,
+    Node,
+    ParameterSpec,
+    QoS,
+    as_qos,
+    descriptor_fields,
+    stamp_ns,
+)
 
 LOOPBACK_ENV = 'MULTISTRING_SIM_DDS_LOOPBACK'
 DISCOVERY_TOPIC = 'ros_discovery_info'
@@ -124,16 +138,24 @@ def msg_type(type_name: str) -> Any:
         raise ConfigError('message type', type_name, 'a type in the ROS 2 Jazzy type store')
     consts, fields = store.fielddefs[type_name]
     pkg, sub, short = type_name.split('/')
+    return _make_struct(type_name, f'{pkg}::{sub}::dds_::{short}_', consts, fields)
+
+
+def _make_struct(type_name: str, dds_type_name: str, consts: Any, fields: Any,
+                 leading: tuple[tuple[str, Any], ...] = ()) -> Any:
+    """A final (XCDR1) cyclonedds struct: ``leading`` (name, annotation) members, then ``fields``."""
     annotations: dict[str, Any] = {}
     defaults: dict[str, Callable[[], Any]] = {}
+    for fname, ann in leading:
+        annotations[fname], defaults[fname] = ann, int
     for fname, node in fields:
         annotations[fname], defaults[fname] = _field_type(node)
         if (type_name, fname) in MSG_DEFAULTS:
             defaults[fname] = (lambda v=MSG_DEFAULTS[type_name, fname]: v)
-    if not fields:  # IDL structs cannot be empty; rosidl adds this member
+    if not annotations:  # IDL structs cannot be empty; rosidl adds this member
         annotations['structure_needs_at_least_one_member'] = T.uint8
         defaults['structure_needs_at_least_one_member'] = int
-    cls = make_idl_struct(short, f'{pkg}::{sub}::dds_::{short}_', annotations, dataclassify=False)
+    cls = make_idl_struct(type_name.rsplit('/', 1)[1], dds_type_name, annotations, dataclassify=False)
     for fname, factory in defaults.items():
         setattr(cls, fname, dataclasses.field(default_factory=factory))
     cls = dataclasses.dataclass(cls)
@@ -141,6 +163,53 @@ def msg_type(type_name: str) -> Any:
         setattr(cls, cname, cvalue)
     cls.__ros_type__ = type_name  # type: ignore[attr-defined]
     return cls
+
+
+# -- services (rmw_cyclonedds_cpp's wire format) ------------------------------------------------------
+#: The request and response of the services the DDS transport serves, as the .msg text of Jazzy's
+#: rcl_interfaces 2.0.2 ``.srv`` files (rosbags' store has no services).
+SRV_DEFINITIONS: dict[str, tuple[str, str]] = {
+    'rcl_interfaces/srv/ListParameters': ('uint64 DEPTH_RECURSIVE=0\nstring[] prefixes\nuint64 depth\n',
+                                          'rcl_interfaces/msg/ListParametersResult result\n'),
+    'rcl_interfaces/srv/DescribeParameters': ('string[] names\n',
+                                              'rcl_interfaces/msg/ParameterDescriptor[] descriptors\n'),
+    'rcl_interfaces/srv/GetParameters': ('string[] names\n', 'rcl_interfaces/msg/ParameterValue[] values\n'),
+    'rcl_interfaces/srv/GetParameterTypes': ('string[] names\n', 'uint8[] types\n'),
+    'rcl_interfaces/srv/SetParameters': ('rcl_interfaces/msg/Parameter[] parameters\n',
+                                         'rcl_interfaces/msg/SetParametersResult[] results\n'),
+    'rcl_interfaces/srv/SetParametersAtomically': ('rcl_interfaces/msg/Parameter[] parameters\n',
+                                                   'rcl_interfaces/msg/SetParametersResult result\n'),
+}
+#: Their RIHS01 hashes (``share/rcl_interfaces/srv/*.json`` of Jazzy), advertised as ``typehash=``.
+SRV_TYPE_HASHES = {
+    'rcl_interfaces/srv/ListParameters': 'RIHS01_3e6062bfbb27bfb8730d4cef2558221f51a11646d78e7bb30a1e83afac3aad9d',
+    'rcl_interfaces/srv/DescribeParameters':
+        'RIHS01_845b484d71eb0673dae682f2e3ba3c4851a65a3dcfb97bddd82c5b57e91e4cff',
+    'rcl_interfaces/srv/GetParameters': 'RIHS01_bf9803d5c74cf989a5de3e0c2e99444599a627c7ff75f97b8c05b01003675cbc',
+    'rcl_interfaces/srv/GetParameterTypes':
+        'RIHS01_da199c878688b3e530bdfe3ca8f74cb9fa0c303101e980a9e8f260e25e1c80ca',
+    'rcl_interfaces/srv/SetParameters': 'RIHS01_56eed9a67e169f9cb6c1f987bc88f868c14a8fc9f743a263bc734c154015d7e0',
+    'rcl_interfaces/srv/SetParametersAtomically':
+        'RIHS01_0e192ef259c07fc3c07a13191d27002222e65e00ccec653ca05e856f79285fcd',
+}
+#: rmw_cyclonedds_cpp's ``cdds_request_header_t``, written before the request (and copied into
+#: its reply): the client's request writer instance handle and the request's sequence number.
+REQUEST_HEADER = (('client_guid', T.uint64), ('sequence_number', T.int64))
+
+
+@functools.cache
+def service_types(srv_type: str) -> tuple[Any, Any]:
+    """(request, reply) classes of ``'pkg/srv/Name'`` as rmw_cyclonedds puts them on the wire:
+    DDS types ``pkg::srv::dds_::Name_Request_`` / ``Name_Response_``, the request header first."""
+    if srv_type not in SRV_DEFINITIONS:
+        raise ConfigError('service type', srv_type, 'one of ' + ', '.join(sorted(SRV_DEFINITIONS)))
+    pkg, _, name = srv_type.split('/')
+    out = []
+    for part, text in zip(('Request', 'Response'), SRV_DEFINITIONS[srv_type], strict=True):
+        ((consts, fields),) = get_types_from_msg(text, f'{pkg}/msg/{name}_{part}').values()
+        out.append(_make_struct(f'{pkg}/srv/{name}_{part}', f'{pkg}::srv::dds_::{name}_{part}_', consts, fields,
+                                REQUEST_HEADER))
+    return out[0], out[1]
 
 
 def to_rosbags(msg: Any) -> Any:
@@ -191,7 +260,7 @@ def dds_topic_name(fq_topic: str) -> str:
     return 'rt' + fq_topic
 
 
-def dds_qos(qos: QoS, type_name: str | None = None) -> Qos:
+def dds_qos(qos: QoS, type_name: str | None = None, lifespan_s: float | None = None) -> Qos:
     policies = [
         (Policy.Reliability.Reliable(duration(milliseconds=100)) if qos.reliable
          else Policy.Reliability.BestEffort),
@@ -199,6 +268,8 @@ def dds_qos(qos: QoS, type_name: str | None = None) -> Qos:
         Policy.Durability.TransientLocal if qos.transient_local else Policy.Durability.Volatile,
         Policy.DataRepresentation(use_cdrv0_representation=True),
     ]
+    if lifespan_s is not None:
+        policies.append(Policy.Lifespan(duration(seconds=lifespan_s)))
     if type_name is not None:
         policies.append(Policy.Userdata(data=f'typehash={type_hash(type_name)};'.encode()))
     return Qos(*policies)
@@ -231,24 +302,49 @@ def participant(domain_id: int, loopback: bool) -> DomainParticipant:
     return DomainParticipant(domain_id, qos=Qos(Policy.Userdata(data=b'enclave=/;')))
 
 
+#: rcl's /rosout publisher: KEEP_LAST 1000, RELIABLE, TRANSIENT_LOCAL, lifespan 10 s.
+ROSOUT_QOS = QoS(1000, True, True)
+ROSOUT_LIFESPAN_S = 10.0
+#: rmw_qos_profile_parameters and rmw_qos_profile_parameter_events: KEEP_LAST 1000, RELIABLE, VOLATILE.
+PARAMETERS_QOS = QoS(1000, True, False)
+
+
 class _DdsLogger:
+    """rclpy-like console lines, and each line at INFO or above on ``/rosout`` (``rcl_interfaces/msg/Log``)
+    as rcl does, once the node's rosout writer exists."""
+
     def __init__(self, name: str) -> None:
         import logging
+        self.name = name
         self._log = logging.getLogger('multistring_sim.' + name)
+        self.rosout: DataWriter[Any] | None = None
+
+    def _publish(self, level: int, msg: str) -> None:
+        if self.rosout is None:
+            return
+        Log, Time = msg_type('rcl_interfaces/msg/Log'), msg_type('builtin_interfaces/msg/Time')
+        sec, nsec = divmod(time.time_ns(), 1_000_000_000)
+        try:
+            self.rosout.write(Log(stamp=Time(sec=sec, nanosec=nsec), level=level, name=self.name, msg=msg))
+        except Exception as exc:  # noqa: BLE001 - a log line must never stop the node
+            self._log.debug(f'/rosout: {exc}')
 
     def debug(self, msg: str) -> None:
         self._log.debug(msg)
 
     def info(self, msg: str) -> None:
         self._log.info(msg)
+        self._publish(20, msg)
 
     def warning(self, msg: str) -> None:
         self._log.warning(msg)
+        self._publish(30, msg)
 
     warn = warning
 
     def error(self, msg: str) -> None:
         self._log.error(msg)
+        self._publish(40, msg)
 
 
 class DdsPublisher:
@@ -281,6 +377,38 @@ class _Subscription:
         return self.reader.guid.bytes
 
 
+class _Service:
+    """A ROS 2 service on DDS as rmw_cyclonedds_cpp makes one: a request reader on
+    ``rq<service>Request`` and a reply writer on ``rr<service>Reply``, both with USER_DATA
+    ``serviceid=<id>;`` (which pairs them for the client's availability check) and the type hash."""
+
+    def __init__(self, reader: DataReader[Any], writer: DataWriter[Any], condition: ReadCondition,
+                 handler: Callable[[Any], Any], reply_type: Any, name: str) -> None:
+        self.reader = reader
+        self.writer = writer
+        self.condition = condition
+        self.handler = handler
+        self.reply_type = reply_type
+        self.name = name
+
+
+def csid_to_string(csid: bytes) -> str:
+    """rmw_cyclonedds's text of a client/service id: hex octets joined by '.', the first one
+    padded to two characters with a space (``std::setw(2)``), the others without leading zeros."""
+    return f'{csid[0]:2x}' + ''.join(f'.{b:x}' for b in csid[1:])
+
+
+def _user_data_value(qos: Any, key: str) -> str | None:
+    for policy in qos or ():
+        data = getattr(policy, 'data', None)
+        if isinstance(data, bytes) and type(policy).__name__ == 'Userdata':
+            for item in data.decode('utf-8', 'replace').split(';'):
+                k, sep, v = item.partition('=')
+                if sep and k == key:
+                    return v
+    return None
+
+
 class _Timer:
     def __init__(self, period_ns: int, callback: Callable[[], None], now_ns: int) -> None:
         self.period_ns = period_ns
@@ -290,6 +418,71 @@ class _Timer:
 
     def cancel(self) -> None:
         self.cancelled = True
+
+
+PARAMETER_SERVICES = (
+    ('describe_parameters', 'rcl_interfaces/srv/DescribeParameters'),
+    ('get_parameters', 'rcl_interfaces/srv/GetParameters'),
+    ('get_parameter_types', 'rcl_interfaces/srv/GetParameterTypes'),
+    ('list_parameters', 'rcl_interfaces/srv/ListParameters'),
+    ('set_parameters', 'rcl_interfaces/srv/SetParameters'),
+    ('set_parameters_atomically', 'rcl_interfaces/srv/SetParametersAtomically'),
+)
+#: rclpy's ``Parameter.Type`` names, for its refusal words.
+_TYPE_NAMES = {0: 'NOT_SET', 1: 'BOOL', 2: 'INTEGER', 3: 'DOUBLE', 4: 'STRING', 5: 'BYTE_ARRAY',
+               6: 'BOOL_ARRAY', 7: 'INTEGER_ARRAY', 8: 'DOUBLE_ARRAY', 9: 'STRING_ARRAY'}
+_VALUE_FIELDS = {1: 'bool_value', 2: 'integer_value', 3: 'double_value', 4: 'string_value',
+                 5: 'byte_array_value', 6: 'bool_array_value', 7: 'integer_array_value',
+                 8: 'double_array_value', 9: 'string_array_value'}
+#: rclpy's ``Node.PARAM_REL_TOL``: values this close to a range's edge are accepted by its check.
+PARAM_REL_TOL = 1e-6
+
+
+def _from_parameter_value(pv: Any) -> tuple[int, Any]:
+    kind = int(pv.type)
+    if kind not in _VALUE_FIELDS:
+        return kind, None
+    value = getattr(pv, _VALUE_FIELDS[kind])
+    return kind, list(value) if isinstance(value, (list, tuple)) else value
+
+
+def list_parameter_names(names: list[str], prefixes: list[str], depth: int) -> list[str]:
+    """rclpy's ``Node.list_parameters`` selection (``depth`` 0 = recursive; ``.`` separates)."""
+    recursive = not prefixes and depth == 0
+
+    def shallow(name: str) -> bool:
+        return name.count('.') < depth
+
+    def under(name: str, prefix: str) -> bool:
+        return name == prefix or (name.startswith(prefix + '.') and (depth == 0 or shallow(name[len(prefix) + 1:])))
+
+    return [name for name in names
+            if recursive or (not prefixes and shallow(name)) or any(under(name, p) for p in prefixes)]
+
+
+def rclpy_descriptor_refusal(name: str, kind: int, value: Any, d: Any) -> str | None:
+    """Why rclpy's ``_apply_descriptor`` refuses ``value`` (of ParameterType ``kind``) for a
+    parameter described by ``d``, in its words; None when it accepts it."""
+    if d.read_only:
+        return f'Trying to set a read-only parameter: {name}.'
+    if not d.dynamic_typing:
+        if kind == 0:
+            return 'Static parameter cannot be undeclared'
+        if kind != d.type:
+            return (f"Wrong parameter type, expected 'Type.{_TYPE_NAMES[d.type]}'"
+                    f" got 'Type.{_TYPE_NAMES.get(kind, kind)}'")
+    if kind == 2 and d.integer_range:
+        r = d.integer_range[0]
+        lo, hi = min(r.from_value, r.to_value), max(r.from_value, r.to_value)
+        if value not in (lo, hi) and not lo < value < hi:
+            return f'Parameter {name} out of range. Min: {lo}, Max: {hi}, value: {value}'
+    if kind == 3 and d.floating_point_range:
+        r = d.floating_point_range[0]
+        lo, hi = min(r.from_value, r.to_value), max(r.from_value, r.to_value)
+        at_edge = math.isclose(value, lo, rel_tol=PARAM_REL_TOL) or math.isclose(value, hi, rel_tol=PARAM_REL_TOL)
+        if not at_edge and not lo < value < hi:
+            return f'Parameter {name} out of range Min: {lo}, Max: {hi}, value: {value}'
+    return None
 
 
 class DdsNode(Node):
@@ -321,6 +514,15 @@ class DdsNode(Node):
         self._info_writer = DataWriter(
             self._publisher, self._topic(DISCOVERY_TOPIC, 'rmw_dds_common/msg/ParticipantEntitiesInfo'),
             qos=dds_qos(LATCHED_QOS, 'rmw_dds_common/msg/ParticipantEntitiesInfo'))
+        self._services: list[_Service] = []
+        self._csid_counter = 0
+        self._rosout = DataWriter(self._publisher, self._topic('rt/rosout', 'rcl_interfaces/msg/Log'),
+                                  qos=dds_qos(ROSOUT_QOS, 'rcl_interfaces/msg/Log', lifespan_s=ROSOUT_LIFESPAN_S))
+        self._events = DataWriter(self._publisher,
+                                  self._topic('rt/parameter_events', 'rcl_interfaces/msg/ParameterEvent'),
+                                  qos=dds_qos(PARAMETERS_QOS, 'rcl_interfaces/msg/ParameterEvent'))
+        self._logger.rosout = self._rosout
+        self._sim_time = False  # until use_sim_time is declared (its own event is stamped by the system clock)
         self._sim_time = bool(self.declare_parameter(
             USE_SIM_TIME, False, 'Follow /clock (rosgraph_msgs/msg/Clock) instead of the system clock.'))
         if self._sim_time:
@@ -329,6 +531,8 @@ class DdsNode(Node):
             cond = ReadCondition(reader, SampleState.Any | ViewState.Any | InstanceState.Any)
             self._waitset.attach(cond)
             self._clock_sub = _Subscription(reader, cond, self._on_clock, '/clock')
+        for service, srv_type in PARAMETER_SERVICES:
+            self.create_service(srv_type, f'~/{service}', getattr(self, f'_srv_{service}'))
         self._announce()
 
     # -- entities -------------------------------------------------------------------------------
@@ -375,6 +579,165 @@ class DdsNode(Node):
         self._announce()
         return s
 
+    def create_service(self, srv_type: str, name: str, handler: Callable[[Any], Any]) -> _Service:
+        """Serve ``srv_type`` on ``name`` the way rmw_cyclonedds_cpp does (so rclpy and rclcpp
+        clients, e.g. ``ros2 param``, call it); ``handler(request)`` returns the response (the
+        request header is copied into it here)."""
+        fq = self.resolve_topic(name)
+        Req, Rep = service_types(srv_type)
+        self._csid_counter += 1
+        csid = self.guid[:12] + self._csid_counter.to_bytes(4, 'big')
+        user_data = f'serviceid={csid_to_string(csid)};typehash={SRV_TYPE_HASHES[srv_type]};'.encode()
+        qos = Qos(*dds_qos(PARAMETERS_QOS), Policy.Userdata(data=user_data))
+        reader = DataReader(self._subscriber, Topic(self._dp, f'rq{fq}Request', Req), qos=qos)
+        writer = DataWriter(self._publisher, Topic(self._dp, f'rr{fq}Reply', Rep), qos=qos)
+        cond = ReadCondition(reader, SampleState.Any | ViewState.Any | InstanceState.Any)
+        self._waitset.attach(cond)
+        service = _Service(reader, writer, cond, handler, Rep, fq)
+        self._services.append(service)
+        self._announce()
+        return service
+
+    def _serve(self, service: _Service) -> None:
+        while True:
+            requests = service.reader.take(N=16)
+            if not requests:
+                return
+            for req in requests:
+                if isinstance(req, InvalidSample):
+                    continue
+                try:
+                    rep = service.handler(req)
+                except Exception as exc:  # noqa: BLE001 - one bad request must not stop the node
+                    self._logger.error(f'{service.name}: request failed: {exc}')
+                    continue
+                rep.client_guid, rep.sequence_number = req.client_guid, req.sequence_number
+                self._wait_for_reply_reader(service, req)
+                service.writer.write(rep)
+
+    def _wait_for_reply_reader(self, service: _Service, request: Any, timeout_s: float = 0.1) -> None:
+        """As rmw_cyclonedds does before replying: wait (at most 100 ms) until the reply writer has
+        matched the reader of the client that sent ``request`` (same ``clientid``), else the reply
+        of a client that has just appeared would go nowhere."""
+        try:
+            handle = request.sample_info.publication_handle
+            client = _user_data_value(service.reader.get_matched_publication_data(handle).qos, 'clientid')
+        except Exception:  # noqa: BLE001 - no client id to look for: reply at once
+            return
+        if client is None:
+            return
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            for h in service.writer.get_matched_subscriptions():
+                try:
+                    if _user_data_value(service.writer.get_matched_subscription_data(h).qos, 'clientid') == client:
+                        return
+                except Exception:  # noqa: BLE001 - unmatched meanwhile
+                    continue
+            time.sleep(0.005)
+
+    # -- parameter services (answers as rclpy 7.1's ParameterService gives them) -----------------
+    def _declare_on_transport(self, spec: ParameterSpec, value: Any) -> None:
+        self._publish_parameter_event(new=[(spec.name, value)])
+
+    def _publish_parameter_event(self, new: Sequence[tuple[str, Any]] = (),
+                                 changed: Sequence[tuple[str, Any]] = ()) -> None:
+        Event, P = msg_type('rcl_interfaces/msg/ParameterEvent'), msg_type('rcl_interfaces/msg/Parameter')
+        sec, nsec = divmod(self.now_ns(), 1_000_000_000)
+        self._events.write(Event(
+            stamp=msg_type('builtin_interfaces/msg/Time')(sec=sec, nanosec=nsec), node=self.fully_qualified_name,
+            new_parameters=[P(name=n, value=self._parameter_value(n, v)) for n, v in new],
+            changed_parameters=[P(name=n, value=self._parameter_value(n, v)) for n, v in changed]))
+
+    def _parameter_type(self, name: str, value: Any) -> int:
+        spec = self._specs[name]
+        if isinstance(value, list) and not value:
+            return PARAMETER_TYPES[spec.kind] if spec.default else PARAMETER_TYPES['double array']
+        return PARAMETER_TYPES[ParameterSpec(name, value).kind]
+
+    def _parameter_value(self, name: str, value: Any) -> Any:
+        PV = msg_type('rcl_interfaces/msg/ParameterValue')
+        kind = self._parameter_type(name, value)
+        field = {1: 'bool_value', 2: 'integer_value', 3: 'double_value', 4: 'string_value',
+                 6: 'bool_array_value', 7: 'integer_array_value', 8: 'double_array_value',
+                 9: 'string_array_value'}[kind]
+        return PV(type=kind, **{field: list(value) if isinstance(value, list) else value})
+
+    def _descriptor(self, name: str) -> Any:
+        D = msg_type('rcl_interfaces/msg/ParameterDescriptor')
+        f = descriptor_fields(self._specs[name])
+        d = D(name=f.name, type=self._parameter_type(name, self._values[name]), description=f.description,
+              additional_constraints=f.additional_constraints, read_only=f.read_only,
+              dynamic_typing=f.dynamic_typing)
+        if f.floating_point_range is not None:
+            d.floating_point_range = [msg_type('rcl_interfaces/msg/FloatingPointRange')(
+                from_value=f.floating_point_range[0], to_value=f.floating_point_range[1], step=0.0)]
+        if f.integer_range is not None:
+            d.integer_range = [msg_type('rcl_interfaces/msg/IntegerRange')(
+                from_value=f.integer_range[0], to_value=f.integer_range[1], step=0)]
+        return d
+
+    def _srv_list_parameters(self, req: Any) -> Any:
+        _, Rep = service_types('rcl_interfaces/srv/ListParameters')
+        result = msg_type('rcl_interfaces/msg/ListParametersResult')()
+        for name in list_parameter_names(list(self._values), list(req.prefixes), int(req.depth)):
+            result.names.append(name)
+            prefix = name.rpartition('.')[0]
+            if prefix and prefix not in result.prefixes:
+                result.prefixes.append(prefix)
+        return Rep(result=result)
+
+    def _srv_describe_parameters(self, req: Any) -> Any:
+        _, Rep = service_types('rcl_interfaces/srv/DescribeParameters')
+        if any(n not in self._specs for n in req.names):
+            return Rep(descriptors=[])  # rclpy: one undeclared name empties the answer
+        return Rep(descriptors=[self._descriptor(n) for n in req.names])
+
+    def _srv_get_parameters(self, req: Any) -> Any:
+        _, Rep = service_types('rcl_interfaces/srv/GetParameters')
+        if any(n not in self._values for n in req.names):
+            return Rep(values=[])
+        return Rep(values=[self._parameter_value(n, self._values[n]) for n in req.names])
+
+    def _srv_get_parameter_types(self, req: Any) -> Any:
+        _, Rep = service_types('rcl_interfaces/srv/GetParameterTypes')
+        if any(n not in self._values for n in req.names):
+            return Rep(types=[])
+        return Rep(types=[self._parameter_type(n, self._values[n]) for n in req.names])
+
+    def _srv_set_parameters(self, req: Any) -> Any:
+        _, Rep = service_types('rcl_interfaces/srv/SetParameters')
+        return Rep(results=[self._set_atomically([p]) for p in req.parameters])
+
+    def _srv_set_parameters_atomically(self, req: Any) -> Any:
+        _, Rep = service_types('rcl_interfaces/srv/SetParametersAtomically')
+        return Rep(result=self._set_atomically(list(req.parameters)))
+
+    def _set_atomically(self, params: list[Any]) -> Any:
+        """rclpy's ``set_parameters_atomically``: undeclared names, then each descriptor (read-only,
+        type, range, with rclpy's words), then the node's own checks (ConfigError's words), then
+        the change and a ``/parameter_events`` message."""
+        Result = msg_type('rcl_interfaces/msg/SetParametersResult')
+        undeclared = [p.name for p in params if p.name not in self._specs]
+        if undeclared:
+            # rclpy 7.1 names the undeclared parameters after the first one (its generator is
+            # consumed by any() before list()): a single undeclared name gives "[]".
+            return Result(successful=False, reason=f'Invalid access to undeclared parameter(s): {undeclared[1:]}')
+        changes: dict[str, Any] = {}
+        for p in params:
+            kind, value = _from_parameter_value(p.value)
+            refusal = rclpy_descriptor_refusal(p.name, kind, value, self._descriptor(p.name))
+            if refusal is not None:
+                return Result(successful=False, reason=refusal)
+            changes[p.name] = value
+        if any(changes[k] != self._values.get(k) for k in changes):
+            try:
+                self.set_parameters(changes)
+            except ConfigError as exc:
+                return Result(successful=False, reason=str(exc))
+        self._publish_parameter_event(changed=list(changes.items()))
+        return Result(successful=True, reason='')
+
     def create_timer(self, period_s: float, callback: Callable[[], None]) -> _Timer:
         if not (isinstance(period_s, (int, float)) and period_s > 0):
             raise ConfigError('timer period_s', period_s, 'a period > 0 s')
@@ -386,10 +749,13 @@ class DdsNode(Node):
         """Publish this participant's node and its endpoints on ros_discovery_info."""
         Gid = msg_type('rmw_dds_common/msg/Gid')
         NodeInfo = msg_type('rmw_dds_common/msg/NodeEntitiesInfo')
-        readers = [s.gid for s in self._subs] + ([self._clock_sub.gid] if self._clock_sub else [])
+        readers = [s.gid for s in self._subs] + ([self._clock_sub.gid] if self._clock_sub else []) + \
+            [v.reader.guid.bytes for v in self._services]
+        writers = [self._rosout.guid.bytes, self._events.guid.bytes] + [w.gid for w in self._writers] + \
+            [v.writer.guid.bytes for v in self._services]
         node = NodeInfo(node_namespace=self.namespace, node_name=self.name,
                         reader_gid_seq=[Gid(data=list(g)) for g in readers],
-                        writer_gid_seq=[Gid(data=list(w.gid)) for w in self._writers])
+                        writer_gid_seq=[Gid(data=list(g)) for g in writers])
         self._info_writer.write(self._info_type(gid=Gid(data=list(self.guid)), node_entities_info_seq=[node]))
 
     # -- time -----------------------------------------------------------------------------------
@@ -422,6 +788,9 @@ class DdsNode(Node):
             self._drain(s)
         if self._clock_sub is not None:
             self._drain(self._clock_sub)
+        for v in self._services:
+            if v.condition.is_triggered():  # half the cost of an empty take, on every spin
+                self._serve(v)
         now = self._timer_now_ns()
         for t in list(self._timers):
             if t.cancelled or now < t.next_ns:
@@ -458,7 +827,9 @@ class DdsNode(Node):
         self._timers.clear()
         self._subs.clear()
         self._writers.clear()
+        self._services.clear()
         self._clock_sub = None
+        self._logger.rosout = None
         if self._dp is not None:
             Gid = msg_type('rmw_dds_common/msg/Gid')
             try:
@@ -466,7 +837,7 @@ class DdsNode(Node):
             except Exception as exc:  # noqa: BLE001 - leaving anyway; the participant's deletion withdraws it too
                 self._logger.debug(f'withdrawing from ros_discovery_info: {exc}')
             _delete_entity(self._dp)  # deletes every reader, writer, topic and condition under it
-        for attr in ('_waitset', '_guard', '_info_writer', '_publisher', '_subscriber'):
+        for attr in ('_waitset', '_guard', '_info_writer', '_rosout', '_events', '_publisher', '_subscriber'):
             setattr(self, attr, None)
         self._topics.clear()
         self._dp = None  # type: ignore[assignment]
