@@ -16,9 +16,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                     'davit_rescue_boat) on a local process pool, or on Dask with --scheduler.  '
                     'Writes DIR/results.parquet, DIR/results.csv, DIR/operability.png; finished '
                     'cases are kept in DIR/cases.jsonl, so re-running resumes.  Before the first case it '
-                    'prints the case count and an estimated wall time (the shipped davit spec: 192 cases, '
-                    'about an hour on 2 workers); Ctrl-C stops it within a second or two, keeping every '
-                    'finished case.')
+                    'prints the case count and an estimated wall time (from a short calibration run, or from '
+                    'the finished cases of an earlier run); Ctrl-C stops it within a second or two, keeping '
+                    'every finished case.')
     p.add_argument('spec', help='sweep spec YAML file, or a shipped example name')
     p.add_argument('--out', required=True, type=Path, metavar='DIR', help='output directory')
     p.add_argument('--workers', type=int, default=None, metavar='N',
