@@ -19,11 +19,8 @@ def test_ruff_reports_nothing():
 
 #: files whose strict type errors are known and being fixed by their owners: path -> why.  Shrink it.
 MYPY_PENDING: dict[str, str] = {
-    'multistring_sim/ros/transport_dds.py': 'a lambda whose type mypy cannot infer (owner of the DDS transport)',
-    # files being rewritten right now (issue 10); their strict errors in the working tree on 2026-12-15
-    'multistring_sim/ros/memory_transport.py': 'a lambda whose type mypy cannot infer',
-    'multistring_sim/ros/simulator_node.py': 'Key used as str; tuple[float, ...] for a Vec3; Simulation | None',
-    'multistring_sim/app/schema.py': 'Key(**dict[str, float]) and iterating an object',
+    'multistring_sim/ros/transport_dds.py': 'an uninferred lambda; an Optional DcpsEndpoint (DDS transport owner)',
+    # being rewritten right now (issue 10)
     'multistring_sim/physics/simulation.py': 'an ndarray passed where Sequence[float] is declared',
 }
 
