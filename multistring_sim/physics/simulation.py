@@ -41,7 +41,7 @@ intervals is summed in closed form and the load is put at rest at the accumulati
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -50,6 +50,8 @@ from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
 from ..errors import ConfigError, SimulationError
+from . import forces
+from .events import CrossingDetector, Dense, first_event, located_maxima
 from .kinematics import Steadiness, SupportMotion, SupportState, steadiness_of
 from .lcp import solve_lcp_min_norm
 from .model import (
@@ -66,14 +68,12 @@ from .pendulum_flow import PlanarPendulumFlow
 from .stepper import CompiledDop853
 
 Vec = list[float]
-#: A signed guard g(t, x, v): its zero crossing is an event.
-Guard = Callable[[float, Sequence[float], Sequence[float]], float]
 
 #: A string within this distance (m) of its full length counts as taut (rigid model).
 TAUT_TOL_M = 1e-9
 #: Relative speed (m/s) below which a string is neither extending nor retracting.
 SPEED_TOL_MPS = 1e-11
-EPS = float(np.finfo(float).eps)
+EPS = forces.EPS
 #: A load slower than this (m/s) relative to the support, with a string taut, is at rest.
 REST_SPEED_MPS = 1e-12
 
@@ -122,8 +122,7 @@ class IntegratorSettings:
                 raise ConfigError(f'integrator.{key}', value, 'a finite number > 0')
 
 
-def _dot(a: Sequence[float], b: Sequence[float]) -> float:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+_dot = forces.dot
 
 
 class Simulation:
@@ -145,6 +144,7 @@ class Simulation:
         self._lengths: list[float] = [s.rest_length_m for s in geo.strings]
         self._n = len(self._anchors)
         self._m = float(scenario.mass_kg)
+        self._strings = forces.Strings.of(scenario)
         self._elastic = isinstance(scenario.strings, ElasticStrings)
         if isinstance(scenario.strings, ElasticStrings):
             ea = scenario.strings.axial_stiffness_n
@@ -176,8 +176,6 @@ class Simulation:
         self._stepper: CompiledDop853 | None = None  # made on first use, reused
         self._evals_left = 0  # work bound of the advance_to in progress (rhs evaluations)
         self._tension_memo: tuple[tuple[Any, ...] | None, dict[int, float]] = (None, {})
-        self._rate_key: tuple[float, ...] = ()
-        self._rate_accel: list[float] = []
         self._last_event_t_s: float | None = None
         self._last_impact_string: int | None = None
         self._last_event_gap_s: float | None = None
@@ -383,15 +381,10 @@ class Simulation:
     # ------------------------------------------------------------------ geometry helpers
 
     def _gap(self, i: int, x: Sequence[float]) -> float:
-        a = self._anchors[i]
-        dx, dy, dz = x[0] - a[0], x[1] - a[1], x[2] - a[2]
-        return math.sqrt(dx * dx + dy * dy + dz * dz) - self._lengths[i]
+        return forces.gap(self._strings, i, x)
 
     def _unit(self, i: int, x: Sequence[float]) -> tuple[list[float], float]:
-        a = self._anchors[i]
-        d = [x[0] - a[0], x[1] - a[1], x[2] - a[2]]
-        r = math.sqrt(_dot(d, d))
-        return [d[0] / r, d[1] / r, d[2] / r], r
+        return forces.unit(self._strings, i, x)
 
     def _check_reach(self, x: Sequence[float]) -> None:
         if self._elastic:
@@ -444,29 +437,12 @@ class Simulation:
         key = (f, *x, *v, *active, lcp)
         if key == self._tension_memo[0]:  # the same problem again (a load held still, a snapshot)
             return dict(self._tension_memo[1])
-        vv = _dot(v, v)
-        ns, b = [], []
-        for i in active:
-            n, r = self._unit(i, x)
-            nv = _dot(n, v)
-            ns.append(n)
-            b.append(self._m * (_dot(n, f) + (vv - nv * nv) / r))
-        N = np.array(ns)
-        G = N @ N.T
-        bb = np.array(b)
-        scale = self._m * (abs(self.scenario.gravity_mps2) + float(np.abs(bb).max()) / self._m + 1.0)
-        if lcp:
-            T = solve_lcp_min_norm(G, -bb, 1e-10 * scale)
-        else:
-            T = np.linalg.lstsq(G, bb, rcond=1e-12)[0]
-        out = {i: float(T[k]) for k, i in enumerate(active)}
+        out = forces.rigid_tensions(self._strings, f, x, v, active, lcp)
         self._tension_memo = (key, out)
         return dict(out)
 
     def _elastic_tension(self, i: int, x: Sequence[float], v: Sequence[float]) -> float:
-        n, r = self._unit(i, x)
-        e = r - self._lengths[i]
-        return self._k[i] * e + self._c[i] * _dot(n, v)
+        return forces.elastic_tension(self._strings, i, x, v)
 
     def _tensions(self, t: float, x: Sequence[float], v: Sequence[float]) -> list[float]:
         out = [0.0] * self._n
@@ -488,69 +464,10 @@ class Simulation:
             return Mode.REST if math.sqrt(_dot(self._v, self._v)) < 1e-6 else Mode.SWING
         return Mode.REST if (self._fixed or self._at_rest) else Mode.SWING  # at_rest: v == 0
 
-    def _accel(self, t: float, x: Sequence[float], v: Sequence[float]) -> list[float]:
-        return self._accel_tensions(t, x, v)[0]
-
     def _accel_tensions(self, t: float, x: Sequence[float], v: Sequence[float]) -> tuple[list[float], list[float]]:
         """Load acceleration and the taut strings' tensions per unit mass (in ``_active`` order)."""
-        f = self.motion.state(t).apparent_accel_mps2(x, v)
-        ax, ay, az = f
-        m = self._m
-        active = self._active
-        if self._elastic:
-            tms = []
-            for i in active:
-                a = self._anchors[i]
-                dx, dy, dz = x[0] - a[0], x[1] - a[1], x[2] - a[2]
-                r = math.sqrt(dx * dx + dy * dy + dz * dz)
-                nx, ny, nz = dx / r, dy / r, dz / r
-                T = self._k[i] * (r - self._lengths[i]) + self._c[i] * (nx * v[0] + ny * v[1] + nz * v[2])
-                tm = T / m if T > 0.0 else 0.0
-                tms.append(tm)
-                ax -= tm * nx
-                ay -= tm * ny
-                az -= tm * nz
-            return [ax, ay, az], tms
-        if not active:
-            return [ax, ay, az], []
-        vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
-        if len(active) == 1:
-            a = self._anchors[active[0]]
-            dx, dy, dz = x[0] - a[0], x[1] - a[1], x[2] - a[2]
-            r = math.sqrt(dx * dx + dy * dy + dz * dz)
-            nx, ny, nz = dx / r, dy / r, dz / r
-            nv = nx * v[0] + ny * v[1] + nz * v[2]
-            tm = nx * ax + ny * ay + nz * az + (vv - nv * nv) / r  # T / m
-            return [ax - tm * nx, ay - tm * ny, az - tm * nz], [tm]
-        if len(active) == 2:
-            n1, r1 = self._unit(active[0], x)
-            n2, r2 = self._unit(active[1], x)
-            v1, v2 = _dot(n1, v), _dot(n2, v)
-            b1 = _dot(n1, f) + (vv - v1 * v1) / r1
-            b2 = _dot(n2, f) + (vv - v2 * v2) / r2
-            c = _dot(n1, n2)
-            det = 1.0 - c * c
-            if det < 1e-12:  # parallel strings: a redundant pair, minimum-norm tensions below
-                return self._accel_tensions_general(t, x, v, f)
-            t1 = (b1 - c * b2) / det
-            t2 = (b2 - c * b1) / det
-            return [ax - t1 * n1[0] - t2 * n2[0], ay - t1 * n1[1] - t2 * n2[1],
-                    az - t1 * n1[2] - t2 * n2[2]], [t1, t2]
-        return self._accel_tensions_general(t, x, v, f)
-
-    def _accel_tensions_general(self, t: float, x: Sequence[float], v: Sequence[float],
-                                f: Sequence[float]) -> tuple[list[float], list[float]]:
-        """Any number of taut strings: minimum-norm tensions (lstsq)."""
-        m = self._m
-        tens = self._rigid_tensions(t, x, v, self._active, lcp=False)
-        out = [f[0], f[1], f[2]]
-        tms = []
-        for i, Ti in tens.items():
-            n, _ = self._unit(i, x)
-            tms.append(Ti / m)
-            for k in range(3):
-                out[k] -= Ti * n[k] / m
-        return out, tms
+        return forces.accel_tensions(self._strings, self.motion.state(t).apparent_accel_mps2(x, v), x, v,
+                                     self._active)
 
     def _rhs(self, t: float, y: np.ndarray) -> list[float]:
         self._evals_left -= 1
@@ -560,79 +477,6 @@ class Simulation:
         v = s[3:]
         a = self._accel_tensions(t, s[:3], v)[0]
         return [v[0], v[1], v[2], a[0], a[1], a[2]]
-
-    # ------------------------------------------------------------------ guards (signed, as data)
-
-    def _guards(self) -> list[tuple[int, int, Guard]]:
-        """(string, direction, g(t, x, v)) for the current mode: g crosses 0 at the event."""
-        out: list[tuple[int, int, Guard]] = []
-        for i in range(self._n):
-            if self._elastic:
-                if i in self._active:
-                    out.append((i, -1, self._guard_elastic_tension(i)))
-                else:
-                    out.append((i, +1, self._guard_elastic_activation(i)))
-            elif i in self._active:
-                out.append((i, -1, self._guard_rigid_tension(self._active.index(i))))
-            else:
-                out.append((i, +1, self._guard_gap(i)))
-        return out
-
-    def _guard_elastic_tension(self, i: int) -> Guard:
-        def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
-            return self._elastic_tension(i, x, v)
-        return g
-
-    def _guard_elastic_activation(self, i: int) -> Guard:
-        def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
-            return self._elastic_activation(i, x, v)
-        return g
-
-    def _guard_rigid_tension(self, k: int) -> Guard:
-        def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
-            return self._accel_tensions(t, x, v)[1][k]
-        return g
-
-    def _guard_gap(self, i: int) -> Guard:
-        def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
-            return self._gap(i, x)
-        return g
-
-    def _peak_guards(self) -> list[tuple[int, Guard]]:
-        """dT/dt of each taut elastic string: its downward zero is a tension maximum (not an event)."""
-        if not self._elastic:
-            return []
-        out: list[tuple[int, Guard]] = []
-        for i in self._active:
-            def g(t: float, x: Sequence[float], v: Sequence[float], i: int = i) -> float:
-                return self._elastic_tension_rate(i, t, x, v)
-            out.append((i, g))
-        return out
-
-    def _elastic_tension_rate(self, i: int, t: float, x: Sequence[float], v: Sequence[float]) -> float:
-        n, r = self._unit(i, x)
-        nv = _dot(n, v)
-        key = (t, *x, *v)
-        if key != self._rate_key:  # every string's rate at one state shares one acceleration
-            self._rate_key, self._rate_accel = key, self._accel(t, x, v)
-        a = self._rate_accel
-        e_ddot = _dot(n, a) + (_dot(v, v) - nv * nv) / r
-        return self._k[i] * nv + self._c[i] * e_ddot
-
-    def _guard_eps(self, i: int, direction: int) -> float:
-        """Round-off floor of a guard: gaps in m, rigid tensions per unit mass in m/s^2, elastic N."""
-        if self._elastic:
-            return 1e-9 * self._k[i] * 1e-6 if direction < 0 else 64 * EPS * self._lengths[i]
-        if direction < 0:
-            return 1e-12 * self.scenario.gravity_mps2
-        return 64 * EPS * (self._lengths[i] + max(abs(c) for c in self._anchors[i]))
-
-    def _elastic_activation(self, i: int, x: Sequence[float], v: Sequence[float]) -> float:
-        """Crosses zero upwards when a slack elastic string starts pulling."""
-        e = self._gap(i, x)
-        if e <= 0.0:
-            return e
-        return min(e, self._elastic_tension(i, x, v) / self._k[i])
 
     # ------------------------------------------------------------------ integration
 
@@ -718,8 +562,8 @@ class Simulation:
         """One smooth segment, the bulk on scipy's compiled DOP853, every event on the exact path.
 
         The compiled stepper (``scipy.integrate.ode('dop853')``, same method and tolerances)
-        has no dense output, so after each of its steps the guards are checked at the step's
-        end; at the first step where any guard needs attention (a crossing, a peak, a guard on
+        has no dense output, so after each of its steps the crossing detector checks the guards
+        at the step's end; at the first step that needs attention (a crossing, a peak, a guard on
         its event side without having been seen off its surface) the step is taken again from
         its start by :meth:`_integrate_segment_dense`, which locates the event on DOP853's dense
         output.  Without attention the two paths are the same integrator, 3-4x cheaper here.
@@ -727,74 +571,55 @@ class Simulation:
         st = self.settings
         if max_step is not None or not st.compiled_stepper or t_end - self._t < 1e-6:
             return self._integrate_segment_dense(t_end, max_step)
-        if not self._elastic and self._active:
-            self._x, self._v = self._project(self._x, self._v, self._active)
-        self._record_peaks(self._t, self._x, self._v)  # the segment's start: a jump may end there
+        self._segment_start()
         t0 = self._t
         t_seg_end = min(t_end, t0 + st.reproject_interval_s)
-        h0 = self._h
-        if self._last_event_gap_s is not None:
-            gap = self._last_event_gap_s / 8.0
-            h0 = gap if h0 is None else min(h0, gap)
-        first = min(h0, t_seg_end - t0) if (h0 is not None and h0 > 0.0) else 0.0
-        guards = self._guards()
-        eps = [self._guard_eps(i, d) for i, d, _ in guards]
-        g_old = [g(t0, self._x, self._v) for _, _, g in guards]
-        armed = [abs(val) > e for val, e in zip(g_old, eps, strict=True)]
-        peaks = self._peak_guards()
-        p_old = [g(t0, self._x, self._v) for _, g in peaks]
-        last: dict[str, Any] = {'t': t0, 'y': self._x + self._v, 'h': 0.0, 'stop': False}
-
-        def solout(t: float, y: np.ndarray) -> int:
-            if t <= last['t']:
-                return 0
-            ys = y.tolist()
-            if not all(map(math.isfinite, ys)):
-                last['fail'] = True
-                return -1
-            x, v = ys[:3], ys[3:]
-            g_new = [g(t, x, v) for _, _, g in guards]
-            for k, (_i, direction, _g) in enumerate(guards):
-                gn = g_new[k]
-                if not armed[k]:
-                    if -direction * gn > eps[k]:
-                        armed[k] = True
-                    elif direction * gn > eps[k]:
-                        last['stop'] = True
-                elif (direction > 0 and g_old[k] <= 0.0 < gn) or (direction < 0 and g_old[k] >= 0.0 > gn):
-                    last['stop'] = True
-            if peaks:
-                p_new = [g(t, x, v) for _, g in peaks]
-                if any(po > 0.0 >= pn for po, pn in zip(p_old, p_new, strict=True)):
-                    last['stop'] = True
-                p_old[:] = p_new
-            if last['stop']:
-                last['t_stop'] = t
-                return -1
-            g_old[:] = g_new
-            self._record_peaks(t, x, v)
-            last['h'] = t - float(last['t'])
-            last['t'], last['y'] = t, ys
-            return 0
-
+        watch = _CompiledWatch(self, self._detector(), t0, self._x + self._v)
         if self._stepper is None:
             self._stepper = CompiledDop853(st.rtol, st.atol)
-        ok = self._stepper.run(self._rhs, solout, self._x + self._v, t0, t_seg_end, first, st.max_step_s)
-        if last['h']:
-            self._h = float(last['h'])
-        yl: list[float] = last['y']
-        self._t, self._x, self._v = float(last['t']), yl[:3], yl[3:]
-        if last.get('fail'):
+        ok = self._stepper.run(self._rhs, watch, self._x + self._v, t0, t_seg_end,
+                               self._first_step(t_seg_end, None), st.max_step_s)
+        if watch.h:
+            self._h = watch.h
+        self._t, self._x, self._v = watch.t, watch.y[:3], watch.y[3:]
+        if watch.fail:
             raise SimulationError('non-finite state in a step', self._t, self._state_repr())
-        if not last['stop'] and not ok:
+        if watch.stop_t is not None:
+            # Take the step that needs attention again on the exact (dense-output) path.
+            return self._integrate_segment_dense(watch.stop_t)
+        if not ok:
             # The compiled stepper gave up (a step too small near a kink): finish on the dense path.
             return self._integrate_segment_dense(t_seg_end)
-        if last['stop']:
-            # Take the step that needs attention again on the exact (dense-output) path.
-            return self._integrate_segment_dense(float(last['t_stop']))
         if self._t >= t_seg_end or t_seg_end - self._t <= 4 * EPS * max(1.0, abs(t_seg_end)):
             self._t = t_seg_end if t_seg_end < t_end else t_end
         return None
+
+    def _segment_start(self) -> None:
+        """Start of a smooth segment: on the taut strings exactly; the tensions there count."""
+        if not self._elastic and self._active:
+            self._x, self._v = self._project(self._x, self._v, self._active)
+        self._record_peaks(self._t, self._x, self._v)  # a jump may end here
+
+    def _first_step(self, t_seg_end: float, max_step: float | None) -> float:
+        """The first step to try (0: the integrator's own guess)."""
+        h0 = self._h
+        if self._last_event_gap_s is not None:
+            # Just after an event: the next one may come much sooner than the last step size.
+            gap = self._last_event_gap_s / 8.0
+            h0 = gap if h0 is None else min(h0, gap)
+        first = min(h0, t_seg_end - self._t) if (h0 is not None and h0 > 0.0) else 0.0
+        if max_step is not None:
+            first = min(first, max_step) if first else max_step
+        return first
+
+    def _detector(self) -> CrossingDetector:
+        """The crossing detector of the current mode, started at the current state."""
+        act = self._active
+        return CrossingDetector(forces.mode_guards(self._strings, self._apparent, act),
+                                forces.peak_guards(self._strings, self._apparent, act), self._t, self._x, self._v)
+
+    def _apparent(self, t: float, x: Sequence[float], v: Sequence[float]) -> tuple[float, float, float]:
+        return self.motion.state(t).apparent_accel_mps2(x, v)
 
     def _integrate_segment_dense(self, t_end: float, max_step: float | None = None,
                                  ) -> tuple[float, int] | float | None:
@@ -804,137 +629,56 @@ class Simulation:
         when a guard ended a step on its event side with no sign of having left its surface.
         """
         st = self.settings
-        if not self._elastic and self._active:
-            self._x, self._v = self._project(self._x, self._v, self._active)
-        self._record_peaks(self._t, self._x, self._v)  # the segment's start: a jump may end there
+        self._segment_start()
         t_seg_end = min(t_end, self._t + st.reproject_interval_s)
         if max_step is not None:
             # A retry with short steps covers only the step that needed them.
             t_seg_end = min(t_seg_end, self._t + 16.0 * max_step)
-        y0 = np.array(self._x + self._v)
-        kwargs: dict[str, float] = {}
-        h0 = self._h
-        if self._last_event_gap_s is not None:
-            # Just after an event: the next one may come much sooner than the last step size.
-            gap = self._last_event_gap_s / 8.0
-            h0 = gap if h0 is None else min(h0, gap)
-        if h0 is not None and h0 > 0.0:
-            kwargs['first_step'] = min(h0, t_seg_end - self._t)
-        if max_step is not None:
-            kwargs['first_step'] = min(kwargs.get('first_step', max_step), max_step)
-        solver = DOP853(self._rhs, self._t, y0, t_seg_end, rtol=st.rtol, atol=st.atol,
+        first = self._first_step(t_seg_end, max_step)
+        kwargs = {'first_step': first} if first else {}
+        solver = DOP853(self._rhs, self._t, np.array(self._x + self._v), t_seg_end, rtol=st.rtol, atol=st.atol,
                         max_step=min(st.max_step_s, max_step or math.inf), **kwargs)
-        guards = self._guards()
-        g_old = [g(self._t, self._x, self._v) for _, _, g in guards]
-        peaks = self._peak_guards()
-        p_old = [g(self._t, self._x, self._v) for _, g in peaks]
-        eps = [self._guard_eps(i, d) for i, d, _ in guards]
-        # A guard that starts on its surface (a string just released or just caught) must move
-        # off it, beyond its round-off floor, before a crossing counts.
-        armed = [abs(val) > e for val, e in zip(g_old, eps, strict=True)]
+        det = self._detector()
         while solver.status == 'running':
-            message = solver.step()
-            if solver.status == 'failed':
-                raise SimulationError(f'integrator failed: {message}', float(solver.t), self._state_repr())
-            t_new = solver.t
-            ys = solver.y.tolist()
-            if not all(map(math.isfinite, ys)):
-                raise SimulationError('non-finite state in a step', float(t_new), self._state_repr())
-            x_new, v_new = ys[:3], ys[3:]
-            g_new = [g(t_new, x_new, v_new) for _, _, g in guards]
-            hit: tuple[float, int] | None = None
-            dense = None
-            for k, (_i, direction, g) in enumerate(guards):
-                go, gn, t_lo = g_old[k], g_new[k], solver.t_old
-                if not armed[k]:
-                    away = -direction * gn > eps[k]
-                    if away:
-                        armed[k] = True
-                        continue
-                    if direction * gn <= eps[k]:
-                        continue
-                    # Ended on the event side without being seen off the surface: look inside
-                    # the step (a whole excursion may fit in one step).
-                    if dense is None:
-                        dense = solver.dense_output()
-                    t_lo = None
-                    for frac in np.linspace(0.0, 1.0, 17)[1:-1]:
-                        tt = solver.t_old + frac * (t_new - solver.t_old)
-                        yy = dense(tt).tolist()
-                        val = g(tt, yy[:3], yy[3:])
-                        if -direction * val > eps[k]:
-                            t_lo, go = tt, val
-                    armed[k] = True
-                    if t_lo is None:
-                        step = t_new - solver.t_old
-                        if step > 1e-12 * max(1.0, abs(t_new)):
-                            return float(step) / 16.0
-                        # It really left its surface the wrong way: the event is at the start.
-                        t_lo, go = solver.t_old, 0.0
-                crossed = (direction > 0 and go <= 0.0 < gn) or (direction < 0 and go >= 0.0 > gn)
-                if not crossed:
-                    continue
-                if dense is None:
-                    dense = solver.dense_output()
-                t_hit = self._locate(g, dense, t_lo, t_new, go, gn)
-                if hit is None or t_hit < hit[0]:
-                    hit = (t_hit, k)
+            x_new, v_new = self._dense_step(solver)
+            scan = det.scan(solver.t, x_new, v_new)
+            dense = solver.dense_output() if scan.attention else None
+            found = first_event(det, scan, dense, solver.t_old, solver.t) if dense and (
+                scan.crossed or scan.unseen) else None
+            if isinstance(found, float):
+                return found
             self._h = solver.step_size if solver.step_size else self._h
-            if hit is not None:
+            if found is not None:
                 assert dense is not None
-                t_hit, k = hit
-                y_hit = dense(t_hit).tolist()
-                self._record_peaks(t_hit, y_hit[:3], y_hit[3:])
-                self._t, self._x, self._v = t_hit, y_hit[:3], y_hit[3:]
-                self._handle_guard(guards[k][0], guards[k][1])
-                return hit
-            g_old = g_new
-            self._record_peaks(t_new, x_new, v_new)
-            if peaks:
-                p_new = [g(t_new, x_new, v_new) for _, g in peaks]
-                for k, (i, g) in enumerate(peaks):
-                    if p_old[k] > 0.0 >= p_new[k]:  # tension rate through zero: a maximum
-                        if dense is None:
-                            dense = solver.dense_output()
-                        tp = self._locate(g, dense, solver.t_old, t_new, p_old[k], p_new[k])
-                        yp = dense(tp).tolist()
-                        self._note_peak(i, self._elastic_tension(i, yp[:3], yp[3:]))
-                p_old = p_new
+                return self._take_event(found, det, dense)
+            self._record_peaks(solver.t, x_new, v_new)
+            if dense is not None:
+                for i, tp in located_maxima(det, scan, dense, solver.t_old, solver.t):
+                    yp = dense(tp).tolist()
+                    self._note_peak(i, forces.elastic_tension(self._strings, i, yp[:3], yp[3:]))
+            det.accept(scan)
         self._t, self._x, self._v = t_seg_end, solver.y[:3].tolist(), solver.y[3:].tolist()
         if t_seg_end >= t_end:
             self._t = t_end
         return None
 
-    @staticmethod
-    def _locate(g: Callable[[float, Sequence[float], Sequence[float]], float],
-                dense: Callable[[float], np.ndarray], t0: float, t1: float, g0: float, g1: float) -> float:
-        """The first time in [t0, t1] at which the guard is on its far side (Brent, then ulps).
+    def _dense_step(self, solver: DOP853) -> tuple[Vec, Vec]:
+        message = solver.step()
+        if solver.status == 'failed':
+            raise SimulationError(f'integrator failed: {message}', float(solver.t), self._state_repr())
+        ys = solver.y.tolist()
+        if not all(map(math.isfinite, ys)):
+            raise SimulationError('non-finite state in a step', float(solver.t), self._state_repr())
+        return ys[:3], ys[3:]
 
-        Brent's root may sit a few ulps before the crossing; the event is then moved to the first
-        representable time past it, so the state handled there has really crossed (this matters
-        where the support motion jumps and the guard with it).
-        """
-        def h(t: float) -> float:
-            y = dense(t).tolist()
-            return g(t, y[:3], y[3:])
-        if g0 == 0.0:
-            return t0
-        sign1 = h(t1) > 0.0
-        if h(t1) == 0.0:
-            return t1
-        if (h(t0) > 0.0) == sign1:
-            return t0
-        t = float(brentq(h, t0, t1, xtol=4 * EPS * max(1.0, abs(t1)), rtol=1e-15, maxiter=200))
-        step = EPS * max(1.0, abs(t))
-        for _ in range(64):
-            if t >= t1:
-                return t1
-            val = h(t)
-            if val != 0.0 and (val > 0.0) == sign1:
-                return t
-            t = min(t1, t + step)
-            step *= 2.0
-        return t1
+    def _take_event(self, hit: tuple[float, int], det: CrossingDetector, dense: Dense) -> tuple[float, int]:
+        t_hit, k = hit
+        y_hit = dense(t_hit).tolist()
+        self._record_peaks(t_hit, y_hit[:3], y_hit[3:])
+        self._t, self._x, self._v = t_hit, y_hit[:3], y_hit[3:]
+        guard = det.guards[k]
+        self._handle_guard(guard.string, guard.direction)
+        return hit
 
     def _record_peaks(self, t: float, x: Sequence[float], v: Sequence[float]) -> None:
         if self._at_rest and _dot(v, v) > REST_SPEED_MPS ** 2:
@@ -1079,7 +823,7 @@ class Simulation:
         gap = self._gap(i, x)
         if gap > 0.0 and self._elastic_tension(i, x, v) > 0.0:
             return True
-        if abs(gap) > self._guard_eps(i, +1):
+        if abs(gap) > forces.guard_eps(self._strings, i, +1):
             return False
         n, r = self._unit(i, x)
         nv = _dot(n, v)
@@ -1200,3 +944,32 @@ class Simulation:
         elif after == 0.0:
             self._last_impact = None
         return hit
+
+
+class _CompiledWatch:
+    """The compiled stepper's step callback: the crossing detector at each step end; stops at
+    the first step that needs attention (or a non-finite state), else records its peaks."""
+
+    def __init__(self, sim: Simulation, det: CrossingDetector, t0: float, y0: Vec) -> None:
+        self.sim, self.det = sim, det
+        self.t, self.y, self.h = t0, y0, 0.0
+        self.stop_t: float | None = None
+        self.fail = False
+
+    def __call__(self, t: float, y: np.ndarray) -> int:
+        if t <= self.t:
+            return 0
+        ys = y.tolist()
+        if not all(map(math.isfinite, ys)):
+            self.fail = True
+            return -1
+        x, v = ys[:3], ys[3:]
+        scan = self.det.scan(t, x, v)
+        if scan.attention:
+            self.stop_t = t
+            return -1
+        self.det.accept(scan)
+        self.sim._record_peaks(t, x, v)
+        self.h = t - self.t
+        self.t, self.y = t, ys
+        return 0
