@@ -1,8 +1,9 @@
 # Parameters of the simulator node (ROS 2 params file; `/**` matches the node in any namespace).
 #   ros2 run multistring_sim simulator --ros-args --params-file config/simulator_params.yaml
 #   ros2 launch multistring_sim simulator.launch.py namespace:=/crane
-# Units are in the names. Every key of a scenario YAML (see multistring_sim/config.py) is a
-# parameter under its dotted name; support motion comes from the input topics instead of support.*.
+# Units are in the names. Every key of a scenario YAML is a parameter under its dotted name, with
+# the same default and range (one schema: multistring_sim/app/schema.py; `simulator --help` and the
+# README list them); support motion comes from the input topics instead of support.*.
 # A scenario YAML can give the scenario keys instead: scenario_file: /path/to/scenario.yaml
 # (keys set here or with -p win over it).
 /**:

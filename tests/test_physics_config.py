@@ -60,7 +60,7 @@ BAD = [
            {**base(), 'initial': {}})),
     ('strings.axial_stiffness_n', -5.0, with_('strings', {'model': 'elastic', 'axial_stiffness_n': -5.0})),
     ('gravity_mps2', 0.0, with_('gravity_mps2', 0.0)),
-    # alpha outside (0, 90)
+    # alpha outside (0, 89]
     ('geometry.alpha_deg', 0.0, with_('geometry.alpha_deg', 0.0)),
     ('geometry.alpha_deg', 90.0, with_('geometry.alpha_deg', 90.0)),
     ('geometry.alpha_deg', -10.0, with_('geometry.alpha_deg', -10.0)),

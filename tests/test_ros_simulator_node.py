@@ -136,7 +136,7 @@ def _run_simulator_cli(*ros_args):
 def test_out_of_range_parameter_is_refused_with_key_value_and_range():
     r = _run_simulator_cli('-p', 'geometry.alpha_deg:=95.0')
     assert r.returncode == 2
-    assert 'geometry.alpha_deg = 95.0' in r.stderr and '(0, 90)' in r.stderr
+    assert 'geometry.alpha_deg = 95.0' in r.stderr and '(0, 89]' in r.stderr
     assert 'Traceback' not in r.stderr
 
 
@@ -236,7 +236,7 @@ def test_help_lists_the_parameters_with_what_is_allowed():
     r = subprocess.run([sys.executable, '-m', 'multistring_sim.ros.simulator_node', '--help'], env=env,
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 0
-    assert 'geometry.alpha_deg = 30.0; a double in (0, 90)' in r.stdout
+    assert 'geometry.alpha_deg = 10.0; a double in (0, 89]' in r.stdout
     assert "input = 'accel'; a string in {accel, imu}" in r.stdout
 
 

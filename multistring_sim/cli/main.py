@@ -2,7 +2,8 @@
 
 parser -> ``command(args) -> int`` -> pure functions elsewhere.  Each subcommand lives in its
 own module exposing ``register(subparsers)``; ``register`` adds a parser whose ``func`` default
-is the command.  Package errors become one clear line on stderr and exit code 2.
+is the command.  Package errors become one clear line on stderr and exit code 2 (as do command
+line errors, argparse's usage line and message); ``main`` returns the exit code, it never exits.
 """
 
 from __future__ import annotations
@@ -36,13 +37,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _printable(text: str) -> str:
+    """One line that any stderr encoding takes (undecodable command-line bytes escaped)."""
+    return ' '.join(text.split()).encode('utf-8', 'backslashreplace').decode('utf-8')
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help (0) or a command-line error (2, message printed by argparse)
+        return exc.code if isinstance(exc.code, int) else 2
     try:
         return int(args.func(args))
     except MultistringError as exc:
-        print(f'multistring-sim {args.command}: error: {exc}', file=sys.stderr)
+        print(_printable(f'multistring-sim {args.command}: error: {exc}'), file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f'multistring-sim {args.command}: interrupted', file=sys.stderr)

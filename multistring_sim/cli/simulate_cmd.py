@@ -1,7 +1,10 @@
 """``multistring-sim simulate CONFIG.yaml --duration S [--set k=v ...] [--json] [--out BAG]``.
 
 Runs the event-driven core offline and reports every event, each string's peak tension and
-the final state.  ``CONFIG`` may be ``default`` for the embedded default scenario.
+the final state.  ``CONFIG`` may be ``default`` for the embedded default scenario.  A run longer
+than a minute of simulated time reports its progress on stderr every few seconds of wall time;
+``--duration`` is at most 1e6 s (11.6 days).  Switching ``strings.model`` or ``geometry.preset``
+with ``--set`` drops the previous model's or preset's keys, with a note on stderr.
 """
 
 from __future__ import annotations
@@ -13,17 +16,40 @@ import sys
 import time
 from typing import Any
 
-from ..config import DEFAULT_SCENARIO, ScenarioConfig, apply_overrides, load_scenario_mapping, scenario_from_mapping
+from ..app import schema
+from ..app.scenario import (
+    DEFAULT_SCENARIO,
+    ScenarioConfig,
+    apply_overrides,
+    load_scenario_mapping,
+    scenario_from_mapping,
+)
 from ..errors import ConfigError
 from ..physics.model import Snapshot
 from ..physics.simulation import Simulation
 
+#: Longest ``--duration``, s: beyond it a run is a mistake (1e12 s would never end).
+MAX_DURATION_S = 1.0e6
+#: A long run advances in pieces of this much simulated time, s, reporting progress between them.
+PROGRESS_CHUNK_S = 60.0
+#: Wall time between two progress lines on stderr, s.
+PROGRESS_EVERY_S = 5.0
+
+
+def keys_help() -> str:
+    """The scenario keys ``--set`` takes (default; allowed), from the schema."""
+    return '\n'.join(['scenario keys (--set dotted.key=value; default; allowed):',
+                      *schema.help_lines(schema.scenario_keys()),
+                      '  support.<key>: the keys of the chosen support.profile (multistring_sim/motion/profiles.py)'])
+
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser('simulate', help='simulate a scenario offline and report events and tensions',
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                       description=__doc__, epilog=keys_help(),
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('config', help="scenario YAML file, or 'default' for the embedded default")
-    p.add_argument('--duration', type=float, default=10.0, metavar='S', help='simulated time, s (default 10)')
+    p.add_argument('--duration', type=float, default=10.0, metavar='S',
+                   help=f'simulated time, s (default 10, at most {MAX_DURATION_S:g})')
     p.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                    help='override a scenario key (dotted, value read as YAML); repeatable')
     p.add_argument('--json', action='store_true', help='print one JSON object on stdout')
@@ -49,13 +75,30 @@ def state_dict(snap: Snapshot) -> dict[str, Any]:
     }
 
 
-def run(cfg: ScenarioConfig, duration_s: float) -> dict[str, Any]:
-    """Simulate and summarise: events, peak tensions, final state, cost."""
-    if not (math.isfinite(duration_s) and duration_s > 0.0):
-        raise ConfigError('--duration', duration_s, 'a finite time > 0 in s')
+def check_duration(duration_s: float) -> float:
+    if not (math.isfinite(duration_s) and 0.0 < duration_s <= MAX_DURATION_S):
+        raise ConfigError('--duration', duration_s, f'a time in (0, {MAX_DURATION_S:g}] s')
+    return duration_s
+
+
+def run(cfg: ScenarioConfig, duration_s: float, progress: bool = False) -> dict[str, Any]:
+    """Simulate and summarise: events, peak tensions, final state, cost.
+
+    Runs longer than :data:`PROGRESS_CHUNK_S` advance in pieces of it; with ``progress`` a line
+    goes to stderr every :data:`PROGRESS_EVERY_S` of wall time (simulated time, share, CPU)."""
+    check_duration(duration_s)
     sim = Simulation(cfg.scenario, cfg.motion, cfg.settings)
     t0 = time.process_time()
-    snap = sim.advance_to(duration_s)
+    wall0 = last = time.monotonic()
+    t_s = 0.0
+    while t_s < duration_s:
+        t_s = min(duration_s, t_s + PROGRESS_CHUNK_S)
+        snap = sim.advance_to(t_s)
+        now = time.monotonic()
+        if progress and t_s < duration_s and now - last >= PROGRESS_EVERY_S:
+            last = now
+            print(f'simulate: t = {t_s:g} of {duration_s:g} s ({100.0 * t_s / duration_s:.1f} %), '
+                  f'{now - wall0:.0f} s wall, {time.process_time() - t0:.0f} s CPU', file=sys.stderr, flush=True)
     cpu_s = time.process_time() - t0
     return {
         'scenario': cfg.name,
@@ -68,11 +111,12 @@ def run(cfg: ScenarioConfig, duration_s: float) -> dict[str, Any]:
 
 
 def command(args: argparse.Namespace) -> int:
+    check_duration(args.duration)
     cfg = load(args.config, args.set)
     if args.out:
         from ..logs.sim_bag import write_simulation_bag  # the logs layer, only when asked for
         write_simulation_bag(cfg, args.duration, args.out, publish_rate_hz=args.publish_rate)
-    result = run(cfg, args.duration)
+    result = run(cfg, args.duration, progress=True)
     if args.json:
         json.dump(result, sys.stdout, indent=1, allow_nan=False)
         sys.stdout.write('\n')

@@ -12,7 +12,11 @@
   ``[1.0, 2.0]``, ``hello``); ``-p`` assignments win over params files.
 * ``-r __ns:=/ns``, ``-r __node:=name``: namespace and node name; ``-r a:=b`` remaps a topic.
 * ``--transport``: before ``--ros-args``; else ``MULTISTRING_SIM_TRANSPORT``; else rclpy when it
-  can be imported, Cyclone DDS otherwise.
+  can be imported, Cyclone DDS otherwise.  Asking for rclpy where it cannot be imported is one
+  ConfigError (source ROS 2, or use dds).
+
+Values are read with the scenario schema's YAML reader (``1e9`` is a number, as rcl reads it);
+this module imports neither numpy nor scipy.
 """
 
 from __future__ import annotations
@@ -22,11 +26,10 @@ import os
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
-import yaml
-
-from ..config import flatten as config_flatten
+from ..app.schema import flatten as schema_flatten
+from ..app.schema import load_yaml, one_line, read_yaml_file
 from ..errors import ConfigError
 
 TRANSPORTS = ('dds', 'rclpy')
@@ -129,7 +132,11 @@ def parse_command_line(argv: Sequence[str]) -> RosArgs:
             i += 1
             continue
         raise ConfigError('--ros-args', a, '--params-file F, -p name:=value or -r from:=to')
-    return RosArgs(transport or default_transport(), node_name, namespace, tuple(files), tuple(params),
+    transport = transport or default_transport()
+    if transport == 'rclpy' and importlib.util.find_spec('rclpy') is None:
+        raise ConfigError('--transport', 'rclpy', 'dds, or rclpy after sourcing a ROS 2 environment (rclpy is not '
+                          'importable here)')
+    return RosArgs(transport, node_name, namespace, tuple(files), tuple(params),
                    tuple(remaps), tuple(ros_argv), tuple(other))
 
 
@@ -149,16 +156,21 @@ def parse_assignment(text: str) -> tuple[str, Any]:
 
 
 def parse_value(name: str, raw: str) -> Any:
-    try:
-        value = yaml.safe_load(raw) if raw != '' else ''
-    except yaml.YAMLError as exc:
-        raise ConfigError(name, raw, f'a YAML value ({exc.__class__.__name__})') from None
+    value = load_yaml(raw, name, raw) if raw != '' else ''
     if value is None:
         value = raw  # rcl keeps an empty / ~ value as a string
     return _check_value(name, value)
 
 
+#: ROS 2 integer parameters are int64.
+INT64 = (-(2 ** 63), 2 ** 63 - 1)
+
+
 def _check_value(name: str, value: Any) -> Any:
+    for v in value if isinstance(value, list) else [value]:
+        if isinstance(v, int) and not isinstance(v, bool) and not INT64[0] <= v <= INT64[1]:
+            raise ConfigError(name, one_line(repr(value), 60), 'integers in the int64 range (a ROS 2 integer '
+                              'parameter), or a double such as 1e30')
     if isinstance(value, (bool, int, float, str)):
         return value
     if isinstance(value, list):
@@ -176,7 +188,7 @@ def _check_value(name: str, value: Any) -> Any:
 def flatten(mapping: Mapping[str, Any], prefix: str = '') -> dict[str, Any]:
     """``{'a': {'b': 1}}`` -> ``{'a.b': 1}`` (what rcl does with nested parameter mappings),
     every value checked as a ROS parameter value."""
-    return {key: _check_value(key, v) for key, v in config_flatten(mapping, prefix).items()}
+    return {key: _check_value(key, v) for key, v in schema_flatten(mapping, prefix).items()}
 
 
 def _name_pattern(key: str) -> re.Pattern[str]:
@@ -192,21 +204,17 @@ def _name_pattern(key: str) -> re.Pattern[str]:
 
 def load_params_file(path: str, node_fqn: str) -> dict[str, Any]:
     """The parameters a ROS 2 params file gives the node ``node_fqn`` (``/ns/name``)."""
-    try:
-        with open(path, encoding='utf-8') as f:
-            doc = yaml.safe_load(f)
-    except OSError as exc:
-        raise ConfigError('--params-file', path, f'a readable file ({exc.strerror})') from None
-    except yaml.YAMLError as exc:
-        raise ConfigError('--params-file', path, f'valid YAML ({exc})') from None
+    doc = read_yaml_file(path, '--params-file')
     if doc is None:
-        return {}
+        raise ConfigError('--params-file', path, 'a params file with a node name holding ros__parameters: '
+                          '(the file is empty)')
     if not isinstance(doc, Mapping):
         raise ConfigError('--params-file', path, 'a mapping of node names to {ros__parameters: ...}')
     matches: list[tuple[int, dict[str, Any]]] = []
     for key, body in doc.items():
         if not isinstance(key, str) or not isinstance(body, Mapping) or 'ros__parameters' not in body:
-            raise ConfigError(f'{path}: {key}', body, 'a node name holding a ros__parameters: mapping')
+            raise ConfigError(f'{path}: {one_line(repr(key), 80)}', one_line(repr(body), 80),
+                              'a node name holding a ros__parameters: mapping')
         params = body['ros__parameters']
         if params is None:
             params = {}
@@ -219,3 +227,20 @@ def load_params_file(path: str, node_fqn: str) -> dict[str, Any]:
     for _, params in sorted(matches, key=lambda m: m[0]):  # stable: file order within a class
         out.update(params)
     return out
+
+
+class _DeclaresParameters(Protocol):
+    def undeclared_overrides(self) -> dict[str, Any]: ...
+
+    def parameter_specs(self) -> Mapping[str, Any]: ...
+
+
+def refuse_undeclared_parameters(node: _DeclaresParameters, program: str) -> None:
+    """Refuse an override (params file, ``-p``) that names no declared parameter of ``node``,
+    as rcl does without ``allow_undeclared_parameters``: one ConfigError naming the first such
+    key, its value and the parameters ``program`` declares.  Call it after declaring them all."""
+    unknown = node.undeclared_overrides()
+    if unknown:
+        name, value = sorted(unknown.items())[0]
+        known = ', '.join(sorted(node.parameter_specs()))
+        raise ConfigError(name, value, f'a parameter {program} declares (one of {known})')

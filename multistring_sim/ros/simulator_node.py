@@ -63,87 +63,37 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from ..config import flatten, load_scenario_mapping, scenario_from_mapping, unflatten
+from ..app import schema
+from ..app.scenario import load_scenario_mapping, scenario_from_mapping
+from ..app.schema import unflatten
 from ..errors import ConfigError
 from ..logs.sim_messages import AlertLimits, assess, event_text, level_and_message, suspension_values, wrench_force_n
-from ..physics.kinematics import STANDARD_GRAVITY_MPS2, SampledSupport, SupportState, Vec3
+from ..physics.kinematics import SampledSupport, SupportState, Vec3
 from ..physics.model import Scenario
 from ..physics.simulation import IntegratorSettings, Simulation
 from ..physics.statics import stability_margin
-from .node_api import DEFAULT_QOS, Node, QoS, stamp_ns
+from .args import flatten as ros_flatten
+from .args import refuse_undeclared_parameters
+from .node_api import DEFAULT_QOS, Node, ParameterSpec, QoS, stamp_ns
 from .runtime import run
 
 INF = math.inf
-#: The physics config's own integrator defaults (so the node follows them when they change).
-_CORE_SETTINGS = scenario_from_mapping({}).settings
 
-#: The scenario's keys as node parameters (dotted names of the YAML scenario), with defaults,
-#: descriptions and limits.  Only the keys the chosen preset / string model uses are passed to the
-#: scenario (a key given for another preset is refused by the scenario's own check).
-SCENARIO_PARAMETERS: tuple[tuple[str, Any, str, dict[str, Any]], ...] = (
-    ('geometry.preset', 'two_string', 'Suspension geometry preset.',
-     {'choices': ('two_string', 'four_string', 'custom')}),
-    ('geometry.alpha_deg', 30.0, 'two_string: characteristic angle alpha of the V, deg.',
-     {'range': (0.0, 90.0), 'exclusive_low': True, 'exclusive_high': True}),
-    ('geometry.drop_m', 1.0, 'two_string: vertical drop from the support line to the load, m.',
-     {'range': (0.0, INF), 'exclusive_low': True}),
-    ('geometry.height_m', 2.0, 'four_string: height H of the anchors above the load, m.',
-     {'range': (0.0, INF), 'exclusive_low': True}),
-    ('geometry.length_front_m', 2.0, 'four_string: anchor spacing L_front along y (lateral), m.',
-     {'range': (0.0, INF), 'exclusive_low': True}),
-    ('geometry.length_side_m', 1.0, 'four_string: anchor spacing L_side along x (forward), m.',
-     {'range': (0.0, INF), 'exclusive_low': True}),
-    ('geometry.string_names', ['s1'], 'custom: string names.', {}),
-    ('geometry.anchors_m', [0.0, 0.0, 0.0], 'custom: anchors, x y z per string (support frame), m.', {}),
-    ('geometry.rest_lengths_m', [1.0], 'custom: rest length per string, m.',
-     {'range': (0.0, INF), 'exclusive_low': True}),
-    ('mass_kg', 1.0, 'Load mass, kg.', {'range': (0.0, INF), 'exclusive_low': True}),
-    ('strings.model', 'rigid', 'String model.', {'choices': ('rigid', 'elastic')}),
-    ('strings.restitution', 0.0, 'rigid: coefficient of restitution r of an impact.', {'range': (0.0, 1.0)}),
-    ('strings.lossless_switch', False, 'rigid: the thesis Sec. II.A idealisation |Va| = |Vb|.', {}),
-    ('strings.axial_stiffness_n', 5.0e7, 'elastic: axial stiffness EA, N (k = EA / L).',
-     {'range': (0.0, INF), 'exclusive_low': True}),
-    ('strings.damping_ratio', 0.0, 'elastic: damping ratio zeta, of critical.', {'range': (0.0, 100.0)}),
-    ('initial.swing_angle_deg', 0.0, 'Initial swing angle in the x-z plane, deg.', {'range': (-179.0, 179.0)}),
-    ('initial.swing_rate_deg_s', 0.0, 'Initial swing rate, deg/s.', {'range': (-INF, INF)}),
-    ('initial.position_m', [0.0], 'Explicit initial position [x, y, z], m ([] or [0.0]: not given).', {}),
-    ('initial.velocity_mps', [0.0], 'Explicit initial velocity [x, y, z], m/s ([] or [0.0]: not given).', {}),
-    ('gravity_mps2', STANDARD_GRAVITY_MPS2, 'Gravity g, m/s^2.', {'range': (0.0, INF), 'exclusive_low': True}),
-    ('integrator.rtol', _CORE_SETTINGS.rtol, 'Integrator relative tolerance.',
-     {'range': (0.0, 1.0), 'exclusive_low': True}),
-    ('integrator.atol', _CORE_SETTINGS.atol, 'Integrator absolute tolerance.',
-     {'range': (0.0, 1.0), 'exclusive_low': True}),
-)
-
-NODE_PARAMETERS: tuple[tuple[str, Any, str, dict[str, Any]], ...] = (
-    ('physics_rate_hz', 1000.0, 'Largest integrator step is 1 / physics_rate_hz (events are exact), Hz.',
-     {'range': (1.0, 1.0e6)}),
-    ('publish_rate_hz', 100.0, 'Output rate (node clock), Hz.', {'range': (0.1, 10000.0)}),
-    ('markers_rate_hz', 10.0, 'Rate of the markers (RViz / Foxglove), Hz; at most publish_rate_hz.',
-     {'range': (0.0, 10000.0), 'exclusive_low': True}),
-    ('frame_id', 'support', 'Support frame: outputs are expressed in it, inputs must be.', {}),
-    ('input_frame_id', '', "Expected header.frame_id of the inputs ('' = frame_id).", {}),
-    ('input', 'accel', 'Which input drives the support: support/accel or support/imu.',
-     {'choices': ('accel', 'imu')}),
-    ('margin_warn', 0.1, 'WARN below this stability margin (DNV slack-sling: 10 % of static).',
-     {'range': (0.0, 1.0)}),
-    ('swl_n', 1.0e5, 'Safe working load of each string, N: ERROR above it.',
-     {'range': (0.0, INF), 'exclusive_low': True}),
-    ('input_reliability', 'best_effort', 'QoS of the input subscriptions: best_effort (KEEP_LAST 10; matches '
-     'sensor-data and reliable publishers alike) or reliable (only reliable publishers; no sample lost).',
-     {'choices': ('best_effort', 'reliable')}),
-    ('publish_on_input', False, 'Low-latency mode (system clock only): every accepted input sample triggers a '
-     'tick at once; the timer ticks only when no sample came for a publish period.', {}),
-    ('input_timeout_s', 0.5, 'WARN (and hold the last sample) after this long without input, s.',
-     {'range': (0.0, INF), 'exclusive_low': True}),
-    ('rest_tolerance_m', 1e-3, 'The load has left its rest point beyond this distance from it, m.',
-     {'range': (0.0, INF), 'exclusive_low': True}),
-    ('rest_speed_mps', 1e-3, 'The load has left its rest point above this speed, m/s.',
-     {'range': (0.0, INF), 'exclusive_low': True}),
-)
+#: The node's parameters, generated from the one scenario schema (multistring_sim.app.schema):
+#: the scenario keys the node has (dotted names of the YAML scenario; a custom geometry as three
+#: flat arrays) and its own.  Same defaults, same ranges as a scenario YAML; only the keys the
+#: chosen preset / string model uses are passed to the scenario (a key given for another preset
+#: is refused by the scenario's own check).
+PARAMETER_KEYS: tuple[schema.Key, ...] = schema.node_scenario_keys() + schema.NODE_KEYS
+SCENARIO_PARAMETERS: tuple[ParameterSpec, ...] = tuple(
+    ParameterSpec(k.name, schema.node_default(k), schema.node_description(k), read_only=not k.live,
+                  **schema.node_limits(k)) for k in schema.node_scenario_keys())
+NODE_PARAMETERS: tuple[ParameterSpec, ...] = tuple(
+    ParameterSpec(k.name, schema.node_default(k), schema.node_description(k), read_only=not k.live,
+                  **schema.node_limits(k)) for k in schema.NODE_KEYS)
 
 #: Alert thresholds that may change while the node runs; every other parameter is read-only.
-LIVE_PARAMETERS = ('margin_warn', 'swl_n', 'input_timeout_s')
+LIVE_PARAMETERS = tuple(k.name for k in PARAMETER_KEYS if k.live)
 
 
 @dataclass(frozen=True)
@@ -187,31 +137,36 @@ class SimulatorConfig:
         return self.input_frame_id or self.frame_id
 
 
-def scenario_mapping(params: dict[str, Any], given: set[str]) -> dict[str, Any]:
+def scenario_mapping(params: dict[str, Any], given: set[str], soft: set[str] | frozenset[str] = frozenset(),
+                     note: Any = None) -> dict[str, Any]:
     """The scenario mapping (as a YAML scenario) from the flat parameters.
 
     Keys the preset / model does not use are left out unless they were explicitly given
-    (``given``), in which case the scenario's own check refuses them by name.
+    (``given``), in which case the scenario's own check refuses them by name; those given only by
+    the scenario file (``soft``) are dropped with a ``note`` instead (a file's rigid
+    ``restitution`` once ``strings.model`` is ``elastic``).  A required key (EA of an elastic
+    string, declared NaN) is passed only when given, so the scenario refuses it when it is missing.
     """
-    preset = params['geometry.preset']
-    used = {'two_string': ('geometry.alpha_deg', 'geometry.drop_m'),
-            'four_string': ('geometry.height_m', 'geometry.length_front_m', 'geometry.length_side_m'),
-            'custom': ()}[preset]
-    model = params['strings.model']
-    used_s = {'rigid': ('strings.restitution', 'strings.lossless_switch'),
-              'elastic': ('strings.axial_stiffness_n', 'strings.damping_ratio')}[model]
-    flat: dict[str, Any] = {'geometry.preset': preset, 'mass_kg': params['mass_kg'], 'strings.model': model,
-                            'gravity_mps2': params['gravity_mps2'], 'integrator.rtol': params['integrator.rtol'],
-                            'integrator.atol': params['integrator.atol']}
-    for key in (*used, *used_s):
-        flat[key] = params[key]
+    selectors = {'geometry.preset': params['geometry.preset'], 'strings.model': params['strings.model']}
+    flat: dict[str, Any] = {}
+    for k in schema.node_scenario_keys():
+        if k.name in ('geometry.string_names', 'geometry.anchors_m', 'geometry.rest_lengths_m',
+                      'initial.position_m', 'initial.velocity_mps', 'initial.swing_angle_deg',
+                      'initial.swing_rate_deg_s'):
+            continue
+        value = params[k.name]
+        if not k.applies(selectors):
+            if k.name in given and k.name not in soft:
+                flat[k.name] = value
+            elif k.name in soft and note is not None:
+                note(f'scenario_file: {k.name} = {value!r} ignored (a key of {k.when[0]} '  # type: ignore[index]
+                     f'{" or ".join(k.when[1])})')  # type: ignore[index]
+            continue
+        if k.required and k.name not in given and isinstance(value, float) and math.isnan(value):
+            continue
+        flat[k.name] = value
     custom_keys = ('geometry.string_names', 'geometry.anchors_m', 'geometry.rest_lengths_m')
-    for key in ('geometry.alpha_deg', 'geometry.drop_m', 'geometry.height_m', 'geometry.length_front_m',
-                'geometry.length_side_m', 'strings.restitution', 'strings.lossless_switch',
-                'strings.axial_stiffness_n', 'strings.damping_ratio'):
-        if key in given and key not in flat:
-            flat[key] = params[key]
-    if preset == 'custom':
+    if selectors['geometry.preset'] == 'custom':
         names = list(params['geometry.string_names'])
         anchors = list(params['geometry.anchors_m'])
         lengths = list(params['geometry.rest_lengths_m'])
@@ -222,19 +177,21 @@ def scenario_mapping(params: dict[str, Any], given: set[str]) -> dict[str, Any]:
             raise ConfigError('geometry.rest_lengths_m', lengths, f'one rest length per string ({len(names)})')
         flat['geometry.strings'] = [{'name': n, 'anchor_m': anchors[3 * i:3 * i + 3], 'rest_length_m': lengths[i]}
                                     for i, n in enumerate(names)]
-    elif any(k in given for k in custom_keys):
-        k = next(k for k in custom_keys if k in given)
-        raise ConfigError(k, params[k], "a key of geometry.preset 'custom' only")
-    pos, vel = params['initial.position_m'], params['initial.velocity_mps']
-    explicit = [v for v in (pos, vel) if list(v) not in ([], [0.0])]
-    if explicit:
-        flat['initial.position_m'] = list(pos)
-        if list(vel) not in ([], [0.0]):
-            flat['initial.velocity_mps'] = list(vel)
-        for k in ('initial.swing_angle_deg', 'initial.swing_rate_deg_s'):
-            if k in given:
-                flat[k] = params[k]
+    elif any(name in given and name not in soft for name in custom_keys):
+        first = next(name for name in custom_keys if name in given and name not in soft)
+        raise ConfigError(first, params[first], "a key of geometry.preset 'custom' only")
+    pos, vel = list(params['initial.position_m']), list(params['initial.velocity_mps'])
+    unset: tuple[list[float], ...] = ([], [0.0])
+    if pos not in unset:
+        flat['initial.position_m'] = pos
+        if vel not in unset:
+            flat['initial.velocity_mps'] = vel
+        for name in ('initial.swing_angle_deg', 'initial.swing_rate_deg_s'):
+            if name in given:
+                flat[name] = params[name]
     else:
+        if vel not in unset and 'initial.velocity_mps' in given:
+            flat['initial.velocity_mps'] = vel  # refused by the scenario: only with initial.position_m
         flat['initial.swing_angle_deg'] = params['initial.swing_angle_deg']
         flat['initial.swing_rate_deg_s'] = params['initial.swing_rate_deg_s']
     return unflatten(flat)
@@ -258,12 +215,12 @@ def scenario_file_defaults(path: str) -> dict[str, Any]:
             geo['string_names'] = [str(s.get('name', f's{i + 1}')) for i, s in enumerate(strings)]
             geo['anchors_m'] = [float(c) for s in strings for c in s['anchor_m']]
             geo['rest_lengths_m'] = [float(s['rest_length_m']) for s in strings]
-        except (AttributeError, KeyError, TypeError, ValueError):
+        except (AttributeError, KeyError, TypeError, ValueError, OverflowError):
             raise ConfigError(f'{path}: geometry.strings', strings,
                               'a list of {name, anchor_m: [x, y, z], rest_length_m}') from None
         raw['geometry'] = geo
-    flat = flatten(raw)
-    known = {n for n, *_ in SCENARIO_PARAMETERS}
+    flat = ros_flatten(raw)  # each value checked as a ROS parameter value (types, int64)
+    known = {k.name for k in schema.node_scenario_keys()}
     for key, value in flat.items():
         if key not in known:
             raise ConfigError(f'{path}: {key}', value, 'a scenario key the simulator has as a parameter (one of '
@@ -275,25 +232,34 @@ def declare_parameters(node: Node) -> SimulatorConfig:
     """Declare every parameter on ``node`` and build the frozen config (ConfigError if invalid).
 
     ``scenario_file`` (a scenario YAML) is read first: its keys become the defaults of the scenario
-    parameters; params files and ``-p`` still win over it.
+    parameters; params files and ``-p`` still win over it.  Overrides that name no parameter are
+    refused.
     """
     path = node.declare_parameter('scenario_file', '', 'Scenario YAML file whose keys are the defaults of the '
                                   'scenario parameters ("" = none); params files and -p win over it.',
                                   read_only=True)
     from_file = scenario_file_defaults(path) if path else {}
-    for name, default, description, limits in SCENARIO_PARAMETERS + NODE_PARAMETERS:
-        node.declare_parameter(name, from_file.get(name, default), description,
-                               read_only=name not in LIVE_PARAMETERS, **limits)
-    unknown = node.undeclared_overrides()
-    if unknown:
-        key, value = next(iter(sorted(unknown.items())))
-        raise ConfigError(key, value, 'a parameter the simulator declares (a scenario key such as '
-                                      'geometry.alpha_deg, or ' + ', '.join(n for n, *_ in NODE_PARAMETERS) + ')')
-    return config_from_parameters(node.parameters(), node.overridden_names() | set(from_file))
+    for spec in SCENARIO_PARAMETERS + NODE_PARAMETERS:
+        default = spec.default
+        if spec.name in from_file:  # checked against the parameter (its type stays the schema's)
+            try:
+                default = spec.check(from_file[spec.name])
+            except ConfigError as exc:
+                raise ConfigError(f'{path}: {exc.key}', exc.value, exc.allowed) from None
+        node.declare_parameter(spec.name, default, spec.description,
+                               range=spec.range, choices=spec.choices, exclusive_low=spec.exclusive_low,
+                               exclusive_high=spec.exclusive_high, read_only=spec.read_only)
+    refuse_undeclared_parameters(node, 'the simulator')
+    explicit = node.overridden_names()
+    return config_from_parameters(node.parameters(), explicit | set(from_file), set(from_file) - explicit,
+                                  note=node.logger.info)
 
 
-def config_from_parameters(p: dict[str, Any], given: set[str]) -> SimulatorConfig:
-    cfg = scenario_from_mapping(scenario_mapping(p, given))
+def config_from_parameters(p: dict[str, Any], given: set[str], soft: set[str] | frozenset[str] = frozenset(),
+                           note: Any = None) -> SimulatorConfig:
+    """The frozen config from the flat parameter values (``given``: explicitly set; ``soft``: set
+    only by the scenario file, see :func:`scenario_mapping`)."""
+    cfg = scenario_from_mapping(scenario_mapping(p, given, soft, note))
     settings = dataclasses.replace(cfg.settings, max_step_s=min(cfg.settings.max_step_s, 1.0 / p['physics_rate_hz']))
     return SimulatorConfig(
         scenario=cfg.scenario, settings=settings, physics_rate_hz=p['physics_rate_hz'],
@@ -643,19 +609,31 @@ class SimulatorNode:
 
 
 def parameters_help() -> str:
-    """The command line and every parameter with its default and what is allowed."""
-    from .node_api import ParameterSpec
+    """The command line and every parameter with its default and what is allowed (from the schema)."""
     lines = ['usage: simulator [--transport dds|rclpy] --ros-args [--params-file F] [-p name:=value ...] '
              '[-r __ns:=/ns] [-r __node:=name]', '', 'parameters (default; allowed):']
-    for name, default, description, limits in SCENARIO_PARAMETERS + NODE_PARAMETERS:
-        spec = ParameterSpec(name, default, description, limits.get('range'), limits.get('choices'),
-                             limits.get('exclusive_low', False), limits.get('exclusive_high', False))
-        live = '' if name in LIVE_PARAMETERS else ' [read-only after start]'
-        lines.append(f'  {name} = {default!r}; {spec.allowed()}{live}\n      {description}')
+    for spec in SCENARIO_PARAMETERS + NODE_PARAMETERS:
+        lines.append(f'  {parameter_help_line(spec)}\n      {spec.description}')
     lines.append("  scenario_file = ''; a string [read-only after start]\n      Scenario YAML whose keys are the "
                  'defaults of the scenario parameters; params files and -p win over it.')
     lines.append('  use_sim_time = False; a bool\n      Follow /clock.')
     return '\n'.join(lines)
+
+
+def parameter_help_line(spec: ParameterSpec) -> str:
+    """``name = default; allowed`` in the node's words (ROS types), with the schema's reason."""
+    k = schema.KEYS[spec.name]
+    default = 'required' if k.required else repr(spec.default)
+    allowed = spec.allowed()
+    if k.required:
+        allowed += f' in {k.range_text()}' + (f' (required when {k.when[0]} is {"/".join(k.when[1])})'
+                                               if k.when else ' (required)')
+    if k.default is schema.ABSENT:
+        allowed += ' ([] or [0.0]: not given)'
+    if k.why:
+        allowed += f'; {k.why}'
+    live = '' if spec.name in LIVE_PARAMETERS else ' [read-only after start]'
+    return f'{spec.name} = {default}; {allowed}{live}'
 
 
 def main(argv: Sequence[str] | None = None) -> int:
