@@ -26,6 +26,7 @@ hands out ids that no other live process on this host holds.
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import fcntl
 import os
@@ -188,7 +189,10 @@ class SimulatorProcess:
         self.frame_id = str(self.params.get('input_frame_id') or self.params.get('frame_id', 'support'))
         self.proc: subprocess.Popen[str] | None = None
         self.ticks: dict[int, Tick] = {}
-        self._last_pose_ns: int | None = None
+        # stability/margin (Float64) has no header: the k-th margin belongs to the k-th pose; the two
+        # topics arrive on separate readers, in either order within a tick
+        self._poses_without_margin: collections.deque[int] = collections.deque()
+        self._margins_without_pose: collections.deque[float] = collections.deque()
         self.clock_ns = 0
         self._node: Any = None
 
@@ -308,8 +312,12 @@ class SimulatorProcess:
 
     def _on_pose(self, m: Any) -> None:
         t = stamp_ns(m.header.stamp)
-        self._tick(t).pose = m
-        self._last_pose_ns = t
+        tk = self._tick(t)
+        tk.pose = m
+        if self._margins_without_pose:
+            tk.margin = self._margins_without_pose.popleft()
+        else:
+            self._poses_without_margin.append(t)
 
     def _on_twist(self, m: Any) -> None:
         self._tick(stamp_ns(m.header.stamp)).twist = m
@@ -317,9 +325,11 @@ class SimulatorProcess:
     def _on_state(self, m: Any) -> None:
         self._tick(stamp_ns(m.header.stamp)).state = m
 
-    def _on_margin(self, m: Any) -> None:  # Float64 has no header: it belongs to the last pose's tick
-        if self._last_pose_ns is not None:
-            self._tick(self._last_pose_ns).margin = float(m.data)
+    def _on_margin(self, m: Any) -> None:  # the margin of the oldest pose still without one
+        if self._poses_without_margin:
+            self._tick(self._poses_without_margin.popleft()).margin = float(m.data)
+        else:
+            self._margins_without_pose.append(float(m.data))
 
     def _on_markers(self, m: Any) -> None:
         if m.markers:

@@ -4,6 +4,7 @@ import fcntl
 import math
 import subprocess
 import sys
+from types import SimpleNamespace
 
 import pytest
 
@@ -109,3 +110,27 @@ def test_a_simulator_process_without_a_domain_id_takes_a_free_one_and_gives_it_b
     assert _held_elsewhere(d)
     sim.stop()
     assert not _held_elsewhere(d)
+
+
+def _pose(t_ns: int):
+    return SimpleNamespace(header=SimpleNamespace(stamp=SimpleNamespace(sec=t_ns // 10**9, nanosec=t_ns % 10**9)))
+
+
+def _margin(value: float):
+    return SimpleNamespace(data=value)
+
+
+def test_each_margin_joins_its_own_tick_whichever_topic_arrives_first():
+    """stability/margin has no header and arrives on its own reader: the k-th margin is the k-th pose's."""
+    sim = SimulatorProcess(domain_id=0)  # not started: only its receive callbacks are used
+    sim._on_pose(_pose(10_000_000))
+    sim._on_margin(_margin(1.0))          # pose first
+    sim._on_margin(_margin(0.5))          # margin first ...
+    sim._on_margin(_margin(0.25))
+    sim._on_pose(_pose(20_000_000))       # ... then its pose
+    sim._on_pose(_pose(30_000_000))
+    sim._on_pose(_pose(40_000_000))       # its margin not yet in
+    assert [(tk.t_ns, tk.margin) for tk in sim.outputs()] == [
+        (10_000_000, 1.0), (20_000_000, 0.5), (30_000_000, 0.25), (40_000_000, None)]
+    sim._on_margin(_margin(-0.1))
+    assert sim.outputs()[-1].margin == -0.1
