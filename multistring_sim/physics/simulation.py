@@ -51,11 +51,10 @@ from scipy.optimize import brentq
 
 from ..errors import ConfigError, SimulationError
 from . import forces
+from . import impacts as impulses
 from .events import CrossingDetector, Dense, first_event, located_maxima
 from .kinematics import Steadiness, SupportMotion, SupportState, steadiness_of
-from .lcp import solve_lcp_min_norm
 from .model import (
-    ElasticStrings,
     Event,
     EventKind,
     Mode,
@@ -145,19 +144,11 @@ class Simulation:
         self._n = len(self._anchors)
         self._m = float(scenario.mass_kg)
         self._strings = forces.Strings.of(scenario)
-        self._elastic = isinstance(scenario.strings, ElasticStrings)
-        if isinstance(scenario.strings, ElasticStrings):
-            ea = scenario.strings.axial_stiffness_n
-            self._k = [ea / L for L in self._lengths]
-            self._c = [2.0 * scenario.strings.damping_ratio * math.sqrt(k * self._m) for k in self._k]
-            self._restitution = 0.0
-            self._lossless = False
-        else:
-            assert isinstance(scenario.strings, RigidStrings)
-            self._k = []
-            self._c = []
-            self._restitution = float(scenario.strings.restitution)
-            self._lossless = bool(scenario.strings.lossless_switch)
+        rigid = scenario.strings if isinstance(scenario.strings, RigidStrings) else RigidStrings()
+        self._impact_law = impulses.ImpactLaw(float(rigid.restitution), bool(rigid.lossless_switch),
+                                              self.settings.chatter_speed_mps, self.settings.zeno_speed_mps)
+        self._elastic = self._strings.elastic
+        self._k = list(self._strings.stiffness)
         self._t = float(t0_s)
         x0 = scenario.initial_position_m if scenario.initial_position_m is not None else geo.rest_point_m
         self._x: Vec = [float(c) for c in x0]
@@ -839,6 +830,7 @@ class Simulation:
         """At an event instant: impulses, then the taut set (rigid LCP); the taut set (elastic).
 
         ``released`` strings have just reached zero tension: they stay slack at this instant.
+        Each pass applies one impulse or settles; at most ``max_events_per_instant`` passes.
         """
         if self._elastic:
             self._active = tuple(i for i in range(self._n) if self._elastic_engaged(t, i))
@@ -847,13 +839,12 @@ class Simulation:
         impacted: set[int] = set()
         for _ in range(self.settings.max_events_per_instant):
             cand = [i for i in range(self._n) if self._gap(i, self._x) >= -TAUT_TOL_M]
-            prev = set(self._active)
             speed = math.sqrt(_dot(self._v, self._v))
             if cand:
                 self._x, _ = self._project(self._x, self._v, cand)
             outward = {i: _dot(self._unit(i, self._x)[0], self._v) for i in cand}
             if any(u > SPEED_TOL_MPS for u in outward.values()):
-                impacted.add(self._impact(cand, outward, new_string))
+                impacted.add(self._impact(cand, new_string))
                 new_string = None
                 continue  # re-classify after the impulse
             # No string extending: the taut set is the force LCP over the strings not retracting.
@@ -861,89 +852,86 @@ class Simulation:
             T = self._rigid_tensions(self._t, self._x, self._v, keep, lcp=True) if keep else {}
             active = tuple(i for i in keep if T[i] > 0.0)
             if not initial:
-                for i in active:
-                    if i not in prev and i not in impacted:
-                        self._emit(EventKind.TAUT, i, speed, speed)
-                for i in sorted(prev - set(active)):
-                    if i not in released:
-                        self._emit(EventKind.SLACK, i, speed, speed)
-                if prev and not active:
-                    self._emit(EventKind.FREE_FLIGHT, None, speed, speed)
-            self._active = active
-            if active:
-                self._x, self._v = self._project(self._x, self._v, active)
-            self._fixed = self._rank(active, self._x) >= 3
-            if self._fixed:
-                self._v = [0.0, 0.0, 0.0]
-            at_rest = bool(active) and (self._fixed or _dot(self._v, self._v) <= REST_SPEED_MPS ** 2)
-            if at_rest and not self._at_rest and not initial:
-                self._emit(EventKind.REST, None, speed, 0.0)
-            self._at_rest = at_rest
-            for i in active:
-                self._note_peak(i, T[i])
+                self._emit_set_change(set(self._active), active, impacted, released, speed)
+            self._settle(active, T, speed, initial)
             return
         raise SimulationError(f'more than {self.settings.max_events_per_instant} events at one instant',
                               self._t, self._state_repr())
 
-    def _impact(self, cand: list[int], outward: dict[int, float], new_string: int | None) -> int:
-        """Impulse complementarity over the taut strings; Zeno chains summed to their limit."""
-        r = self._restitution
-        v = np.array(self._v)
-        N = np.array([self._unit(i, self._x)[0] for i in cand])
-        G = N @ N.T
-        nv = N @ v
-        if r * float(nv.max()) < self.settings.chatter_speed_mps:
-            # A rebound this slow (u = r times the approach speed) starts a chatter whose bounces
-            # (each r times the last) sum to a finite time of order 2 u / a; taking the limit now,
-            # a plastic catch, moves the load by less than u^2 / a (~1e-11 m at the default
-            # threshold; the bounces must stay well above the gap guard's round-off floor to be
-            # seen at all: with a small r, a fast approach still rebounds below it).
-            r = 0.0
-        q = -nv - r * np.maximum(nv, 0.0)
-        P = solve_lcp_min_norm(G / self._m, q, 1e-12 * (1.0 + float(np.abs(nv).max())))
-        v_plus = v - (N.T @ P) / self._m
-        before = float(np.linalg.norm(v))
-        if self._lossless and r == 0.0 and self._active and float(np.linalg.norm(v_plus)) > 0.0:
-            # Thesis Sec. II.A idealisation: the switch turns the velocity without loss.
-            v_plus *= before / float(np.linalg.norm(v_plus))
-        after = float(np.linalg.norm(v_plus))
-        hit = new_string if new_string is not None else cand[int(np.argmax(nv))]
-        self._v = v_plus.tolist()
+    def _emit_set_change(self, prev: set[int], active: tuple[int, ...], impacted: set[int],
+                         released: Sequence[int], speed: float) -> None:
+        for i in active:
+            if i not in prev and i not in impacted:
+                self._emit(EventKind.TAUT, i, speed, speed)
+        for i in sorted(prev - set(active)):
+            if i not in released:
+                self._emit(EventKind.SLACK, i, speed, speed)
+        if prev and not active:
+            self._emit(EventKind.FREE_FLIGHT, None, speed, speed)
+
+    def _settle(self, active: tuple[int, ...], T: dict[int, float], speed: float, initial: bool) -> None:
+        """Take the taut set: on its strings exactly, held still by three, at rest if not moving."""
+        self._active = active
+        if active:
+            self._x, self._v = self._project(self._x, self._v, active)
+        self._fixed = self._rank(active, self._x) >= 3
+        if self._fixed:
+            self._v = [0.0, 0.0, 0.0]
+        at_rest = bool(active) and (self._fixed or _dot(self._v, self._v) <= REST_SPEED_MPS ** 2)
+        if at_rest and not self._at_rest and not initial:
+            self._emit(EventKind.REST, None, speed, 0.0)
+        self._at_rest = at_rest
+        for i in active:
+            self._note_peak(i, T[i])
+
+    def _impact(self, cand: list[int], new_string: int | None) -> int:
+        """One impulse over the strings at full length; Zeno chains taken to their limit."""
+        imp = impulses.impulse(self._strings, self._impact_law, self._x, self._v, cand, new_string,
+                               bool(self._active))
+        hit, before, after = imp.hit, imp.before_mps, imp.after_mps
+        self._v = imp.v_plus
         self._emit(EventKind.IMPACT, hit, before, after)
         chain = self._last_impact
         self._last_impact = (self._t, after)
         prev = self._last_impact_string
         self._last_impact_string = hit
-        if (chain is not None and prev is not None and prev != hit and after >= self.settings.zeno_speed_mps
-                and self._gap(prev, self._x) > -1e-6):
-            # Two strings catching the load in turn while it keeps moving along the crease where
-            # their spheres meet: the speed across the crease falls geometrically, the speed along
-            # it stays.  Below zeno_speed_mps across it, take the chain's limit now: both strings
-            # taut, the load sliding along the crease (no time shift: the tail lasts ~1e-6 s, so
-            # the position error is below 1e-10 m).
-            pair = sorted({*cand, prev})
-            Np = np.array([self._unit(i, self._x)[0] for i in pair])
-            across = Np.T @ np.linalg.lstsq(Np @ Np.T, Np @ v_plus, rcond=1e-12)[0]
-            if float(np.linalg.norm(across)) < self.settings.zeno_speed_mps:
-                self._x, _ = self._project(self._x, self._v, pair)
-                self._v = (v_plus - across).tolist()
+        zeno = self.settings.zeno_speed_mps
+        if chain is None:
+            if after == 0.0:
                 self._last_impact = None
-                return hit
-        if chain is not None and after < self.settings.zeno_speed_mps and 0.0 < after < before:
-            # The impact's own speed ratio is exact geometry; between impacts this close together
-            # the speed barely changes, so the intervals shrink by the same ratio.
-            rho = after / before
-            dt = self._t - chain[0]
-            t_rest = self._t + dt * rho / (1.0 - rho)
-            self._v = [0.0, 0.0, 0.0]
-            self._t = t_rest
-            self._x, _ = self._project(self._x, self._v, cand)
-            self._emit(EventKind.REST, None, after, 0.0)
-            self._at_rest = True
-            self._last_impact = None
+            return hit
+        if (prev is not None and prev != hit and after >= zeno and self._gap(prev, self._x) > -1e-6
+                and self._crease_limit(cand, prev)):
+            return hit
+        if after < zeno and 0.0 < after < before:
+            self._accumulate(chain[0], before, after, cand)
         elif after == 0.0:
             self._last_impact = None
         return hit
+
+    def _crease_limit(self, cand: list[int], prev: int) -> bool:
+        """Two strings catching the load in turn while it keeps moving along the crease where
+        their spheres meet: the speed across the crease falls geometrically, the speed along it
+        stays.  Below zeno_speed_mps across it, take the chain's limit now: both strings taut,
+        the load sliding along the crease (no time shift: the tail lasts ~1e-6 s, so the position
+        error is below 1e-10 m)."""
+        pair = sorted({*cand, prev})
+        across = impulses.across_crease(self._strings, self._x, self._v, pair)
+        if math.sqrt(_dot(across, across)) >= self.settings.zeno_speed_mps:
+            return False
+        self._x, _ = self._project(self._x, self._v, pair)
+        self._v = [a - b for a, b in zip(self._v, across, strict=True)]
+        self._last_impact = None
+        return True
+
+    def _accumulate(self, chain_t_s: float, before: float, after: float, cand: list[int]) -> None:
+        """A plastic chain slower than zeno_speed_mps: at rest at its accumulation time."""
+        self._v = [0.0, 0.0, 0.0]
+        self._t = impulses.accumulation_time_s(self._t, chain_t_s, before, after)
+        self._x, _ = self._project(self._x, self._v, cand)
+        self._emit(EventKind.REST, None, after, 0.0)
+        self._at_rest = True
+        self._last_impact = None
 
 
 class _CompiledWatch:
