@@ -257,3 +257,14 @@ def test_relative_imports_inside_functions_are_resolved(tmp_path):
     assert 'multistring_sim.cli.simulate_cmd' in targets  # from .simulate_cmd import run
     assert 'multistring_sim.errors' in targets            # from ..errors import ConfigError
     assert 'multistring_sim.testing' in targets           # inside live_demo
+
+
+def test_the_command_line_loads_no_middleware():
+    """Transitively too: building every subcommand's parser imports no transport, rclpy or cyclonedds."""
+    import subprocess
+    code = ('import sys, multistring_sim.cli.main as m; m.build_parser(); '
+            'bad = sorted(k for k in sys.modules if k.split(".")[0] in ("rclpy", "cyclonedds") '
+            'or k.startswith("multistring_sim.ros.transport_") or k == "multistring_sim.ros.runtime"); '
+            'print(bad); sys.exit(1 if bad else 0)')
+    out = subprocess.run([sys.executable, '-c', code], cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
