@@ -519,7 +519,24 @@ class Simulation:
         """Advance on the exact flow to t_end or to its first event (slack, another string taut)."""
         t0 = self._t
         i = self._active[0]
-        hits: list[tuple[float, int, int]] = []  # (time, string, direction)
+        hits = [h for h in self._closed_form_events(flow, i, t0) if h[0] > t0]
+        first = min(hits) if hits else None
+        t_stop = first[0] if first is not None and first[0] <= t_end else t_end
+        if flow.passes_bottom(t0, t_stop):
+            self._note_peak(i, flow.peak_tension_n(self._m))
+        x, v = flow.state(t_stop)
+        self._record_peaks(t_stop, x, v)
+        self._t, self._x, self._v = t_stop, x, v
+        if first is None or first[0] > t_end:
+            return None
+        _, j, direction = first
+        self._handle_guard(j, direction)
+        return (t_stop, j)
+
+    def _closed_form_events(self, flow: PlanarPendulumFlow, i: int, t0: float) -> list[tuple[float, int, int]]:
+        """(time, string, direction) of the exact flow's next events: string i letting go past
+        90 deg, another string reaching its full length."""
+        hits: list[tuple[float, int, int]] = []
         c = flow.cos_phi_max
         if c < 0.0:  # the swing would pass 90 deg: the string lets go where cos(phi) = 2/3 cos(phi_max)
             phi_s = math.acos(2.0 * c / 3.0)
@@ -535,19 +552,7 @@ class Simulation:
                 t = flow.next_time_at(phi, inc, t0)
                 if t is not None:
                     hits.append((t, j, +1))
-        hits = [h for h in hits if h[0] > t0]
-        first = min(hits) if hits else None
-        t_stop = first[0] if first is not None and first[0] <= t_end else t_end
-        if flow.passes_bottom(t0, t_stop):
-            self._note_peak(i, flow.peak_tension_n(self._m))
-        x, v = flow.state(t_stop)
-        self._record_peaks(t_stop, x, v)
-        self._t, self._x, self._v = t_stop, x, v
-        if first is None or first[0] > t_end:
-            return None
-        _, j, direction = first
-        self._handle_guard(j, direction)
-        return (t_stop, j)
+        return hits
 
     def _integrate_segment(self, t_end: float, max_step: float | None = None) -> tuple[float, int] | float | None:
         """One smooth segment, the bulk on scipy's compiled DOP853, every event on the exact path.
@@ -619,16 +624,8 @@ class Simulation:
         Returns the (time, guard) hit, None at t_end, or a shorter max step (float) to retry with
         when a guard ended a step on its event side with no sign of having left its surface.
         """
-        st = self.settings
         self._segment_start()
-        t_seg_end = min(t_end, self._t + st.reproject_interval_s)
-        if max_step is not None:
-            # A retry with short steps covers only the step that needed them.
-            t_seg_end = min(t_seg_end, self._t + 16.0 * max_step)
-        first = self._first_step(t_seg_end, max_step)
-        kwargs = {'first_step': first} if first else {}
-        solver = DOP853(self._rhs, self._t, np.array(self._x + self._v), t_seg_end, rtol=st.rtol, atol=st.atol,
-                        max_step=min(st.max_step_s, max_step or math.inf), **kwargs)
+        solver, t_seg_end = self._dense_solver(t_end, max_step)
         det = self._detector()
         while solver.status == 'running':
             x_new, v_new = self._dense_step(solver)
@@ -652,6 +649,19 @@ class Simulation:
         if t_seg_end >= t_end:
             self._t = t_end
         return None
+
+    def _dense_solver(self, t_end: float, max_step: float | None) -> tuple[DOP853, float]:
+        """scipy's DOP853 (with dense output) from the current state; the segment's end."""
+        st = self.settings
+        t_seg_end = min(t_end, self._t + st.reproject_interval_s)
+        if max_step is not None:
+            # A retry with short steps covers only the step that needed them.
+            t_seg_end = min(t_seg_end, self._t + 16.0 * max_step)
+        first = self._first_step(t_seg_end, max_step)
+        kwargs = {'first_step': first} if first else {}
+        solver = DOP853(self._rhs, self._t, np.array(self._x + self._v), t_seg_end, rtol=st.rtol, atol=st.atol,
+                        max_step=min(st.max_step_s, max_step or math.inf), **kwargs)
+        return solver, t_seg_end
 
     def _dense_step(self, solver: DOP853) -> tuple[Vec, Vec]:
         message = solver.step()
@@ -702,43 +712,25 @@ class Simulation:
         """Three or more independent taut strings hold the load still; only tensions change.
 
         The taut set is the LCP's over every string at full length, re-evaluated every
-        ``rest_scan_s``; where it changes, the instant is found with Brent's method on the
-        tension that goes through zero (the old set's for a string letting go, the new set's
-        for one taking load again).
+        ``rest_scan_s`` (at once to ``t_end`` under a steady support); where it changes, the
+        instant is found with Brent's method on the tension that goes through zero (the old
+        set's for a string letting go, the new set's for one taking load again).
         """
-        st = self.settings
         t0 = self._t
         # A support constant up to t_end (its next breakpoint at the latest): nothing to scan.
         steady = steadiness_of(self.motion) >= Steadiness.PIECEWISE_CONSTANT
-        t1 = t_end if steady else min(t_end, t0 + st.rest_scan_s)
-        x, v0 = self._x, [0.0, 0.0, 0.0]
-        cand = [i for i in range(self._n) if self._gap(i, x) >= -TAUT_TOL_M]
-
-        def lcp_set(t: float) -> tuple[tuple[int, ...], dict[int, float]]:
-            T = self._rigid_tensions(t, x, v0, cand, lcp=True)
-            return tuple(i for i in cand if T[i] > 0.0), T
-
-        new_set, T1 = lcp_set(t1)
-        self._v = v0
+        t1 = t_end if steady else min(t_end, t0 + self.settings.rest_scan_s)
+        cand = self._at_full_length()
+        T1 = self._rigid_tensions(t1, self._x, [0.0, 0.0, 0.0], cand, lcp=True)
+        new_set = tuple(i for i in cand if T1[i] > 0.0)
+        self._v = [0.0, 0.0, 0.0]
         if new_set == self._active:
             for i, T in T1.items():
                 self._note_peak(i, T)
             self._t = t1
             return
         old = self._active
-        hits: list[tuple[float, int]] = []
-        for group, others in ((old, set(new_set)), (new_set, set(old))):
-            for i in group:
-                if i in others:
-                    continue
-
-                def tension(t: float, i: int = i, group: tuple[int, ...] = group) -> float:
-                    return self._rigid_tensions(t, x, v0, group, lcp=False)[i]
-                g0, g1 = tension(t0), tension(t1)
-                if (g0 > 0.0) != (g1 > 0.0):
-                    hits.append((float(brentq(tension, t0, t1, xtol=4e-16 * max(1.0, t1), rtol=1e-15)), i))
-        t_hit = min(hits)[0] if hits else t1
-        self._t = t_hit
+        self._t = self._set_change_time(old, new_set, t0, t1)
         left = [i for i in old if i not in new_set]
         for i in left:
             self._emit(EventKind.SLACK, i, 0.0, 0.0)
@@ -751,6 +743,19 @@ class Simulation:
                     self._emit(EventKind.TAUT, i, 0.0, 0.0)
             self._active = new_set
             self._fixed = self._rank(new_set, self._x) >= 3
+
+    def _set_change_time(self, old: tuple[int, ...], new_set: tuple[int, ...], t0: float, t1: float) -> float:
+        """When the held load's taut set changes from ``old`` (at t0) to ``new_set`` (at t1): the
+        first zero of a leaving string's tension (old set) or an entering one's (new set)."""
+        x, v0 = self._x, [0.0, 0.0, 0.0]
+        hits: list[float] = []
+        for group, others in ((old, set(new_set)), (new_set, set(old))):
+            for i in (j for j in group if j not in others):
+                def tension(t: float, i: int = i, group: tuple[int, ...] = group) -> float:
+                    return self._rigid_tensions(t, x, v0, group, lcp=False)[i]
+                if (tension(t0) > 0.0) != (tension(t1) > 0.0):
+                    hits.append(float(brentq(tension, t0, t1, xtol=4e-16 * max(1.0, t1), rtol=1e-15)))
+        return min(hits) if hits else t1
 
     def _on_breakpoint(self) -> None:
         """At a breakpoint of the support motion: where it jumps, re-derive the taut set.
@@ -838,11 +843,11 @@ class Simulation:
             return
         impacted: set[int] = set()
         for _ in range(self.settings.max_events_per_instant):
-            cand = [i for i in range(self._n) if self._gap(i, self._x) >= -TAUT_TOL_M]
+            cand = self._at_full_length()
             speed = math.sqrt(_dot(self._v, self._v))
             if cand:
                 self._x, _ = self._project(self._x, self._v, cand)
-            outward = {i: _dot(self._unit(i, self._x)[0], self._v) for i in cand}
+            outward = self._outward(cand)
             if any(u > SPEED_TOL_MPS for u in outward.values()):
                 impacted.add(self._impact(cand, new_string))
                 new_string = None
@@ -857,6 +862,13 @@ class Simulation:
             return
         raise SimulationError(f'more than {self.settings.max_events_per_instant} events at one instant',
                               self._t, self._state_repr())
+
+    def _at_full_length(self) -> list[int]:
+        return [i for i in range(self._n) if self._gap(i, self._x) >= -TAUT_TOL_M]
+
+    def _outward(self, cand: Sequence[int]) -> dict[int, float]:
+        """Speed of the load outward along each string in ``cand`` (m/s)."""
+        return {i: _dot(self._unit(i, self._x)[0], self._v) for i in cand}
 
     def _emit_set_change(self, prev: set[int], active: tuple[int, ...], impacted: set[int],
                          released: Sequence[int], speed: float) -> None:
