@@ -85,17 +85,8 @@ def _moving(module: str, targets: list[str], why: str) -> dict[tuple[str, str], 
 
 #: (importing module, imported module) -> why it is still there.  Shrink as the moves land (issue 10.5).
 KNOWN_VIOLATIONS: dict[tuple[str, str], str] = {
-    **_moving('config', ['motion.profiles', 'physics', 'physics.kinematics', 'physics.model', 'physics.simulation',
-                         'yaml'], 'config.py becomes a re-export of app.scenario / app.schema (H2, in progress)'),
     **_moving('logs.sim_messages', ['physics.model'], 'moves to ros/messages.py and app/monitor.py (H3, in progress)'),
-    **_moving('app.sweep', ['config'], 'switches to app.scenario once it is in git (H5)'),
-    **_moving('cli.analyze_cmd', ['config'], 'switches to app.scenario once it is in git (H5)'),
-    **_moving('cli.demo_cmd', ['config'], 'switches to app.scenario once it is in git (H5)'),
-    **_moving('cli.replay_cmd', ['config'], 'switches to app.scenario once it is in git (H5)'),
-    **_moving('cli.simulate_cmd', ['config'], 'switches to app.scenario (owner of simulate_cmd, in progress)'),
     **_moving('cli.design_cmd', ['config'], 'switches to app.scenario (owner of design_cmd)'),
-    **_moving('ros.args', ['config'], 'switches to app.schema (H2, in progress)'),
-    **_moving('ros.simulator_node', ['config'], 'switches to app.scenario (H2/H3, in progress)'),
     **_moving('ros.motion_player_node', ['config'], 'switches to app.scenario (owner of motion_player_node)'),
 }
 

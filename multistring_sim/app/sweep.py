@@ -219,7 +219,7 @@ def load_sweep_spec(spec: str | Path) -> SweepSpec:
 def sweep_spec_from_mapping(raw: Mapping[str, Any], base_dir: Path | None = None,
                             source: str = '<mapping>') -> SweepSpec:
     """Validate a sweep spec and build (and validate) every case before any runs."""
-    from ..config import scenario_from_mapping  # late: config imports the physics core
+    from .scenario import scenario_from_mapping  # late: building a scenario imports the physics core
 
     base_dir = base_dir or Path.cwd()
     raw = copy.deepcopy(dict(raw))
@@ -332,10 +332,10 @@ def sweep_spec_from_mapping(raw: Mapping[str, Any], base_dir: Path | None = None
 
 def run_case(case: Case) -> dict[str, Any]:
     """Simulate one case and return its table row (deterministic) plus ``wall_s``."""
-    from ..config import scenario_from_mapping
     from ..physics.model import EventKind
     from ..physics.simulation import Simulation
     from ..physics.statics import margin_report, static_tensions, taut_at_rest
+    from .scenario import scenario_from_mapping
 
     t_wall = time.perf_counter()
     cfg = scenario_from_mapping(case.scenario)
@@ -391,8 +391,8 @@ def calibrate_sim_s_per_wall_s(cases: Sequence[Case], budget_s: float = 1.5) -> 
     """Simulated seconds per wall second of one worker on these cases: a short run (about
     ``budget_s`` of wall time in all) of the first, middle and last case, sampled as the sweep
     samples.  A rough figure for the ETA: the start of a case is not its average."""
-    from ..config import scenario_from_mapping
     from ..physics.simulation import Simulation
+    from .scenario import scenario_from_mapping
 
     picks = list({id(c): c for c in (cases[0], cases[len(cases) // 2], cases[-1])}.values()) if cases else []
     sim_s = wall_s = 0.0

@@ -23,7 +23,7 @@ from typing import Any
 import yaml
 
 from ..analysis.bag_analysis import analyze_records, html_report, plots, summary_lines, wanted_topic
-from ..config import apply_overrides, load_scenario_mapping, scenario_from_mapping
+from ..app.scenario import apply_overrides, load_scenario_mapping, scenario_from_mapping
 from ..errors import BagError, ConfigError, InputError
 from ..logs.bag_reader import BagReader
 from ..logs.sim_bag import SCENARIO_KEY

@@ -20,7 +20,7 @@ import argparse
 import math
 from typing import Any
 
-from ..config import DEFAULT_SCENARIO, scenario_from_mapping
+from ..app.scenario import DEFAULT_SCENARIO, scenario_from_mapping
 from ..errors import ConfigError
 from ..physics.model import EventKind
 from .simulate_cmd import run

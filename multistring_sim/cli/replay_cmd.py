@@ -22,8 +22,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ..app.scenario import DEFAULT_SCENARIO, apply_overrides, load_scenario_mapping, scenario_from_mapping
 from ..app.support_playback import support_from_bag
-from ..config import DEFAULT_SCENARIO, apply_overrides, load_scenario_mapping, scenario_from_mapping
 from ..errors import ConfigError
 from ..ros.offline_bag import write_simulation_bag
 from .analyze_cmd import analyze_bag, finite_or_none
