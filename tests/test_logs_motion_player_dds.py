@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import time
@@ -19,6 +20,8 @@ from tests.dds_domains import allocate_domain_id
 
 G = 9.81
 RAMP = 'config/thesis_four_string_ramp.yaml'
+#: The player's transport (``.ci/run`` runs this file again on rclpy); the harness stays on DDS.
+TRANSPORT = os.environ.get('MULTISTRING_SIM_TRANSPORT') or 'dds'
 FOUR = {'geometry.preset': 'four_string', 'geometry.height_m': 2.0, 'geometry.length_front_m': 2.0,
         'geometry.length_side_m': 1.0, 'mass_kg': 1.0, 'gravity_mps2': G}
 
@@ -31,7 +34,7 @@ def ramp_bag(tmp_path_factory):
 
 
 def _player(env, *params):
-    cmd = [sys.executable, '-m', 'multistring_sim.ros.motion_player_node', '--transport', 'dds', '--ros-args']
+    cmd = [sys.executable, '-m', 'multistring_sim.ros.motion_player_node', '--transport', TRANSPORT, '--ros-args']
     for p in params:
         cmd += ['-p', p]
     return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -79,8 +82,8 @@ def test_scenario_samples_come_from_its_support_source():
 
 
 def test_player_needs_exactly_one_source():
-    r = subprocess.run([sys.executable, '-m', 'multistring_sim.ros.motion_player_node', '--transport', 'dds',
+    r = subprocess.run([sys.executable, '-m', 'multistring_sim.ros.motion_player_node', '--transport', TRANSPORT,
                         '--ros-args'], capture_output=True, text=True, timeout=60,
-                       env={**__import__('os').environ, 'ROS_DOMAIN_ID': str(allocate_domain_id()),
+                       env={**os.environ, 'ROS_DOMAIN_ID': str(allocate_domain_id()),
                             'MULTISTRING_SIM_DDS_LOOPBACK': '1'})
     assert r.returncode == 2 and 'exactly one of bag_path and scenario_file' in r.stderr

@@ -33,6 +33,8 @@ from tests.dds_domains import allocate_domain_id  # noqa: E402
 from tests.logs_helpers import plain  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
+#: The recorder's transport (``.ci/run`` runs this file again on rclpy); the publishers here are DDS.
+TRANSPORT = os.environ.get('MULTISTRING_SIM_TRANSPORT') or 'dds'
 T0_NS = 1_700_000_000_000_000_000
 #: the ten high-rate topics of a four-string simulator (markers and /diagnostics come slower)
 LOAD_TOPICS = [t for t in CONTRACT_TOPICS if t not in ('/lars/markers', '/diagnostics')]
@@ -58,9 +60,9 @@ def to_dds(obj):
 
 
 def start_recorder(bag: Path, domain: int, *extra: str) -> subprocess.Popen:
-    env = dict(os.environ, PYTHONPATH=str(REPO), ROS_DOMAIN_ID=str(domain),
-               MULTISTRING_SIM_DDS_LOOPBACK='1')
-    cmd = [sys.executable, '-m', 'multistring_sim.ros.recorder_node', '--transport', 'dds', '--ros-args',
+    env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get('PYTHONPATH', ''),
+               ROS_DOMAIN_ID=str(domain), MULTISTRING_SIM_DDS_LOOPBACK='1', ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    cmd = [sys.executable, '-m', 'multistring_sim.ros.recorder_node', '--transport', TRANSPORT, '--ros-args',
            '-r', '__ns:=/lars', '-p', f'bag_path:={bag}', '-p', 'string_names:=[s1, s2, s3, s4]', *extra]
     return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
@@ -205,7 +207,7 @@ def test_recorder_stores_the_published_cdr_bytes_and_times(tmp_path, raw):
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 0, err
-    assert ('raw CDR samples' in err) == raw
+    assert ('raw CDR samples' in err) == (raw and TRANSPORT == 'dds')  # rclpy hands over decoded messages
     records = read_bag(bag, decode=False)
     for topic in topics:
         got = [r for r in records if r.topic == topic]

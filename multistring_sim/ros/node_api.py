@@ -25,6 +25,7 @@ import math
 import signal
 import sys
 import threading
+import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -457,6 +458,13 @@ class Node(ABC):
 
     def _wake(self) -> None:  # noqa: B027
         """Interrupt a blocking wait (transports with a guard condition override this)."""
+
+    def drain(self, duration_s: float = 0.2) -> None:
+        """Handle what has arrived, for ``duration_s``, even after a stop was requested (a recorder
+        stopped right after a burst still stores the samples already received)."""
+        end = time.monotonic() + duration_s
+        while time.monotonic() < end:
+            self._spin_once(min(0.01, max(0.0, end - time.monotonic())))
 
     def spin(self, install_signal_handlers: bool = True) -> None:
         """Run callbacks until shutdown is requested (SIGINT, SIGTERM or ``request_shutdown``)."""

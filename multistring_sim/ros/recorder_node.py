@@ -272,6 +272,8 @@ class Recorder:
         if self._closed:
             return
         self._closed = True
+        if self.error is None:
+            self.node.drain()  # samples received before the stop, still in the readers' caches
         try:
             self.writer.close()
         except BagError as exc:
