@@ -40,6 +40,7 @@ intervals is summed in closed form and the load is put at rest at the accumulati
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -64,6 +65,7 @@ from .model import (
     StringReading,
 )
 from .pendulum_flow import PlanarPendulumFlow
+from .state import HybridState
 from .stepper import CompiledDop853
 
 Vec = list[float]
@@ -250,20 +252,9 @@ class Simulation:
         if t_s < self._t - 1e-12:
             raise ConfigError('t_s', t_s, f'a time >= the simulation time {self._t}')
         saved = self._save()
-        st = self.settings
-        # DOP853 takes 12 evaluations a step (more on rejected steps): count evaluations.
-        self._evals_left = int(16 * (st.max_steps_base + st.max_steps_per_s * max(0.0, t_s - self._t)))
         try:
             with np.errstate(over='ignore', invalid='ignore', divide='ignore'):  # non-finite: checked
-                self._check_support(self._t)
-                while self._t < t_s:
-                    bps = [b for b in self.motion.breakpoints_s(self._t, t_s) if b > self._t]
-                    t_stop = bps[0] if bps else t_s
-                    self._advance_smooth(t_stop)
-                    if bps and self._t >= t_stop:
-                        self._check_support(self._t)
-                        self._on_breakpoint()
-                self._check_state()
+                self._advance(t_s)
         except SimulationError:
             self._restore(saved)
             raise
@@ -274,14 +265,35 @@ class Simulation:
             raise SimulationError(f'{type(exc).__name__}: {exc}', t_fail, self._state_repr()) from exc
         return self.snapshot()
 
-    def restart_from(self, state: Snapshot | Sequence[float], t_s: float | None = None) -> None:
-        """Carry on from ``state`` at ``t_s`` (default: the snapshot's time, else the current time).
+    def _advance(self, t_s: float) -> None:
+        """Smooth stretches between the motion's breakpoints, within the call's work bound."""
+        st = self.settings
+        # DOP853 takes 12 evaluations a step (more on rejected steps): count evaluations.
+        self._evals_left = int(16 * (st.max_steps_base + st.max_steps_per_s * max(0.0, t_s - self._t)))
+        self._check_support(self._t)
+        while self._t < t_s:
+            bps = [b for b in self.motion.breakpoints_s(self._t, t_s) if b > self._t]
+            t_stop = bps[0] if bps else t_s
+            self._advance_smooth(t_stop)
+            if bps and self._t >= t_stop:
+                self._check_support(self._t)
+                self._on_breakpoint()
+        self._check_state()
 
-        ``state`` is a :class:`Snapshot` (e.g. the last good one) or ``[x, y, z, vx, vy, vz]``
-        (support frame, m and m/s).  The taut set is derived afresh there (as at the start); the
+    def restart_from(self, state: HybridState | Snapshot | Sequence[float], t_s: float | None = None) -> None:
+        """Carry on from ``state`` at ``t_s`` (default: the state's time, else the current time).
+
+        ``state`` is a :class:`HybridState` (from :meth:`checkpoint`: taken as it is, exactly),
+        a :class:`Snapshot` (e.g. the last good one) or ``[x, y, z, vx, vy, vz]`` (support frame,
+        m and m/s); for the last two the taut set is derived afresh there (as at the start).  The
         pending events, the event count and the peak tensions are kept.  A position no rigid
         string can reach raises ``ConfigError``.
         """
+        if isinstance(state, HybridState):
+            if not all(0 <= i < self._n for i in state.taut):
+                raise ConfigError('state.taut', state.taut, f'string indices in [0, {self._n})')
+            self._apply(state if t_s is None else dataclasses.replace(state, t_s=float(t_s)))
+            return
         if isinstance(state, Snapshot):
             x, v = list(state.position_m), list(state.velocity_mps)
             t = state.t_s if t_s is None else t_s
@@ -315,17 +327,29 @@ class Simulation:
         self._start()
         self._note_now()
 
-    _MUTABLE = ('_t', '_x', '_v', '_active', '_fixed', '_at_rest', '_pending', '_events_total', '_last_impact',
-                '_peak', '_report_peak', '_snap_peak', '_h', '_last_event_t_s', '_last_impact_string',
-                '_last_event_gap_s')
+    def checkpoint(self) -> HybridState:
+        """The current hybrid state, frozen (``restart_from`` goes on from it exactly)."""
+        x, v = self._x, self._v
+        return HybridState(self._t, (x[0], x[1], x[2]), (v[0], v[1], v[2]), self._active, self._fixed,
+                           self._at_rest, self._last_impact, self._last_impact_string, self._last_event_t_s,
+                           self._last_event_gap_s, self._h)
 
-    def _save(self) -> dict[str, Any]:
-        return {k: (list(val) if isinstance(val, list) else val)
-                for k in self._MUTABLE for val in (getattr(self, k),)}
+    def _apply(self, hs: HybridState) -> None:
+        self._t, self._x, self._v = hs.t_s, list(hs.position_m), list(hs.velocity_mps)
+        self._active, self._fixed, self._at_rest = hs.taut, hs.held, hs.at_rest
+        self._last_impact, self._last_impact_string = hs.chain, hs.last_impact_string
+        self._last_event_t_s, self._last_event_gap_s, self._h = hs.last_event_t_s, hs.last_event_gap_s, hs.step_s
 
-    def _restore(self, saved: dict[str, Any]) -> None:
-        for k, val in saved.items():
-            setattr(self, k, list(val) if isinstance(val, list) else val)
+    def _save(self) -> tuple[HybridState, tuple[Any, ...]]:
+        """The hybrid state and the bookkeeping (events, peaks) to return to after a failure."""
+        return self.checkpoint(), (list(self._pending), self._events_total, list(self._peak),
+                                   list(self._report_peak), list(self._snap_peak))
+
+    def _restore(self, saved: tuple[HybridState, tuple[Any, ...]]) -> None:
+        hs, (pending, total, peak, report, snap) = saved
+        self._apply(hs)
+        self._pending, self._events_total = list(pending), total
+        self._peak, self._report_peak, self._snap_peak = list(peak), list(report), list(snap)
 
     def _state_repr(self) -> tuple[float, ...]:
         return (*self._x, *self._v)
