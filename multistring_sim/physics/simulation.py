@@ -364,7 +364,7 @@ class Simulation:
         if not all(math.isfinite(c) for c in (self._t, *self._x, *self._v)):
             raise SimulationError('non-finite state', self._t, self._state_repr())
 
-    def _over_budget(self, t: float, y: Sequence[float]) -> SimulationError:
+    def _over_budget(self, t: float, y: Sequence[float] | np.ndarray) -> SimulationError:
         st = self.settings
         return SimulationError(f'more than {st.max_steps_base} + {st.max_steps_per_s:g} per s of simulated time '
                                'integrator steps in one advance (integrator.max_steps_base/per_s)',
