@@ -22,13 +22,14 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
 from collections.abc import Callable
+from types import ModuleType
 
 import numpy as np
 
 from multistring_sim.physics import geometry, lcp
-from multistring_sim.physics import simulation as simulation_module
 from multistring_sim.physics.kinematics import FunctionSupport
 from multistring_sim.physics.model import ElasticStrings, RigidStrings, Scenario
 from multistring_sim.physics.simulation import Simulation
@@ -114,19 +115,30 @@ def sim_rate(n: int, elastic: bool, accel_mps2: float, duration_s: float) -> tup
     return duration_s / (time.process_time() - t0), events
 
 
+def _solver_users() -> list[ModuleType]:
+    """The physics modules that imported ``solve_lcp_min_norm`` (forces, impacts, simulation...)."""
+    return [m for name, m in sorted(sys.modules.items())
+            if name.startswith('multistring_sim.physics.') and name != lcp.__name__
+            and callable(getattr(m, 'solve_lcp_min_norm', None))]
+
+
 def _with_solver(solver: Callable[..., np.ndarray], run: Callable[[], tuple[float, int]]) -> tuple[float, int]:
-    """Run with Simulation's LCP solver set to ``solver`` (its module global), then restore it."""
-    wired = simulation_module.solve_lcp_min_norm
-    simulation_module.solve_lcp_min_norm = solver
+    """Run with every physics module's LCP solver set to ``solver``, then restore them."""
+    users = _solver_users()
+    wired = [m.solve_lcp_min_norm for m in users]
+    for m in users:
+        m.solve_lcp_min_norm = solver
     try:
         return run()
     finally:
-        simulation_module.solve_lcp_min_norm = wired
+        for m, f in zip(users, wired, strict=True):
+            m.solve_lcp_min_norm = f
 
 
 def run_table(strings: list[int], duration_s: float, enum_max: int) -> None:
+    users = ', '.join(m.__name__.rsplit('.', 1)[-1] for m in _solver_users())
     print(f'\n(2) simulated s per CPU s over {duration_s:g} s [events]; rigid runs with the active-set '
-          f'solver and, up to {enum_max} strings, with the enumeration')
+          f'solver and, up to {enum_max} strings, with the enumeration (swapped in: {users})')
     head = ['rigid A=2 active set', 'enumeration', 'rigid A=8 active set', 'enumeration', 'elastic A=2']
     print(f'{"N":>4} | ' + ' | '.join(f'{h:>20}' for h in head))
     for n in strings:
