@@ -49,6 +49,7 @@ _msim_make_venv() {  # DIR [venv options...]
         fi
     fi
     _msim_say "creating the project environment $dir (from $base)"
+    [ -e "$dir" ] && set -- --clear "$@"  # a leftover without a working python (its base Python gone)
     "$base" -m venv "$@" "$dir" || { _msim_say "python3 -m venv $dir failed (see above)"; rm -rf "$dir"; return 1; }
 }
 
