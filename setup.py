@@ -39,6 +39,7 @@ setup(
             'hypothesis>=6',
             'ruff>=0.4',
             'mypy>=1.8',
+            'radon>=5.1',
             'types-PyYAML',
         ],
     },

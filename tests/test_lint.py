@@ -20,8 +20,6 @@ def test_ruff_reports_nothing():
 #: files whose strict type errors are known and being fixed by their owners: path -> why.  Shrink it.
 MYPY_PENDING: dict[str, str] = {
     'multistring_sim/ros/transport_dds.py': 'an uninferred lambda; an Optional DcpsEndpoint (DDS transport owner)',
-    # being rewritten right now (issue 10)
-    'multistring_sim/physics/simulation.py': 'an ndarray passed where Sequence[float] is declared',
 }
 
 
