@@ -201,6 +201,13 @@ def scenario_bytes(draw) -> bytes:
     return text
 
 
+@pytest.fixture(scope='module', autouse=True)
+def counts_report():
+    """Print the module's totals (tried, tracebacks, hangs) once its tests ran (``-s`` shows them)."""
+    yield
+    _report('total')
+
+
 @pytest.fixture(scope='module')
 def workdir(tmp_path_factory):
     return tmp_path_factory.mktemp('fuzz')
@@ -213,7 +220,7 @@ def _write(workdir: Path, name: str, data: bytes) -> str:
 
 
 def _report(name: str) -> None:
-    print(f"\nfuzz {name}: {COUNTS['tried']} tried so far ({COUNTS['ok']} ok, {COUNTS['refused']} refused, "
+    print(f"\nfuzz {name}: {COUNTS['tried']} tried ({COUNTS['ok']} ok, {COUNTS['refused']} refused, "
           f"{COUNTS['tracebacks']} tracebacks, {COUNTS['hangs']} hangs; {COUNTS['simulated']} simulated)")
 
 
@@ -320,7 +327,6 @@ def test_every_schema_key_with_every_extreme_value_is_taken_or_refused():
             outcome(lambda: simulate_cmd.load('default', [f'{k.name}={text}']))  # noqa: B023 - run at once
             if k.node:
                 outcome(lambda: _node_start(['--transport', 'dds', '--ros-args', '-p', f'{k.name}:={text}']))  # noqa: B023
-    _report('all')
     assert COUNTS['tracebacks'] == 0 and COUNTS['hangs'] == 0
 
 
@@ -346,3 +352,45 @@ def test_a_long_duration_is_refused_at_once_and_a_long_run_reports_progress(monk
     err = capsys.readouterr().err
     assert err.count('simulate: t = ') == 3  # after 0.5, 1 and 1.5 of 2 s
     assert 'simulate: t = 1 of 2 s (50.0 %)' in err
+
+
+def _in_range(k: schema.Key) -> st.SearchStrategy:
+    """Values of a number key anywhere in its range, both ends included where they are allowed."""
+    lo = k.low if math.isfinite(k.low) else -1e6
+    hi = k.high if math.isfinite(k.high) else 1e6
+    ends = [v for v, open_ in ((lo, k.low_open), (hi, k.high_open)) if not open_]
+    inner = st.floats(lo, hi, exclude_min=k.low_open, exclude_max=k.high_open, allow_nan=False)
+    return st.one_of(st.sampled_from(ends), inner) if ends else inner
+
+
+@st.composite
+def valid_scenario(draw) -> dict:
+    """A scenario with every number key of its preset and model drawn from the schema's range."""
+    preset = draw(st.sampled_from(['two_string', 'four_string']))
+    model = draw(st.sampled_from(['rigid', 'elastic']))
+    selectors = {'geometry.preset': preset, 'strings.model': model}
+    raw: dict = {'geometry': {'preset': preset}, 'strings': {'model': model},
+                 'support': draw(st.sampled_from([{'profile': 'fixed'},
+                                                  {'profile': 'constant', 'accel_mps2': [0.5, 0.0, 0.2]}]))}
+    for k in schema.scenario_keys():
+        drawn = k.kind == 'number' and k.applies(selectors) and not k.name.startswith(('initial.', 'integrator.'))
+        if drawn and (k.required or draw(st.booleans())):
+            _set(raw, k.name, draw(_in_range(k)))
+    _set(raw, 'initial.swing_rate_deg_s', draw(st.sampled_from([0.0, 5.0, -30.0])))
+    return raw
+
+
+@fuzz(60)
+@given(raw=valid_scenario())
+def test_scenarios_drawn_from_the_schemas_ranges_simulate_or_are_refused_naming_the_limit(raw):
+    """Every value inside its range either simulates (0.02 s) or is refused by a cross-key rule (a
+    string rate, a reach) in one line: the physics never raises on an accepted scenario."""
+    from multistring_sim.app.scenario import scenario_from_mapping
+    from multistring_sim.physics.simulation import Simulation
+
+    def run():
+        cfg = scenario_from_mapping(raw)
+        snap = Simulation(cfg.scenario, cfg.motion, cfg.settings).advance_to(0.02)
+        assert all(math.isfinite(c) for c in snap.position_m)
+        COUNTS['simulated'] += 1
+    outcome(run)

@@ -305,3 +305,20 @@ def test_the_shipped_scenarios_and_params_file_still_load():
                                str(ROOT / 'config' / 'simulator_params.yaml')])
     cfg = simulator_node.declare_parameters(ParamNode(args.parameter_overrides('/simulator')))
     assert cfg.scenario.mass_kg == 2.0 and cfg.swl_n == 1000.0
+
+
+@pytest.mark.parametrize(('geometry', 'key'), [
+    ({'preset': 'four_string', 'height_m': 0.001, 'length_front_m': 1998.0}, 'geometry.height_m'),
+    ({'preset': 'custom', 'strings': [{'name': 'a', 'anchor_m': [-1.0, 0.0, 0.0], 'rest_length_m': 1.0 + 1e-6},
+                                      {'name': 'b', 'anchor_m': [1.0, 0.0, 0.0], 'rest_length_m': 1.0 + 1e-6}]},
+     'geometry.strings'),
+])
+def test_a_string_taut_at_rest_within_1_deg_of_horizontal_is_refused_for_every_preset(geometry, key):
+    """The V's alpha <= 89 deg, said of every string taut at rest: a four-string H of 1 mm under anchors
+    2 km apart hangs its strings 89.94 deg from the vertical (the statics failed: no complementary solution)."""
+    with pytest.raises(ConfigError) as err:
+        scenario_from_mapping({'geometry': geometry})
+    assert err.value.key == key and '89 deg from the vertical' in err.value.allowed
+    ok = scenario_from_mapping({'geometry': {'preset': 'four_string', 'height_m': 0.0175, 'length_front_m': 2.0,
+                                             'length_side_m': 0.001}})  # 88.997 deg: taken
+    assert ok.scenario.geometry.preset == 'four_string'

@@ -218,6 +218,28 @@ def _initial(init: Mapping[str, Any], geometry: geo.Geometry, elastic: bool,
     return pos, vel
 
 
+#: Largest angle from the vertical of a string taut at rest, deg: closer to horizontal the statics
+#: are too ill-conditioned for the core (the V's alpha range ends there too).
+MAX_STRING_ANGLE_DEG = 89.0
+
+
+def _check_string_angles(geometry: geo.Geometry, raw_geometry: Mapping[str, Any]) -> None:
+    """Refuse a geometry with a string taut at rest within 1 deg of horizontal (all presets)."""
+    rest = geometry.rest_point_m
+    for s in geometry.strings:
+        dist = math.dist(rest, s.anchor_m)
+        if dist < s.rest_length_m * (1.0 - 1e-9):
+            continue  # slack at rest
+        angle = math.degrees(math.acos(max(-1.0, min(1.0, (s.anchor_m[2] - rest[2]) / dist))))
+        if angle > MAX_STRING_ANGLE_DEG + 1e-9:
+            key = {'two_string': 'geometry.alpha_deg', 'four_string': 'geometry.height_m'}.get(
+                geometry.preset, 'geometry.strings')
+            value = raw_geometry.get(key.rpartition('.')[2], KEYS[key].default)
+            raise ConfigError(key, value, f'a geometry whose strings, taut at rest, hang at most '
+                              f'{MAX_STRING_ANGLE_DEG:g} deg from the vertical (string {s.name} is at {angle:.6g} '
+                              'deg: within 1 deg of horizontal the statics are too ill-conditioned)')
+
+
 def _check_string_rate(strings: ElasticStrings, geometry: geo.Geometry, mass_kg: float) -> None:
     """Refuse elastic strings faster than the integrator is asked to follow.
 
@@ -250,6 +272,7 @@ def scenario_from_mapping(raw: Mapping[str, Any] | None) -> ScenarioConfig:
     _no_unknown('', raw, TOP_KEYS)
     g = _value('', raw, 'gravity_mps2')
     geometry = _geometry(_mapping('geometry', raw.get('geometry')))
+    _check_string_angles(geometry, _mapping('geometry', raw.get('geometry')))
     mass = _value('', raw, 'mass_kg')
     strings = _strings(_mapping('strings', raw.get('strings')))
     pos, vel = _initial(_mapping('initial', raw.get('initial')), geometry, isinstance(strings, ElasticStrings))
