@@ -187,6 +187,8 @@ class SampledSupport:
     _rows: list[tuple[float, ...]] = field(default_factory=list)
     #: The interpolation interval last used: (t0, t1, row at t0, slope per s).
     _segment: tuple[float, float, tuple[float, ...], tuple[float, ...]] | None = None
+    #: The gravity of that interval when it is level and constant there (the fast path), else None.
+    _level: Vec3 | None = None
 
     def append(self, t_s: float, state: SupportState) -> None:
         row = (*state.linear_accel_mps2, *state.angular_velocity_rps, *state.angular_accel_rps2,
@@ -219,6 +221,7 @@ class SampledSupport:
         seg = self._segment
         if seg is not None and seg[0] <= t_s < seg[1]:
             t0, r0, slope = seg[0], seg[2], seg[3]
+            level = self._level
         else:
             k = bisect.bisect_right(self._t, t_s)
             if k == 0 or k == len(self._t):
@@ -229,7 +232,13 @@ class SampledSupport:
             inv = 1.0 / (t1 - t0)
             slope = tuple((b - a) * inv for a, b in zip(r0, r1, strict=True))
             self._segment = (t0, t1, r0, slope)
+            # Not rotating, gravity constant over the interval: only the acceleration varies.
+            level = (r0[9], r0[10], r0[11]) if not any((*r0[3:9], *slope[3:12])) else None
+            self._level = level
         dt = t_s - t0
+        if level is not None:
+            return SupportState((r0[0] + slope[0] * dt, r0[1] + slope[1] * dt, r0[2] + slope[2] * dt),
+                                ZERO3, ZERO3, level)
         v = [a + s * dt for a, s in zip(r0, slope, strict=True)]
         return SupportState((v[0], v[1], v[2]), (v[3], v[4], v[5]), (v[6], v[7], v[8]), (v[9], v[10], v[11]))
 

@@ -415,6 +415,12 @@ class Simulation:
         """Put x exactly on the taut strings' spheres (Gauss-Newton) and v in their tangent space."""
         if not active:
             return x, v
+        if len(active) == 1:  # one sphere: the radial projection is exact
+            n, r = self._unit(active[0], x)
+            a, L = self._anchors[active[0]], self._lengths[active[0]]
+            nv = _dot(n, v)
+            return ([a[0] + L * n[0], a[1] + L * n[1], a[2] + L * n[2]],
+                    [v[0] - nv * n[0], v[1] - nv * n[1], v[2] - nv * n[2]])
         xa = np.array(x)
         for _ in range(3):
             rows, res = [], []
@@ -465,8 +471,12 @@ class Simulation:
             for i in self._active:
                 out[i] = max(0.0, self._elastic_tension(i, x, v))
             return out
-        for i, T in self._rigid_tensions(t, x, v, self._active, lcp=self._fixed).items():
-            out[i] = max(0.0, T)
+        if self._fixed:
+            for i, T in self._rigid_tensions(t, x, v, self._active, lcp=True).items():
+                out[i] = max(0.0, T)
+            return out
+        for i, tm in zip(self._active, self._accel_tensions(t, x, v)[1], strict=True):
+            out[i] = max(0.0, tm * self._m)
         return out
 
     def _is_taut(self, i: int, tensions: Sequence[float]) -> bool:
@@ -623,10 +633,10 @@ class Simulation:
     def _first_step(self, t_seg_end: float, max_step: float | None) -> float:
         """The first step to try (0: the integrator's own guess)."""
         h0 = self._h
-        if self._last_event_gap_s is not None:
+        gap_s, last_s = self._last_event_gap_s, self._last_event_t_s
+        if gap_s is not None and last_s is not None and self._t - last_s <= 64.0 * gap_s:
             # Just after an event: the next one may come much sooner than the last step size.
-            gap = self._last_event_gap_s / 8.0
-            h0 = gap if h0 is None else min(h0, gap)
+            h0 = gap_s / 8.0 if h0 is None else min(h0, gap_s / 8.0)
         first = min(h0, t_seg_end - self._t) if (h0 is not None and h0 > 0.0) else 0.0
         if max_step is not None:
             first = min(first, max_step) if first else max_step

@@ -1,0 +1,85 @@
+"""Set-up cost of one short ``advance_to`` (issue 11 item 7: goal <= 30 us), printed.
+
+    python bench/bench_core_setup.py [--calls 3000]
+
+A node advances the core once per input sample.  For each case the load is driven by a
+``SampledSupport`` fed one sample per millisecond and advanced to each sample, as the node does;
+printed per call: the CPU time, the right-hand-side evaluations (the integration proper), their
+cost (evaluations x the measured cost of one), and the rest -- the set-up: event bookkeeping,
+guards, the stepper's start, the snapshot.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+from multistring_sim.physics import geometry
+from multistring_sim.physics.kinematics import SampledSupport, SupportState
+from multistring_sim.physics.model import ElasticStrings, RigidStrings, Scenario
+from multistring_sim.physics.simulation import Simulation
+
+CASES = {
+    'one string swinging (rigid)': Scenario(geometry.custom(['s1'], [[0.0, 0.0, 0.0]], [1.0]), 1.0, RigidStrings(0.0),
+                                            initial_position_m=(0.5, 0.0, -math.sqrt(0.75))),
+    'V alpha 30 deg (rigid)': Scenario(geometry.two_string(30.0, 1.0), 1.0, RigidStrings(0.0),
+                                       initial_velocity_mps=(0.3, 0.0, 0.0)),
+    'davit four-string at rest (rigid)': Scenario(geometry.four_string(3.0, 2.2, 4.5), 1500.0, RigidStrings(0.0)),
+    'davit four-string (elastic EA 2e7 N)': Scenario(geometry.four_string(3.0, 2.2, 4.5), 1500.0,
+                                                     ElasticStrings(2e7, 0.05)),
+}
+
+
+def _sample(t_s: float) -> SupportState:
+    return SupportState(linear_accel_mps2=(0.3 * math.sin(t_s), 0.1 * math.cos(2.0 * t_s), 0.0))
+
+
+def measure(scen: Scenario, calls: int, dt_s: float = 1e-3) -> tuple[float, float, float]:
+    support = SampledSupport()
+    sim = Simulation(scen, support)
+    evals = [0]
+    rhs = sim._rhs
+
+    def counted(t: float, y: np.ndarray) -> list[float]:
+        evals[0] += 1
+        return rhs(t, y)
+    sim._rhs = counted  # type: ignore[method-assign]
+    for k in range(200):  # warm up (the first samples, the first solver)
+        support.append(k * dt_s, _sample(k * dt_s))
+        sim.advance_to(k * dt_s)
+    evals[0] = 0
+    t0 = time.process_time()
+    for k in range(200, 200 + calls):
+        t_s = k * dt_s
+        support.append(t_s, _sample(t_s))
+        sim.advance_to(t_s)
+        support.discard_before(t_s)
+    per_call = (time.process_time() - t0) / calls
+    per_call_evals = evals[0] / calls
+    # cost of one evaluation at the current state (the work bound is lifted for the measurement)
+    y = sim.state_vector()
+    t_now = sim.t_s
+    sim._evals_left = 10**9
+    t1 = time.process_time()
+    for _ in range(5000):
+        rhs(t_now, y)
+    per_eval = (time.process_time() - t1) / 5000
+    return per_call, per_call_evals, per_eval
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--calls', type=int, default=3000, help='advances of 1 ms per case (default 3000)')
+    args = ap.parse_args()
+    for name, scen in CASES.items():
+        per_call, n_evals, per_eval = measure(scen, args.calls)
+        setup = per_call - n_evals * per_eval
+        print(f'{name:38s}: {1e6 * per_call:7.1f} us per 1 ms advance; {n_evals:5.1f} rhs evaluations '
+              f'x {1e6 * per_eval:4.1f} us = {1e6 * n_evals * per_eval:6.1f} us; set-up {1e6 * setup:6.1f} us')
+
+
+if __name__ == '__main__':
+    main()
