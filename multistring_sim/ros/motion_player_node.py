@@ -41,9 +41,13 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import BagError, ConfigError
-from .node_api import CLOCK_QOS, DEFAULT_QOS, Node
+from .node_api import CLOCK_QOS, Node, QoS
 
 NODE_NAME = 'motion_player'
+#: RELIABLE VOLATILE like rclpy's default, with a history deep enough that a subscriber stalled for a
+#: few seconds (a loaded machine) loses nothing: a reliable writer with KEEP_LAST 10 overwrites samples
+#: not yet acknowledged once 10 are outstanding (at 400 samples/s, after 25 ms).
+PLAYER_QOS = QoS(depth=2000, reliable=True)
 ACCEL_TYPE = 'geometry_msgs/msg/AccelStamped'
 IMU_TYPE = 'sensor_msgs/msg/Imu'
 
@@ -196,8 +200,8 @@ class MotionPlayer:
             'Accel': ACCEL_TYPE, 'AccelV': 'geometry_msgs/msg/Accel', 'Imu': IMU_TYPE,
             'Vector3': 'geometry_msgs/msg/Vector3', 'Quaternion': 'geometry_msgs/msg/Quaternion',
             'Header': 'std_msgs/msg/Header', 'Clock': 'rosgraph_msgs/msg/Clock'}.items()}
-        self.pub = {'accel': node.create_publisher(ACCEL_TYPE, 'support/accel', DEFAULT_QOS),
-                    'imu': node.create_publisher(IMU_TYPE, 'support/imu', DEFAULT_QOS)}
+        self.pub = {'accel': node.create_publisher(ACCEL_TYPE, 'support/accel', PLAYER_QOS),
+                    'imu': node.create_publisher(IMU_TYPE, 'support/imu', PLAYER_QOS)}
         self.pub_clock = node.create_publisher('rosgraph_msgs/msg/Clock', '/clock', CLOCK_QOS) \
             if self.publish_clock else None
         self.sent = {'accel': 0, 'imu': 0}
