@@ -54,6 +54,17 @@ UNIT_QUATERNION_TOLERANCE = 1e-3
 SIM_TIME_STAMP_LIMIT_NS = 1_000_000_000 * 1_000_000_000
 
 
+def ns_to_s(t_ns: int) -> float:
+    """Seconds of an integer time in ns, correctly rounded (``t_ns / 1e9``, not ``t_ns * 1e-9``).
+
+    The one conversion of stamps to simulated time: sample times and tick times computed with it
+    from the same nanoseconds are the same doubles, and ``k`` periods of ``1 / rate`` give exactly
+    ``k / rate`` (the offline tick times), so a tick never lands an ulp before a sample's breakpoint
+    (which costs the integrator an extra restart per tick).
+    """
+    return t_ns / 1e9
+
+
 def gravity_from_quaternion(x: float, y: float, z: float, w: float, g_mps2: float) -> Vec3:
     """Gravity in a frame whose orientation (frame -> world, world z up) is ``q``: ``R^T (0, 0, -g)``.
 

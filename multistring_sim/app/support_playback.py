@@ -7,7 +7,7 @@ rejections -- non-finite values, non-unit orientations, stamps at or before the 
 plausibility limits), so a re-simulation offline sees what the node saw.  No frame check (the
 bag's frame is reported) and no future check (there is no receiver clock).
 
-Time: ``t_s = stamp - first accepted stamp``.  Every problem is a
+Time: ``t_s = stamp - first accepted stamp`` (:func:`~multistring_sim.app.conditioner.ns_to_s`).  Every problem is a
 :class:`~multistring_sim.errors.BagError` naming the file: unreadable or truncated bag (from the
 reader), a type the bag does not define, no support-motion topic, no usable sample.
 """
@@ -22,7 +22,7 @@ from ..errors import BagError
 from ..logs.bag_reader import BagReader
 from ..logs.support_playback import ACCEL_TYPE, IMU_TYPE, check_types, support_topics
 from ..physics.kinematics import STANDARD_GRAVITY_MPS2, SampledSupport, SupportState
-from .conditioner import Accepted, InputCounts, InputLimits, SupportConditioner
+from .conditioner import Accepted, InputCounts, InputLimits, SupportConditioner, ns_to_s
 
 
 @dataclass
@@ -81,7 +81,7 @@ def support_from_bag(path: str | os.PathLike[str], *, source: str = 'auto', name
         if first is None:
             first = out.stamp_ns
             frame = str(m.header.frame_id)
-        t_s = (out.stamp_ns - first) * 1e-9
+        t_s = ns_to_s(out.stamp_ns - first)
         support.append(t_s, out.state)
         times.append(t_s)
         states.append(out.state)
