@@ -121,6 +121,3 @@ def test_parameters_rclpy_declares_itself_are_not_unknown_overrides():
                                    'mass_kg': 2.0, 'mas_kg': 3.0})
     node.declare_parameter('mass_kg', 1.0, range=(0.0, math.inf), exclusive_low=True)
     assert node.undeclared_overrides() == {'mas_kg': 3.0}
-    with pytest.raises(ConfigError) as err:
-        node.refuse_undeclared_overrides()
-    assert err.value.key == 'mas_kg' and 'mass_kg' in err.value.allowed

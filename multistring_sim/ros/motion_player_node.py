@@ -41,6 +41,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import BagError, ConfigError
+from .args import refuse_undeclared_parameters
 from .node_api import CLOCK_QOS, Node, QoS
 
 NODE_NAME = 'motion_player'
@@ -181,7 +182,7 @@ class MotionPlayer:
     def __init__(self, node: Node) -> None:
         self.node = node
         v = declare_parameters(node)
-        node.refuse_undeclared_overrides()
+        refuse_undeclared_parameters(node, 'the motion player')
         bag, scen, src_ns = v['bag_path'], v['scenario_file'], v['source_namespace']
         self.rate, self.publish_clock = v['rate'], v['publish_clock']
         rate_hz, duration, frame, tick_hz = v['sample_rate_hz'], v['duration_s'], v['frame_id'], v['tick_rate_hz']

@@ -373,15 +373,6 @@ class Node(ABC):
         known = set(self._specs) | TRANSPORT_PARAMETERS
         return {k: v for k, v in self._overrides.items() if k not in known}
 
-    def refuse_undeclared_overrides(self) -> None:
-        """ConfigError naming the first override no declared parameter takes (a typo, or a
-        parameter of another node): every node refuses them alike, after declaring its own."""
-        unknown = self.undeclared_overrides()
-        if unknown:
-            key, value = sorted(unknown.items())[0]
-            raise ConfigError(key, value, f'a parameter {self.name} declares: '
-                                          + ', '.join(sorted(self._specs)))
-
     def add_on_set_parameters_callback(self, callback: ParameterCallback) -> None:
         """``callback(changes)`` runs after run-time changes pass validation; it may raise
         ConfigError to refuse them (then nothing changes)."""

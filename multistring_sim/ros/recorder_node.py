@@ -43,6 +43,7 @@ from ..logs.bag_writer import DEFAULT_QOS as BAG_DEFAULT_QOS
 from ..logs.bag_writer import BagWriter, BagWriterConfig
 from ..logs.schemas import JAZZY
 from ..logs.sim_messages import INPUT_TOPICS, OUTPUT_TOPICS, WRENCH_TYPE
+from .args import refuse_undeclared_parameters
 from .node_api import Node, QoS, stamp_ns
 
 NODE_NAME = 'recorder'
@@ -174,7 +175,7 @@ class Recorder:
     def __init__(self, node: Node) -> None:
         self.node = node
         v = declare_parameters(node)
-        node.refuse_undeclared_overrides()  # before the bag folder exists
+        refuse_undeclared_parameters(node, 'the recorder')  # before the bag folder exists
         bag_path, names, topics, extra = v['bag_path'], v['string_names'], v['topics'], v['extra_topics']
         depth, size, duration_s = v['qos_depth'], v['max_bag_size_bytes'], v['max_bag_duration_s']
         chunk_s, compression, raw = v['chunk_interval_s'], v['compression'], v['raw_samples']

@@ -9,7 +9,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from ..errors import BagError, ConfigError
-from .args import RosArgs, parse_command_line
+from .args import RosArgs, parse_command_line, refuse_undeclared_parameters
 from .node_api import Node, ParameterSpec, configure_logging, join_name
 
 HELP_FLAGS = ('-h', '--help')
@@ -103,7 +103,7 @@ def run(argv: Sequence[str] | None, default_name: str, build: Callable[[Node], o
         args = parse_command_line(argv)
         node = create_node(args, default_name)
         app = build(node)
-        node.refuse_undeclared_overrides()
+        refuse_undeclared_parameters(node, default_name)  # for an app that did not check itself
         node.spin()
         close = getattr(app, 'close', None)
         if close is not None:
