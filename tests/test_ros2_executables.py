@@ -127,3 +127,11 @@ def test_simulator_exits_0_on_two_sigints(dds_domain_id):
     proc.send_signal(signal.SIGINT)
     _, rest = proc.communicate(timeout=30)
     assert proc.returncode == 0, head + rest
+
+
+@pytest.mark.skipif(__import__('importlib').util.find_spec('rclpy') is not None, reason='rclpy imports here')
+def test_rclpy_transport_without_ros_is_one_clear_error():
+    r = subprocess.run(_cmd('simulator', transport='rclpy'), env=_env('0'), capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 2 and 'Traceback' not in r.stderr
+    assert "--transport = 'rclpy' is invalid" in r.stderr and 'sourc' in r.stderr  # names the fix
