@@ -108,7 +108,8 @@ def test_sigkill_mid_write_is_readable_to_the_last_chunk_and_complete_after_repa
     killed_bytes = mcap.read_bytes()
     report = repair_bag(bag)
     assert report.rewritten == [mcap]
-    assert (bag / 'killed_0.mcap.orig').read_bytes() == killed_bytes
+    (backup,) = [p for p in report.backups if p.name.startswith('killed_0.mcap')]  # wherever repair keeps it
+    assert backup.read_bytes() == killed_bytes
     repaired = read_bag(bag)
     assert [(r.topic, r.log_time_ns) for r in repaired] == [(r.topic, r.log_time_ns) for r in records]
     with AnyReader([bag]) as any_reader:
