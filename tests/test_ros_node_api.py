@@ -121,3 +121,24 @@ def test_parameters_rclpy_declares_itself_are_not_unknown_overrides():
                                    'mass_kg': 2.0, 'mas_kg': 3.0})
     node.declare_parameter('mass_kg', 1.0, range=(0.0, math.inf), exclusive_low=True)
     assert node.undeclared_overrides() == {'mas_kg': 3.0}
+
+
+def test_a_declared_nan_set_to_itself_is_no_change():
+    """rclpy runs the on-set check at declaration: a read-only NaN (an elastic EA without default)
+    must not be refused as a change of itself."""
+    from multistring_sim.ros.node_api import Node, same_value
+
+    class Bare(Node):
+        use_sim_time = False
+        logger = None
+        msg_type = create_publisher = create_subscription = create_timer = now_ns = _spin_once = destroy = \
+            lambda *a, **k: None
+
+    assert same_value(math.nan, math.nan) and same_value([1.0, math.nan], [1.0, math.nan])
+    assert not same_value(math.nan, 1.0) and not same_value([1.0], [1.0, 2.0])
+    node = Bare('simulator', '/', {})
+    node.declare_parameter('strings.axial_stiffness_n', math.nan, read_only=True)
+    checked = node.check_parameter_changes({'strings.axial_stiffness_n': math.nan})
+    assert math.isnan(checked['strings.axial_stiffness_n'])
+    with pytest.raises(ConfigError):
+        node.check_parameter_changes({'strings.axial_stiffness_n': 2e7})

@@ -82,3 +82,9 @@ def test_simulator_on_rclpy_at_rest_carries_mg_over_two_cos_alpha():
     with running_simulator(params, domain_id=allocate_domain_id(), transport='rclpy') as sim:
         ticks = sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.2)
     assert ticks[-1].tensions_n['s1'] == pytest.approx(2.0 * 9.81 / (2 * math.cos(math.radians(30))), rel=1e-9)
+
+
+def test_read_only_nan_parameter_declares_on_rclpy(rclpy_node):
+    node = rclpy_node()
+    assert math.isnan(node.declare_parameter('strings.axial_stiffness_n', math.nan, read_only=True))
+    assert math.isnan(node._ros.get_parameter('strings.axial_stiffness_n').value)

@@ -76,6 +76,16 @@ def as_qos(qos: QoS | int) -> QoS:
 _PARAM_TYPES = (bool, int, float, str)
 
 
+def same_value(a: Any, b: Any) -> bool:
+    """Parameter values equal, NaN equal to NaN (a declared NaN, e.g. an elastic string's EA that
+    has no default, is not a change when it is set to itself)."""
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(same_value(x, y) for x, y in zip(a, b, strict=True))
+    return bool(a == b)
+
+
 def _type_name(value: object) -> str:
     if isinstance(value, bool):
         return 'bool'
@@ -392,7 +402,7 @@ class Node(ABC):
             spec = self._specs.get(name)
             if spec is None:
                 raise ConfigError(name, value, f'a declared parameter of {self.fully_qualified_name}')
-            if spec.read_only and value != self._values[name]:
+            if spec.read_only and not same_value(value, self._values[name]):
                 raise ConfigError(name, value,
                                   f'no change: read-only after start (is {self._values[name]!r})')
             checked[name] = spec.check(value)

@@ -65,6 +65,7 @@ from .node_api import (
     QoS,
     as_qos,
     descriptor_fields,
+    same_value,
     stamp_ns,
 )
 
@@ -730,7 +731,7 @@ class DdsNode(Node):
             if refusal is not None:
                 return Result(successful=False, reason=refusal)
             changes[p.name] = value
-        if any(changes[k] != self._values.get(k) for k in changes):
+        if not all(same_value(changes[k], self._values.get(k)) for k in changes):
             try:
                 self.set_parameters(changes)
             except ConfigError as exc:

@@ -42,6 +42,7 @@ from .node_api import (
     as_qos,
     descriptor_fields,
     join_name,
+    same_value,
 )
 
 
@@ -118,7 +119,7 @@ class RclpyNode(Node):
         if not changes:
             return SetParametersResult(successful=True)
         try:
-            if any(changes[k] != self._values.get(k) for k in changes):
+            if not all(same_value(changes[k], self._values.get(k)) for k in changes):
                 self.set_parameters(changes)
         except ConfigError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
