@@ -9,6 +9,9 @@
 * CPU share: the node process's utime + stime (from /proc) over the run / wall time, in % of one core.
 * Sustained rate: poses received per wall second vs the publish_rate_hz asked for.
 * ``publish_on_input``: the node ticks as each sample arrives (its low-latency mode).
+* The transport's floor, in the same run: a minimal Cyclone DDS echo process (take support/accel ->
+  write mass/pose with the input's stamp, same QoS as the node, nothing else) measured the same way.
+  Goal (issue 12): node p50 <= 0.6 ms and node p99 <= 1.3 x echo p99.
 
 The machine is shared (2 cores, several engineers): figures are noisy; run it twice.
 """
@@ -40,7 +43,8 @@ def cpu_s(pid: int) -> float:
 def run_case(label: str, publish_hz: float, sway_f: float, seconds: float, domain: int,
              on_input: bool = False) -> dict[str, float]:
     params = {'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'physics_rate_hz': 1000.0,
-              'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0, 'swl_n': 1e6, 'publish_on_input': on_input}
+              'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0, 'swl_n': 1e6, 'publish_on_input': on_input,
+              'diagnostics_rate_hz': 1.0}  # the node's default (the harness asks for every tick)
     sim = SimulatorProcess(params, domain_id=domain, use_sim_time=False)
     sim.start()  # leaves nothing running if it fails
     try:
@@ -94,6 +98,78 @@ def run_case(label: str, publish_hz: float, sway_f: float, seconds: float, domai
     return out
 
 
+def echo_child(domain: int) -> int:
+    """The echo process: take every support/accel sample, write a PoseStamped with its header at once."""
+    import signal
+
+    from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
+    from cyclonedds.pub import DataWriter
+    from cyclonedds.sub import DataReader
+    from cyclonedds.topic import Topic
+
+    from multistring_sim.ros.node_api import DEFAULT_QOS, QoS
+    from multistring_sim.ros.transport_dds import dds_qos, msg_type, participant
+    dp = participant(domain, True)
+    A, P = msg_type('geometry_msgs/msg/AccelStamped'), msg_type('geometry_msgs/msg/PoseStamped')
+    r = DataReader(dp, Topic(dp, 'rt/support/accel', A), qos=dds_qos(QoS(10, False, False)))
+    w = DataWriter(dp, Topic(dp, 'rt/mass/pose', P), qos=dds_qos(DEFAULT_QOS))
+    ws = WaitSet(dp)
+    ws.attach(ReadCondition(r, SampleState.Any | ViewState.Any | InstanceState.Any))
+    stop = []
+    signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
+    signal.signal(signal.SIGINT, lambda *_: stop.append(1))
+    while not stop:
+        ws.wait(50_000_000)
+        for m in r.take(N=64):
+            if hasattr(m, 'header'):
+                w.write(P(header=m.header))
+    return 0
+
+
+def run_echo(seconds: float, domain: int) -> dict[str, float]:
+    """The echo process measured as run_case measures the node."""
+    import subprocess
+
+    from multistring_sim.ros.transport_dds import DdsNode
+    proc = subprocess.Popen([sys.executable, os.path.abspath(__file__), '--echo-child', str(domain)])
+    node = DdsNode('echo_probe', domain_id=domain, loopback=True)
+    try:
+        arrivals: list[tuple[int, int]] = []
+        node.create_subscription('geometry_msgs/msg/PoseStamped', 'mass/pose',
+                                 lambda m: arrivals.append((stamp_ns(m.header.stamp), time.time_ns())), 10)
+        pub = node.create_publisher('geometry_msgs/msg/AccelStamped', 'support/accel', 10)
+        A = node.msg_type('geometry_msgs/msg/AccelStamped')
+        deadline = time.monotonic() + 20.0
+        while pub.matched_count() == 0 and time.monotonic() < deadline:
+            node.spin_some(0.05)
+        node.spin_some(1.0)
+        sent: list[int] = []
+        t_start = time.time_ns()
+        k = 0
+        while time.time_ns() - t_start < seconds * 1e9:
+            now = time.time_ns()
+            if now >= t_start + k * 10_000_000:
+                m = A()
+                m.header.frame_id = 'support'
+                m.header.stamp = node.time_msg(now)
+                pub.publish(m)
+                sent.append(now)
+                k += 1
+            node._spin_once(max(0.0, (t_start + k * 10_000_000 - time.time_ns()) * 1e-9))
+        node.spin_some(0.2)
+    finally:
+        node.destroy()
+        proc.terminate()
+        proc.wait(10)
+    got = dict(arrivals)
+    lat = sorted((got[s] - s) * 1e-6 for s in sent[100:] if s in got)
+    out = {'p50_ms': statistics.median(lat) if lat else math.nan,
+           'p99_ms': lat[int(0.99 * (len(lat) - 1))] if lat else math.nan, 'max_ms': lat[-1] if lat else math.nan}
+    print(f'{"Cyclone DDS echo (take -> write)":34s}                latency p50 {out["p50_ms"]:6.2f} ms  p99 '
+          f'{out["p99_ms"]:6.2f} ms  max {out["max_ms"]:6.2f} ms | {len(lat)} of {len(sent) - 100} echoed', flush=True)
+    return out
+
+
 def tick_cost(publish_hz: float, sway_f: float, n_ticks: int, domain: int, physics_hz: float = 1000.0) -> float:
     """CPU seconds per tick of the node's work (input handling, physics, messages, DDS writes),
     measured in this process on a sim-time node fed its samples and clock directly: independent of
@@ -138,7 +214,10 @@ def main() -> int:
     ap.add_argument('--domain', type=int, default=75)
     ap.add_argument('--rates', default='100,1000', help='publish rates for the latency/CPU cases')
     ap.add_argument('--sustain', default='250,500', help='further publish rates to probe (<= 1000, the physics rate)')
+    ap.add_argument('--echo-child', type=int, default=None, help=argparse.SUPPRESS)
     a = ap.parse_args()
+    if a.echo_child is not None:
+        return echo_child(a.echo_child)
     print('node work per tick, in process (1 kHz physics, 100 Hz input), CPU share = cost x rate:')
     for sway, label in ((0.5, 'rest'), (1.3, 'swinging')):
         for rate in (100.0, 1000.0):
@@ -149,10 +228,19 @@ def main() -> int:
         print(f'  {label:9s} publish    100 Hz, physics_rate_hz 100 (integrator steps up to 10 ms): '
               f'{c * 1e3:6.3f} ms per tick -> {100 * c * 100:6.1f} %', flush=True)
     print(f'simulator node, 1 kHz physics, support/accel at 100 Hz over Cyclone DDS loopback, {a.seconds:g} s each')
+    echo = run_echo(a.seconds, a.domain + 2)
+    node_oi = None
     for sway, label in ((0.5, 'sway below the limit (rest)'), (1.3, 'sway above the limit (swinging)')):
         for rate in [float(r) for r in a.rates.split(',')]:
             run_case(label, rate, sway, a.seconds, a.domain)
-        run_case(label + ', publish_on_input', 100.0, sway, a.seconds, a.domain, on_input=True)
+        r = run_case(label + ', publish_on_input', 100.0, sway, a.seconds, a.domain, on_input=True)
+        node_oi = node_oi or r
+    echo2 = run_echo(a.seconds, a.domain + 2)
+    p99 = max(echo['p99_ms'], echo2['p99_ms'])
+    assert node_oi is not None
+    print(f'goal: node (publish_on_input, rest) p50 {node_oi["p50_ms"]:.2f} ms <= 0.6 ms; '
+          f'p99 {node_oi["p99_ms"]:.2f} ms <= 1.3 x echo p99 {p99:.2f} ms = {1.3 * p99:.2f} ms '
+          '(the larger echo p99, measured before and after the node cases)')
     best = None
     probes = sorted({*[float(r) for r in a.sustain.split(',') if r], *[float(r) for r in a.rates.split(',')]})
     for rate in probes:

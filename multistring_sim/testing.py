@@ -205,6 +205,8 @@ class SimulatorProcess:
         cmd += ['-p', f'use_sim_time:={"true" if self.use_sim_time else "false"}']
         if 'input_reliability' not in self.params:  # lock step must not lose a sample
             cmd += ['-p', 'input_reliability:=reliable']
+        if 'diagnostics_rate_hz' not in self.params:  # lock step waits for each tick's /diagnostics
+            cmd += ['-p', 'diagnostics_rate_hz:=10000.0']
         for k, v in self.params.items():
             cmd += ['-p', f'{k}:={_yaml_value(v)}']
         if self.namespace != '/':

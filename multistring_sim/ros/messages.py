@@ -96,13 +96,16 @@ def anchor_frame_id(frame_id: str, string_name: str) -> str:
 
 
 class RateGate:
-    """True at the first tick of each period of a time grid (``t_ns // period_ns`` changed)."""
+    """True at the first tick of each period of a time grid (``t_ns // period_ns`` changed); at every
+    tick when ``rate_hz`` is None (a rate at or above the publish rate)."""
 
-    def __init__(self, rate_hz: float) -> None:
-        self.period_ns = max(1, round(1e9 / rate_hz))
+    def __init__(self, rate_hz: float | None) -> None:
+        self.period_ns = None if rate_hz is None else max(1, round(1e9 / rate_hz))
         self._slot: int | None = None
 
     def due(self, t_ns: int) -> bool:
+        if self.period_ns is None:
+            return True
         slot = int(t_ns) // self.period_ns
         if slot == self._slot:
             return False
@@ -110,14 +113,20 @@ class RateGate:
         return True
 
 
+def every_tick_or(rate_hz: float, publish_rate_hz: float) -> float | None:
+    """A gate's rate: None (every tick) at or above the publish rate, where a grid would skip ticks
+    whose times fall in one period (irregular ticks under /clock)."""
+    return None if rate_hz >= publish_rate_hz else rate_hz
+
+
 class DiagnosticsGate:
-    """When ``/diagnostics`` goes out: on the ``rate_hz`` grid and at once when the level changes.
+    """When ``/diagnostics`` goes out: on the ``rate_hz`` grid (None: every tick) and at once when the level changes.
 
     ``offer(t_ns, report)`` returns the report to publish (its snapshot carrying every event since
     the previous published one) or None; the events of the reports held back are kept.
     """
 
-    def __init__(self, rate_hz: float) -> None:
+    def __init__(self, rate_hz: float | None) -> None:
         self._grid = RateGate(rate_hz)
         self._level: int | None = None
         self._events: list[Event] = []

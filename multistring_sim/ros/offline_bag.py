@@ -46,6 +46,7 @@ from .messages import (
     Identity,
     MessageBuilder,
     RateGate,
+    every_tick_or,
 )
 
 
@@ -112,8 +113,9 @@ def write_simulation_bag(cfg: object, duration_s: float, out_path: str | os.Path
     b = MessageBuilder(rosbags_factory(types), Identity(
         opt.frame_id, opt.load_frame_id, f'{opt.node_name}: {STATUS_NAME}', join(ns, opt.node_name),
         tuple(geo.names), tuple(s.anchor_m for s in geo.strings)))
-    markers = RateGate(opt.markers_rate_hz)
-    diag = DiagnosticsGate(opt.diagnostics_rate_hz or 1e12)
+    markers = RateGate(every_tick_or(opt.markers_rate_hz, opt.publish_rate_hz))
+    diag = DiagnosticsGate(None if opt.diagnostics_rate_hz is None else
+                           every_tick_or(opt.diagnostics_rate_hz, opt.publish_rate_hz))
     with BagWriter(out_path, config=writer_config, types=types, custom_data=custom) as w:
         for topic, type_name in ((t_accel, INPUT_TOPICS[0][1]), (t_imu, INPUT_TOPICS[1][1]),
                                  *((out[n], t) for n, t in OUTPUT_TOPICS[:3]), *((t, WRENCH_TYPE) for t in t_wrench),

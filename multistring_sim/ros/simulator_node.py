@@ -11,73 +11,104 @@ publish tick and converts the snapshot into messages.
 
 Time.  The simulation starts (t_s = 0, the scenario's initial state) at the stamp of the first
 accepted input sample; a sample stamped ``s`` enters the support motion at ``s - start``, outputs
-are stamped ``start + t_s``.  At each publish tick (``publish_rate_hz`` on the node's clock, which
-is ``/clock`` under ``use_sim_time``) the core is advanced to ``now - start``; its integrator takes
-steps of at most ``1 / physics_rate_hz`` between the events it locates exactly.  Before the first
-sample only ``/diagnostics`` is published (WARN, waiting for input).  With ``publish_on_input``
-(system clock only) each accepted sample triggers a tick at once, for the lowest latency; the
-timer then only ticks when no sample came for a publish period.
+are stamped ``start + t_s`` (the input's time line).  At each publish tick (``publish_rate_hz`` on
+the node's clock, which is ``/clock`` under ``use_sim_time``) the core is advanced to
+``now - lag - start``; ``lag`` is 0 until a re-anchor.  The work of a tick is bounded: the core
+advances in chunks of two publish periods and the tick stops after ``tick_budget_s`` of wall time
+(WARN "behind the clock"; the next tick carries on), so SIGINT / SIGTERM are served within a
+tick.  Hostile time, and what the node does:
+
+* a gap beyond ``catch_up_limit_s`` between the node clock and the simulation (the first sample
+  stamped 0, 100 s or an hour in the past; a clock jump; a stalled process) is not integrated: the
+  node re-anchors (``lag`` = node clock - simulation time, never < 0), skips to the newest sample
+  when the input went on, WARNs once on ``/diagnostics`` and carries on;
+* a sample stamped more than ``catch_up_limit_s`` ahead of the node's mapped clock (live samples
+  after a re-anchor to old ones) re-anchors to it;
+* a sample stamped more than ``future_tolerance_s`` after the node clock is rejected
+  (``rejected_future``) and never enters the ordering;
+* inputs stamped in simulated time while the node runs on the system clock (or the reverse) are
+  reported with the fix (``use_sim_time:=true`` / ``false``) while it lasts;
+* under ``use_sim_time``, samples that arrive before the first ``/clock`` are kept (up to
+  ``PRE_CLOCK_SAMPLES``) and judged when it comes, received at that time (no spurious "no input").
+
+Before the first sample only ``/diagnostics`` goes out (WARN, waiting for input; no margin, input
+age ``none``).  With ``publish_on_input`` (system clock only) each accepted sample triggers a tick at
+once, for the lowest latency; the timer then only ticks when no sample came for a publish period.
 
 Inputs (``input`` says which one drives the support; messages on the other are counted, not used;
 subscribed BEST_EFFORT KEEP_LAST 10 by default so that sensor-data publishers match, or RELIABLE
-with ``input_reliability:=reliable``):
+with ``input_reliability:=reliable``) go through the one conditioner,
+:class:`~multistring_sim.app.conditioner.SupportConditioner` (conversion of AccelStamped and Imu,
+the frame check against ``input_frame_id`` / ``frame_id``, non-finite values, unit quaternions,
+duplicates, out-of-order and future stamps, and the plausibility limits ``max_accel_mps2``
+(50 g), ``max_angular_rate_rps`` (20 rad/s) and ``max_angular_accel_rps2`` (1000 rad/s^2, gyro
+differences included): each rejected sample is counted under its reason).  Between samples every
+component is interpolated linearly (``SampledSupport``), past the last sample it is held.  When
+no sample has been accepted for ``input_timeout_s`` of node time, ``/diagnostics`` turns WARN and
+the last sample is held until samples arrive again.
 
-* ``support/accel`` (AccelStamped): linear = the support origin's kinematic acceleration (gravity
-  not included), angular = angular acceleration, support frame; gravity is taken level (0, 0, -g);
-  the angular velocity is the trapezoidal integral of the angular acceleration from 0 at start.
-* ``support/imu`` (Imu): ``linear_acceleration`` is specific force (+g up when level at rest);
-  the orientation, when given (``orientation_covariance[0] != -1`` and a unit quaternion), tilts
-  gravity into the frame (``R^T (0, 0, -g)``), else the frame is taken level; the kinematic
-  acceleration is ``specific force + gravity in the frame``; the angular acceleration is the
-  backward difference of successive angular velocities (0 for the first sample).
+Each tick's :class:`~multistring_sim.app.monitor.Report` (the one monitor: state, margin,
+per-interval peaks, alert) goes out through the one message builder
+(:mod:`multistring_sim.ros.messages`): pose, twist, strings/state, wrenches, margin and ``/tf``
+first, every tick; markers at ``markers_rate_hz``; ``/diagnostics`` last, at
+``diagnostics_rate_hz`` and at once when the level changes, its ``events`` key carrying every event
+since the previous ``/diagnostics``; ``/tf_static`` (latched) once at the first sample.
 
-The sample buffer is ordered by stamp; between samples every component is interpolated linearly
-(``SampledSupport``), past the last sample it is held.  A sample is rejected and counted when a
-value is not finite, when its ``header.frame_id`` is not the expected one (``input_frame_id``, by
-default ``frame_id``), or when an orientation is not a unit quaternion; a sample whose stamp is
-equal to (duplicate) or before (out of order) the newest accepted one is dropped and counted.
-When no sample has been accepted for ``input_timeout_s`` of node time, ``/diagnostics`` turns WARN
-and the hold policy applies: the last sample is held (the support keeps its last acceleration,
-angular velocity and tilt) until samples arrive again.
-
-Alerts on ``/diagnostics`` (one DiagnosticStatus, name ``<node>: suspension``):
-OK; WARN when the margin is below ``margin_warn``, the input has timed out, or samples were
-rejected since the previous tick; ERROR when the margin is negative, the load has left its rest
-point (more than ``rest_tolerance_m`` from it or moving faster than ``rest_speed_mps``), the load is
-in free flight, or a string carries more than ``swl_n`` (now, or at a peak since the previous tick).
-Key values: margin, margin_warn, mode (rest while the load is within rest_tolerance_m of its rest
-point and slower than rest_speed_mps, else the core's swing / free_flight), core_mode, taut_strings,
-tension_n.<s>, peak_tension_n, last_event, events (the core's events since the previous tick, exact:
-JSON of Event.as_dict(), see multistring_sim.logs.sim_messages),
-events_total, displacement_m, input, input_received, input_accepted, input_rejected_nonfinite,
-input_rejected_frame, input_dropped_out_of_order, input_dropped_duplicate, input_ignored,
-input_age_s, sim_time_s.  Should the physics core raise, the node stays up and publishes ERROR
-with the reason on ``/diagnostics`` (and no more state outputs).
+Alerts on ``/diagnostics`` (one DiagnosticStatus, name ``<node>: suspension``): the monitor's
+(ERROR: negative margin, load off its rest point or in free flight, a string above ``swl_n`` at any
+instant of the interval; WARN: margin below ``margin_warn``), plus the node's: WARN when the input
+timed out, samples were rejected since the previous ``/diagnostics``, the clock was re-anchored,
+the time bases are mixed up, or a tick ran out of budget; ERROR when the physics core failed.
+A core failure keeps the node up: ERROR with the reason until the next good input, from which the
+simulation restarts from the last good state (from rest when the core refuses that state) and
+outputs resume.  Key values: the monitor's (margin, margin_warn, mode, core_mode, taut_strings,
+displacement_m, tension_n.<s>, interval_peak_tension_n.<s>, peak_tension_n, last_event, events,
+events_total, sim_time_s) and the node's (input, input_<counter> for every counter of
+:class:`~multistring_sim.app.conditioner.InputCounts`, input_age_s, last_rejection,
+clock_reanchors, physics_restarts).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections import deque
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from ..app import schema
+from ..app.conditioner import Accepted, InputLimits, Rejected, SupportConditioner, ns_to_s, time_base_mismatch
+from ..app.monitor import ERROR, WARN, AlertLimits, Monitor, Report
 from ..app.scenario import load_scenario_mapping, scenario_from_mapping
 from ..app.schema import unflatten
 from ..errors import ConfigError
-from ..logs.sim_messages import AlertLimits, assess, event_text, level_and_message, suspension_values, wrench_force_n
-from ..physics.kinematics import SampledSupport, SupportState, Vec3
+from ..physics.kinematics import SampledSupport, SupportState
 from ..physics.model import Scenario
 from ..physics.simulation import IntegratorSettings, Simulation
-from ..physics.statics import stability_margin
 from .args import flatten as ros_flatten
 from .args import refuse_undeclared_parameters
-from .node_api import DEFAULT_QOS, Node, ParameterSpec, QoS, stamp_ns
+from .messages import (
+    STATUS_NAME,
+    TF_TYPE,
+    WRENCH_TYPE,
+    DiagnosticsGate,
+    Identity,
+    MessageBuilder,
+    RateGate,
+    every_tick_or,
+)
+from .node_api import DEFAULT_QOS, LATCHED_QOS, Node, ParameterSpec, QoS
 from .runtime import run
 
 INF = math.inf
+#: tf2_ros's dynamic broadcaster QoS: KEEP_LAST 100, RELIABLE, VOLATILE.
+TF_QOS = QoS(100, True, False)
+#: /diagnostics at 1 Hz (as ROS nodes commonly publish it) and at once when the level changes: off the
+#: input -> pose path.  The lock-step harness (multistring_sim.testing) asks for every tick.
+DEFAULT_DIAGNOSTICS_RATE_HZ = 1.0
+#: Input samples kept for judgement while a use_sim_time node waits for its first /clock (10 s at 100 Hz).
+PRE_CLOCK_SAMPLES = 1000
 
 #: The node's parameters, generated from the one scenario schema (multistring_sim.app.schema):
 #: the scenario keys the node has (dotted names of the YAML scenario; a custom geometry as three
@@ -270,95 +301,124 @@ def config_from_parameters(p: dict[str, Any], given: set[str], soft: set[str] | 
         rest_tolerance_m=p['rest_tolerance_m'], rest_speed_mps=p['rest_speed_mps'])
 
 
-def _finite(*values: float) -> bool:
-    return all(math.isfinite(v) for v in values)
+#: Node-only parameters of the run-time rules (time, plausibility, outputs); declared by the node
+#: itself unless the schema already has them.
+RUNTIME_PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec('load_frame_id', 'load', 'TF frame of the load: /tf carries frame_id -> load_frame_id.',
+                  read_only=True),
+    ParameterSpec('diagnostics_rate_hz', DEFAULT_DIAGNOSTICS_RATE_HZ, '/diagnostics rate on the time grid, Hz '
+                  '(and at once when the level changes); at most publish_rate_hz.', (0.0, 10000.0),
+                  exclusive_low=True, read_only=True),
+    ParameterSpec('catch_up_limit_s', 1.0, 'Largest gap of simulated time the node integrates to catch up with '
+                  'its clock; beyond it the node re-anchors its clock to the input (WARN on /diagnostics), s.',
+                  (0.0, 3600.0), exclusive_low=True, read_only=True),
+    ParameterSpec('tick_budget_s', 0.05, 'Wall time one tick may spend integrating before it publishes; the rest '
+                  'waits for the next tick, s.', (0.0, 1.0), exclusive_low=True, read_only=True),
+    ParameterSpec('future_tolerance_s', 1.0, 'A sample stamped more than this after the node clock is rejected '
+                  '(rejected_future), s.', (0.0, INF), exclusive_low=True, read_only=True),
+    ParameterSpec('max_accel_mps2', InputLimits().max_accel_mps2, 'Plausibility limit of the support '
+                  'acceleration (50 g), m/s^2.', (0.0, INF), exclusive_low=True, read_only=True),
+    ParameterSpec('max_angular_rate_rps', InputLimits().max_angular_rate_rps, 'Plausibility limit of the '
+                  'angular rate, rad/s.', (0.0, INF), exclusive_low=True, read_only=True),
+    ParameterSpec('max_angular_accel_rps2', InputLimits().max_angular_accel_rps2, 'Plausibility limit of the '
+                  'angular acceleration, given or from gyro differences, rad/s^2.', (0.0, INF), exclusive_low=True,
+                  read_only=True),
+)
 
 
-def gravity_from_quaternion(x: float, y: float, z: float, w: float, g: float) -> Vec3:
-    """Gravity in a frame whose orientation (frame -> world, ENU z up) is ``q``: ``R^T (0, 0, -g)``.
+@dataclass(frozen=True)
+class RuntimeConfig:
+    """The run-time rules' parameters (:data:`RUNTIME_PARAMETERS`), validated once at start."""
 
-    The third row of R is (2(xz - wy), 2(yz + wx), 1 - 2(x^2 + y^2)); R^T e_z is that row.
-    """
-    r20 = 2.0 * (x * z - w * y)
-    r21 = 2.0 * (y * z + w * x)
-    r22 = 1.0 - 2.0 * (x * x + y * y)
-    return (-g * r20, -g * r21, -g * r22)
+    load_frame_id: str
+    diagnostics_rate_hz: float
+    catch_up_limit_s: float
+    tick_budget_s: float
+    limits: InputLimits
+
+    @classmethod
+    def from_parameters(cls, p: dict[str, Any], publish_rate_hz: float) -> RuntimeConfig:
+        if not p['load_frame_id']:
+            raise ConfigError('load_frame_id', p['load_frame_id'], 'a non-empty frame name')
+        return cls(p['load_frame_id'], min(p['diagnostics_rate_hz'], publish_rate_hz), p['catch_up_limit_s'],
+                   p['tick_budget_s'], InputLimits(p['max_accel_mps2'], p['max_angular_rate_rps'],
+                                                   p['max_angular_accel_rps2'], p['future_tolerance_s']))
 
 
-@dataclass
-class InputCounts:
-    received: int = 0
-    accepted: int = 0
-    rejected_nonfinite: int = 0
-    rejected_frame: int = 0
-    rejected_orientation: int = 0
-    dropped_out_of_order: int = 0
-    dropped_duplicate: int = 0
-    ignored: int = 0
-
-    @property
-    def rejected(self) -> int:
-        return (self.rejected_nonfinite + self.rejected_frame + self.rejected_orientation
-                + self.dropped_out_of_order + self.dropped_duplicate)
+def declare_runtime_parameters(node: Node) -> None:
+    """Declare the run-time parameters the schema does not already declare (before the others, so that
+    the refusal of unknown overrides knows them)."""
+    known = {s.name for s in SCENARIO_PARAMETERS + NODE_PARAMETERS}
+    for s in RUNTIME_PARAMETERS:
+        if s.name not in known:
+            node.declare_parameter(s.name, s.default, s.description, range=s.range, choices=s.choices,
+                                   exclusive_low=s.exclusive_low, exclusive_high=s.exclusive_high,
+                                   read_only=s.read_only)
 
 
 class SimulatorNode:
-    """The node's behaviour on any transport (``Node``)."""
+    """The node's behaviour on any transport (``Node``): conditioner -> monitor -> message builder."""
 
-    STATUS_NAME = 'suspension'
+    STATUS_NAME = STATUS_NAME
 
     def __init__(self, node: Node) -> None:
         self.node = node
+        declare_runtime_parameters(node)
         self.config = declare_parameters(node)
-        node.add_on_set_parameters_callback(self._on_parameters)
         c = self.config
+        self.runtime = RuntimeConfig.from_parameters(node.parameters(), c.publish_rate_hz)
+        rt = self.runtime
+        node.add_on_set_parameters_callback(self._on_parameters)
         self._g = c.scenario.gravity_mps2
+        self.conditioner = SupportConditioner(c.input, self._g, c.expected_input_frame, rt.limits,
+                                              history_gap_s=rt.catch_up_limit_s)
+        self.counts = self.conditioner.counts
         self.support = SampledSupport(gravity_mps2=self._g)
         self.sim: Simulation | None = None
+        self.monitor: Monitor | None = None
         self.start_ns: int | None = None
-        self.counts = InputCounts()
-        self._last_stamp_ns: int | None = None
+        #: Node clock minus the input timeline (ns): 0 until a re-anchor.
+        self.lag_ns = 0
+        self._newest_t_s = 0.0
         self._last_rx_ns: int | None = None
-        self._prev_input: tuple[float, Vec3, Vec3] | None = None  # (t_s, angular vel, angular accel)
+        #: Samples received under use_sim_time before the first /clock (at most PRE_CLOCK_SAMPLES).
+        self._pre_clock: deque[tuple[Callable[[Any, int | None], Accepted | Rejected | None], Any]] = \
+            deque(maxlen=PRE_CLOCK_SAMPLES)
         self._rejected_reason = ''
-        self._rejected_at_tick = 0
-        self._last_event = 'none'
-        self._peak_prev: dict[str, float] = {}
+        self._rejected_since_diag = False
+        self._clock_note = ''
+        self._reanchor_note = ''
+        self.reanchors = 0
+        self.restarts = 0
+        self._failure = ''
+        self._restarted_note = ''
         self._stale_logged = False
-        names = c.scenario.geometry.names
-        self._names = names
-        self._anchors = [s.anchor_m for s in c.scenario.geometry.strings]
-        T = node.msg_type
-        self.M = {k: T(v) for k, v in {
-            'Pose': 'geometry_msgs/msg/PoseStamped', 'Twist': 'geometry_msgs/msg/TwistStamped',
-            'JointState': 'sensor_msgs/msg/JointState', 'Wrench': 'geometry_msgs/msg/WrenchStamped',
-            'Float64': 'std_msgs/msg/Float64', 'DiagArray': 'diagnostic_msgs/msg/DiagnosticArray',
-            'Status': 'diagnostic_msgs/msg/DiagnosticStatus', 'KeyValue': 'diagnostic_msgs/msg/KeyValue',
-            'MarkerArray': 'visualization_msgs/msg/MarkerArray', 'Marker': 'visualization_msgs/msg/Marker',
-            'Header': 'std_msgs/msg/Header', 'Point': 'geometry_msgs/msg/Point',
-            'Vector3': 'geometry_msgs/msg/Vector3', 'Quaternion': 'geometry_msgs/msg/Quaternion',
-            'ColorRGBA': 'std_msgs/msg/ColorRGBA', 'Duration': 'builtin_interfaces/msg/Duration',
-        }.items()}
+        geo = c.scenario.geometry
+        self._names = geo.names
+        self.messages = MessageBuilder(node.msg_type, Identity(
+            c.frame_id, rt.load_frame_id, f'{node.name}: {STATUS_NAME}', node.fully_qualified_name,
+            tuple(geo.names), tuple(s.anchor_m for s in geo.strings)))
         q = DEFAULT_QOS
         self.pub_pose = node.create_publisher('geometry_msgs/msg/PoseStamped', 'mass/pose', q)
         self.pub_twist = node.create_publisher('geometry_msgs/msg/TwistStamped', 'mass/twist', q)
         self.pub_state = node.create_publisher('sensor_msgs/msg/JointState', 'strings/state', q)
-        self.pub_wrench = [node.create_publisher('geometry_msgs/msg/WrenchStamped', f'strings/{n}/wrench', q)
-                           for n in names]
+        self.pub_wrench = [node.create_publisher(WRENCH_TYPE, f'strings/{n}/wrench', q) for n in geo.names]
         self.pub_margin = node.create_publisher('std_msgs/msg/Float64', 'stability/margin', q)
+        self.pub_tf = node.create_publisher(TF_TYPE, '/tf', TF_QOS)
+        self.pub_tf_static = node.create_publisher(TF_TYPE, '/tf_static', LATCHED_QOS)
         self.pub_markers = node.create_publisher('visualization_msgs/msg/MarkerArray', 'markers', q)
         self.pub_diag = node.create_publisher('diagnostic_msgs/msg/DiagnosticArray', '/diagnostics', q)
+        self._markers_gate = RateGate(every_tick_or(c.markers_rate_hz, c.publish_rate_hz))
+        self._diag_gate = DiagnosticsGate(every_tick_or(rt.diagnostics_rate_hz, c.publish_rate_hz))
         qin = QoS(10, c.input_reliability == 'reliable', False)
         node.create_subscription('geometry_msgs/msg/AccelStamped', 'support/accel', self.on_accel, qin)
         node.create_subscription('sensor_msgs/msg/Imu', 'support/imu', self.on_imu, qin)
         self._timer = node.create_timer(1.0 / c.publish_rate_hz, self.tick)
         self._tick_count = 0
-        self._failure = ''
         self._tick_on_input = c.publish_on_input and not node.use_sim_time
         self._last_input_tick_ns: int | None = None
-        g = c.scenario.geometry
         node.logger.info(
-            f'simulator: {g.preset} ({", ".join(names)}), {c.scenario.mass_kg:g} kg, '
+            f'simulator: {geo.preset} ({", ".join(geo.names)}), {c.scenario.mass_kg:g} kg, '
             f'{type(c.scenario.strings).__name__}, input support/{c.input}, physics {c.physics_rate_hz:g} Hz, '
             f'publish {c.publish_rate_hz:g} Hz, sim time {node.use_sim_time}')
 
@@ -368,109 +428,125 @@ class SimulatorNode:
             if k not in LIVE_PARAMETERS:
                 raise ConfigError(k, changes[k], 'no change: read-only after start (restart the node)')
         self.config = dataclasses.replace(self.config, **{k: v for k, v in changes.items()})
+        if self.monitor is not None:
+            self.monitor.limits = self._alert_limits()
+
+    def _alert_limits(self) -> AlertLimits:
+        c = self.config
+        return AlertLimits(c.margin_warn, c.swl_n, c.rest_tolerance_m, c.rest_speed_mps)
+
+    # -- time -------------------------------------------------------------------------------------
+    def _clock_valid(self, now_ns: int) -> bool:
+        """False under use_sim_time before the first /clock (the clock reads 0 then)."""
+        return not (self.node.use_sim_time and now_ns == 0)
+
+    def _target_t_s(self, now_ns: int) -> float:
+        assert self.start_ns is not None
+        return ns_to_s(now_ns - self.lag_ns - self.start_ns)
+
+    def _stamp_ns(self, t_s: float) -> int:
+        assert self.start_ns is not None
+        return self.start_ns + round(t_s * 1e9)
+
+    def _reanchor(self, now_ns: int, t_s: float, why: str) -> None:
+        """Take the simulation's time ``t_s`` as the node clock's present: ``lag_ns`` from now on."""
+        self.lag_ns = max(0, now_ns - self._stamp_ns(t_s))  # outputs never stamped ahead of the node clock
+        self.reanchors += 1
+        self._reanchor_note = f'clock re-anchored to the input ({why}); outputs carry the input stamps'
+        if self._clock_note:
+            self._reanchor_note += f'; {self._clock_note}'
+        self.node.logger.warning(self._reanchor_note)
 
     # -- inputs -----------------------------------------------------------------------------------
-    def _reject(self, reason: str, counter: str) -> None:
-        setattr(self.counts, counter, getattr(self.counts, counter) + 1)
-        self._rejected_reason = reason
-        self._rejected_at_tick = self._tick_count + 1
-        n = self.counts.rejected
-        if n <= 5 or n % 100 == 0:
-            self.node.logger.warning(f'input rejected ({n} so far): {reason}')
-
-    def _check_header(self, header: Any, topic: str) -> int | None:
-        frame = header.frame_id
-        if frame != self.config.expected_input_frame:
-            self._reject(f'{topic}: frame_id {frame!r}, expected {self.config.expected_input_frame!r}',
-                         'rejected_frame')
-            return None
-        t_ns = stamp_ns(header.stamp)
-        if self._last_stamp_ns is not None and t_ns <= self._last_stamp_ns:
-            if t_ns == self._last_stamp_ns:
-                self._reject(f'{topic}: duplicate stamp {t_ns} ns', 'dropped_duplicate')
-            else:
-                self._reject(f'{topic}: stamp {t_ns} ns before the newest sample {self._last_stamp_ns} ns',
-                             'dropped_out_of_order')
-            return None
-        return t_ns
-
     def on_accel(self, msg: Any) -> None:
-        self.counts.received += 1
-        if self.config.input != 'accel':
-            self.counts.ignored += 1
-            return
-        la, aa = msg.accel.linear, msg.accel.angular
-        a = (float(la.x), float(la.y), float(la.z))
-        dw = (float(aa.x), float(aa.y), float(aa.z))
-        if not _finite(*a, *dw):
-            self._reject(f'support/accel: non-finite value {a + dw}', 'rejected_nonfinite')
-            return
-        t_ns = self._check_header(msg.header, 'support/accel')
-        if t_ns is None:
-            return
-        t_s = self._t_s(t_ns)
-        if self._prev_input is None:
-            w: Vec3 = (0.0, 0.0, 0.0)
-        else:
-            t0, w0, dw0 = self._prev_input
-            h = t_s - t0
-            w = (w0[0] + 0.5 * h * (dw0[0] + dw[0]), w0[1] + 0.5 * h * (dw0[1] + dw[1]),
-                 w0[2] + 0.5 * h * (dw0[2] + dw[2]))
-        self._accept(t_ns, t_s, SupportState(a, w, dw, (0.0, 0.0, -self._g)))
-        self._prev_input = (t_s, w, dw)
+        self._on_input(self.conditioner.take_accel, msg)
 
     def on_imu(self, msg: Any) -> None:
-        self.counts.received += 1
-        if self.config.input != 'imu':
-            self.counts.ignored += 1
-            return
-        f = (float(msg.linear_acceleration.x), float(msg.linear_acceleration.y),
-             float(msg.linear_acceleration.z))
-        w = (float(msg.angular_velocity.x), float(msg.angular_velocity.y), float(msg.angular_velocity.z))
-        o = msg.orientation
-        q = (float(o.x), float(o.y), float(o.z), float(o.w))
-        has_orientation = float(msg.orientation_covariance[0]) != -1.0 and any(q)
-        if not _finite(*f, *w, *(q if has_orientation else ())):
-            self._reject(f'support/imu: non-finite value {f + w}', 'rejected_nonfinite')
-            return
-        if has_orientation and abs(math.sqrt(sum(c * c for c in q)) - 1.0) > 1e-3:
-            self._reject(f'support/imu: orientation {q} is not a unit quaternion', 'rejected_orientation')
-            return
-        t_ns = self._check_header(msg.header, 'support/imu')
-        if t_ns is None:
-            return
-        t_s = self._t_s(t_ns)
-        grav = gravity_from_quaternion(*q, self._g) if has_orientation else (0.0, 0.0, -self._g)
-        a = (f[0] + grav[0], f[1] + grav[1], f[2] + grav[2])
-        if self._prev_input is None:
-            dw: Vec3 = (0.0, 0.0, 0.0)
-        else:
-            t0, w0, _ = self._prev_input
-            h = t_s - t0
-            dw = ((w[0] - w0[0]) / h, (w[1] - w0[1]) / h, (w[2] - w0[2]) / h)
-        self._accept(t_ns, t_s, SupportState(a, w, dw, grav))
-        self._prev_input = (t_s, w, dw)
+        self._on_input(self.conditioner.take_imu, msg)
 
-    def _t_s(self, t_ns: int) -> float:
-        if self.start_ns is None:
-            return 0.0
-        return (t_ns - self.start_ns) * 1e-9
+    def _on_input(self, take: Callable[[Any, int | None], Accepted | Rejected | None], msg: Any) -> None:
+        now = self.node.now_ns()
+        if not self._clock_valid(now):  # under use_sim_time before the first /clock: judged once it comes
+            self._pre_clock.append((take, msg))
+            return
+        self._flush_pre_clock(now)
+        self._take(take(msg, now))
 
-    def _accept(self, t_ns: int, t_s: float, state: SupportState) -> None:
-        self.support.append(t_s, state)
+    def _flush_pre_clock(self, now: int) -> None:
+        while self._pre_clock:
+            take, msg = self._pre_clock.popleft()
+            self._take(take(msg, now))
+
+    def _take(self, out: Accepted | Rejected | None) -> None:
+        if out is None:
+            return
+        if isinstance(out, Rejected):
+            note = '' if out.stamp_ns is None else \
+                time_base_mismatch(out.stamp_ns, self.node.now_ns(), self.node.use_sim_time)
+            self._rejected_reason = out.reason + (f': {note}' if note else '')
+            self._rejected_since_diag = True
+            n = self.counts.rejected
+            if n <= 5 or n % 100 == 0:
+                self.node.logger.warning(f'input rejected ({n} so far): {out.reason}')
+            return
+        now = self.node.now_ns()
+        note = time_base_mismatch(out.stamp_ns, now, self.node.use_sim_time)
+        if note and not self._clock_note:
+            self.node.logger.warning(note)
+        self._clock_note = note
         if self.start_ns is None:
-            self.start_ns = t_ns
+            self.start_ns = out.stamp_ns
+            self.support.append(0.0, out.state)
             self.sim = Simulation(self.config.scenario, self.support, self.config.settings)
-            self.node.logger.info(f'first input sample at {t_ns} ns: simulation started')
-        self._last_stamp_ns = t_ns
-        self._last_rx_ns = self.node.now_ns()
-        self.counts.accepted += 1
+            self.monitor = Monitor(self.sim, self.support, self._alert_limits(),
+                                   chunk_s=2.0 / self.config.publish_rate_hz, budget_s=self.runtime.tick_budget_s)
+            self.pub_tf_static.publish(self.messages.tf_static(out.stamp_ns))
+            self.node.logger.info(f'first input sample at {out.stamp_ns} ns: simulation started')
+        else:
+            t_s = ns_to_s(out.stamp_ns - self.start_ns)
+            if self._failure:
+                self._restart(t_s, out.state, f'after {self._failure}')
+            elif t_s - self._target_t_s(now) > self.runtime.catch_up_limit_s:
+                ahead = t_s - self._target_t_s(now)
+                self._restart(t_s, out.state, None)
+                self._reanchor(now, t_s, f'input {ahead:.3f} s ahead of the node clock')
+            else:
+                self.support.append(t_s, out.state)
+            self._newest_t_s = t_s
+        self._last_rx_ns = now
         if self._tick_on_input:
-            self._last_input_tick_ns = self.node.now_ns()
+            self._last_input_tick_ns = now
             self._do_tick()
         if self._stale_logged:
             self.node.logger.info('input resumed')
             self._stale_logged = False
+
+    def _restart(self, t_s: float, first: SupportState | None, failure: str | None) -> None:
+        """Carry the simulation on from ``t_s`` (``first``, when given, the support sample there): from
+        its current state (a re-anchor: the gap is not integrated), or after a failure from the last
+        good state (the core keeps it), from rest if the core refuses that state too."""
+        assert self.sim is not None and self.monitor is not None
+        if first is not None:
+            self.support.append(t_s, first)
+        self.support.discard_before(t_s)
+        self.conditioner.restart_history()
+        where = 'the last good state'
+        try:
+            self.sim.restart_from([float(c) for c in self.sim.state_vector()], t_s)
+        except Exception:  # a state the core refuses (out of reach, not finite): start again at rest
+            where = 'rest'
+            try:
+                self.sim.reset_to_rest(t_s)
+            except Exception as exc:
+                self._failure = f'restart at t = {t_s:.6f} s failed: {type(exc).__name__}: {exc}'
+                self.node.logger.error(self._failure)
+                return
+        self.monitor.restart(self.sim)
+        if failure is not None:
+            self.restarts += 1
+            self._restarted_note = f'simulation restarted at t = {t_s:.6f} s from {where} {failure}'
+            self.node.logger.warning(self._restarted_note)
+            self._failure = ''
 
     # -- output tick ------------------------------------------------------------------------------
     def tick(self) -> None:
@@ -484,128 +560,90 @@ class SimulatorNode:
         self._tick_count += 1
         now = self.node.now_ns()
         c = self.config
+        if self._clock_valid(now):
+            self._flush_pre_clock(now)  # samples that came before the first /clock: received now
         stale = self._last_rx_ns is not None and (now - self._last_rx_ns) * 1e-9 > c.input_timeout_s
         if stale and not self._stale_logged:
             self.node.logger.warning(f'no input on support/{c.input} for {c.input_timeout_s:g} s: '
                                      'holding the last sample')
             self._stale_logged = True
-        if self.sim is None or self.start_ns is None:
-            self._publish_waiting(now)
+        if self.sim is None or self.monitor is None or self.start_ns is None:
+            self._publish_status(now, WARN, f'waiting for input on support/{c.input}', [('mode', 'waiting')])
             return
-        t_s = (now - self.start_ns) * 1e-9
-        if t_s < self.sim.t_s:  # the clock went back (a replay restarted): keep the present state
-            t_s = self.sim.t_s
         if self._failure:
-            self._publish_failure(now)
+            self._publish_status(now, ERROR, self._failure + '; waiting for the next good input to restart',
+                                 [('mode', 'failed')])
             return
+        target = self._target_t_s(now)
+        gap = target - self.sim.t_s
+        if gap > self.runtime.catch_up_limit_s:
+            newest = self._newest_t_s
+            if newest > self.sim.t_s:  # the input went on: skip to its newest sample
+                self._restart(newest, None, None)
+            self._reanchor(now, self.sim.t_s, f'node clock {gap:.3f} s ahead of the simulation, more than '
+                                              f'catch_up_limit_s {self.runtime.catch_up_limit_s:g}')
+            target = self.sim.t_s
+        target = max(target, self.sim.t_s)  # the clock went back (a replay restarted): keep the present state
         try:
-            snap = self.sim.advance_to(t_s)
-        except Exception as exc:  # the core failed: say so on /diagnostics, keep the node up
+            report = self.monitor.tick(target)
+        except Exception as exc:  # the core failed: ERROR on /diagnostics, restart with the next good input
             self._failure = f'physics failed at t = {self.sim.t_s:.6f} s: {type(exc).__name__}: {exc}'
             self.node.logger.error(self._failure)
-            self._publish_failure(now)
+            self._publish_status(now, ERROR, self._failure + '; waiting for the next good input to restart',
+                                 [('mode', 'failed')])
             return
+        snap = report.snapshot
         self.support.discard_before(snap.t_s)
-        stamp = self.node.time_msg(self.start_ns + round(snap.t_s * 1e9))
-        support_state = self.support.state(snap.t_s)
-        margin = stability_margin(c.scenario.geometry, c.scenario.mass_kg, support_state)
-        for e in snap.events:
-            self._last_event = event_text(e)
-        peaks = self.sim.peak_tension_n
-        peak_over = [n for n, p in peaks.items() if p > c.swl_n and p > self._peak_prev.get(n, 0.0)]
-        self._peak_prev = peaks
-        self._publish_state(stamp, snap)
-        self.pub_margin.publish(self.M['Float64'](data=float(margin)))
-        if self._tick_count % c.markers_every == 0:
-            self._publish_markers(stamp, snap)
-        self._publish_diagnostics(stamp, snap, margin, stale, peaks, peak_over, now)
+        stamp = self._stamp_ns(snap.t_s)
+        b = self.messages
+        self.pub_pose.publish(b.pose(stamp, report))
+        self.pub_twist.publish(b.twist(stamp, report))
+        self.pub_state.publish(b.joint_state(stamp, report))
+        for pub, msg in zip(self.pub_wrench, b.wrenches(stamp, report), strict=True):
+            pub.publish(msg)
+        self.pub_margin.publish(b.margin(report))
+        self.pub_tf.publish(b.tf(stamp, report))
+        if self._markers_gate.due(stamp):
+            self.pub_markers.publish(b.markers(stamp, report, c.swl_n))
+        shown = self._diag_gate.offer(stamp, self._node_alerts(report, stale))
+        if shown is not None:  # last, and only at the diagnostics rate or on a level change (latency)
+            self.pub_diag.publish(b.diagnostics(stamp, shown.with_alerts(values=self._input_values(now))))
+            self._published_diagnostics()
 
-    def _header(self, stamp: Any) -> Any:
-        return self.M['Header'](stamp=stamp, frame_id=self.config.frame_id)
+    def _node_alerts(self, report: Report, stale: bool) -> Report:
+        errors, warns = [], []
+        if self._restarted_note:
+            errors.append(self._restarted_note)
+        if stale:
+            warns.append(f'no input for more than {self.config.input_timeout_s:g} s (holding the last sample)')
+        if self._rejected_since_diag:
+            warns.append(f'input rejected: {self._rejected_reason}')
+        if self._reanchor_note:
+            warns.append(self._reanchor_note)
+        elif self._clock_note:
+            warns.append(self._clock_note)
+        if report.behind_s > 0.0:
+            warns.append(f'{report.behind_s:.3f} s behind the clock (tick_budget_s {self.runtime.tick_budget_s:g})')
+        return report.with_alerts(errors, warns) if errors or warns else report
 
-    def _publish_state(self, stamp: Any, snap: Any) -> None:
-        M = self.M
-        x, v = snap.position_m, snap.velocity_mps
-        pose = M['Pose'](header=self._header(stamp))
-        pose.pose.position = M['Point'](x=x[0], y=x[1], z=x[2])
-        pose.pose.orientation = M['Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)
-        self.pub_pose.publish(pose)
-        tw = M['Twist'](header=self._header(stamp))
-        tw.twist.linear = M['Vector3'](x=v[0], y=v[1], z=v[2])
-        self.pub_twist.publish(tw)
-        self.pub_state.publish(M['JointState'](
-            header=self._header(stamp), name=[s.name for s in snap.strings],
-            position=[float(s.length_m) for s in snap.strings], velocity=[float(s.rate_mps) for s in snap.strings],
-            effort=[float(s.tension_n) for s in snap.strings]))
-        for pub, s, a in zip(self.pub_wrench, snap.strings, self._anchors, strict=True):
-            f = wrench_force_n(x, a, s.tension_n)  # pulls the anchor to the load
-            w = M['Wrench'](header=self._header(stamp))
-            w.wrench.force = M['Vector3'](x=f[0], y=f[1], z=f[2])
-            pub.publish(w)
-
-    def _publish_markers(self, stamp: Any, snap: Any) -> None:
-        M = self.M
-        x = snap.position_m
-        lines = M['Marker'](header=self._header(stamp), ns='strings', id=0, type=M['Marker'].LINE_LIST,
-                            action=M['Marker'].ADD, scale=M['Vector3'](x=0.01, y=0.0, z=0.0))
-        lines.pose.orientation = M['Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)
-        pts, cols = [], []
-        for s, a in zip(snap.strings, self._anchors, strict=True):
-            frac = min(1.0, max(0.0, s.tension_n / self.config.swl_n))
-            col = M['ColorRGBA'](r=frac, g=1.0 - frac, b=0.0, a=1.0) if s.taut else \
-                M['ColorRGBA'](r=0.5, g=0.5, b=0.5, a=0.6)
-            pts += [M['Point'](x=a[0], y=a[1], z=a[2]), M['Point'](x=x[0], y=x[1], z=x[2])]
-            cols += [col, col]
-        lines.points, lines.colors = pts, cols
-        lines.color = M['ColorRGBA'](r=0.0, g=1.0, b=0.0, a=1.0)
-        load = M['Marker'](header=self._header(stamp), ns='load', id=1, type=M['Marker'].SPHERE,
-                           action=M['Marker'].ADD, scale=M['Vector3'](x=0.1, y=0.1, z=0.1),
-                           color=M['ColorRGBA'](r=0.2, g=0.4, b=1.0, a=1.0))
-        load.pose.position = M['Point'](x=x[0], y=x[1], z=x[2])
-        load.pose.orientation = M['Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)
-        self.pub_markers.publish(M['MarkerArray'](markers=[lines, load]))
+    def _published_diagnostics(self) -> None:
+        self._rejected_since_diag = False
+        self._reanchor_note = ''
+        self._restarted_note = ''
 
     def _input_values(self, now: int) -> list[tuple[str, str]]:
-        c = self.counts
-        age = 'inf' if self._last_rx_ns is None else f'{(now - self._last_rx_ns) * 1e-9:.6f}'
-        return [('input', f'support/{self.config.input}'), ('input_received', str(c.received)),
-                ('input_accepted', str(c.accepted)), ('input_rejected_nonfinite', str(c.rejected_nonfinite)),
-                ('input_rejected_frame', str(c.rejected_frame)),
-                ('input_rejected_orientation', str(c.rejected_orientation)),
-                ('input_dropped_out_of_order', str(c.dropped_out_of_order)),
-                ('input_dropped_duplicate', str(c.dropped_duplicate)), ('input_ignored', str(c.ignored)),
-                ('input_age_s', age), ('last_rejection', self._rejected_reason or 'none')]
+        age = 'none' if self._last_rx_ns is None else f'{(now - self._last_rx_ns) * 1e-9:.6f}'
+        return [('input', f'support/{self.config.input}'), *self.counts.as_values(), ('input_age_s', age),
+                ('last_rejection', self._rejected_reason or 'none'), ('clock_reanchors', str(self.reanchors)),
+                ('physics_restarts', str(self.restarts))]
 
-    def _status(self, stamp: Any, level: int, message: str, values: Sequence[tuple[str, str]]) -> None:
-        M = self.M
-        S = M['Status']
-        lv = {0: S.OK, 1: S.WARN, 2: S.ERROR}[level]
-        status = S(level=lv, name=f'{self.node.name}: {self.STATUS_NAME}', message=message,
-                   hardware_id=self.node.fully_qualified_name,
-                   values=[M['KeyValue'](key=k, value=v) for k, v in values])
-        self.pub_diag.publish(M['DiagArray'](header=M['Header'](stamp=stamp, frame_id=''), status=[status]))
-
-    def _publish_failure(self, now: int) -> None:
-        self._status(self.node.time_msg(now), 2, self._failure, [('mode', 'failed')] + self._input_values(now))
-
-    def _publish_waiting(self, now: int) -> None:
-        self._status(self.node.time_msg(now), 1, f'waiting for input on support/{self.config.input}',
-                     [('margin', 'nan'), ('mode', 'waiting')] + self._input_values(now))
-
-    def _publish_diagnostics(self, stamp: Any, snap: Any, margin: float, stale: bool, peaks: dict[str, float],
-                             peak_over: list[str], now: int) -> None:
-        c = self.config
-        limits = AlertLimits(c.margin_warn, c.swl_n, c.rest_tolerance_m, c.rest_speed_mps)
-        a = assess(snap, margin, c.scenario.geometry.rest_point_m, limits, peak_over)
-        warns = list(a.warnings)
-        if stale:
-            warns.append(f'no input for more than {c.input_timeout_s:g} s (holding the last sample)')
-        if self._rejected_at_tick == self._tick_count:
-            warns.append(f'input rejected: {self._rejected_reason}')
-        level, message = level_and_message(a.errors, warns)
-        values = suspension_values(snap, margin, c.margin_warn, a, peaks, self._last_event,
-                                   self.sim.events_total if self.sim else 0)
-        self._status(stamp, level, message, values + self._input_values(now))
+    def _publish_status(self, now: int, level: int, message: str, values: list[tuple[str, str]]) -> None:
+        """A /diagnostics without a report (waiting for input, failed), on the same gate."""
+        if self._diag_gate.due(now, level):
+            if self._rejected_since_diag:
+                message += f'; input rejected: {self._rejected_reason}'
+            self.pub_diag.publish(self.messages.status(now, level, message, values + self._input_values(now)))
+            self._published_diagnostics()
 
 
 def parameters_help() -> str:
