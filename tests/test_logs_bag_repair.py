@@ -67,7 +67,21 @@ def test_repair_completes_a_killed_bag_with_every_complete_chunk(bag):
     assert [(r.topic, r.log_time_ns, r.publish_time_ns, plain(r.message)) for r in after] == [
         (r.topic, r.log_time_ns, r.publish_time_ns, plain(r.message)) for r in before]
     assert 100 * N < len(after) < 120 * N  # two complete files and the first chunk of the third
-    assert (bag / 'rec_2.mcap.orig').read_bytes() == cut_bytes  # the input, byte for byte
+    (backup,) = [p for p in report.backups if p.name == 'rec_2.mcap']
+    assert backup.read_bytes() == cut_bytes  # the input, byte for byte
+    assert backup.parent.parent == bag.parent and backup.parent.name.startswith('rec.orig')  # beside the bag
+    assert sorted(p.name for p in bag.iterdir()) == ['metadata.yaml', 'rec_0.mcap', 'rec_1.mcap', 'rec_2.mcap']
+
+
+def test_repair_keeps_the_metadata_yaml_it_replaces_beside_the_bag(bag):
+    _kill_like(bag, keep_chunks=1)
+    (bag / 'metadata.yaml').write_text('rosbag2_bagfile_information: {version: 9, files: []}\n')
+    original = (bag / 'metadata.yaml').read_bytes()
+    report = repair_bag(bag)
+    assert report.metadata_written
+    (kept,) = [p for p in report.backups if p.name == 'metadata.yaml']
+    assert kept.read_bytes() == original and kept.parent.parent == bag.parent
+    assert not list(bag.glob('*.orig*')) and BagReader(bag).metadata is not None
 
 
 def test_repaired_bag_is_read_by_rosbags_and_mcap_ros2(bag):
@@ -132,8 +146,9 @@ def test_corrupt_chunk_stops_the_repair_before_any_change(bag):
 
 def test_no_backup_option_leaves_no_orig_file(bag):
     _kill_like(bag, keep_chunks=1)
+    siblings = set(bag.parent.iterdir())
     repair_bag(bag, keep_backup=False)
-    assert not list(bag.glob('*.orig*'))
+    assert not list(bag.glob('*.orig*')) and set(bag.parent.iterdir()) == siblings
     assert BagReader(bag).files == [bag / f'rec_{i}.mcap' for i in range(3)]
 
 

@@ -18,10 +18,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
         'repair', help="complete a bag whose writer was killed",
         description='Complete the .mcap files of a bag whose writer was killed (summary, index, '
                     'rosbag2 record) and rebuild metadata.yaml.  Each rewritten file is copied, '
-                    'verified, then swapped in; the original is kept as <file>.orig.')
+                    'verified, then swapped in.  The originals of every rewritten file and of a '
+                    'replaced metadata.yaml are kept beside the bag, in BAG.orig/ (BAG.orig1/, ... '
+                    'after earlier repairs; FILE.orig for a bare .mcap), never inside the bag folder.')
     repair.add_argument('bag', type=Path, metavar='BAG', help='bag directory or .mcap file')
     repair.add_argument('--no-backup', action='store_true',
-                        help='do not keep the originals of rewritten files as <file>.orig')
+                        help='do not keep the originals (in BAG.orig/)')
     repair.set_defaults(func=repair_command)
 
     info = sub.add_parser('info', help='topics, types, counts and times of a bag',

@@ -9,8 +9,13 @@ before the kill is intact.  :func:`repair_bag`:
    channels, QoS and type-hash metadata, log and publish times and sequence numbers) into
    ``<file>.repair.tmp`` next to it, finished with the ``rosbag2`` record and a summary section;
 3. reads the copy back and checks that it holds exactly the messages recovered;
-4. keeps the original as ``<file>.orig`` (a hard link, unless ``keep_backup=False``) and renames
-   the copy over the original (atomic), then writes ``metadata.yaml`` atomically.
+4. keeps the original (a hard link, unless ``keep_backup=False``) and renames the copy over the
+   original (atomic), then writes ``metadata.yaml`` atomically, keeping the one it replaces.
+
+Originals are kept *beside* the bag, in ``<bag>.orig/`` (``<bag>.orig1/``, ... when that exists
+from an earlier repair) under their own names -- never inside the bag folder, where
+``ros2 bag info`` would count them as part of the bag.  A bare ``.mcap`` file's original is
+``<file>.orig`` next to it.
 
 The input's readable data is never lost: nothing is renamed until its verified copy exists, and
 a corrupt chunk in the middle of a file stops the repair with a BagError before any change.
@@ -19,6 +24,7 @@ a corrupt chunk in the middle of a file stops the repair with a BagError before 
 from __future__ import annotations
 
 import os
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, cast
@@ -76,7 +82,7 @@ class RepairReport:
         for p in self.untouched:
             lines.append(f'  {p.name}: complete, left as it was')
         for p in self.backups:
-            lines.append(f'  original kept as {p.name}')
+            lines.append(f'  original kept as {p}')
         lines.append('  metadata.yaml rebuilt' if self.metadata_written else '  metadata.yaml was complete')
         return '\n'.join(lines)
 
@@ -206,24 +212,47 @@ def _rewrite(path: Path, scan_so_far: list[FileScan]) -> tuple[Path, FileScan]:
     return tmp, scan
 
 
-def _backup_name(path: Path) -> Path:
-    candidate = path.with_name(path.name + '.orig')
-    i = 1
-    while candidate.exists():
-        candidate = path.with_name(f'{path.name}.orig{i}')
-        i += 1
-    return candidate
+class _Backups:
+    """Where the originals of one repair go: ``<bag>.orig/`` beside a bag folder (created on first
+    use; the first free of ``.orig``, ``.orig1``, ...), ``<file>.orig`` beside a bare file."""
+
+    def __init__(self, bag: Path, bare: bool) -> None:
+        self.bag = bag.resolve()
+        self.bare = bare
+        self.folder: Path | None = None
+
+    def place_for(self, path: Path) -> Path:
+        if self.bare:
+            candidate = path.with_name(path.name + '.orig')
+            i = 1
+            while candidate.exists():
+                candidate = path.with_name(f'{path.name}.orig{i}')
+                i += 1
+            return candidate
+        if self.folder is None:
+            folder = self.bag.with_name(self.bag.name + '.orig')
+            i = 1
+            while folder.exists():
+                folder = self.bag.with_name(f'{self.bag.name}.orig{i}')
+                i += 1
+            try:
+                folder.mkdir()
+            except OSError as exc:
+                raise BagError(f'{folder}: cannot create the folder for the originals: '
+                               f'{exc.strerror or exc}') from exc
+            self.folder = folder
+        return self.folder / path.name
 
 
-def _swap(path: Path, tmp: Path, keep_backup: bool) -> Path | None:
+def _swap(path: Path, tmp: Path, backups: _Backups | None) -> Path | None:
     backup = None
     try:
-        if keep_backup:
-            backup = _backup_name(path)
+        if backups is not None:
+            backup = backups.place_for(path)
             try:
                 os.link(path, backup)
             except OSError:
-                os.rename(path, backup)  # no hard links here: rename, then move the copy in
+                shutil.copy2(path, backup)  # no hard links here: a copy, then move the repaired one in
         os.replace(tmp, path)
         _fsync_dir(path.parent)
     except OSError as exc:
@@ -243,6 +272,7 @@ def repair_bag(bag: str | os.PathLike[str], *, keep_backup: bool = True) -> Repa
         raise BagError(f'{path}: no such bag')
     bare = path.is_file()
     report = RepairReport(path)
+    backups = _Backups(path, bare) if keep_backup else None
     files = [path] if bare else _bag_mcap_files(path)
     # First pass: read every file through (raises on corruption before anything changes).
     scans = [_scan(f) for f in files]
@@ -254,7 +284,7 @@ def repair_bag(bag: str | os.PathLike[str], *, keep_backup: bool = True) -> Repa
             continue
         tmp, rescan = _rewrite(f, final_scans)
         cut = scan.size - (scan.truncated_at or scan.size)
-        backup = _swap(f, tmp, keep_backup)
+        backup = _swap(f, tmp, backups)
         if backup is not None:
             report.backups.append(backup)
         report.rewritten.append(f)
@@ -276,10 +306,14 @@ def repair_bag(bag: str | os.PathLike[str], *, keep_backup: bool = True) -> Repa
             current = meta.read_text('utf8')
         except BagError:
             current = None
-            backup = _backup_name(meta)
-            os.replace(meta, backup)
-            report.backups.append(backup)
     if current is None or report.rewritten or not _metadata_matches(current, summary):
+        if meta.exists() and backups is not None:  # the one being replaced, valid or not
+            backup = backups.place_for(meta)
+            try:
+                shutil.copy2(meta, backup)
+            except OSError as exc:
+                raise BagError(f'{meta}: cannot keep the original as {backup}: {exc.strerror or exc}') from exc
+            report.backups.append(backup)
         write_text_atomically(meta, text)
         report.metadata_written = True
     return report
