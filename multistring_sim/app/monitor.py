@@ -157,32 +157,11 @@ class Monitor:
         self.budget_s = float(budget_s)
         self.last_event = 'none'
         self.sim = simulation
-        self._reset_interval()
-
-    def _reset_interval(self) -> None:
-        self._peak_prev = dict(self.sim.peak_tension_n)
-        self._tension_prev = {s.name: 0.0 for s in self.sim.scenario.geometry.strings}
-        taker = getattr(self.sim, 'take_interval_peaks_n', None)
-        if taker is not None:
-            taker()
 
     def restart(self, simulation: Simulation) -> None:
-        """Carry on with another simulation (a restart after a failure or a clock re-anchor)."""
+        """Carry on after a restart of the simulation (after a failure or a clock re-anchor); the
+        interval's peak so far is kept (the core keeps it across restart_from / reset_to_rest)."""
         self.sim = simulation
-        self._reset_interval()
-
-    def _interval_peaks(self, snap: Snapshot) -> dict[str, float]:
-        taker = getattr(self.sim, 'take_interval_peaks_n', None)
-        now = snap.tensions_n
-        if taker is not None:
-            peaks = dict(taker())
-        else:  # cumulative peak where it rose in the interval, else the larger end value (a lower bound)
-            total = self.sim.peak_tension_n
-            peaks = {n: total[n] if total[n] > self._peak_prev.get(n, 0.0) else
-                     max(now[n], self._tension_prev.get(n, 0.0)) for n in total}
-            self._peak_prev = dict(total)
-        self._tension_prev = dict(now)
-        return {n: max(p, now[n]) for n, p in peaks.items()}
 
     def advance(self, t_s: float) -> tuple[Snapshot, float]:
         """Advance to ``t_s`` in bounded chunks; the snapshot (with all the events) and how far behind."""
@@ -211,7 +190,7 @@ class Monitor:
         margin = stability_margin(scen.geometry, scen.mass_kg, support)
         for e in snap.events:
             self.last_event = event_text(e)
-        interval = self._interval_peaks(snap)
+        interval = self.sim.take_interval_peaks_n()  # since the previous report, every jump and maximum
         errors, warns, mode, disp = assess(snap, margin, scen.geometry.rest_point_m, self.limits, interval)
         return Report(snap.t_s, snap, support, float(margin), self.limits.margin_warn, interval,
                       sim.peak_tension_n, mode, disp, errors, warns, self.last_event, sim.events_total, behind_s)
