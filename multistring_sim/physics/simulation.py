@@ -471,12 +471,10 @@ class Simulation:
             for i in self._active:
                 out[i] = max(0.0, self._elastic_tension(i, x, v))
             return out
-        if self._fixed:
-            for i, T in self._rigid_tensions(t, x, v, self._active, lcp=True).items():
-                out[i] = max(0.0, T)
-            return out
-        for i, tm in zip(self._active, self._accel_tensions(t, x, v)[1], strict=True):
-            out[i] = max(0.0, tm * self._m)
+        # The reported tensions: the LCP when held, else the least-squares solve of the taut set
+        # (better conditioned than the integrator's closed form for nearly parallel strings).
+        for i, T in self._rigid_tensions(t, x, v, self._active, lcp=self._fixed).items():
+            out[i] = max(0.0, T)
         return out
 
     def _is_taut(self, i: int, tensions: Sequence[float]) -> bool:
