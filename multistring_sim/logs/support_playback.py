@@ -6,9 +6,6 @@ The support motion itself (``support_from_bag``, ``Playback``) is read by
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
-
 from ..errors import BagError
 from .bag_reader import BagReader
 from .schemas import JAZZY
@@ -37,16 +34,3 @@ def check_types(reader: BagReader) -> None:
         if not JAZZY.knows(info.type_name) and (info.schema_encoding != 'ros2msg' or not info.msgdef.strip()):
             raise BagError(f'{reader.path}: topic {topic} has unknown type {info.type_name}: not a ROS 2 Jazzy '
                            'type, and the bag carries no ros2msg definition of it')
-
-
-#: Transitional: names that moved up to the application layer, resolved lazily for callers not yet
-#: switched (cli/replay_cmd).  Import them from multistring_sim.app; this table goes with the last caller.
-_MOVED = {'support_from_bag': 'multistring_sim.app.support_playback',
-          'Playback': 'multistring_sim.app.support_playback',
-          'gravity_from_quaternion': 'multistring_sim.app.conditioner'}
-
-
-def __getattr__(name: str) -> Any:
-    if name in _MOVED:
-        return getattr(importlib.import_module(_MOVED[name]), name)
-    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
