@@ -1,5 +1,6 @@
 """Linters as tests (ament's test_flake8 / rosbags' mypy habit): ruff everywhere, mypy --strict on the package."""
 
+import os
 import shutil
 import subprocess
 import sys
@@ -51,3 +52,35 @@ def test_hypothesis_examples_do_not_depend_on_the_modules_loaded_so_far():
     assert settings.default.database is None
     constants = providers._get_local_constants()
     assert not any(constants.set_for_type(kind) for kind in ('integer', 'float', 'string', 'bytes'))
+
+
+def test_scripts_parse_and_skip_pip_while_the_install_stamp_is_fresh(tmp_path):
+    """scripts/_venv.sh (used by scripts/demo and scripts/test): pip runs on the first call, not again while
+    the stamp is newer than setup.py and pyproject.toml, and again once it is older (no network: a fake venv)."""
+    bash = shutil.which('bash')
+    if bash is None:
+        pytest.skip('no bash')
+    for script in ('scripts/_venv.sh', 'scripts/demo', 'scripts/test'):
+        out = subprocess.run([bash, '-n', script], cwd=ROOT, capture_output=True, text=True)
+        assert out.returncode == 0, script + ': ' + out.stderr
+    venv = tmp_path / 'venv'
+    (venv / 'bin').mkdir(parents=True)
+    log = tmp_path / 'calls.log'
+    fake = venv / 'bin' / 'python'
+    fake.write_text(f'#!/bin/sh\necho "$@" >> {log}\n')
+    fake.chmod(0o755)
+    env = {'PATH': '/usr/bin:/bin', 'HOME': str(tmp_path), 'MULTISTRING_SIM_VENV': str(venv)}
+
+    def ensure() -> str:
+        out = subprocess.run([bash, '-c', '. scripts/_venv.sh && ensure_env dds && echo "PY=$PY"'], cwd=ROOT,
+                             env=env, capture_output=True, text=True)
+        assert out.returncode == 0, out.stdout + out.stderr
+        assert f'PY={fake}' in out.stdout
+        return log.read_text() if log.exists() else ''
+
+    first = ensure()
+    assert first.count('-m pip install') == 1 and f'-e {ROOT}[dds]' in first
+    assert ensure() == first  # stamp fresh: no pip
+    (stamp,) = venv.glob('.multistring_sim-installed-*-dds')
+    os.utime(stamp, (0, 0))  # older than setup.py
+    assert ensure().count('-m pip install') == 2
