@@ -322,3 +322,18 @@ def test_a_string_taut_at_rest_within_1_deg_of_horizontal_is_refused_for_every_p
     ok = scenario_from_mapping({'geometry': {'preset': 'four_string', 'height_m': 0.0175, 'length_front_m': 2.0,
                                              'length_side_m': 0.001}})  # 88.997 deg: taken
     assert ok.scenario.geometry.preset == 'four_string'
+
+
+def test_the_nodes_run_time_parameters_are_the_schemas_and_the_conditioners_defaults():
+    """The run-time rules' parameters come from the schema (so --help and the README list them); the
+    plausibility defaults are the conditioner's InputLimits."""
+    from multistring_sim.app.conditioner import InputLimits
+    limits = InputLimits()
+    for name in ('max_accel_mps2', 'max_angular_rate_rps', 'max_angular_accel_rps2', 'future_tolerance_s'):
+        assert schema.KEYS[name].default == getattr(limits, name)
+    declared = {s.name: s for s in simulator_node.SCENARIO_PARAMETERS + simulator_node.NODE_PARAMETERS}
+    for spec in getattr(simulator_node, 'RUNTIME_PARAMETERS', ()):  # the node's own list, while it has one
+        ours = declared[spec.name]
+        assert (ours.default, ours.range, ours.exclusive_low, ours.exclusive_high) == \
+            (spec.default, spec.range, spec.exclusive_low, spec.exclusive_high), spec.name
+    assert 'catch_up_limit_s = 1.0' in simulator_node.parameters_help()

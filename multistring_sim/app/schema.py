@@ -296,6 +296,22 @@ NODE_KEYS: tuple[Key, ...] = (
        scenario=False, **_POS),
     _n('rest_speed_mps', 1e-3, 'm/s', 'The load has left its rest point above this speed.', scenario=False,
        **_POS),
+    Key('load_frame_id', 'string', 'load', '', 'TF frame of the load: /tf carries frame_id -> load_frame_id.',
+        scenario=False),
+    _n('diagnostics_rate_hz', 1.0, 'Hz', '/diagnostics rate on the time grid (and at once when the level '
+       'changes); at most publish_rate_hz.', 0.0, 10000.0, low_open=True, scenario=False),
+    _n('catch_up_limit_s', 1.0, 's', 'Largest gap of simulated time the node integrates to catch up with its '
+       'clock; beyond it the node re-anchors its clock to the input (WARN on /diagnostics).', 0.0, 3600.0,
+       low_open=True, scenario=False),
+    _n('tick_budget_s', 0.05, 's', 'Wall time one tick may spend integrating before it publishes; the rest waits '
+       'for the next tick.', 0.0, 1.0, low_open=True, scenario=False),
+    _n('future_tolerance_s', 1.0, 's', 'A sample stamped more than this after the node clock is rejected '
+       '(rejected_future).', scenario=False, **_POS),
+    _n('max_accel_mps2', 50.0 * 9.80665, 'm/s^2', 'Plausibility limit of the support acceleration (50 g).',
+       scenario=False, **_POS),
+    _n('max_angular_rate_rps', 20.0, 'rad/s', 'Plausibility limit of the angular rate.', scenario=False, **_POS),
+    _n('max_angular_accel_rps2', 1000.0, 'rad/s^2', 'Plausibility limit of the angular acceleration, given or '
+       'from gyro differences.', scenario=False, **_POS),
 )
 
 KEYS: dict[str, Key] = {k.name: k for k in SCENARIO_KEYS + NODE_KEYS}
@@ -515,8 +531,8 @@ def flatten(raw: Mapping[Any, Any], prefix: str = '') -> dict[str, Any]:
     check_depth(prefix.rstrip('.') or 'parameters', raw)  # bounds the recursion below
     out: dict[str, Any] = {}
     for k, v in raw.items():
-        if not isinstance(k, str):
-            raise ConfigError(f'{prefix}{k!r}', v, 'a key that is a string')
+        if not isinstance(k, str) or not k.strip():
+            raise ConfigError(f'{prefix}{k!r}', one_line(repr(v), 60), 'a key that is a non-empty name')
         if isinstance(v, Mapping):
             out.update(flatten(v, f'{prefix}{k}.'))
         else:
