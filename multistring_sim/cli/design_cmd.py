@@ -182,7 +182,7 @@ def four_string_command(args: argparse.Namespace) -> int:
 
 
 def check_command(args: argparse.Namespace) -> int:
-    from ..config import load_scenario
+    from ..app.scenario import load_scenario
     cfg = load_scenario(args.config, args.set)
     sc = cfg.scenario
     if args.samples < 0:
