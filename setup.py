@@ -36,7 +36,7 @@ setup(
             'cyclonedds>=0.10.5',
             'pytest>=7',
             'pytest-timeout>=2',
-            'hypothesis>=6',
+            'hypothesis==6.173.3',  # pinned: derandomized examples depend on the version
             'ruff>=0.4',
             'mypy>=1.8',
             'radon>=5.1',
