@@ -36,6 +36,16 @@ exactly at the event.  A plastic chain of impacts whose speeds fall geometricall
 string switches, a load bouncing on a string with r > 0) accumulates at a finite time: once the
 speed after an impact is below ``zeno_speed_mps`` the remaining geometric series of impact
 intervals is summed in closed form and the load is put at rest at the accumulation time.
+
+The parts: ``forces.py`` (force laws and each mode's guards, pure functions of a frozen
+``Strings``), ``events.py`` (the one crossing detector and root locator, used by the compiled
+stepper's callback and the dense loop), ``impacts.py`` (impulse LCP, restitution, chatter, crease
+and accumulation limits), ``lcp.py`` (the least-norm LCP), ``pendulum_flow.py`` (the exact
+one-string flow where the support is ``Steadiness.AT_REST_LEVEL``), ``stepper.py`` (scipy's
+compiled DOP853, reused), ``state.py`` (the frozen ``HybridState``).  :class:`Simulation` holds
+the current hybrid state and sequences them; ``advance_to`` is its facade.  Every loop advances
+time or is counted, and a failure raises ``SimulationError`` with the simulation left as before
+the call.
 """
 
 from __future__ import annotations
