@@ -431,6 +431,8 @@ class Simulation:
             nv = _dot(n, v)
             return ([a[0] + L * n[0], a[1] + L * n[1], a[2] + L * n[2]],
                     [v[0] - nv * n[0], v[1] - nv * n[1], v[2] - nv * n[2]])
+        if all(abs(self._gap(i, x)) < 1e-15 for i in active) and not any(v):
+            return x, v  # on every sphere already, not moving (a load at rest)
         xa = np.array(x)
         for _ in range(3):
             rows, res = [], []
@@ -480,6 +482,9 @@ class Simulation:
         if self._elastic:
             for i in self._active:
                 out[i] = max(0.0, self._elastic_tension(i, x, v))
+            return out
+        if len(self._active) == 1 and not self._fixed:  # one string: T = m (n . f + v_t^2 / r)
+            out[self._active[0]] = max(0.0, self._accel_tensions(t, x, v)[1][0] * self._m)
             return out
         # The reported tensions: the LCP when held, else the least-squares solve of the taut set
         # (better conditioned than the integrator's closed form for nearly parallel strings).
