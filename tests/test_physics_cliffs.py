@@ -93,3 +93,25 @@ def test_a_motion_that_declares_nothing_is_varying_and_still_exact():
     assert steadiness_of(Plain()) is Steadiness.VARYING
     held = davit(Plain()).advance_to(2.0)
     assert held.tensions_n == davit(build_support({'profile': 'fixed'}, 9.81)).advance_to(2.0).tensions_n
+
+
+def test_a_load_at_rest_after_a_zeno_chain_keeps_its_step_across_short_advances():
+    # The first-step cap after an event (a tenth of the last event gap) held for ever after the
+    # V's chain accumulated (gaps of ~1e-6 s): every 1 ms advance then took 4 steps (49 evaluations).
+    from multistring_sim.physics.kinematics import SampledSupport, SupportState
+    support = SampledSupport()
+    raw = {'geometry': {'preset': 'two_string', 'alpha_deg': 30.0, 'drop_m': 1.0}, 'mass_kg': 1.0,
+           'initial': {'swing_angle_deg': 10.0}}
+    sim = Simulation(make_sim(raw).scenario, support)
+    for k in range(6001):  # 1 kHz samples of a support at rest until the V has come to rest
+        support.append(k * 1e-3, SupportState())
+        snap = sim.advance_to(k * 1e-3)
+        support.discard_before(k * 1e-3)
+    assert snap.mode is Mode.REST
+    counter = _Counted(sim)
+    for k in range(6001, 6101):
+        support.append(k * 1e-3, SupportState())
+        sim.advance_to(k * 1e-3)
+    # At most two DOP853 steps (12 evaluations each, + the first) per advance: the step carried
+    # over is the last, clipped one, so advances alternate 0.6 + 0.4 ms; it was four.
+    assert counter.n <= 100 * 25
