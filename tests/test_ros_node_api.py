@@ -136,8 +136,9 @@ def test_a_declared_nan_set_to_itself_is_no_change():
 
     assert same_value(math.nan, math.nan) and same_value([1.0, math.nan], [1.0, math.nan])
     assert not same_value(math.nan, 1.0) and not same_value([1.0], [1.0, 2.0])
-    node = Bare('simulator', '/', {})
+    node = Bare('simulator', '/', {'strings.axial_stiffness_n': math.nan})  # as a ros2 param dump gives it
     node.declare_parameter('strings.axial_stiffness_n', math.nan, read_only=True)
+    assert node.overridden_names() == set()  # NaN over a NaN default says nothing
     checked = node.check_parameter_changes({'strings.axial_stiffness_n': math.nan})
     assert math.isnan(checked['strings.axial_stiffness_n'])
     with pytest.raises(ConfigError):

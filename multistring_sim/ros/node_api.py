@@ -370,7 +370,7 @@ class Node(ABC):
             spec = self._specs.get(name)
             if spec is not None:
                 try:
-                    if spec.check(value) == spec.check(spec.default):
+                    if same_value(spec.check(value), spec.check(spec.default)):
                         continue
                 except ConfigError:
                     pass
