@@ -12,7 +12,8 @@ class ConfigError(MultistringError, ValueError):
         self.key = key
         self.value = value
         self.allowed = allowed
-        super().__init__(f'{key} = {value!r} is invalid: expected {allowed}')
+        shown = key if isinstance(key, str) and key.isprintable() else repr(key)  # a file's name may hold a newline
+        super().__init__(f'{shown} = {value!r} is invalid: expected {allowed}')
 
 
 class InputError(MultistringError, ValueError):

@@ -228,3 +228,10 @@ def test_importing_the_offline_layers_imports_no_middleware():
     count, bad = out.stdout.strip().split(' ', 1)
     assert int(count) >= 20
     assert bad == '[]'
+
+
+def test_a_key_with_a_newline_is_named_on_one_line():
+    """A parameter name read from a file may hold control characters: the refusal stays one line."""
+    from multistring_sim.errors import ConfigError
+    err = ConfigError('geometry.preset.0\n', [0, False], 'a name')
+    assert '\n' not in str(err) and "'geometry.preset.0\\n'" in str(err)
