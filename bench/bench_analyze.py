@@ -20,7 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from multistring_sim.cli.analyze_cmd import analyze_bag  # noqa: E402
 from multistring_sim.config import load_scenario  # noqa: E402
-from multistring_sim.logs.sim_bag import write_simulation_bag  # noqa: E402
+from multistring_sim.ros.offline_bag import write_simulation_bag  # noqa: E402
 
 
 def main() -> int:

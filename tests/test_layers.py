@@ -85,7 +85,6 @@ def _moving(module: str, targets: list[str], why: str) -> dict[tuple[str, str], 
 
 #: (importing module, imported module) -> why it is still there.  Shrink as the moves land (issue 10.5).
 KNOWN_VIOLATIONS: dict[tuple[str, str], str] = {
-    **_moving('ros.motion_player_node', ['config'], 'switches to app.scenario (owner of motion_player_node)'),
 }
 
 

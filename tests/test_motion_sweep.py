@@ -240,3 +240,16 @@ def test_ctrl_c_keeps_every_finished_case_and_exits_within_5_s(tmp_path):
     # the next run takes them as they are
     spec = sw.load_sweep_spec(spec_file)
     assert {r['case_id'] for r in kept} <= {c.case_id for c in spec.cases}
+
+
+@pytest.mark.parametrize(('content', 'says'), [
+    (b'name: x\n\xff\xfe bad\n', 'UTF-8'),
+    (('a:\n' + ''.join('  ' * (i + 1) + f'b{i}:\n' for i in range(200))).encode(), 'nested at most'),
+])
+def test_unreadable_spec_is_one_line_naming_what_is_wrong(tmp_path, content, says):
+    """A sweep spec is read like a scenario file: non-UTF-8 bytes or deep nesting are refused, no traceback."""
+    path = tmp_path / 'spec.yaml'
+    path.write_bytes(content)
+    with pytest.raises(ConfigError) as err:
+        sw.load_sweep_spec(path)
+    assert says in str(err.value) and '\n' not in str(err.value)

@@ -15,7 +15,7 @@ bag, so this module depends on no reader) and returns a :class:`BagAnalysis`:
 Where the figures come from:
 
 * **events** come from ``/diagnostics`` key ``events``: the core's events exactly (``t_s``, kind,
-  string, speeds before and after; see :mod:`multistring_sim.logs.sim_messages`), which both the
+  string, speeds before and after; see :mod:`multistring_sim.app.monitor`), which both the
   live node and offline bags carry.  A bag without that key (an older recording) falls back to
   the ``last_event`` text (``slack s3 at 0.613125 s``: times to 1 us, no speeds; an event that is
   not the last of its tick is missed) -- ``events_source`` says which was used.

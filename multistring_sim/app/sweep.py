@@ -79,8 +79,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from ..errors import ConfigError, MultistringError
 
 SPEC_KEYS = {'name', 'description', 'scenario', 'base', 'duration_s', 'sample_dt_s', 'sea', 'designs',
@@ -202,13 +200,9 @@ def resolve_spec_path(spec: str | Path) -> Path:
 
 
 def _read_yaml(key: str, path: Path) -> Mapping[str, Any]:
-    try:
-        data = yaml.safe_load(path.read_text(encoding='utf-8'))
-    except OSError as exc:
-        raise ConfigError(key, str(path), f'a readable YAML file ({exc.strerror})') from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(key, str(path), f'valid YAML ({exc})') from None
-    return _mapping(key, data)
+    """The scenario files' reader (UTF-8, nesting, size and YAML 1.2 number rules), one mapping."""
+    from .schema import read_yaml_file
+    return _mapping(key, read_yaml_file(str(path), key))
 
 
 def load_sweep_spec(spec: str | Path) -> SweepSpec:

@@ -114,7 +114,7 @@ def command(args: argparse.Namespace) -> int:
     check_duration(args.duration)
     cfg = load(args.config, args.set)
     if args.out:
-        from ..logs.sim_bag import write_simulation_bag  # the logs layer, only when asked for
+        from ..ros.offline_bag import write_simulation_bag  # the bag writer, only when asked for
         write_simulation_bag(cfg, args.duration, args.out, publish_rate_hz=args.publish_rate)
     result = run(cfg, args.duration, progress=True)
     if args.json:

@@ -13,7 +13,6 @@ The offline bag writer itself is :func:`multistring_sim.ros.offline_bag.write_si
 
 from __future__ import annotations
 
-import importlib
 from typing import Any
 
 import numpy as np
@@ -116,16 +115,3 @@ def scenario_yaml(raw: Any) -> str:
     except yaml.YAMLError:
         data.pop('support', None)
         return yaml.safe_dump(data, sort_keys=False)
-
-
-#: Transitional: names that moved up out of logs/ (formats only), resolved lazily for the callers
-#: not yet switched (cli/simulate_cmd, cli/replay_cmd, bench/bench_analyze).  Import them from
-#: their new modules; this table goes once no caller uses it.
-_MOVED = {'write_simulation_bag': 'multistring_sim.ros.offline_bag', 'BagOptions': 'multistring_sim.ros.offline_bag',
-          'quaternion_from_gravity': 'multistring_sim.app.conditioner'}
-
-
-def __getattr__(name: str) -> Any:
-    if name in _MOVED:
-        return getattr(importlib.import_module(_MOVED[name]), name)
-    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')

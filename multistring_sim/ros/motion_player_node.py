@@ -122,7 +122,7 @@ def samples_from_bag(path: str, namespace: str = '', note: Callable[[str], Any] 
 
 def samples_from_scenario(path: str, sample_rate_hz: float, duration_s: float, frame_id: str) -> list[Sample]:
     """The ``support:`` source of a scenario YAML sampled at ``sample_rate_hz`` over ``duration_s``."""
-    from ..config import load_scenario
+    from ..app.scenario import load_scenario
 
     cfg = load_scenario(path)
     source = cfg.motion

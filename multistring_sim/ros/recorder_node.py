@@ -42,8 +42,8 @@ from ..errors import BagError, ConfigError
 from ..logs.bag_writer import DEFAULT_QOS as BAG_DEFAULT_QOS
 from ..logs.bag_writer import BagWriter, BagWriterConfig
 from ..logs.schemas import JAZZY
-from ..logs.sim_messages import INPUT_TOPICS, OUTPUT_TOPICS, WRENCH_TYPE
 from .args import refuse_undeclared_parameters
+from .messages import INPUT_TOPICS, OUTPUT_TOPICS, WRENCH_TYPE
 from .node_api import Node, QoS, stamp_ns
 
 NODE_NAME = 'recorder'
