@@ -331,9 +331,7 @@ def test_the_nodes_run_time_parameters_are_the_schemas_and_the_conditioners_defa
     limits = InputLimits()
     for name in ('max_accel_mps2', 'max_angular_rate_rps', 'max_angular_accel_rps2', 'future_tolerance_s'):
         assert schema.KEYS[name].default == getattr(limits, name)
-    declared = {s.name: s for s in simulator_node.SCENARIO_PARAMETERS + simulator_node.NODE_PARAMETERS}
-    for spec in getattr(simulator_node, 'RUNTIME_PARAMETERS', ()):  # the node's own list, while it has one
-        ours = declared[spec.name]
-        assert (ours.default, ours.range, ours.exclusive_low, ours.exclusive_high) == \
-            (spec.default, spec.range, spec.exclusive_low, spec.exclusive_high), spec.name
+    declared = {s.name for s in simulator_node.NODE_PARAMETERS}
+    assert {'load_frame_id', 'diagnostics_rate_hz', 'catch_up_limit_s', 'tick_budget_s', 'future_tolerance_s',
+            'max_accel_mps2', 'max_angular_rate_rps', 'max_angular_accel_rps2'} <= declared
     assert 'catch_up_limit_s = 1.0' in simulator_node.parameters_help()

@@ -104,9 +104,6 @@ from .runtime import run
 INF = math.inf
 #: tf2_ros's dynamic broadcaster QoS: KEEP_LAST 100, RELIABLE, VOLATILE.
 TF_QOS = QoS(100, True, False)
-#: /diagnostics at 1 Hz (as ROS nodes commonly publish it) and at once when the level changes: off the
-#: input -> pose path.  The lock-step harness (multistring_sim.testing) asks for every tick.
-DEFAULT_DIAGNOSTICS_RATE_HZ = 1.0
 #: Input samples kept for judgement while a use_sim_time node waits for its first /clock (10 s at 100 Hz).
 PRE_CLOCK_SAMPLES = 1000
 
@@ -301,34 +298,9 @@ def config_from_parameters(p: dict[str, Any], given: set[str], soft: set[str] | 
         rest_tolerance_m=p['rest_tolerance_m'], rest_speed_mps=p['rest_speed_mps'])
 
 
-#: Node-only parameters of the run-time rules (time, plausibility, outputs); declared by the node
-#: itself unless the schema already has them.
-RUNTIME_PARAMETERS: tuple[ParameterSpec, ...] = (
-    ParameterSpec('load_frame_id', 'load', 'TF frame of the load: /tf carries frame_id -> load_frame_id.',
-                  read_only=True),
-    ParameterSpec('diagnostics_rate_hz', DEFAULT_DIAGNOSTICS_RATE_HZ, '/diagnostics rate on the time grid, Hz '
-                  '(and at once when the level changes); at most publish_rate_hz.', (0.0, 10000.0),
-                  exclusive_low=True, read_only=True),
-    ParameterSpec('catch_up_limit_s', 1.0, 'Largest gap of simulated time the node integrates to catch up with '
-                  'its clock; beyond it the node re-anchors its clock to the input (WARN on /diagnostics), s.',
-                  (0.0, 3600.0), exclusive_low=True, read_only=True),
-    ParameterSpec('tick_budget_s', 0.05, 'Wall time one tick may spend integrating before it publishes; the rest '
-                  'waits for the next tick, s.', (0.0, 1.0), exclusive_low=True, read_only=True),
-    ParameterSpec('future_tolerance_s', 1.0, 'A sample stamped more than this after the node clock is rejected '
-                  '(rejected_future), s.', (0.0, INF), exclusive_low=True, read_only=True),
-    ParameterSpec('max_accel_mps2', InputLimits().max_accel_mps2, 'Plausibility limit of the support '
-                  'acceleration (50 g), m/s^2.', (0.0, INF), exclusive_low=True, read_only=True),
-    ParameterSpec('max_angular_rate_rps', InputLimits().max_angular_rate_rps, 'Plausibility limit of the '
-                  'angular rate, rad/s.', (0.0, INF), exclusive_low=True, read_only=True),
-    ParameterSpec('max_angular_accel_rps2', InputLimits().max_angular_accel_rps2, 'Plausibility limit of the '
-                  'angular acceleration, given or from gyro differences, rad/s^2.', (0.0, INF), exclusive_low=True,
-                  read_only=True),
-)
-
-
 @dataclass(frozen=True)
 class RuntimeConfig:
-    """The run-time rules' parameters (:data:`RUNTIME_PARAMETERS`), validated once at start."""
+    """The run-time rules' parameters (schema keys of the node: time, plausibility, outputs), validated once."""
 
     load_frame_id: str
     diagnostics_rate_hz: float
@@ -345,17 +317,6 @@ class RuntimeConfig:
                                                    p['max_angular_accel_rps2'], p['future_tolerance_s']))
 
 
-def declare_runtime_parameters(node: Node) -> None:
-    """Declare the run-time parameters the schema does not already declare (before the others, so that
-    the refusal of unknown overrides knows them)."""
-    known = {s.name for s in SCENARIO_PARAMETERS + NODE_PARAMETERS}
-    for s in RUNTIME_PARAMETERS:
-        if s.name not in known:
-            node.declare_parameter(s.name, s.default, s.description, range=s.range, choices=s.choices,
-                                   exclusive_low=s.exclusive_low, exclusive_high=s.exclusive_high,
-                                   read_only=s.read_only)
-
-
 class SimulatorNode:
     """The node's behaviour on any transport (``Node``): conditioner -> monitor -> message builder."""
 
@@ -363,7 +324,6 @@ class SimulatorNode:
 
     def __init__(self, node: Node) -> None:
         self.node = node
-        declare_runtime_parameters(node)
         self.config = declare_parameters(node)
         c = self.config
         self.runtime = RuntimeConfig.from_parameters(node.parameters(), c.publish_rate_hz)
