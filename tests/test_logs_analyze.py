@@ -140,3 +140,25 @@ def test_cli_calls_a_file_that_is_not_mcap_so_never_truncated(tmp_path, capsys, 
     err = capsys.readouterr().err
     assert 'notes.mcap: not an MCAP file' in err
     assert 'truncated' not in err and 'repair' not in err and 'Traceback' not in err
+
+
+def test_margin_over_time_comes_from_every_tick_when_diagnostics_are_sparse(tmp_path):
+    """A live node sends /diagnostics at ~1 Hz: the margin series must not thin out to them (101 ticks
+    of 1 s at 100 Hz).  Eq. (3.9) for the ramp: margin = T3 / T3_static = 1 - 16 t / g (H = 2 m), so its
+    minimum is at the last tick."""
+    from multistring_sim.app.scenario import load_scenario
+    from multistring_sim.ros.offline_bag import BagOptions, write_simulation_bag
+    bag = tmp_path / 'live_like'
+    write_simulation_bag(load_scenario(RAMP), 1.0, bag, options=BagOptions(diagnostics_rate_hz=1.0))
+    fig = analyze_cmd.analyze_bag(bag, None)
+    assert fig['margin_source'] == 'stability/margin at the newest strings/state stamp'
+    assert fig['margin']['min_t_s'] == pytest.approx(1.0, abs=1e-9)
+    assert fig['margin']['min'] == pytest.approx(1.0 - 16.0 * 1.0 / G, abs=1e-9)
+    # below margin_warn 0.1 from t = 0.9 g / 16 on, in 10 ms samples held to the next one (the last holds 0)
+    assert fig['margin']['below_warn_s'] == pytest.approx(1.0 - math.ceil(0.9 * G / 16.0 * 100.0) / 100.0, abs=1e-9)
+
+
+def test_margin_is_the_stamped_diagnostics_one_where_it_comes_every_tick(ramp):
+    _bag, fig = ramp
+    assert fig['margin_source'] == '/diagnostics margin'
+    assert fig['margin']['min'] == pytest.approx(1.0 - 16.0 * 1.0 / G, abs=1e-9)

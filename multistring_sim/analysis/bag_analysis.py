@@ -21,9 +21,10 @@ Where the figures come from:
   not the last of its tick is missed) -- ``events_source`` says which was used.
 * **time** is the simulation's: ``t_s = stamp - start``, ``start`` from the first ``/diagnostics``
   whose ``sim_time_s`` is known (stamp - sim_time_s), else the first ``strings/state`` stamp.
-  The margin is taken from ``/diagnostics`` key ``margin`` (stamped, exact repr); without it from
-  ``stability/margin`` (Float64, no header), placed at the newest ``strings/state`` stamp (the
-  node publishes the state, then the margin, each tick).
+  The margin is taken from ``/diagnostics`` key ``margin`` (stamped, exact repr) when the bag has
+  it at least as often as ``stability/margin``; otherwise (the node sends /diagnostics at about 1 Hz
+  and on level changes) from ``stability/margin`` (Float64, no header), placed at the newest
+  ``strings/state`` stamp (the node publishes the state, then the margin, each tick).
 * **durations below a level** (10 % of static, margin_warn, 0) are sums over samples of the hold
   interval to the next sample: resolution one publish period.
 * **static tensions** from the scenario (``metadata.yaml`` custom data ``multistring_sim.scenario``
@@ -290,7 +291,9 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
     expected = None
     if scenario is not None and scenario.geometry.preset == 'two_string' and len(names) == 2:
         expected = _cos_two_alpha(scenario.geometry)
-    if diag_margin:  # stamped and exact (repr): preferred over the header-less Float64
+    # /diagnostics margins are stamped and exact (repr), but the node sends /diagnostics at ~1 Hz (and
+    # on level changes): they are preferred only where they are not sparser than stability/margin.
+    if diag_margin and len(diag_margin) >= len(margin):
         margin_t = [t for t, _ in diag_margin]
         margin = [v for _, v in diag_margin]
         margin_source = '/diagnostics margin'
