@@ -285,7 +285,7 @@ NODE_KEYS: tuple[Key, ...] = (
     _n('swl_n', 1.0e5, 'N', 'Safe working load of each string: ERROR above it.', scenario=False, live=True,
        **_POS),
     Key('input_reliability', 'choice', 'best_effort', '', 'QoS of the input subscriptions: best_effort '
-        '(KEEP_LAST 10; matches sensor-data and reliable publishers alike) or reliable (only reliable '
+        '(KEEP_LAST 1000; matches sensor-data and reliable publishers alike) or reliable (only reliable '
         'publishers; no sample lost).', choices=('best_effort', 'reliable'), scenario=False),
     Key('publish_on_input', 'bool', False, '', 'Low-latency mode (system clock only): every accepted input '
         'sample triggers a tick at once; the timer ticks only when no sample came for a publish period.',

@@ -36,7 +36,7 @@ age ``none``).  With ``publish_on_input`` (system clock only) each accepted samp
 once, for the lowest latency; the timer then only ticks when no sample came for a publish period.
 
 Inputs (``input`` says which one drives the support; messages on the other are counted, not used;
-subscribed BEST_EFFORT KEEP_LAST 10 by default so that sensor-data publishers match, or RELIABLE
+subscribed BEST_EFFORT KEEP_LAST 1000 by default so that sensor-data publishers match, or RELIABLE
 with ``input_reliability:=reliable``) go through the one conditioner,
 :class:`~multistring_sim.app.conditioner.SupportConditioner` (conversion of AccelStamped and Imu,
 the frame check against ``input_frame_id`` / ``frame_id``, non-finite values, unit quaternions,
@@ -102,6 +102,9 @@ from .node_api import DEFAULT_QOS, LATCHED_QOS, Node, ParameterSpec, QoS
 from .runtime import run
 
 INF = math.inf
+#: Input reader history: a node busy for a while (a loaded machine, a long tick) still finds every sample
+#: that came meanwhile (10 s at 100 Hz); with KEEP_LAST 10 a reliable stream lost ~5 % of a 400 Hz burst.
+INPUT_QUEUE_DEPTH = 1000
 #: tf2_ros's dynamic broadcaster QoS: KEEP_LAST 100, RELIABLE, VOLATILE.
 TF_QOS = QoS(100, True, False)
 #: Input samples kept for judgement while a use_sim_time node waits for its first /clock (10 s at 100 Hz).
@@ -370,7 +373,7 @@ class SimulatorNode:
         self.pub_diag = node.create_publisher('diagnostic_msgs/msg/DiagnosticArray', '/diagnostics', q)
         self._markers_gate = RateGate(every_tick_or(c.markers_rate_hz, c.publish_rate_hz))
         self._diag_gate = DiagnosticsGate(every_tick_or(rt.diagnostics_rate_hz, c.publish_rate_hz))
-        qin = QoS(10, c.input_reliability == 'reliable', False)
+        qin = QoS(INPUT_QUEUE_DEPTH, c.input_reliability == 'reliable', False)
         node.create_subscription('geometry_msgs/msg/AccelStamped', 'support/accel', self.on_accel, qin)
         node.create_subscription('sensor_msgs/msg/Imu', 'support/imu', self.on_imu, qin)
         self._timer = node.create_timer(1.0 / c.publish_rate_hz, self.tick)
