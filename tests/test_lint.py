@@ -19,9 +19,7 @@ def test_ruff_reports_nothing():
 
 
 #: files whose strict type errors are known and being fixed by their owners: path -> why.  Shrink it.
-MYPY_PENDING: dict[str, str] = {
-    'multistring_sim/ros/transport_dds.py': 'an uninferred lambda; an Optional DcpsEndpoint (DDS transport owner)',
-}
+MYPY_PENDING: dict[str, str] = {}
 
 
 def test_mypy_strict_on_the_package_reports_nothing():

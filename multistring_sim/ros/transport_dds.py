@@ -152,7 +152,7 @@ def _make_struct(type_name: str, dds_type_name: str, consts: Any, fields: Any,
     for fname, node in fields:
         annotations[fname], defaults[fname] = _field_type(node)
         if (type_name, fname) in MSG_DEFAULTS:
-            defaults[fname] = (lambda v=MSG_DEFAULTS[type_name, fname]: v)
+            defaults[fname] = functools.partial(_constant, MSG_DEFAULTS[type_name, fname])
     if not annotations:  # IDL structs cannot be empty; rosidl adds this member
         annotations['structure_needs_at_least_one_member'] = T.uint8
         defaults['structure_needs_at_least_one_member'] = int
@@ -399,6 +399,16 @@ def csid_to_string(csid: bytes) -> str:
     return f'{csid[0]:2x}' + ''.join(f'.{b:x}' for b in csid[1:])
 
 
+def _constant(value: Any) -> Any:
+    """A message field's default factory that returns ``value`` (see :data:`MSG_DEFAULTS`)."""
+    return value
+
+
+def _endpoint_qos(endpoint: Any) -> Any:
+    """The QoS of a matched endpoint's built-in data (None when it went meanwhile)."""
+    return getattr(endpoint, 'qos', None)
+
+
 def _user_data_value(qos: Any, key: str) -> str | None:
     for policy in qos or ():
         data = getattr(policy, 'data', None)
@@ -622,7 +632,7 @@ class DdsNode(Node):
         of a client that has just appeared would go nowhere."""
         try:
             handle = request.sample_info.publication_handle
-            client = _user_data_value(service.reader.get_matched_publication_data(handle).qos, 'clientid')
+            client = _user_data_value(_endpoint_qos(service.reader.get_matched_publication_data(handle)), 'clientid')
         except Exception:  # noqa: BLE001 - no client id to look for: reply at once
             return
         if client is None:
@@ -631,7 +641,8 @@ class DdsNode(Node):
         while time.monotonic() < end:
             for h in service.writer.get_matched_subscriptions():
                 try:
-                    if _user_data_value(service.writer.get_matched_subscription_data(h).qos, 'clientid') == client:
+                    if _user_data_value(_endpoint_qos(service.writer.get_matched_subscription_data(h)),
+                                        'clientid') == client:
                         return
                 except Exception:  # noqa: BLE001 - unmatched meanwhile
                     continue
