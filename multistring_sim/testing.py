@@ -390,7 +390,8 @@ class SimulatorProcess:
             self._node.spin_some(0.002)
 
     def step_to(self, t_ns: int) -> Tick:
-        """Publish ``/clock`` = ``t_ns`` and wait for the simulator's tick stamped there.
+        """Publish ``/clock`` = ``t_ns`` and wait for the simulator's tick stamped there: its
+        ``/diagnostics`` and, once the simulation runs, its pose, twist, strings and margin.
 
         The node reads ``/clock`` BEST_EFFORT (as rclpy does): while waiting, the same time is
         published again every 50 ms, which cannot fire a timer twice but covers a lost sample."""
@@ -400,8 +401,11 @@ class SimulatorProcess:
         last = [time.monotonic()]
 
         def arrived() -> bool:
-            if t_ns in self.ticks and self.ticks[t_ns].diagnostics is not None:
-                return True
+            tick = self.ticks.get(t_ns)
+            if tick is not None and tick.diagnostics is not None and (
+                    'sim_time_s' not in tick.values  # waiting or failed: /diagnostics is all there is
+                    or None not in (tick.pose, tick.twist, tick.state, tick.margin)):
+                return True  # each topic has its own reader: /diagnostics may come before the pose
             if time.monotonic() - last[0] > 0.05:
                 self.publish_clock(t_ns)
                 last[0] = time.monotonic()
