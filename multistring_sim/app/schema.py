@@ -540,18 +540,23 @@ def flatten(raw: Mapping[Any, Any], prefix: str = '') -> dict[str, Any]:
     return out
 
 
+def set_dotted(tree: dict[str, Any], dotted: str, value: Any) -> None:
+    """``tree['a']['b'] = value`` for ``dotted = 'a.b'`` (creating mappings on the way)."""
+    parts = dotted.split('.')
+    node = tree
+    for p in parts[:-1]:
+        nxt = node.setdefault(p, {})
+        if not isinstance(nxt, dict):
+            raise ConfigError(dotted, value, f'a key under a mapping ({p} is not one)')
+        node = nxt
+    node[parts[-1]] = value
+
+
 def unflatten(flat: Mapping[str, Any]) -> dict[str, Any]:
     """Inverse of :func:`flatten`."""
     out: dict[str, Any] = {}
     for name, v in flat.items():
-        parts = name.split('.')
-        node = out
-        for p in parts[:-1]:
-            nxt = node.setdefault(p, {})
-            if not isinstance(nxt, dict):
-                raise ConfigError(name, v, f'a key under a mapping ({p} is not one)')
-            node = nxt
-        node[parts[-1]] = v
+        set_dotted(out, name, v)
     return out
 
 

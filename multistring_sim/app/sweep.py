@@ -80,6 +80,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError, MultistringError
+from .schema import set_dotted
 
 SPEC_KEYS = {'name', 'description', 'scenario', 'base', 'duration_s', 'sample_dt_s', 'sea', 'designs',
              'seeds', 'criteria'}
@@ -179,18 +180,6 @@ def _check_keys(section: str, m: Mapping[str, Any], allowed: set[str]) -> None:
             raise ConfigError(f'{section}.{k}', m[k], f'a known key (one of {", ".join(sorted(allowed))})')
 
 
-def set_dotted(tree: dict[str, Any], dotted: str, value: Any) -> None:
-    """``tree['a']['b'] = value`` for ``dotted = 'a.b'`` (creating mappings on the way)."""
-    parts = dotted.split('.')
-    node = tree
-    for p in parts[:-1]:
-        nxt = node.setdefault(p, {})
-        if not isinstance(nxt, dict):
-            raise ConfigError(dotted, value, f'a key under a mapping ({p} is not one)')
-        node = nxt
-    node[parts[-1]] = copy.deepcopy(value)
-
-
 def resolve_spec_path(spec: str | Path) -> Path:
     """A spec file path, or the name of a shipped example (``davit_rescue_boat``)."""
     p = Path(spec)
@@ -284,7 +273,7 @@ def sweep_spec_from_mapping(raw: Mapping[str, Any], base_dir: Path | None = None
             if dotted.split('.')[0] == 'support':
                 raise ConfigError(f'sweep.designs[{k}].set.{dotted}', value,
                                   'a scenario key other than support.* (the sweep sets the sea)')
-            set_dotted(scen, dotted, value)
+            set_dotted(scen, dotted, copy.deepcopy(value))
         scen.pop('support', None)
         # validate the design itself on a calm sea: errors name the design's key
         try:
