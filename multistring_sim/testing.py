@@ -394,7 +394,14 @@ class SimulatorProcess:
         ``/diagnostics`` and, once the simulation runs, its pose, twist, strings and margin.
 
         The node reads ``/clock`` BEST_EFFORT (as rclpy does): while waiting, the same time is
-        published again every 50 ms, which cannot fire a timer twice but covers a lost sample."""
+        published again every 50 ms, which cannot fire a timer twice but covers a lost sample.
+        The input samples published before are first acknowledged by the simulator's (reliable)
+        readers: each topic has its own reader, and a ``/clock`` arriving before the input it
+        follows would tick without it."""
+        for pub in (self.pub_accel, self.pub_imu):
+            if not pub.wait_for_acks(self.step_timeout_s):
+                raise SimulatorTimeoutError(f'the simulator did not acknowledge {pub.topic} within '
+                                            f'{self.step_timeout_s} s' + self._stderr_tail())
         self.publish_clock(t_ns)
         if t_ns % self.period_ns:
             return self._tick(t_ns)

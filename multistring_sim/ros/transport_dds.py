@@ -28,6 +28,7 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from cyclonedds.core import (
+    DDSException,
     GuardCondition,
     InstanceState,
     Policy,
@@ -363,6 +364,16 @@ class DdsPublisher:
 
     def matched_count(self) -> int:
         return len(self._writer.get_matched_subscriptions())
+
+    def wait_for_acks(self, timeout_s: float) -> bool:
+        """Block until every matched reliable reader holds what was written (True), or ``timeout_s``
+        passed (False)."""
+        try:
+            return bool(self._writer.wait_for_acks(max(0, round(timeout_s * 1e9))))
+        except AttributeError:  # cyclonedds 0.10's timeout branch reads Exception.DDS_RETCODE_TIMEOUT
+            return False
+        except DDSException:  # the writer or its participant is gone
+            return False
 
 
 class _Subscription:
