@@ -28,9 +28,11 @@ setup(
         'mcap-ros2-support>=0.5',
         'zstandard>=0.21',
         'matplotlib>=3.6',
+        'numba>=0.59',  # the compiled physics (physics/jit.py); absent: the same code as plain Python
     ],
     extras_require={
         'dds': ['cyclonedds>=0.10.5'],
+        'bench': ['mujoco>=3.1'],  # bench/bench_vs_mujoco.py
         'sweep': ['dask[distributed]>=2023.1', 'pandas>=2.0', 'pyarrow>=14'],
         'test': [
             'cyclonedds>=0.10.5',

@@ -1,0 +1,71 @@
+"""The one switch between compiled and plain-Python physics: numba when it is there.
+
+Every compiled function of the physics is written once, in the subset of Python numba
+compiles (scalars, numpy arrays, loops; no Python objects), and decorated with :func:`njit`:
+
+* numba installed and enabled: compiled on first call (``nogil``), the machine code cached on
+  disk (numba's ``cache=True``: next to the source when that directory is writable, else in the
+  user's cache directory, ``~/.cache/numba``; where neither is writable -- a read-only install
+  space and no home -- it compiles in memory at every start and :data:`CACHE` says so);
+* numba absent, or ``NUMBA_DISABLE_JIT=1``: the very same functions run as plain Python.
+
+So there is one implementation, and the test suite runs it both ways.  :func:`warm_up` compiles
+(or loads from the cache) everything registered with :func:`on_warm_up` ahead of the first use
+(the node calls it at start-up, before it declares itself ready) and says how long it took.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+F = TypeVar('F', bound=Callable[..., Any])
+
+try:  # pragma: no branch - one of the two
+    import numba
+    NUMBA_VERSION: str | None = str(numba.__version__)
+except ImportError:  # pragma: no cover - numba is a dependency; its absence is the fallback
+    numba = None
+    NUMBA_VERSION = None
+
+#: True when :func:`njit` really compiles (numba there, ``NUMBA_DISABLE_JIT`` unset or 0).
+ENABLED: bool = numba is not None and os.environ.get('NUMBA_DISABLE_JIT', '0').strip() in ('', '0')
+#: 'disk' while every compiled function so far could cache on disk, 'memory' once one could not.
+CACHE: str = 'disk' if ENABLED else 'none'
+
+_warm_ups: list[tuple[str, Callable[[], object]]] = []
+
+
+def njit(fn: F) -> F:
+    """Compile ``fn`` with numba (nopython, nogil, cached on disk), or return it unchanged."""
+    global CACHE
+    if not ENABLED:
+        return fn
+    try:
+        return numba.njit(cache=True, nogil=True)(fn)  # type: ignore[no-any-return]
+    except RuntimeError:  # "cannot cache function ...: no locator available" (nowhere writable)
+        CACHE = 'memory'
+        return numba.njit(cache=False, nogil=True)(fn)  # type: ignore[no-any-return]
+
+
+def on_warm_up(name: str, fn: Callable[[], object]) -> None:
+    """Register ``fn`` (no arguments) to run at :func:`warm_up`: it calls the compiled
+    functions of one module once on a small problem, so they compile (or load) ahead."""
+    _warm_ups.append((name, fn))
+
+
+def warm_up() -> dict[str, float]:
+    """Compile or load every registered module ahead of use; the seconds each took."""
+    out: dict[str, float] = {}
+    for name, fn in list(_warm_ups):
+        t0 = time.perf_counter()
+        fn()
+        out[name] = time.perf_counter() - t0
+    return out
+
+
+def status() -> dict[str, object]:
+    """What the physics runs on: numba's version, whether it compiles, where it caches."""
+    return {'numba': NUMBA_VERSION, 'compiled': ENABLED, 'cache': CACHE}
