@@ -50,6 +50,13 @@ def njit(fn: F) -> F:
         return numba.njit(cache=False, nogil=True)(fn)  # type: ignore[no-any-return]
 
 
+def plain(fn: F) -> F:
+    """The plain-Python function behind a compiled one (itself when not compiled): for a caller
+    that must pass Python callables (a Python support motion's guards) to a self-contained
+    compiled routine, e.g. the crossing locator."""
+    return getattr(fn, 'py_func', fn)  # type: ignore[no-any-return]
+
+
 def on_warm_up(name: str, fn: Callable[[], object]) -> None:
     """Register ``fn`` (no arguments) to run at :func:`warm_up`: it calls the compiled
     functions of one module once on a small problem, so they compile (or load) ahead."""
