@@ -1,30 +1,42 @@
 """String force laws and the guards of each mode, as pure functions of the load's state.
 
 Everything here is a function of a frozen :class:`Strings` (the suspension: anchors, rest
-lengths, mass, elastic constants), the apparent acceleration ``f`` of the support frame at the
-load (:meth:`SupportState.apparent_accel_mps2`), the position ``x`` and velocity ``v`` (support
-frame, SI) and the taut set ``active`` (string indices, ascending).  Nothing is cached or
-mutated; the integrator (``simulation.py``) and the crossing detector (``events.py``) call them.
+lengths, mass, elastic constants, a force-law code per string), the apparent acceleration ``f``
+of the support frame at the load (:meth:`SupportState.apparent_accel_mps2`), the position ``x``
+and velocity ``v`` (support frame, SI) and the taut set ``active`` (string indices, ascending).
+Nothing is cached or mutated; the integrators (``simulation.py``, ``kernel.py``) and the
+crossing detector (``events.py``) call them.
 
 Rigid strings: the tensions of the taut set solve ``G T = b`` (``G_ij = n_i . n_j``,
 ``b_i = m (n_i . f + (|v|^2 - (n_i . v)^2) / r_i)``), minimum-norm when redundant, or the LCP of
 the module docstring of ``simulation.py``.  Elastic strings: ``T_i = max(0, k_i e_i + c_i de_i/dt)``.
 
+One formula per law, written once in the compiled subset (:func:`~.jit.njit`) over the strings
+*packed* into arrays (:attr:`Strings.packed`: one row per string ``anchor x, y, z | rest length |
+k | c`` and an integer law code per string, :data:`LAW_RIGID`, :data:`LAW_ELASTIC`).  The
+compiled kernel (``kernel.py``) calls the compiled functions on arrays; the Python API below
+(``accel_tensions``, ``mode_guards``, ...) calls the same functions as plain Python
+(:func:`~.jit.plain`) on tuples, which is faster there than crossing into compiled code.
+
 Guards: a signed function g(t, x, v) per string for the current mode, crossing zero at the
 event (``direction`` +1: a slack string becoming taut, -1: a taut string's tension reaching zero),
 with the round-off floor ``eps`` below which it counts as on its surface.  A new force law (a
-winch's paid-out length, a drag term) is one more function here and, if it switches, one more
-guard kind in :func:`mode_guards`.
+winch's paid-out length, a drag term) is one more law code: its force in :func:`law_tension`
+and, if it switches, its guards in :func:`taut_guard` / :func:`slack_guard` -- the stepper and
+the kernel loop do not change.
 """
 
 from __future__ import annotations
 
 import math
+import types
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from .jit import njit, plain
 from .lcp import solve_lcp_min_norm
 from .model import ElasticStrings, Scenario
 
@@ -36,6 +48,13 @@ Apparent = Callable[[float, Sequence[float], Sequence[float]], Vec3]
 GuardFn = Callable[[float, Sequence[float], Sequence[float]], float]
 
 EPS = float(np.finfo(float).eps)
+
+#: Force-law codes (one per string, ``Strings.law``).
+LAW_RIGID = 0    # inextensible, tension-only: a constraint while taut (the LCP)
+LAW_ELASTIC = 1  # tension-only spring-damper k e + c de/dt
+#: Columns of a packed string row.
+COL_AX, COL_AY, COL_AZ, COL_LENGTH, COL_STIFFNESS, COL_DAMPING = range(6)
+N_COLS = 6
 
 
 @dataclass(frozen=True)
@@ -50,6 +69,27 @@ class Strings:
     elastic: bool
     stiffness: tuple[float, ...] = ()  # k_i = EA / L_i (N/m), elastic only
     damping: tuple[float, ...] = ()    # c_i = 2 zeta sqrt(k_i m) (N s/m), elastic only
+    #: One row per string, ``N_COLS`` floats (see the module doc), as tuples (the plain-Python path).
+    rows: tuple[tuple[float, ...], ...] = field(init=False, repr=False, compare=False)
+    #: The force-law code of each string.
+    law: tuple[int, ...] = field(init=False, repr=False, compare=False)
+    #: The same packed once as arrays for the compiled kernel: (rows float64[N, N_COLS], law int64[N]).
+    packed: tuple[np.ndarray, np.ndarray] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        n = len(self.anchors)
+        k = self.stiffness if self.elastic else (0.0,) * n
+        c = self.damping if self.elastic else (0.0,) * n
+        rows = tuple((float(a[0]), float(a[1]), float(a[2]), float(L), float(ki), float(ci))
+                     for a, L, ki, ci in zip(self.anchors, self.lengths, k, c, strict=True))
+        law = ((LAW_ELASTIC if self.elastic else LAW_RIGID),) * n
+        object.__setattr__(self, 'rows', rows)
+        object.__setattr__(self, 'law', law)
+        arr = np.array(rows, dtype=np.float64).reshape(n, N_COLS)
+        law_arr = np.array(law, dtype=np.int64)
+        arr.setflags(write=False)
+        law_arr.setflags(write=False)
+        object.__setattr__(self, 'packed', (arr, law_arr))
 
     @classmethod
     def of(cls, scenario: Scenario) -> Strings:
@@ -80,45 +120,266 @@ class Guard:
     eps: float      # round-off floor: |g| <= eps is on its surface
 
 
+# ---------------------------------------------------------------------------- compiled laws
+# Written in numba's nopython subset; every argument is indexable (arrays compiled, tuples and
+# lists as plain Python).  S: the packed rows; law: the law codes; m: the mass (kg).
+
+@njit
+def string_unit(S: Any, i: Any, x: Any, n: Any) -> Any:
+    """Writes the outward unit vector of string i at the load into n; returns the distance (m)."""
+    row = S[i]
+    dx, dy, dz = x[0] - row[0], x[1] - row[1], x[2] - row[2]
+    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+    n[0] = dx / r
+    n[1] = dy / r
+    n[2] = dz / r
+    return r
+
+
+@njit
+def string_gap(S: Any, i: Any, x: Any) -> Any:
+    """Distance minus rest length (m): <= 0 slack (rigid), > 0 stretched (elastic)."""
+    row = S[i]
+    dx, dy, dz = x[0] - row[0], x[1] - row[1], x[2] - row[2]
+    return math.sqrt(dx * dx + dy * dy + dz * dz) - row[3]
+
+
+@njit
+def law_tension(law: Any, S: Any, i: Any, x: Any, v: Any) -> Any:
+    """The unclipped tension (N) of a string with a force law (not the rigid constraint): elastic
+    k e + c de/dt (negative: it would push).  A new law is one more branch here."""
+    row = S[i]
+    dx, dy, dz = x[0] - row[0], x[1] - row[1], x[2] - row[2]
+    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if law[i] == LAW_ELASTIC:
+        return row[4] * (r - row[3]) + row[5] * (dx / r * v[0] + dy / r * v[1] + dz / r * v[2])
+    return 0.0
+
+
+@njit
+def law_tension_rate(law: Any, S: Any, i: Any, x: Any, v: Any, a: Any) -> Any:
+    """dT/dt (N/s) of a taut string with a force law, given the load's acceleration ``a``."""
+    row = S[i]
+    dx, dy, dz = x[0] - row[0], x[1] - row[1], x[2] - row[2]
+    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if law[i] == LAW_ELASTIC:
+        nx, ny, nz = dx / r, dy / r, dz / r
+        nv = nx * v[0] + ny * v[1] + nz * v[2]
+        e_ddot = nx * a[0] + ny * a[1] + nz * a[2] + (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] - nv * nv) / r
+        return row[4] * nv + row[5] * e_ddot
+    return 0.0
+
+
+@njit
+def _rigid_b(S: Any, i: Any, f: Any, x: Any, v: Any, n: Any) -> Any:
+    """n_i . f + (|v|^2 - (n_i . v)^2) / r_i: string i's free radial acceleration inward (n written)."""
+    r = string_unit(S, i, x, n)
+    nv = n[0] * v[0] + n[1] * v[1] + n[2] * v[2]
+    vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+    return n[0] * f[0] + n[1] * f[1] + n[2] * f[2] + (vv - nv * nv) / r
+
+
+@njit
+def rigid_min_norm(S: Any, m: Any, f: Any, x: Any, v: Any, idx: Any, nr: Any, T_out: Any) -> None:
+    """Minimum-norm tensions (N) of the nr rigid taut strings idx[:nr] of a load of mass m under
+    the per-unit-mass force f (lstsq of G T = b), written into T_out[:nr]."""
+    G = np.zeros((nr, nr))
+    b = np.zeros(nr)
+    N = np.zeros((nr, 3))
+    for p in range(nr):
+        b[p] = m * _rigid_b(S, idx[p], f, x, v, N[p])
+    for p in range(nr):
+        for q in range(nr):
+            G[p, q] = N[p, 0] * N[q, 0] + N[p, 1] * N[q, 1] + N[p, 2] * N[q, 2]
+    T = np.linalg.lstsq(G, b, rcond=1e-12)[0]
+    for p in range(nr):
+        T_out[p] = T[p]
+
+
+@njit
+def accel_into(S: Any, law: Any, m: Any, active: Any, na: Any, f: Any, x: Any, v: Any,
+               acc: Any, tm: Any, ridx: Any, rtm: Any) -> None:
+    """The load's acceleration (m/s^2, into acc) and the taut strings' tensions per unit mass
+    (m/s^2, into tm[:na], ``active`` order) under the apparent acceleration f.
+
+    The strings with a force law pull with max(0, T) first; the rigid taut strings then take the
+    rest as constraint forces: one in closed form, two in closed form unless parallel, more by
+    the minimum-norm solve.  ridx, rtm: work arrays of length >= na."""
+    ax, ay, az = f[0], f[1], f[2]
+    n = acc  # the unit vector lives in acc until the end
+    nr = 0
+    for k in range(na):
+        i = active[k]
+        if law[i] == LAW_RIGID:
+            ridx[nr] = k
+            nr += 1
+            continue
+        T = law_tension(law, S, i, x, v)
+        tmk = T / m if T > 0.0 else 0.0
+        tm[k] = tmk
+        string_unit(S, i, x, n)
+        ax -= tmk * n[0]
+        ay -= tmk * n[1]
+        az -= tmk * n[2]
+    if nr == 1:
+        i = active[ridx[0]]
+        t1 = _rigid_b(S, i, (ax, ay, az), x, v, n)
+        tm[ridx[0]] = t1
+        ax, ay, az = ax - t1 * n[0], ay - t1 * n[1], az - t1 * n[2]
+        nr = 0
+    elif nr == 2:
+        i1, i2 = active[ridx[0]], active[ridx[1]]
+        b1 = _rigid_b(S, i1, (ax, ay, az), x, v, n)
+        n1x, n1y, n1z = n[0], n[1], n[2]
+        b2 = _rigid_b(S, i2, (ax, ay, az), x, v, n)
+        c = n1x * n[0] + n1y * n[1] + n1z * n[2]
+        det = 1.0 - c * c
+        if det >= 1e-12:
+            t1 = (b1 - c * b2) / det
+            t2 = (b2 - c * b1) / det
+            tm[ridx[0]] = t1
+            tm[ridx[1]] = t2
+            ax, ay, az = ax - t1 * n1x - t2 * n[0], ay - t1 * n1y - t2 * n[1], az - t1 * n1z - t2 * n[2]
+            nr = 0
+    if nr > 0:  # three or more, or a parallel pair: minimum norm
+        for p in range(nr):
+            ridx[p] = active[ridx[p]]
+        rigid_min_norm(S, m, (ax, ay, az), x, v, ridx, nr, rtm)
+        p = 0
+        for k in range(na):
+            i = active[k]
+            if law[i] != LAW_RIGID:
+                continue
+            T = rtm[p]
+            tm[k] = T / m
+            string_unit(S, i, x, n)
+            ax -= T * n[0] / m
+            ay -= T * n[1] / m
+            az -= T * n[2] / m
+            p += 1
+    acc[0] = ax
+    acc[1] = ay
+    acc[2] = az
+
+
+@njit
+def slack_guard(law: Any, S: Any, i: Any, x: Any, v: Any) -> Any:
+    """Guard of a slack string, crossing zero upwards when it takes load: the gap (m) for a rigid
+    string; for an elastic one the gap until stretched, then min(gap, T / k) (m)."""
+    e = string_gap(S, i, x)
+    if law[i] == LAW_RIGID or e <= 0.0:
+        return e
+    return min(e, law_tension(law, S, i, x, v) / S[i][4])
+
+
+@njit
+def taut_guard(law: Any, S: Any, i: Any, k: Any, x: Any, v: Any, tm: Any) -> Any:
+    """Guard of taut string i (k-th of the taut set), crossing zero downwards when it lets go:
+    its tension per unit mass tm[k] (m/s^2, rigid) or its unclipped tension (N, a force law)."""
+    if law[i] == LAW_RIGID:
+        return tm[k]
+    return law_tension(law, S, i, x, v)
+
+
+@njit
+def guard_eps_of(law: Any, S: Any, g: Any, i: Any, direction: Any) -> Any:
+    """Round-off floor of a guard: gaps in m, rigid tensions per unit mass in m/s^2, elastic N."""
+    row = S[i]
+    if law[i] == LAW_RIGID:
+        if direction < 0:
+            return 1e-12 * g
+        return 64 * EPS * (row[3] + max(abs(row[0]), abs(row[1]), abs(row[2])))
+    return 1e-9 * row[4] * 1e-6 if direction < 0 else 64 * EPS * row[3]
+
+
+@njit
+def guard_values(S: Any, law: Any, m: Any, active: Any, na: Any, taut: Any, f: Any, x: Any, v: Any,
+                 acc: Any, tm: Any, ridx: Any, rtm: Any, out: Any) -> None:
+    """Every string's guard value at one state (out[i] for string i; taut[i] != 0 for the taut
+    ones); acc and tm[:na] hold the state's acceleration and taut tensions per unit mass after."""
+    accel_into(S, law, m, active, na, f, x, v, acc, tm, ridx, rtm)
+    k = 0
+    for i in range(len(out)):
+        if taut[i]:
+            out[i] = taut_guard(law, S, i, k, x, v, tm)
+            k += 1
+        else:
+            out[i] = slack_guard(law, S, i, x, v)
+
+
+@njit
+def peak_values(S: Any, law: Any, active: Any, na: Any, x: Any, v: Any, acc: Any, out: Any) -> None:
+    """dT/dt of each taut string with a force law (out[k], ``active`` order; 0 for a rigid one): its
+    downward zero is a tension maximum (not an event).  acc: the load's acceleration there."""
+    for k in range(na):
+        i = active[k]
+        out[k] = 0.0 if law[i] == LAW_RIGID else law_tension_rate(law, S, i, x, v, acc)
+
+
+@njit
+def step_tensions(S: Any, law: Any, m: Any, active: Any, na: Any, x: Any, v: Any, tm: Any, out: Any) -> None:
+    """The taut strings' tensions (N) at a step end, as the peaks take them (out[k], ``active``
+    order): m tm[k] for a rigid string (unclipped), T for a force law."""
+    for k in range(na):
+        i = active[k]
+        out[k] = m * tm[k] if law[i] == LAW_RIGID else law_tension(law, S, i, x, v)
+
+
+# ---------------------------------------------------------------------------- Python API
+# The same functions as plain Python on the tuples of ``Strings``: each compiled function's own
+# Python code, bound to globals in which the functions it calls are plain Python too (a plain
+# function calling a compiled one would cross into compiled code on every call, with tuples).
+
+def _plain_twins(*fns: Callable[..., Any]) -> dict[str, Callable[..., Any]]:
+    scope = dict(globals())
+    for fn in fns:
+        py = plain(fn)
+        scope[py.__name__] = types.FunctionType(py.__code__, scope, py.__name__, py.__defaults__, py.__closure__)
+    return {plain(fn).__name__: scope[plain(fn).__name__] for fn in fns}
+
+
+_py = _plain_twins(string_unit, string_gap, law_tension, law_tension_rate, _rigid_b, rigid_min_norm, accel_into,
+                   slack_guard, taut_guard, guard_eps_of)
+_unit = _py['string_unit']
+_gap = _py['string_gap']
+_law_tension = _py['law_tension']
+_law_tension_rate = _py['law_tension_rate']
+_rigid_b_py = _py['_rigid_b']
+_rigid_min_norm = _py['rigid_min_norm']
+_accel_into = _py['accel_into']
+_slack_guard = _py['slack_guard']
+_guard_eps = _py['guard_eps_of']
+
+
 def dot(a: Sequence[float], b: Sequence[float]) -> float:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 def unit(s: Strings, i: int, x: Sequence[float]) -> tuple[Vec, float]:
     """Outward unit vector of string i at the load, and the anchor-to-load distance (m)."""
-    a = s.anchors[i]
-    d = [x[0] - a[0], x[1] - a[1], x[2] - a[2]]
-    r = math.sqrt(dot(d, d))
-    return [d[0] / r, d[1] / r, d[2] / r], r
+    n = [0.0, 0.0, 0.0]
+    r = _unit(s.rows, i, x, n)
+    return n, r
 
 
 def gap(s: Strings, i: int, x: Sequence[float]) -> float:
     """Distance minus rest length (m): <= 0 slack (rigid), > 0 stretched (elastic)."""
-    a = s.anchors[i]
-    dx, dy, dz = x[0] - a[0], x[1] - a[1], x[2] - a[2]
-    return math.sqrt(dx * dx + dy * dy + dz * dz) - s.lengths[i]
+    return float(_gap(s.rows, i, x))
 
 
 def elastic_tension(s: Strings, i: int, x: Sequence[float], v: Sequence[float]) -> float:
     """k e + c de/dt (N), unclipped (negative: it would push)."""
-    n, r = unit(s, i, x)
-    return s.stiffness[i] * (r - s.lengths[i]) + s.damping[i] * dot(n, v)
+    return float(_law_tension(s.law, s.rows, i, x, v))
 
 
 def elastic_activation(s: Strings, i: int, x: Sequence[float], v: Sequence[float]) -> float:
     """Crosses zero upwards when a slack elastic string starts pulling (m)."""
-    e = gap(s, i, x)
-    if e <= 0.0:
-        return e
-    return min(e, elastic_tension(s, i, x, v) / s.stiffness[i])
+    return float(_slack_guard(s.law, s.rows, i, x, v))
 
 
 def elastic_tension_rate(s: Strings, i: int, x: Sequence[float], v: Sequence[float], a: Sequence[float]) -> float:
     """dT/dt (N/s) of a taut elastic string, given the load's acceleration ``a``."""
-    n, r = unit(s, i, x)
-    nv = dot(n, v)
-    e_ddot = dot(n, a) + (dot(v, v) - nv * nv) / r
-    return s.stiffness[i] * nv + s.damping[i] * e_ddot
+    return float(_law_tension_rate(s.law, s.rows, i, x, v, a))
 
 
 def rigid_tensions(s: Strings, f: Sequence[float], x: Sequence[float], v: Sequence[float],
@@ -128,134 +389,53 @@ def rigid_tensions(s: Strings, f: Sequence[float], x: Sequence[float], v: Sequen
     if not active:
         return {}
     m = s.mass_kg
-    vv = dot(v, v)
+    if not lcp:
+        T = [0.0] * len(active)
+        _rigid_min_norm(s.rows, m, f, x, v, active, len(active), T)
+        return {i: float(T[k]) for k, i in enumerate(active)}
+    n = [0.0, 0.0, 0.0]
     ns, b = [], []
     for i in active:
-        n, r = unit(s, i, x)
-        nv = dot(n, v)
-        ns.append(n)
-        b.append(m * (dot(n, f) + (vv - nv * nv) / r))
+        b.append(m * _rigid_b_py(s.rows, i, f, x, v, n))
+        ns.append(list(n))
     N = np.array(ns)
     G = N @ N.T
     bb = np.array(b)
     scale = m * (abs(s.gravity_mps2) + float(np.abs(bb).max()) / m + 1.0)
-    if lcp:
-        T = solve_lcp_min_norm(G, -bb, 1e-10 * scale)
-    else:
-        T = np.linalg.lstsq(G, bb, rcond=1e-12)[0]
+    T = solve_lcp_min_norm(G, -bb, 1e-10 * scale)
     return {i: float(T[k]) for k, i in enumerate(active)}
-
-
-def _accel_elastic(s: Strings, f: Sequence[float], x: Sequence[float], v: Sequence[float],
-                   active: Sequence[int]) -> tuple[Vec, Vec]:
-    ax, ay, az = f
-    m = s.mass_kg
-    tms = []
-    for i in active:
-        a = s.anchors[i]
-        dx, dy, dz = x[0] - a[0], x[1] - a[1], x[2] - a[2]
-        r = math.sqrt(dx * dx + dy * dy + dz * dz)
-        nx, ny, nz = dx / r, dy / r, dz / r
-        T = s.stiffness[i] * (r - s.lengths[i]) + s.damping[i] * (nx * v[0] + ny * v[1] + nz * v[2])
-        tm = T / m if T > 0.0 else 0.0
-        tms.append(tm)
-        ax -= tm * nx
-        ay -= tm * ny
-        az -= tm * nz
-    return [ax, ay, az], tms
-
-
-def _accel_one(s: Strings, f: Sequence[float], x: Sequence[float], v: Sequence[float], i: int) -> tuple[Vec, Vec]:
-    ax, ay, az = f
-    a = s.anchors[i]
-    dx, dy, dz = x[0] - a[0], x[1] - a[1], x[2] - a[2]
-    r = math.sqrt(dx * dx + dy * dy + dz * dz)
-    nx, ny, nz = dx / r, dy / r, dz / r
-    nv = nx * v[0] + ny * v[1] + nz * v[2]
-    vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
-    tm = nx * ax + ny * ay + nz * az + (vv - nv * nv) / r  # T / m
-    return [ax - tm * nx, ay - tm * ny, az - tm * nz], [tm]
-
-
-def _accel_two(s: Strings, f: Sequence[float], x: Sequence[float], v: Sequence[float],
-               active: Sequence[int]) -> tuple[Vec, Vec] | None:
-    """Two taut strings in closed form; None when they are parallel (a redundant pair)."""
-    ax, ay, az = f
-    vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
-    n1, r1 = unit(s, active[0], x)
-    n2, r2 = unit(s, active[1], x)
-    v1, v2 = dot(n1, v), dot(n2, v)
-    b1 = dot(n1, f) + (vv - v1 * v1) / r1
-    b2 = dot(n2, f) + (vv - v2 * v2) / r2
-    c = dot(n1, n2)
-    det = 1.0 - c * c
-    if det < 1e-12:
-        return None
-    t1 = (b1 - c * b2) / det
-    t2 = (b2 - c * b1) / det
-    return [ax - t1 * n1[0] - t2 * n2[0], ay - t1 * n1[1] - t2 * n2[1], az - t1 * n1[2] - t2 * n2[2]], [t1, t2]
-
-
-def _accel_general(s: Strings, f: Sequence[float], x: Sequence[float], v: Sequence[float],
-                   active: Sequence[int]) -> tuple[Vec, Vec]:
-    """Any number of taut strings: minimum-norm tensions (lstsq)."""
-    m = s.mass_kg
-    out = [f[0], f[1], f[2]]
-    tms = []
-    for i, Ti in rigid_tensions(s, f, x, v, active, lcp=False).items():
-        n, _ = unit(s, i, x)
-        tms.append(Ti / m)
-        for k in range(3):
-            out[k] -= Ti * n[k] / m
-    return out, tms
 
 
 def accel_tensions(s: Strings, f: Sequence[float], x: Sequence[float], v: Sequence[float],
                    active: Sequence[int]) -> tuple[Vec, Vec]:
     """Load acceleration (m/s^2) and the taut strings' tensions per unit mass (``active`` order)."""
-    if s.elastic:
-        return _accel_elastic(s, f, x, v, active)
-    if not active:
-        return [f[0], f[1], f[2]], []
-    if len(active) == 1:
-        return _accel_one(s, f, x, v, active[0])
-    if len(active) == 2:
-        two = _accel_two(s, f, x, v, active)
-        if two is not None:
-            return two
-    return _accel_general(s, f, x, v, active)
+    na = len(active)
+    acc = [0.0, 0.0, 0.0]
+    tm = [0.0] * na
+    _accel_into(s.rows, s.law, s.mass_kg, active, na, f, x, v, acc, tm, [0] * na, [0.0] * na)
+    return acc, tm
 
 
 def guard_eps(s: Strings, i: int, direction: int) -> float:
     """Round-off floor of a guard: gaps in m, rigid tensions per unit mass in m/s^2, elastic N."""
-    if s.elastic:
-        return 1e-9 * s.stiffness[i] * 1e-6 if direction < 0 else 64 * EPS * s.lengths[i]
-    if direction < 0:
-        return 1e-12 * s.gravity_mps2
-    return 64 * EPS * (s.lengths[i] + max(abs(c) for c in s.anchors[i]))
+    return float(_guard_eps(s.law, s.rows, s.gravity_mps2, i, direction))
 
 
-def _rigid_tension_guard(s: Strings, f: Apparent, active: tuple[int, ...], k: int) -> GuardFn:
+def _taut_guard_fn(s: Strings, f: Apparent, active: tuple[int, ...], k: int) -> GuardFn:
+    i = active[k]
+    if s.law[i] != LAW_RIGID:
+        def g_law(t: float, x: Sequence[float], v: Sequence[float]) -> float:
+            return float(_law_tension(s.law, s.rows, i, x, v))
+        return g_law
+
     def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
         return accel_tensions(s, f(t, x, v), x, v, active)[1][k]
     return g
 
 
-def _gap_guard(s: Strings, i: int) -> GuardFn:
+def _slack_guard_fn(s: Strings, i: int) -> GuardFn:
     def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
-        return gap(s, i, x)
-    return g
-
-
-def _elastic_tension_guard(s: Strings, i: int) -> GuardFn:
-    def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
-        return elastic_tension(s, i, x, v)
-    return g
-
-
-def _elastic_activation_guard(s: Strings, i: int) -> GuardFn:
-    def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
-        return elastic_activation(s, i, x, v)
+        return float(_slack_guard(s.law, s.rows, i, x, v))
     return g
 
 
@@ -264,17 +444,16 @@ def mode_guards(s: Strings, f: Apparent, active: tuple[int, ...]) -> list[Guard]
     out: list[Guard] = []
     for i in range(s.n):
         if i in active:
-            fn = _elastic_tension_guard(s, i) if s.elastic else _rigid_tension_guard(s, f, active, active.index(i))
-            out.append(Guard(i, -1, fn, guard_eps(s, i, -1)))
+            out.append(Guard(i, -1, _taut_guard_fn(s, f, active, active.index(i)), guard_eps(s, i, -1)))
         else:
-            fn = _elastic_activation_guard(s, i) if s.elastic else _gap_guard(s, i)
-            out.append(Guard(i, +1, fn, guard_eps(s, i, +1)))
+            out.append(Guard(i, +1, _slack_guard_fn(s, i), guard_eps(s, i, +1)))
     return out
 
 
 def peak_guards(s: Strings, f: Apparent, active: tuple[int, ...]) -> list[tuple[int, GuardFn]]:
-    """dT/dt of each taut elastic string: its downward zero is a tension maximum (not an event)."""
-    if not s.elastic:
+    """dT/dt of each taut string with a force law: its downward zero is a tension maximum (not an event)."""
+    laws = [i for i in active if s.law[i] != LAW_RIGID]
+    if not laws:
         return []
     memo: list[object] = [None, None]  # every string's rate at one state shares one acceleration
 
@@ -286,8 +465,8 @@ def peak_guards(s: Strings, f: Apparent, active: tuple[int, ...]) -> list[tuple[
         return a
 
     out: list[tuple[int, GuardFn]] = []
-    for i in active:
+    for i in laws:
         def g(t: float, x: Sequence[float], v: Sequence[float], i: int = i) -> float:
-            return elastic_tension_rate(s, i, x, v, accel(t, x, v))
+            return float(_law_tension_rate(s.law, s.rows, i, x, v, accel(t, x, v)))
         out.append((i, g))
     return out
