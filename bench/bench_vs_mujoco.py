@@ -230,6 +230,7 @@ def run_mujoco(case: Case, dt_s: float, drive: str, duration_s: float) -> Mujoco
     lengths = sim.scenario.geometry.rest_lengths_m
     model = mujoco.MjModel.from_xml_string(mjcf(sim, dt_s, drive))
     data = mujoco.MjData(model)
+    data.qvel[-3:] = sim.state_vector()[3:]  # the load's slides are the last three dofs
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state0 = np.empty(mujoco.mj_stateSize(model, spec))
     mujoco.mj_getState(model, data, state0, spec)
