@@ -24,10 +24,11 @@ anchor site to the load's site with a length limit (``limited="true" range="0 L"
 limit solver ``solreflimit="2dt 1"`` (time constant two steps, the stiffest MuJoCo keeps stable:
 2 ms at dt 1e-3; critically damped) and ``solimplimit="0.99 0.999 0.001"``, which keeps the
 stretch of every string below ~1 mm with the fixed and the slider-driven support (printed);
-default integrator (semi-implicit Euler) and solver (Newton).  The stepping runs in C through
-``mujoco.rollout`` (no Python per step), with a tendon-length and a clock sensor.  Events: sign
-changes of (tendon length - L) between steps (- to + taut/impact, + to - slack), times by linear
-interpolation, at dt 1e-3 and at dt 1e-4 (with its own stiffer limit: MuJoCo converging to the rigid string).
+default integrator (semi-implicit Euler; ``--integrator`` for another) and solver (Newton).  The
+stepping runs in C through ``mujoco.rollout`` (no Python per step), with a tendon-length and a
+clock sensor.  Events: sign changes of (tendon length - L) between steps (- to + taut/impact,
++ to - slack), times by linear interpolation, at dt 1e-3 and at dt 1e-4 (with its own stiffer
+limit: MuJoCo converging to the rigid string).
 The support is driven two ways: ``mocap`` (a mocap body whose position is set to the exact x(t)
 before every step: the constraint sees no support velocity) and ``slider`` (a 1e6 kg body on x and
 y slide joints pushed by qfrc_applied = M a(t): prescribed acceleration, the 1 kg load's reaction
@@ -66,6 +67,7 @@ MIN_GAP_S = 0.05
 SOLREF_STEPS = 2.0  # solreflimit's time constant in steps: MuJoCo's stiffest stable setting
 SOLIMP = '0.99 0.999 0.001'
 SUPPORT_MASS_KG = 1e6
+INTEGRATORS = ('Euler', 'implicitfast', 'implicit', 'RK4')
 DRIVEN_AMP_MPS2, DRIVEN_PERIOD_S = 2.5, 2.0
 RAMP_RATE_MPS3 = (2.0, -4.0, 0.0)
 
@@ -184,7 +186,7 @@ def _xyz(v: Sequence[float]) -> str:
     return ' '.join(repr(float(c)) for c in v)
 
 
-def mjcf(sim: Simulation, dt_s: float, drive: str) -> str:
+def mjcf(sim: Simulation, dt_s: float, drive: str, integrator: str = 'Euler') -> str:
     """The case as MJCF: anchors on the support (world, mocap or slider body), the load on three slides."""
     geo = sim.scenario.geometry
     x0 = _xyz(sim.state_vector()[:3])
@@ -205,7 +207,7 @@ def mjcf(sim: Simulation, dt_s: float, drive: str) -> str:
         f'solreflimit="{SOLREF_STEPS * dt_s!r} 1" solimplimit="{SOLIMP}">'
         f'<site site="a_{s.name}"/><site site="load"/></spatial>' for s in geo.strings)
     sensors = '<clock/>' + ''.join(f'<tendonpos tendon="{s.name}"/>' for s in geo.strings)
-    return (f'<mujoco><option timestep="{dt_s!r}" gravity="{g}"/>'
+    return (f'<mujoco><option timestep="{dt_s!r}" gravity="{g}" integrator="{integrator}"/>'
             f'<worldbody>{support}'
             f'<body name="load" pos="{x0}">'
             f'<joint type="slide" axis="1 0 0"/><joint type="slide" axis="0 1 0"/><joint type="slide" axis="0 0 1"/>'
@@ -221,14 +223,14 @@ class MujocoRun:
     max_stretch_m: float
 
 
-def run_mujoco(case: Case, dt_s: float, drive: str, duration_s: float) -> MujocoRun:
+def run_mujoco(case: Case, dt_s: float, drive: str, duration_s: float, integrator: str = 'Euler') -> MujocoRun:
     import mujoco
     from mujoco import rollout
 
     sim = case.build(CORE_TOL)
     names = sim.scenario.geometry.names
     lengths = sim.scenario.geometry.rest_lengths_m
-    model = mujoco.MjModel.from_xml_string(mjcf(sim, dt_s, drive))
+    model = mujoco.MjModel.from_xml_string(mjcf(sim, dt_s, drive, integrator))
     data = mujoco.MjData(model)
     data.qvel[-3:] = sim.state_vector()[3:]  # the load's slides are the last three dofs
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -287,7 +289,7 @@ def _best_cpu(fn: Callable[[], float], repeat: int) -> float:
     return min(fn() for _ in range(repeat))
 
 
-def bench(duration_s: float, repeat: int, n_events: int) -> list[dict[str, object]]:
+def bench(duration_s: float, repeat: int, n_events: int, integrator: str = 'Euler') -> list[dict[str, object]]:
     import mujoco
     rows: list[dict[str, object]] = []
     for case in CASES:
@@ -306,8 +308,8 @@ def bench(duration_s: float, repeat: int, n_events: int) -> list[dict[str, objec
         targets = compared(case.reference(duration_s), n_events)
         core_err = event_error_s(out, targets)
         for drive in (('fixed',) if case.support is None else ('mocap', 'slider')):
-            run_mujoco(case, 1e-3, drive, min(duration_s, 1.0))  # warm-up
-            runs = {dt: min((run_mujoco(case, dt, drive, duration_s) for _ in range(repeat)),
+            run_mujoco(case, 1e-3, drive, min(duration_s, 1.0), integrator)  # warm-up
+            runs = {dt: min((run_mujoco(case, dt, drive, duration_s, integrator) for _ in range(repeat)),
                             key=lambda r: r.cpu_s) for dt in (1e-3, 1e-4)}
             fast, fine = runs[1e-3], runs[1e-4]
             rows.append({
@@ -322,6 +324,7 @@ def bench(duration_s: float, repeat: int, n_events: int) -> list[dict[str, objec
                 'mujoco_1e-4_event_error_s': event_error_s(fine.events, targets),
                 'mujoco_1e-4_events': len(fine.events),
                 'ratio_core_over_mujoco': fast.cpu_s / cpu_core, 'mujoco_version': mujoco.__version__,
+                'mujoco_integrator': integrator,
             })
     return rows
 
@@ -339,6 +342,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument('--quick', action='store_true', help='2 s, one run each (the smoke test)')
     p.add_argument('--repeat', type=int, default=3, help='runs per measurement, the fastest counts (default 3)')
     p.add_argument('--events', type=int, default=10, help='reference events compared per case (default 10)')
+    p.add_argument('--integrator', choices=INTEGRATORS, default='Euler',
+                   help="MuJoCo's integrator (default Euler: semi-implicit, MuJoCo's default)")
     p.add_argument('--json', action='store_true', help='print the rows as one JSON list instead of the table')
     args = p.parse_args(argv)
     if not (math.isfinite(args.duration) and 0.0 < args.duration <= 3600.0):
@@ -351,17 +356,16 @@ def main(argv: Sequence[str] | None = None) -> None:
     except ImportError:
         p.exit(2, 'bench_vs_mujoco: needs MuJoCo (pip install mujoco, or the bench extra: pip install .[bench])\n')
     load_before = _loadavg()
-    rows = bench(duration, repeat, args.events)
+    rows = bench(duration, repeat, args.events, args.integrator)
     if args.json:
         print(json.dumps(rows))
         return
     print(f'MuJoCo {mujoco.__version__}; {duration:g} simulated s per case; best of {repeat}; '
           f'load average before: {load_before}, after: {_loadavg()}')
     print(f'MuJoCo strings: spatial tendons, limit range [0, L], solreflimit "{SOLREF_STEPS:g} dt 1", '
-          f'solimplimit "{SOLIMP}", '
-          f'semi-implicit Euler, Newton, stepped by mujoco.rollout; drives: fixed (anchors on the world), '
-          f'mocap (body position set to x(t) each step), slider ({SUPPORT_MASS_KG:g} kg body on x/y slides '
-          f'pushed by M a(t))')
+          f'solimplimit "{SOLIMP}", integrator {args.integrator}, solver Newton, stepped by mujoco.rollout; '
+          f'drives: fixed (anchors on the world), mocap (body position set to x(t) each step), '
+          f'slider ({SUPPORT_MASS_KG:g} kg body on x/y slides pushed by M a(t))')
     head = ('case', 'drive', 'core sim-s/CPU-s', 'mujoco dt 1e-3 sim-s/CPU-s', 'ratio', 'core event error',
             'mujoco event error', 'mujoco dt 1e-4 (speed, event error)', 'max stretch', 'events ref/core/mj')
     print(' | '.join(head))
