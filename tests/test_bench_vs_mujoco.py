@@ -52,8 +52,8 @@ def test_mujoco_strings_hold_and_its_events_converge_with_the_step(rows):
 
 
 def test_table_is_printed_with_the_settings():
-    out = subprocess.run([sys.executable, str(ROOT / 'bench' / 'bench_vs_mujoco.py'), '--quick', '--events', '3'],
-                         cwd=ROOT, capture_output=True, text=True, timeout=300)
+    out = subprocess.run([sys.executable, str(ROOT / 'bench' / 'bench_vs_mujoco.py'), '--duration', '0.5',
+                          '--repeat', '1'], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     lines = out.stdout.splitlines()
     assert lines[0].startswith(f'MuJoCo {mujoco.__version__};')
