@@ -56,13 +56,26 @@ Keys, by ``support.profile``:
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+import numpy as np
+
 from ..errors import ConfigError
-from ..physics.kinematics import Steadiness, SupportState
+from ..physics.kinematics import (
+    MOTION_LINEAR,
+    MOTION_SIN2,
+    MOTION_SINE,
+    Steadiness,
+    SupportState,
+    evaluate_state,
+    interior_time_s,
+    level_row,
+    linear_params,
+)
 from ._spec import Spec, Vec3, check_number, check_vec3
 from .sample import IDENTITY_XYZW, MotionSample, MotionSource, sample_from_state
 
@@ -79,7 +92,10 @@ def _scale(k: float, a: Vec3) -> Vec3:
 
 @dataclass(frozen=True)
 class _Level:
-    """Base of the level (non-rotating) profiles: subclasses give ``linear_accel_mps2``."""
+    """Base of the level (non-rotating) profiles: subclasses give their pieces, each a compiled
+    form (:mod:`multistring_sim.physics.kinematics`), by ``_piece(t_s)`` -- the piece holding at
+    ``t_s`` by the profile's conventions at its breakpoints.  ``state`` evaluates that piece,
+    ``compiled(t0_s, t1_s)`` gives the piece holding inside the interval: one formula."""
 
     gravity_mps2: float
 
@@ -87,14 +103,30 @@ class _Level:
     def gravity_vector_mps2(self) -> Vec3:
         return (0.0, 0.0, -self.gravity_mps2)
 
-    def linear_accel_mps2(self, t_s: float) -> Vec3:  # pragma: no cover - overridden
+    def _piece(self, t_s: float) -> tuple[int, np.ndarray]:  # pragma: no cover - overridden
         raise NotImplementedError
+
+    @functools.cached_property
+    def _rest(self) -> np.ndarray:
+        """The piece at rest: no acceleration (before the start, after a stop)."""
+        return linear_params(level_row(ZERO3, self.gravity_mps2))
+
+    def _constant(self, accel_mps2: Vec3) -> np.ndarray:
+        return linear_params(level_row(accel_mps2, self.gravity_mps2))
+
+    def linear_accel_mps2(self, t_s: float) -> Vec3:
+        return self.state(t_s).linear_accel_mps2
 
     def _breaks(self) -> tuple[float, ...]:
         return (0.0,)
 
     def state(self, t_s: float) -> SupportState:
-        return SupportState(self.linear_accel_mps2(t_s), ZERO3, ZERO3, self.gravity_vector_mps2)
+        kind, params = self._piece(t_s)
+        return evaluate_state(kind, params, t_s)
+
+    def compiled(self, t0_s: float, t1_s: float) -> tuple[int, np.ndarray]:
+        """The piece holding on (t0_s, t1_s) (no breakpoint inside), continued to its ends."""
+        return self._piece(interior_time_s(t0_s, t1_s))
 
     def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
         return tuple(b for b in self._breaks() if t0_s < b < t1_s)
@@ -117,10 +149,10 @@ class FixedProfile(_Level):
     _state: SupportState = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, '_state', SupportState(ZERO3, ZERO3, ZERO3, self.gravity_vector_mps2))
+        object.__setattr__(self, '_state', evaluate_state(MOTION_LINEAR, self._rest, 0.0))
 
-    def linear_accel_mps2(self, t_s: float) -> Vec3:
-        return ZERO3
+    def _piece(self, t_s: float) -> tuple[int, np.ndarray]:
+        return MOTION_LINEAR, self._rest
 
     def _breaks(self) -> tuple[float, ...]:
         return ()
@@ -143,8 +175,12 @@ class ConstantProfile(_Level):
     #: Constant on each side of its breakpoint at t = 0 (the core skips rest scans).
     steadiness: ClassVar[Steadiness] = Steadiness.PIECEWISE_CONSTANT
 
-    def linear_accel_mps2(self, t_s: float) -> Vec3:
-        return self.accel_mps2 if t_s >= 0.0 else ZERO3
+    @functools.cached_property
+    def _on(self) -> np.ndarray:
+        return self._constant(self.accel_mps2)
+
+    def _piece(self, t_s: float) -> tuple[int, np.ndarray]:
+        return MOTION_LINEAR, (self._on if t_s >= 0.0 else self._rest)
 
     def velocity_mps(self, t_s: float) -> Vec3:
         return _scale(max(t_s, 0.0), self.accel_mps2)
@@ -165,13 +201,23 @@ class RampProfile(_Level):
     def _breaks(self) -> tuple[float, ...]:
         return (0.0,) if self.until_s is None else (0.0, self.until_s)
 
-    def linear_accel_mps2(self, t_s: float) -> Vec3:
+    @functools.cached_property
+    def _ramp(self) -> np.ndarray:
+        """rate * t: the row at t = 0 at rest, the slope the rate."""
+        return linear_params(level_row(ZERO3, self.gravity_mps2), level_row(self.rate_mps3, 0.0), 0.0)
+
+    @functools.cached_property
+    def _after(self) -> np.ndarray:
+        u = self.until_s
+        return self._constant(_scale(u, self.rate_mps3)) if u is not None and self.after == 'hold' else self._rest
+
+    def _piece(self, t_s: float) -> tuple[int, np.ndarray]:
         if t_s <= 0.0:
-            return ZERO3
+            return MOTION_LINEAR, self._rest
         u = self.until_s
         if u is None or t_s <= u:
-            return _scale(t_s, self.rate_mps3)
-        return _scale(u, self.rate_mps3) if self.after == 'hold' else ZERO3
+            return MOTION_LINEAR, self._ramp
+        return MOTION_LINEAR, self._after
 
     def velocity_mps(self, t_s: float) -> Vec3:
         t = max(t_s, 0.0)
@@ -203,12 +249,12 @@ class SineProfile(_Level):
     def __post_init__(self) -> None:
         object.__setattr__(self, '_omega', tuple(2.0 * math.pi / p for p in self.period_s))
 
-    def linear_accel_mps2(self, t_s: float) -> Vec3:
-        if t_s < 0.0:
-            return ZERO3
-        A, w, p = self.amplitude_mps2, self._omega, self.phase_rad
-        return (A[0] * math.sin(w[0] * t_s + p[0]), A[1] * math.sin(w[1] * t_s + p[1]),
-                A[2] * math.sin(w[2] * t_s + p[2]))
+    @functools.cached_property
+    def _sine(self) -> np.ndarray:
+        return np.array((*self.amplitude_mps2, *self._omega, *self.phase_rad, self.gravity_mps2), dtype=np.float64)
+
+    def _piece(self, t_s: float) -> tuple[int, np.ndarray]:
+        return (MOTION_LINEAR, self._rest) if t_s < 0.0 else (MOTION_SINE, self._sine)
 
     def velocity_mps(self, t_s: float) -> Vec3:
         t = max(t_s, 0.0)
@@ -243,17 +289,24 @@ class SuddenStopProfile(_Level):
         b = sorted({0.0, self.start_s, self.start_s + self.build_s, self.stop_start_s, self.stop_end_s})
         return tuple(b)
 
-    def linear_accel_mps2(self, t_s: float) -> Vec3:
+    @functools.cached_property
+    def _build(self) -> np.ndarray:
+        """(2 V / build_s) sin^2(pi (t - start_s) / build_s)."""
+        return np.array((self.start_s, self.build_s, *self.cruise_velocity_mps, self.gravity_mps2), dtype=np.float64)
+
+    @functools.cached_property
+    def _stop(self) -> np.ndarray:
+        return self._constant(_scale(-1.0 / self.stop_duration_s, self.cruise_velocity_mps))
+
+    def _piece(self, t_s: float) -> tuple[int, np.ndarray]:
         tau = t_s - self.start_s
-        V = self.cruise_velocity_mps
         if tau <= 0.0 or t_s >= self.stop_end_s:
-            return ZERO3
+            return MOTION_LINEAR, self._rest
         if tau < self.build_s:
-            s = math.sin(math.pi * tau / self.build_s)
-            return _scale(2.0 * s * s / self.build_s, V)
+            return MOTION_SIN2, self._build
         if t_s < self.stop_start_s:
-            return ZERO3
-        return _scale(-1.0 / self.stop_duration_s, V)
+            return MOTION_LINEAR, self._rest  # coasting at V
+        return MOTION_LINEAR, self._stop
 
     def _speed_fraction_and_distance_s(self, t_s: float) -> tuple[float, float]:
         """(v / V, x / V): velocity and distance travelled as multiples of V (x / V in s)."""

@@ -15,6 +15,31 @@ In the support frame the load of mass m at ``x`` with velocity ``v`` feels, per 
 
 plus the string forces.  A ``SupportMotion`` gives a ``SupportState`` at any time and says where
 (``breakpoints_s``) the motion is not smooth, so the integrator can restart exactly there.
+
+Compiled form (one source).  Every shipped motion also gives, for an interval without a
+breakpoint inside, a compiled form ``compiled(t0_s, t1_s) -> (kind, params)``: an integer kind
+code ``MOTION_*`` and a float64 parameter array that :func:`support_state` (``@njit``, see
+:mod:`.jit`) turns into the 12 numbers ``a0 | w | dw | gravity`` (the fields of
+:class:`SupportState`, in that order) at any time of the closed interval -- the piece that holds
+on the open interval, continued to its ends.  The motions' Python ``state()`` evaluates through
+the same :func:`support_state`, so there is one formula per motion; :func:`apparent_accel` is the
+compiled apparent acceleration, the same code as :meth:`SupportState.apparent_accel_mps2`.
+:func:`compiled_motion` asks a motion for its compiled form; ``None`` (a
+:class:`FunctionSupport`, a user's class without ``compiled``) sends the simulation to its
+scipy path.  The parameter arrays a motion returns are shared: callers must not write to them.
+
+Kinds and their parameters:
+
+* :data:`MOTION_LINEAR` -- ``[t_ref, row(12), slope(12)]``: ``row + slope (t - t_ref)`` (a fixed
+  support, a constant or ramp acceleration, one interval of a sampled stream);
+* :data:`MOTION_SINE` -- ``[A(3), omega(3), phase(3), g]``: ``a_i = A_i sin(omega_i t + phase_i)``,
+  level, gravity ``(0, 0, -g)``;
+* :data:`MOTION_SIN2` -- ``[t_start, duration, V(3), g]``: ``a = (2 V / duration) sin^2(pi (t -
+  t_start) / duration)``, level (the build-up of the sudden stop);
+* :data:`MOTION_VESSEL` -- ``[M, r(3), g, then per harmonic j: omega_j, C_j(18), S_j(18)]``:
+  the six motions and their first two derivatives ``d_k = sum_j C_kj cos(omega_j t) + S_kj
+  sin(omega_j t)`` (k: q, q', q'' of surge, sway, heave, roll, pitch, yaw) driving the exact
+  rigid-body kinematics of :mod:`multistring_sim.motion.vessel` at lever arm ``r``.
 """
 
 from __future__ import annotations
@@ -30,10 +55,28 @@ from typing import ClassVar, Protocol, runtime_checkable
 import numpy as np
 
 from ..errors import ConfigError
+from . import jit
+from .jit import njit
 
 Vec3 = tuple[float, float, float]
 ZERO3: Vec3 = (0.0, 0.0, 0.0)
 STANDARD_GRAVITY_MPS2 = 9.81  # the thesis's value; configs may set another
+
+#: Compiled-form kind codes (see the module doc for each one's parameters).
+MOTION_LINEAR = 0
+MOTION_SINE = 1
+MOTION_SIN2 = 2
+MOTION_VESSEL = 3
+MOTION_KINDS: dict[int, str] = {MOTION_LINEAR: 'linear', MOTION_SINE: 'sine', MOTION_SIN2: 'sin2',
+                                MOTION_VESSEL: 'vessel'}
+#: Length of the support state vector a0 | w | dw | gravity.
+STATE_SIZE = 12
+#: Length of a MOTION_LINEAR parameter array.
+LINEAR_SIZE = 25
+#: Floats per harmonic in a MOTION_VESSEL parameter array (omega, 18 cosine, 18 sine coefficients).
+VESSEL_STRIDE = 37
+#: Length of :func:`vessel_frame`'s output: state(12) | q q' q''(18) | R rows(9) | w x r(3).
+VESSEL_FRAME_SIZE = 42
 
 
 @dataclass(frozen=True)
@@ -58,22 +101,319 @@ class SupportState:
 
     def apparent_accel_mps2(self, x: Sequence[float], v: Sequence[float]) -> Vec3:
         """Per-unit-mass non-string force on a load at ``x`` moving at ``v`` (support frame)."""
-        g, a = self.gravity_mps2, self.linear_accel_mps2
-        fx, fy, fz = g[0] - a[0], g[1] - a[1], g[2] - a[2]
-        w, dw = self.angular_velocity_rps, self.angular_accel_rps2
-        if w[0] or w[1] or w[2] or dw[0] or dw[1] or dw[2]:
-            wx = _cross(w, x)
-            t1 = _cross(dw, x)
-            t2 = _cross(w, v)
-            t3 = _cross(w, wx)
-            fx -= t1[0] + 2.0 * t2[0] + t3[0]
-            fy -= t1[1] + 2.0 * t2[1] + t3[1]
-            fz -= t1[2] + 2.0 * t2[2] + t3[2]
-        return (fx, fy, fz)
+        return _apparent_py(self.linear_accel_mps2, self.angular_velocity_rps, self.angular_accel_rps2,
+                            self.gravity_mps2, x, v)
 
 
-def _cross(a: Sequence[float], b: Sequence[float]) -> Vec3:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+# ---------------------------------------------------------------------------------------------
+# compiled form: one source for the support state and the apparent acceleration
+
+@njit
+def _apparent(a, w, dw, g, x, v):  # type: ignore[no-untyped-def]
+    """(fx, fy, fz) = g - a - dw x x - 2 w x v - w x (w x x), each argument a 3-vector.
+
+    Plain Python on tuples for :meth:`SupportState.apparent_accel_mps2` (via :func:`jit.plain`),
+    compiled on array views for :func:`apparent_accel`: the same code.  The rotation terms are
+    skipped when the frame does not rotate (they are exactly zero then).
+    """
+    fx = g[0] - a[0]
+    fy = g[1] - a[1]
+    fz = g[2] - a[2]
+    if (w[0] != 0.0 or w[1] != 0.0 or w[2] != 0.0 or dw[0] != 0.0 or dw[1] != 0.0
+            or dw[2] != 0.0):
+        # w x x, then dw x x, w x v, w x (w x x)
+        wx0 = w[1] * x[2] - w[2] * x[1]
+        wx1 = w[2] * x[0] - w[0] * x[2]
+        wx2 = w[0] * x[1] - w[1] * x[0]
+        t10 = dw[1] * x[2] - dw[2] * x[1]
+        t11 = dw[2] * x[0] - dw[0] * x[2]
+        t12 = dw[0] * x[1] - dw[1] * x[0]
+        t20 = w[1] * v[2] - w[2] * v[1]
+        t21 = w[2] * v[0] - w[0] * v[2]
+        t22 = w[0] * v[1] - w[1] * v[0]
+        t30 = w[1] * wx2 - w[2] * wx1
+        t31 = w[2] * wx0 - w[0] * wx2
+        t32 = w[0] * wx1 - w[1] * wx0
+        fx -= t10 + 2.0 * t20 + t30
+        fy -= t11 + 2.0 * t21 + t31
+        fz -= t12 + 2.0 * t22 + t32
+    return fx, fy, fz
+
+
+_apparent_py = jit.plain(_apparent)
+
+
+@njit
+def apparent_accel(s12, x, v, out):  # type: ignore[no-untyped-def]
+    """``out[0:3]`` = the apparent acceleration of a load at ``x`` moving at ``v`` in the support
+    state ``s12`` (a0 | w | dw | gravity): gravity - a0 - dw x x - 2 w x v - w x (w x x)."""
+    f = _apparent(s12[0:3], s12[3:6], s12[6:9], s12[9:12], x, v)
+    out[0] = f[0]
+    out[1] = f[1]
+    out[2] = f[2]
+
+
+@njit
+def _level_rest(out, g):  # type: ignore[no-untyped-def]
+    """A level, non-rotating frame under gravity g: out[3:12] = 0 | 0 | (0, 0, -g)."""
+    for i in range(3, 11):
+        out[i] = 0.0
+    out[11] = -g
+
+
+@njit
+def _vessel_dofs(params, t, d):  # type: ignore[no-untyped-def]
+    """d[0:18] = q, q', q'' of surge, sway, heave, roll, pitch, yaw at t (MOTION_VESSEL params)."""
+    for k in range(18):
+        d[k] = 0.0
+    base = 5
+    for _ in range(int(params[0])):
+        wt = params[base] * t
+        c = math.cos(wt)
+        s = math.sin(wt)
+        for k in range(18):
+            d[k] += params[base + 1 + k] * c + params[base + 19 + k] * s
+        base += VESSEL_STRIDE
+
+
+@njit
+def _vessel_rigid(params, d, out, frame):  # type: ignore[no-untyped-def]
+    """The exact rigid-body kinematics of the support point at lever arm r = params[1:4] under
+    gravity g = params[4], from the six motions d (q | q' | q''): out[0:12] the support state;
+    when ``frame`` (out a whole frame, VESSEL_FRAME_SIZE) also out[30:39] R's rows (vessel ->
+    level axes, R = Rz(psi) Ry(th) Rx(phi)) and out[39:42] w x r."""
+    phi = d[3]
+    th = d[4]
+    psi = d[5]
+    dphi = d[9]
+    dth = d[10]
+    dpsi = d[11]
+    ddphi = d[15]
+    ddth = d[16]
+    ddpsi = d[17]
+    sf = math.sin(phi)
+    cf = math.cos(phi)
+    st = math.sin(th)
+    ct = math.cos(th)
+    sp = math.sin(psi)
+    cp = math.cos(psi)
+    r00 = cp * ct
+    r01 = cp * st * sf - sp * cf
+    r02 = cp * st * cf + sp * sf
+    r10 = sp * ct
+    r11 = sp * st * sf + cp * cf
+    r12 = sp * st * cf - cp * sf
+    r20 = -st
+    r21 = ct * sf
+    r22 = ct * cf
+    w0 = dphi - dpsi * st
+    w1 = dth * cf + dpsi * ct * sf
+    w2 = -dth * sf + dpsi * ct * cf
+    dw0 = ddphi - ddpsi * st - dpsi * dth * ct
+    dw1 = ddth * cf - dth * dphi * sf + ddpsi * ct * sf - dpsi * dth * st * sf + dpsi * dphi * ct * cf
+    dw2 = -ddth * sf - dth * dphi * cf + ddpsi * ct * cf - dpsi * dth * st * cf - dpsi * dphi * ct * sf
+    rx = params[1]
+    ry = params[2]
+    rz = params[3]
+    # a = R^T a0 + dw x r + w x (w x r)
+    wr0 = w1 * rz - w2 * ry
+    wr1 = w2 * rx - w0 * rz
+    wr2 = w0 * ry - w1 * rx
+    t10 = dw1 * rz - dw2 * ry
+    t11 = dw2 * rx - dw0 * rz
+    t12 = dw0 * ry - dw1 * rx
+    t20 = w1 * wr2 - w2 * wr1
+    t21 = w2 * wr0 - w0 * wr2
+    t22 = w0 * wr1 - w1 * wr0
+    a0x = d[12]
+    a0y = d[13]
+    a0z = d[14]
+    out[0] = r00 * a0x + r10 * a0y + r20 * a0z + t10 + t20
+    out[1] = r01 * a0x + r11 * a0y + r21 * a0z + t11 + t21
+    out[2] = r02 * a0x + r12 * a0y + r22 * a0z + t12 + t22
+    out[3] = w0
+    out[4] = w1
+    out[5] = w2
+    out[6] = dw0
+    out[7] = dw1
+    out[8] = dw2
+    g = params[4]
+    out[9] = -g * r20
+    out[10] = -g * r21
+    out[11] = -g * r22
+    if frame:
+        out[30] = r00
+        out[31] = r01
+        out[32] = r02
+        out[33] = r10
+        out[34] = r11
+        out[35] = r12
+        out[36] = r20
+        out[37] = r21
+        out[38] = r22
+        out[39] = wr0
+        out[40] = wr1
+        out[41] = wr2
+
+
+@njit
+def support_state(kind, params, t, out):  # type: ignore[no-untyped-def]
+    """``out[0:12]`` = the support state a0 | w | dw | gravity at ``t`` of the compiled form
+    (``kind``, ``params``) (see the module doc); an unknown kind writes NaN."""
+    if kind == MOTION_LINEAR:
+        dt = t - params[0]
+        for i in range(12):
+            out[i] = params[1 + i] + params[13 + i] * dt
+    elif kind == MOTION_SINE:
+        for i in range(3):
+            out[i] = params[i] * math.sin(params[3 + i] * t + params[6 + i])
+        _level_rest(out, params[9])
+    elif kind == MOTION_SIN2:
+        s = math.sin(math.pi * (t - params[0]) / params[1])
+        k = 2.0 * s * s / params[1]
+        for i in range(3):
+            out[i] = k * params[2 + i]
+        _level_rest(out, params[5])
+    elif kind == MOTION_VESSEL:
+        d = np.empty(18)
+        _vessel_dofs(params, t, d)
+        _vessel_rigid(params, d, out, False)
+    else:
+        for i in range(12):
+            out[i] = math.nan
+
+
+@njit
+def vessel_frame(params, t, out):  # type: ignore[no-untyped-def]
+    """The whole vessel frame at ``t`` (MOTION_VESSEL params): out (VESSEL_FRAME_SIZE) = support
+    state(12) | q q' q''(18) | R rows(9) | w x r(3); ``support_state`` is its first 12."""
+    _vessel_dofs(params, t, out[12:30])
+    _vessel_rigid(params, out[12:30], out, True)
+
+
+@njit
+def linear_interval(t0, t1, r0, r1, out):  # type: ignore[no-untyped-def]
+    """``out`` (LINEAR_SIZE) = the MOTION_LINEAR parameters of the straight line from the state
+    row ``r0`` at ``t0`` to ``r1`` at ``t1`` (t1 > t0): t0 | r0 | (r1 - r0) / (t1 - t0)."""
+    inv = 1.0 / (t1 - t0)
+    out[0] = t0
+    for i in range(STATE_SIZE):
+        out[1 + i] = r0[i]
+        out[13 + i] = (r1[i] - r0[i]) * inv
+
+
+def state_from_row(o: Sequence[float]) -> SupportState:
+    """The :class:`SupportState` of 12 floats a0 | w | dw | gravity."""
+    return SupportState((o[0], o[1], o[2]), (o[3], o[4], o[5]), (o[6], o[7], o[8]), (o[9], o[10], o[11]))
+
+
+@njit
+def _state_parts(kind, params, t):  # type: ignore[no-untyped-def]
+    """:func:`support_state` boxed as four 3-tuples (cheaper from Python than an array)."""
+    out = np.empty(STATE_SIZE)
+    support_state(kind, params, t, out)
+    return (out[0], out[1], out[2]), (out[3], out[4], out[5]), (out[6], out[7], out[8]), (out[9], out[10], out[11])
+
+
+def evaluate_state(kind: int, params: np.ndarray, t_s: float) -> SupportState:
+    """:func:`support_state` of a compiled form at ``t_s``, as a :class:`SupportState` (Python floats)."""
+    if jit.ENABLED:
+        return SupportState(*_state_parts(kind, params, float(t_s)))
+    out = np.empty(STATE_SIZE)
+    support_state(kind, params, float(t_s), out)
+    return state_from_row(out.tolist())
+
+
+def linear_params(row: Sequence[float], slope: Sequence[float] | None = None, t_ref_s: float = 0.0) -> np.ndarray:
+    """MOTION_LINEAR parameters: the state ``row + slope (t - t_ref_s)`` (slope zero when omitted)."""
+    p = np.zeros(LINEAR_SIZE)
+    p[0] = t_ref_s
+    p[1:13] = row
+    if slope is not None:
+        p[13:25] = slope
+    return p
+
+
+def level_row(accel_mps2: Sequence[float], g_mps2: float) -> tuple[float, ...]:
+    """The state row of a level, non-rotating frame: a0 | 0 | 0 | (0, 0, -g)."""
+    return (float(accel_mps2[0]), float(accel_mps2[1]), float(accel_mps2[2]), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, -g_mps2)
+
+
+def interior_time_s(t0_s: float, t1_s: float) -> float:
+    """A time strictly inside (t0_s, t1_s) -- the midpoint, or a finite time inside an unbounded
+    interval -- to pick the piece of a piecewise motion that holds there; t0_s when there is none
+    (an empty interval, or two adjacent floats)."""
+    if not t1_s > t0_s:
+        return t0_s
+    m = 0.5 * t0_s + 0.5 * t1_s
+    if t0_s < m < t1_s:
+        return m
+    if math.isfinite(t0_s) and not math.isfinite(t1_s):
+        return t0_s + max(1.0, abs(t0_s))
+    if math.isfinite(t1_s) and not math.isfinite(t0_s):
+        return t1_s - max(1.0, abs(t1_s))
+    return 0.0 if not math.isfinite(m) else t0_s
+
+
+def _params_size(kind: int, params: np.ndarray) -> int:
+    if kind == MOTION_LINEAR:
+        return LINEAR_SIZE
+    if kind == MOTION_SINE:
+        return 10
+    if kind == MOTION_SIN2:
+        return 6
+    m = params[0] if params.size else -1.0
+    if not (m >= 0.0 and m == int(m)):
+        return -1
+    return 5 + VESSEL_STRIDE * int(m)
+
+
+def compiled_motion(motion: object, t0_s: float, t1_s: float) -> tuple[int, np.ndarray] | None:
+    """The compiled form ``(kind, params)`` of ``motion`` valid on [t0_s, t1_s] (the caller
+    guarantees no breakpoint inside), or None when the motion has none (no ``compiled`` method,
+    or it returned None): the simulation then takes its scipy path.
+
+    Raises ConfigError when a motion's ``compiled`` gives something else than a known kind and a
+    C-contiguous 1-D float64 array of that kind's length (compiled code does not check bounds).
+    """
+    fn = getattr(motion, 'compiled', None)
+    if fn is None:
+        return None
+    form = fn(t0_s, t1_s)
+    if form is None:
+        return None
+    try:
+        kind, params = form
+        kind = int(kind)
+    except (TypeError, ValueError):
+        raise ConfigError(f'{type(motion).__name__}.compiled', form,
+                          'None or a pair (kind, params) with an integer kind') from None
+    if kind not in MOTION_KINDS or not isinstance(params, np.ndarray) or params.dtype != np.float64 \
+            or params.ndim != 1 or not params.flags.c_contiguous or params.size != _params_size(kind, params):
+        allowed = ', '.join(f'{k} ({n})' for k, n in MOTION_KINDS.items())
+        raise ConfigError(f'{type(motion).__name__}.compiled', form,
+                          f'a kind among {allowed} and its parameters as a C-contiguous 1-D float64 array '
+                          'of the kind\'s length (physics/kinematics.py module doc)')
+    return kind, params
+
+
+def _warm_up() -> None:
+    out = np.empty(VESSEL_FRAME_SIZE)
+    x = np.array([0.1, 0.2, -1.0])
+    v = np.array([0.3, 0.0, 0.1])
+    apparent_accel(out[:STATE_SIZE], x, v, out[12:15])
+    linear_interval(0.0, 1.0, out[:STATE_SIZE], out[STATE_SIZE:2 * STATE_SIZE], np.empty(LINEAR_SIZE))
+    for kind, params in ((MOTION_LINEAR, linear_params(level_row((0.0, 0.0, 0.0), 9.81))),
+                         (MOTION_SINE, np.ones(10)), (MOTION_SIN2, np.ones(6)),
+                         (MOTION_VESSEL, np.concatenate(([1.0, 0.0, 0.0, 0.0, 9.81], np.ones(VESSEL_STRIDE))))):
+        support_state(kind, params, 0.5, out)
+        _state_parts(kind, params, 0.5)
+        if kind == MOTION_VESSEL:
+            vessel_frame(params, 0.5, out)
+
+
+jit.on_warm_up('kinematics', _warm_up)
 
 
 class Steadiness(IntEnum):
@@ -133,6 +473,9 @@ class FixedSupport:
     def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
         return ()
 
+    def compiled(self, t0_s: float, t1_s: float) -> tuple[int, np.ndarray]:
+        return MOTION_LINEAR, _fixed_params(self.gravity_mps2)
+
 
 @dataclass(frozen=True)
 class FunctionSupport:
@@ -166,8 +509,13 @@ def _v3(v: Sequence[float]) -> Vec3:
 
 
 @functools.lru_cache(maxsize=64)
+def _fixed_params(g_mps2: float) -> np.ndarray:
+    return linear_params(level_row(ZERO3, g_mps2))
+
+
+@functools.lru_cache(maxsize=64)
 def _fixed_state(g_mps2: float) -> SupportState:
-    return SupportState(gravity_mps2=(0.0, 0.0, -g_mps2))
+    return evaluate_state(MOTION_LINEAR, _fixed_params(g_mps2), 0.0)
 
 
 @dataclass
@@ -179,16 +527,18 @@ class SampledSupport:
     sample and after the last one the nearest sample is held.  Every sample time is a
     breakpoint (the interpolant's kinks), so the integrator never steps across one.  Samples
     must arrive in strictly increasing time; ``append`` refuses anything else and any non-finite
-    value (the caller counts what it drops).
+    value (the caller counts what it drops).  With no sample: at rest, level, under gravity.
+
+    Each interval (and each hold) is one MOTION_LINEAR compiled form, row at its start + slope;
+    ``state`` evaluates the same form.
     """
 
     gravity_mps2: float = STANDARD_GRAVITY_MPS2
     _t: list[float] = field(default_factory=list)
-    _rows: list[tuple[float, ...]] = field(default_factory=list)
-    #: The interpolation interval last used: (t0, t1, row at t0, slope per s).
-    _segment: tuple[float, float, tuple[float, ...], tuple[float, ...]] | None = None
-    #: The gravity of that interval when it is level and constant there (the fast path), else None.
-    _level: Vec3 | None = None
+    _rows: list[np.ndarray] = field(default_factory=list)  # a0 | w | dw | gravity per sample
+    #: The interpolation interval last used: [t0, t1) (-inf / inf for the holds) and its
+    #: MOTION_LINEAR parameters (t0, row at t0, slope per s).
+    _segment: tuple[float, float, np.ndarray] | None = None
 
     def append(self, t_s: float, state: SupportState) -> None:
         row = (*state.linear_accel_mps2, *state.angular_velocity_rps, *state.angular_accel_rps2,
@@ -198,7 +548,10 @@ class SampledSupport:
         if self._t and t_s <= self._t[-1]:
             raise ConfigError('support sample t_s', t_s, f'a time after the last sample {self._t[-1]}')
         self._t.append(float(t_s))
-        self._rows.append(tuple(float(c) for c in row))
+        self._rows.append(np.array(row, dtype=np.float64))
+        seg = self._segment
+        if seg is not None and seg[1] == math.inf:  # the hold after the last sample ends here now
+            self._segment = None
 
     def __len__(self) -> int:
         return len(self._t)
@@ -215,32 +568,33 @@ class SampledSupport:
             del self._rows[:k]
             self._segment = None
 
-    def state(self, t_s: float) -> SupportState:
-        if not self._t:
-            return SupportState(gravity_mps2=(0.0, 0.0, -self.gravity_mps2))
+    def _params_at(self, t_s: float) -> np.ndarray:
+        """The MOTION_LINEAR parameters of the interval holding ``t_s`` ([t_k, t_k+1))."""
         seg = self._segment
         if seg is not None and seg[0] <= t_s < seg[1]:
-            t0, r0, slope = seg[0], seg[2], seg[3]
-            level = self._level
+            return seg[2]
+        ts = self._t
+        k = bisect.bisect_right(ts, t_s)
+        n = len(ts)
+        if n == 0:
+            lo, hi, p = -math.inf, math.inf, _fixed_params(self.gravity_mps2)
+        elif k == 0:
+            lo, hi, p = -math.inf, ts[0], linear_params(self._rows[0], None, ts[0])
+        elif k == n:
+            lo, hi, p = ts[-1], math.inf, linear_params(self._rows[-1], None, ts[-1])
         else:
-            k = bisect.bisect_right(self._t, t_s)
-            if k == 0 or k == len(self._t):
-                row = self._rows[0] if k == 0 else self._rows[-1]
-                return SupportState(row[0:3], row[3:6], row[6:9], row[9:12])  # type: ignore[arg-type]
-            t0, t1 = self._t[k - 1], self._t[k]
-            r0, r1 = self._rows[k - 1], self._rows[k]
-            inv = 1.0 / (t1 - t0)
-            slope = tuple((b - a) * inv for a, b in zip(r0, r1, strict=True))
-            self._segment = (t0, t1, r0, slope)
-            # Not rotating, gravity constant over the interval: only the acceleration varies.
-            level = (r0[9], r0[10], r0[11]) if not any((*r0[3:9], *slope[3:12])) else None
-            self._level = level
-        dt = t_s - t0
-        if level is not None:
-            return SupportState((r0[0] + slope[0] * dt, r0[1] + slope[1] * dt, r0[2] + slope[2] * dt),
-                                ZERO3, ZERO3, level)
-        v = [a + s * dt for a, s in zip(r0, slope, strict=True)]
-        return SupportState((v[0], v[1], v[2]), (v[3], v[4], v[5]), (v[6], v[7], v[8]), (v[9], v[10], v[11]))
+            lo, hi = ts[k - 1], ts[k]
+            p = np.empty(LINEAR_SIZE)
+            linear_interval(lo, hi, self._rows[k - 1], self._rows[k], p)
+        self._segment = (lo, hi, p)
+        return p
+
+    def state(self, t_s: float) -> SupportState:
+        return evaluate_state(MOTION_LINEAR, self._params_at(t_s), t_s)
+
+    def compiled(self, t0_s: float, t1_s: float) -> tuple[int, np.ndarray]:
+        """The interval (or hold) holding (t0_s, t1_s): row + slope (no sample time inside)."""
+        return MOTION_LINEAR, self._params_at(interior_time_s(t0_s, t1_s))
 
     def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
         lo = bisect.bisect_right(self._t, t0_s)

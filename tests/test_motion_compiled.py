@@ -1,0 +1,263 @@
+"""The support motions in compiled form (physics/kinematics.py): one source for state().
+
+For every shipped motion, ``support_state`` of its compiled form equals ``state()`` (the same
+code) and an independent closed form; ``apparent_accel`` equals
+``SupportState.apparent_accel_mps2`` and numpy's cross products; ``compiled_motion`` is None for
+a Python motion.  The file also runs itself under ``NUMBA_DISABLE_JIT=1`` (plain Python).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from multistring_sim.errors import ConfigError
+from multistring_sim.motion.profiles import build_support
+from multistring_sim.physics import jit
+from multistring_sim.physics.kinematics import (
+    MOTION_LINEAR,
+    STATE_SIZE,
+    FixedSupport,
+    FunctionSupport,
+    SampledSupport,
+    SupportState,
+    apparent_accel,
+    compiled_motion,
+    interior_time_s,
+    support_state,
+)
+
+G = 9.81
+RNG_SEED = 20261215
+
+
+def _flat(st: SupportState) -> list[float]:
+    return [*st.linear_accel_mps2, *st.angular_velocity_rps, *st.angular_accel_rps2, *st.gravity_mps2]
+
+
+def _compiled_at(motion, t0_s: float, t1_s: float, t_s: float) -> list[float]:
+    form = compiled_motion(motion, t0_s, t1_s)
+    assert form is not None
+    out = np.full(STATE_SIZE, np.nan)
+    support_state(form[0], form[1], t_s, out)
+    return out.tolist()
+
+
+def _interval(breaks: list[float], t_s: float, lo_s: float, hi_s: float) -> tuple[float, float]:
+    """The breakpoint-free interval of [lo_s, hi_s] holding t_s (t_s not a breakpoint)."""
+    pts = [lo_s, *[b for b in breaks if lo_s < b < hi_s], hi_s]
+    for a, b in zip(pts, pts[1:], strict=False):
+        if a < t_s < b:
+            return a, b
+    raise AssertionError(f'{t_s} on a breakpoint')
+
+
+def _level(a) -> list[float]:
+    return [float(a[0]), float(a[1]), float(a[2]), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -G]
+
+
+# ---------------------------------------------------------------------------------------------
+# level profiles: compiled form == state() == closed form
+
+A_SINE = np.array([1.0, 2.0, 0.5])
+OMEGA_SINE = 2.0 * math.pi / np.array([2.0, 3.0, 0.7])
+PHASE_SINE = np.array([0.3, -1.2, 2.0])
+RATE = np.array([2.0, -4.0, 0.5])
+V_STOP = np.array([1.0, 0.0, 1.0])
+
+
+def _sudden_stop_closed(t: float) -> np.ndarray:
+    start, build, coast, stop = 0.5, 3.0, 0.5, 0.05
+    tau = t - start
+    if 0.0 < tau < build:
+        return 2.0 * V_STOP / build * math.sin(math.pi * tau / build) ** 2
+    if start + build + coast < t < start + build + coast + stop:
+        return -V_STOP / stop
+    return np.zeros(3)
+
+
+LEVEL_CASES = {
+    'fixed': ({}, lambda t: np.zeros(3)),
+    'constant': ({'profile': 'constant', 'accel_mps2': [1.0, -2.0, 0.25]},
+                 lambda t: np.array([1.0, -2.0, 0.25]) * (t > 0.0)),
+    'ramp': ({'profile': 'ramp', 'rate_mps3': RATE.tolist()}, lambda t: RATE * max(t, 0.0)),
+    'ramp_hold': ({'profile': 'ramp', 'rate_mps3': RATE.tolist(), 'until_s': 1.5},
+                  lambda t: RATE * min(max(t, 0.0), 1.5)),
+    'ramp_zero': ({'profile': 'ramp', 'rate_mps3': RATE.tolist(), 'until_s': 1.5, 'after': 'zero'},
+                  lambda t: RATE * max(t, 0.0) * (t < 1.5)),
+    'sine': ({'profile': 'sine', 'amplitude_mps2': A_SINE.tolist(), 'period_s': [2.0, 3.0, 0.7],
+              'phase_rad': PHASE_SINE.tolist()},
+             lambda t: A_SINE * np.sin(OMEGA_SINE * t + PHASE_SINE) * (t > 0.0)),
+    'sudden_stop': ({'profile': 'sudden_stop', 'cruise_velocity_mps': V_STOP.tolist(), 'build_s': 3.0,
+                     'coast_s': 0.5, 'stop_duration_s': 0.05, 'start_s': 0.5}, _sudden_stop_closed),
+}
+
+
+@pytest.mark.parametrize('name', list(LEVEL_CASES))
+def test_level_profile_compiled_form_is_its_state_and_the_closed_form(name):
+    spec, closed = LEVEL_CASES[name]
+    src = build_support(spec, G)
+    lo, hi = -2.0, 6.0
+    breaks = list(src.breakpoints_s(lo, hi))
+    times = np.linspace(lo, hi, 803)[1:-1] + 1e-4  # off every breakpoint
+    for t in times:
+        t0, t1 = _interval(breaks, float(t), lo, hi)
+        got = _compiled_at(src, t0, t1, float(t))
+        assert got == _flat(src.state(float(t)))  # the same code: bit-identical
+        np.testing.assert_allclose(got, _level(closed(float(t))), rtol=1e-14, atol=1e-14)
+
+
+@pytest.mark.parametrize('name', list(LEVEL_CASES))
+def test_level_profile_compiled_piece_is_continued_to_the_interval_ends(name):
+    """At a breakpoint each side's compiled form gives that side's limit (not the point value)."""
+    spec, closed = LEVEL_CASES[name]
+    src = build_support(spec, G)
+    breaks = list(src.breakpoints_s(-2.0, 6.0))
+    pts = [-2.0, *breaks, 6.0]
+    for a, b in zip(pts, pts[1:], strict=False):
+        for t in (a, b):
+            inside = a + 1e-9 if t == a else b - 1e-9
+            np.testing.assert_allclose(_compiled_at(src, a, b, t), _level(closed(inside)), rtol=1e-7, atol=1e-7)
+
+
+def test_a_profile_at_a_breakpoint_keeps_its_point_convention():
+    const = build_support({'profile': 'constant', 'accel_mps2': [1.0, 0.0, 0.0]}, G)
+    assert const.state(0.0).linear_accel_mps2 == (1.0, 0.0, 0.0)
+    assert const.state(-1e-300).linear_accel_mps2 == (0.0, 0.0, 0.0)
+    ramp = build_support({'profile': 'ramp', 'rate_mps3': [2.0, 0.0, 0.0], 'until_s': 1.0, 'after': 'zero'}, G)
+    assert ramp.state(1.0).linear_accel_mps2 == (2.0, 0.0, 0.0)
+    assert ramp.state(1.0 + 1e-12).linear_accel_mps2 == (0.0, 0.0, 0.0)
+
+
+def test_interior_time_is_strictly_inside_or_the_start():
+    assert interior_time_s(1.0, 3.0) == 2.0
+    assert 5.0 < interior_time_s(5.0, math.inf) < math.inf
+    assert -math.inf < interior_time_s(-math.inf, -5.0) < -5.0
+    assert interior_time_s(-math.inf, math.inf) == 0.0
+    assert interior_time_s(2.0, 2.0) == 2.0
+    assert interior_time_s(1.0, math.nextafter(1.0, 2.0)) == 1.0
+
+
+def test_fixed_support_compiled_form_is_its_state():
+    for g in (G, 1.62):
+        sup = FixedSupport(g)
+        assert _compiled_at(sup, 0.0, 10.0, 3.7) == _flat(sup.state(3.7)) == _level((0.0, 0.0, 0.0))[:11] + [-g]
+
+
+# ---------------------------------------------------------------------------------------------
+# sampled stream: one interval between samples, holds before and after
+
+def _random_stream(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray, SampledSupport]:
+    t = np.cumsum(rng.uniform(0.001, 0.02, n)) + 1.0
+    rows = rng.normal(size=(n, 12))
+    sup = SampledSupport()
+    for tk, r in zip(t, rows, strict=True):
+        sup.append(float(tk), SupportState(tuple(r[0:3]), tuple(r[3:6]), tuple(r[6:9]), tuple(r[9:12])))
+    return t, rows, sup
+
+
+def test_sampled_interval_compiled_form_is_its_state_and_the_linear_interpolant():
+    rng = np.random.default_rng(RNG_SEED)
+    t, rows, sup = _random_stream(rng, 60)
+    for k in range(len(t) - 1):
+        t0, t1 = float(t[k]), float(t[k + 1])
+        assert sup.breakpoints_s(t0, t1) == []
+        for tq in np.linspace(t0, t1, 7):
+            got = _compiled_at(sup, t0, t1, float(tq))
+            exact = [np.interp(tq, t[k:k + 2], rows[k:k + 2, i]) for i in range(12)]
+            np.testing.assert_allclose(got, exact, rtol=1e-12, atol=1e-12)
+            if tq < t1:  # at t1 state() is the next interval's (the same value, within round-off)
+                assert got == _flat(sup.state(float(tq)))
+
+
+def test_sampled_holds_before_the_first_and_after_the_last_sample():
+    rng = np.random.default_rng(RNG_SEED + 1)
+    t, rows, sup = _random_stream(rng, 5)
+    for tq in (-3.0, 0.0, float(t[0]) - 1e-6):
+        assert _compiled_at(sup, -10.0, float(t[0]), tq) == rows[0].tolist() == _flat(sup.state(tq))
+    for tq in (float(t[-1]), float(t[-1]) + 0.5, 1e6):
+        assert _compiled_at(sup, float(t[-1]), math.inf, tq) == rows[-1].tolist() == _flat(sup.state(tq))
+
+
+def test_sampled_hold_after_the_last_sample_ends_when_a_sample_arrives():
+    sup = SampledSupport()
+    sup.append(0.0, SupportState((1.0, 0.0, 0.0)))
+    assert sup.state(0.5).linear_accel_mps2 == (1.0, 0.0, 0.0)  # held (and cached)
+    sup.append(1.0, SupportState((3.0, 0.0, 0.0)))
+    assert sup.state(0.5).linear_accel_mps2 == (2.0, 0.0, 0.0)
+    assert _compiled_at(sup, 0.0, 1.0, 0.25)[0] == 1.5
+    sup.discard_before(1.0)
+    assert sup.state(0.5).linear_accel_mps2 == (3.0, 0.0, 0.0)  # before the first kept sample: held
+
+
+def test_empty_sampled_support_is_at_rest_and_level():
+    sup = SampledSupport(gravity_mps2=3.7)
+    assert _compiled_at(sup, 0.0, 1.0, 0.5) == _flat(sup.state(0.5)) == [0.0] * 11 + [-3.7]
+
+
+# ---------------------------------------------------------------------------------------------
+# apparent acceleration
+
+def test_apparent_accel_is_the_support_states_and_the_cross_product_formula():
+    rng = np.random.default_rng(RNG_SEED + 2)
+    out = np.empty(3)
+    for i in range(300):
+        s = rng.normal(size=12)
+        if i % 3 == 0:
+            s[3:9] = 0.0  # not rotating
+        x, v = rng.normal(size=3), rng.normal(size=3)
+        apparent_accel(s, x, v, out)
+        st = SupportState(tuple(s[0:3]), tuple(s[3:6]), tuple(s[6:9]), tuple(s[9:12]))
+        assert out.tolist() == list(st.apparent_accel_mps2(x.tolist(), v.tolist()))
+        a0, w, dw, g = s[0:3], s[3:6], s[6:9], s[9:12]
+        ref = g - a0 - np.cross(dw, x) - 2.0 * np.cross(w, v) - np.cross(w, np.cross(w, x))
+        np.testing.assert_allclose(out, ref, rtol=1e-13, atol=1e-13)
+
+
+# ---------------------------------------------------------------------------------------------
+# compiled_motion: Python motions and malformed forms
+
+def test_a_python_motion_has_no_compiled_form():
+    assert compiled_motion(FunctionSupport(lambda t: (t, 0.0, 0.0)), 0.0, 1.0) is None
+
+    class NoneForm:
+        def compiled(self, t0_s, t1_s):
+            return None
+
+    assert compiled_motion(NoneForm(), 0.0, 1.0) is None
+    assert compiled_motion(object(), 0.0, 1.0) is None
+
+
+@pytest.mark.parametrize('form', [
+    (99, np.zeros(25)),
+    (MOTION_LINEAR, np.zeros(24)),
+    (MOTION_LINEAR, np.zeros(25, dtype=np.float32)),
+    (MOTION_LINEAR, np.zeros((25, 1))),
+    (MOTION_LINEAR, np.zeros(50)[::2]),
+    (MOTION_LINEAR, [0.0] * 25),
+    'linear',
+])
+def test_a_malformed_compiled_form_is_refused_with_a_config_error(form):
+    class Bad:
+        def compiled(self, t0_s, t1_s):
+            return form
+
+    with pytest.raises(ConfigError, match=r'Bad\.compiled'):
+        compiled_motion(Bad(), 0.0, 1.0)
+
+
+# ---------------------------------------------------------------------------------------------
+# the same file as plain Python
+
+@pytest.mark.skipif(not jit.ENABLED, reason='already running as plain Python (NUMBA_DISABLE_JIT=1)')
+def test_this_file_passes_as_plain_python():
+    env = dict(os.environ, NUMBA_DISABLE_JIT='1')
+    r = subprocess.run([sys.executable, '-m', 'pytest', '-q', '-p', 'no:cacheprovider', '-x', __file__],
+                       env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    assert ' passed' in r.stdout and 'skipped' in r.stdout  # this test itself skips there
