@@ -21,7 +21,9 @@ from multistring_sim.motion.profiles import build_support
 from multistring_sim.physics import jit
 from multistring_sim.physics.kinematics import (
     MOTION_LINEAR,
+    MOTION_VESSEL,
     STATE_SIZE,
+    VESSEL_STRIDE,
     FixedSupport,
     FunctionSupport,
     SampledSupport,
@@ -198,6 +200,118 @@ def test_sampled_hold_after_the_last_sample_ends_when_a_sample_arrives():
 def test_empty_sampled_support_is_at_rest_and_level():
     sup = SampledSupport(gravity_mps2=3.7)
     assert _compiled_at(sup, 0.0, 1.0, 0.5) == _flat(sup.state(0.5)) == [0.0] * 11 + [-3.7]
+
+
+# ---------------------------------------------------------------------------------------------
+# vessel motion: regular waves and the irregular sea, exact rigid-body kinematics
+
+WAVE = {
+    'profile': 'regular_wave',
+    'lever_arm_m': [-12.0, 6.5, 9.0],
+    'surge': {'amplitude_m': 0.4, 'period_s': 9.0, 'phase_deg': 10.0},
+    'sway': {'amplitude_m': 0.7, 'period_s': 8.0, 'phase_deg': -40.0},
+    'heave': {'amplitude_m': 1.1, 'period_s': 7.0, 'phase_deg': 75.0},
+    'roll': {'amplitude_deg': 25.0, 'period_s': 10.0, 'phase_deg': 20.0},
+    'pitch': {'amplitude_deg': 12.5, 'period_s': 6.5},
+    'yaw': {'amplitude_deg': 20.0, 'period_s': 11.0, 'phase_deg': 130.0},
+}
+SEA = {'profile': 'irregular_sea', 'hs_m': 3.0, 'tp_s': 9.0, 'heading_deg': 150.0, 'n_frequencies': 32,
+       'spreading_exponent': 4.0, 'seed': 7, 'lever_arm_m': [-12.0, 6.0, 9.0]}
+
+
+def _rx(a: float) -> np.ndarray:
+    return np.array([[1.0, 0.0, 0.0], [0.0, math.cos(a), -math.sin(a)], [0.0, math.sin(a), math.cos(a)]])
+
+
+def _ry(a: float) -> np.ndarray:
+    return np.array([[math.cos(a), 0.0, math.sin(a)], [0.0, 1.0, 0.0], [-math.sin(a), 0.0, math.cos(a)]])
+
+
+def _rz(a: float) -> np.ndarray:
+    return np.array([[math.cos(a), -math.sin(a), 0.0], [math.sin(a), math.cos(a), 0.0], [0.0, 0.0, 1.0]])
+
+
+def _reference_pose(src, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Support point position (seakeeping frame) and R = Rz Ry Rx at times t, from the six motions
+    summed as complex exponentials (dof_series) -- independent of the compiled code."""
+    motion = getattr(src, 'motion', src)
+    q = motion.dof_series(t)
+    r = np.array(motion.lever_arm_m)
+    R = np.array([_rz(q[5, i]) @ _ry(q[4, i]) @ _rx(q[3, i]) for i in range(t.size)])
+    return q[:3].T + R @ r, R
+
+
+@pytest.mark.parametrize('spec', [WAVE, SEA], ids=['regular_wave', 'irregular_sea'])
+def test_vessel_compiled_form_is_its_state_kinematics_and_sample(spec):
+    src = build_support(spec, G)
+    for t in np.linspace(0.0, 60.0, 23):
+        st = src.state(float(t))
+        got = _compiled_at(src, 0.0, 100.0, float(t))
+        assert got == _flat(st) == _flat(src.kinematics(float(t)).support)
+        sm = src.sample(float(t))
+        assert sm.linear_accel_mps2 == st.linear_accel_mps2 and sm.angular_velocity_rps == st.angular_velocity_rps
+
+
+@pytest.mark.parametrize('spec', [WAVE, SEA], ids=['regular_wave', 'irregular_sea'])
+def test_vessel_six_motions_are_the_complex_exponential_sums(spec):
+    src = build_support(spec, G)
+    motion = getattr(src, 'motion', src)
+    t = np.linspace(0.0, 100.0, 17)
+    q_ref = motion.dof_series(t)
+    for i, tq in enumerate(t):
+        q, dq, ddq = motion.dof_motion(float(tq))
+        np.testing.assert_allclose(q, q_ref[:, i], rtol=0, atol=1e-13)
+        h = 1e-4  # q', q'' against central differences of the independent sum: O(h^2) ~ 1e-8
+        qp, qm = motion.dof_series(np.array([tq + h, tq - h])).T
+        np.testing.assert_allclose(dq, (qp - qm) / (2 * h), rtol=0, atol=1e-7)
+        np.testing.assert_allclose(ddq, (qp - 2 * q_ref[:, i] + qm) / (h * h), rtol=0, atol=1e-5)
+
+
+@pytest.mark.parametrize('spec', [WAVE, SEA], ids=['regular_wave', 'irregular_sea'])
+def test_vessel_support_state_is_the_rigid_body_motion_by_finite_differences(spec):
+    """w from R^T R', dw from the antisymmetric part of R^T R'' (= W^2 + dW), a0 = R^T p'' and
+    gravity R^T (0, 0, -g), with R, p built from the Euler angles and the MRP's motion alone."""
+    src = build_support(spec, G)
+    h = 1e-4
+    for tq in np.linspace(0.5, 50.0, 9):
+        t = np.array([tq - h, tq, tq + h])
+        p, R = _reference_pose(src, t)
+        out = np.empty(STATE_SIZE)
+        form = compiled_motion(src, 0.0, 100.0)
+        support_state(form[0], form[1], float(tq), out)
+        a0, w, dw, g = out[0:3], out[3:6], out[6:9], out[9:12]
+        Rt = R[1].T
+        W = Rt @ (R[2] - R[0]) / (2 * h)
+        np.testing.assert_allclose(w, [W[2, 1], W[0, 2], W[1, 0]], rtol=0, atol=1e-7)
+        A = Rt @ (R[2] - 2 * R[1] + R[0]) / (h * h)
+        dW = 0.5 * (A - A.T)
+        np.testing.assert_allclose(dw, [dW[2, 1], dW[0, 2], dW[1, 0]], rtol=0, atol=1e-5)
+        np.testing.assert_allclose(a0, Rt @ (p[2] - 2 * p[1] + p[0]) / (h * h), rtol=0, atol=1e-5)
+        np.testing.assert_allclose(g, Rt @ np.array([0.0, 0.0, -G]), rtol=0, atol=1e-13)
+
+
+def test_single_harmonic_roll_at_a_lever_arm_is_the_closed_form():
+    A, T, ph = math.radians(30.0), 8.0, 0.4
+    r = np.array([-3.0, 7.0, 11.0])
+    src = build_support({'profile': 'regular_wave', 'lever_arm_m': r.tolist(),
+                         'roll': {'amplitude_deg': 30.0, 'period_s': T, 'phase_deg': math.degrees(ph)}}, G)
+    om = 2.0 * math.pi / T
+    for t in np.linspace(0.0, 16.0, 33):
+        phi = A * math.cos(om * t + ph)
+        dphi = -A * om * math.sin(om * t + ph)
+        ddphi = -A * om * om * math.cos(om * t + ph)
+        w, dw = np.array([dphi, 0.0, 0.0]), np.array([ddphi, 0.0, 0.0])
+        a = np.cross(dw, r) + np.cross(w, np.cross(w, r))
+        ref = [*a, *w, *dw, 0.0, -G * math.sin(phi), -G * math.cos(phi)]
+        np.testing.assert_allclose(_compiled_at(src, 0.0, 20.0, float(t)), ref, rtol=1e-13, atol=1e-13)
+
+
+def test_the_vessel_compiled_form_has_its_declared_layout():
+    src = build_support(SEA, G)
+    kind, params = compiled_motion(src, 0.0, 1.0)
+    assert kind == MOTION_VESSEL and params.size == 5 + VESSEL_STRIDE * 32 and params[0] == 32
+    assert params[1:4].tolist() == [-12.0, 6.0, 9.0] and params[4] == G
+    np.testing.assert_array_equal(params[5::VESSEL_STRIDE], src.realisation.omega_rps)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -65,6 +65,9 @@ class IrregularSea:
     def state(self, t_s: float) -> SupportState:
         return self.motion.state(t_s)
 
+    def compiled(self, t0_s: float, t1_s: float) -> tuple[int, np.ndarray]:
+        return self.motion.compiled(t0_s, t1_s)
+
     def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
         return ()
 

@@ -23,19 +23,27 @@ approximation):
 * gravity in the support frame: R^T (0, 0, -g) -- the tilt reaches the physics as a
   direction of gravity and an angular velocity, never as an equivalent linear acceleration.
 
-``state(t)`` costs one complex exponential per harmonic and one small matrix product (all
-harmonics at once), then plain-float arithmetic.
+All of it is one compiled function (:func:`~multistring_sim.physics.kinematics.vessel_frame`,
+the compiled form ``MOTION_VESSEL``: a cosine and a sine per harmonic, then the rigid-body
+formulas above), which ``state``, ``kinematics``, ``sample`` and the compiled simulation share.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..physics.kinematics import SupportState
+from ..physics.kinematics import (
+    MOTION_VESSEL,
+    VESSEL_FRAME_SIZE,
+    VESSEL_STRIDE,
+    SupportState,
+    evaluate_state,
+    state_from_row,
+    vessel_frame,
+)
 from .sample import MotionSample, Quat, Vec3, quat_from_euler_zyx, sample_from_state
 
 DOFS: tuple[str, ...] = ('surge', 'sway', 'heave', 'roll', 'pitch', 'yaw')
@@ -66,24 +74,32 @@ class HarmonicVesselMotion:
     coeff: np.ndarray
     lever_arm_m: Vec3 = (0.0, 0.0, 0.0)
     gravity_mps2: float = 9.81
-    _stack: np.ndarray = field(init=False, repr=False)
+    #: The MOTION_VESSEL compiled form's parameters (shared, read-only by convention).
+    _params: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         w = np.asarray(self.omega_rps, dtype=float).reshape(-1)
         c = np.asarray(self.coeff, dtype=complex).reshape(6, w.size)
         object.__setattr__(self, 'omega_rps', w)
         object.__setattr__(self, 'coeff', c)
-        # rows: q (6), q' (6), q'' (6); columns: [cos(w t) | sin(w t)], so that
-        # Re(C exp(i w t)) = Re(C) cos(w t) - Im(C) sin(w t): one real matrix product per call
-        stack = np.concatenate([c, c * (1j * w), c * (-(w * w))], axis=0)
-        object.__setattr__(self, '_stack', np.ascontiguousarray(np.hstack([stack.real, -stack.imag])))
+        # per harmonic j: omega_j, then the coefficients of q (6), q' (6), q'' (6) on cos(w_j t)
+        # and on sin(w_j t): Re(C exp(i w t)) = Re(C) cos(w t) - Im(C) sin(w t)
+        stack = np.concatenate([c, c * (1j * w), c * (-(w * w))], axis=0)  # (18, M)
+        params = np.empty(5 + VESSEL_STRIDE * w.size)
+        params[0] = w.size
+        params[1:4] = np.asarray(self.lever_arm_m, dtype=float).reshape(3)
+        params[4] = self.gravity_mps2
+        per = params[5:].reshape(w.size, VESSEL_STRIDE)
+        per[:, 0] = w
+        per[:, 1:19] = stack.real.T
+        per[:, 19:37] = -stack.imag.T
+        object.__setattr__(self, '_params', params)
 
     # -- the six motions -------------------------------------------------------------------
     def dof_motion(self, t_s: float) -> tuple[list[float], list[float], list[float]]:
         """(q, q', q'') of surge, sway, heave (m), roll, pitch, yaw (rad) at ``t_s``."""
-        wt = self.omega_rps * t_s
-        v = (self._stack @ np.concatenate((np.cos(wt), np.sin(wt)))).tolist()
-        return v[0:6], v[6:12], v[12:18]
+        o = self._frame_values(t_s)
+        return o[12:18], o[18:24], o[24:30]
 
     def dof_series(self, t_s: np.ndarray) -> np.ndarray:
         """q_k at many times: array (6, len(t_s))."""
@@ -95,38 +111,18 @@ class HarmonicVesselMotion:
         return out
 
     # -- rigid-body kinematics ------------------------------------------------------------
+    def _frame_values(self, t_s: float) -> list[float]:
+        """The compiled frame: state(12) | q q' q''(18) | R rows(9) | w x r(3)."""
+        out = np.empty(VESSEL_FRAME_SIZE)
+        vessel_frame(self._params, float(t_s), out)
+        return out.tolist()  # type: ignore[no-any-return]
+
     def _frame(self, t_s: float) -> tuple[list[float], list[float], tuple[Vec3, Vec3, Vec3], Vec3,
                                           Vec3, SupportState]:
         """(q, q', R, w, w x r, state): the shared part of ``state`` and ``kinematics``."""
-        q, dq, ddq = self.dof_motion(t_s)
-        phi, th, psi = q[3], q[4], q[5]
-        dphi, dth, dpsi = dq[3], dq[4], dq[5]
-        ddphi, ddth, ddpsi = ddq[3], ddq[4], ddq[5]
-        sf, cf = math.sin(phi), math.cos(phi)
-        st, ct = math.sin(th), math.cos(th)
-        sp, cp = math.sin(psi), math.cos(psi)
-        # R = Rz(psi) Ry(th) Rx(phi), rows
-        R = ((cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf),
-             (sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf),
-             (-st, ct * sf, ct * cf))
-        w = (dphi - dpsi * st,
-             dth * cf + dpsi * ct * sf,
-             -dth * sf + dpsi * ct * cf)
-        dw = (ddphi - ddpsi * st - dpsi * dth * ct,
-              ddth * cf - dth * dphi * sf + ddpsi * ct * sf - dpsi * dth * st * sf + dpsi * dphi * ct * cf,
-              -ddth * sf - dth * dphi * cf + ddpsi * ct * cf - dpsi * dth * st * cf - dpsi * dphi * ct * sf)
-        r = self.lever_arm_m
-        a0x, a0y, a0z = ddq[0], ddq[1], ddq[2]
-        # R^T a0 + dw x r + w x (w x r)
-        wr = _cross(w, r)
-        t1 = _cross(dw, r)
-        t2 = _cross(w, wr)
-        accel = (R[0][0] * a0x + R[1][0] * a0y + R[2][0] * a0z + t1[0] + t2[0],
-                 R[0][1] * a0x + R[1][1] * a0y + R[2][1] * a0z + t1[1] + t2[1],
-                 R[0][2] * a0x + R[1][2] * a0y + R[2][2] * a0z + t1[2] + t2[2])
-        g = self.gravity_mps2
-        state = SupportState(accel, w, dw, (-g * R[2][0], -g * R[2][1], -g * R[2][2]))
-        return q, dq, R, w, wr, state
+        o = self._frame_values(t_s)
+        R = ((o[30], o[31], o[32]), (o[33], o[34], o[35]), (o[36], o[37], o[38]))
+        return o[12:18], o[18:24], R, (o[3], o[4], o[5]), (o[39], o[40], o[41]), state_from_row(o)
 
     def kinematics(self, t_s: float) -> VesselKinematics:
         q, dq, R, _w, wr, state = self._frame(t_s)
@@ -137,7 +133,11 @@ class HarmonicVesselMotion:
                                 pos, vel, R)  # type: ignore[arg-type]
 
     def state(self, t_s: float) -> SupportState:
-        return self._frame(t_s)[5]
+        return evaluate_state(MOTION_VESSEL, self._params, t_s)
+
+    def compiled(self, t0_s: float, t1_s: float) -> tuple[int, np.ndarray]:
+        """The compiled form, the same at every time (the motion is smooth)."""
+        return MOTION_VESSEL, self._params
 
     def breakpoints_s(self, t0_s: float, t1_s: float) -> Sequence[float]:
         return ()
@@ -146,6 +146,3 @@ class HarmonicVesselMotion:
         q, _dq, _R, _w, _wr, state = self._frame(t_s)
         return sample_from_state(t_s, state, quat_from_euler_zyx(q[3], q[4], q[5]))
 
-
-def _cross(a: Sequence[float], b: Sequence[float]) -> Vec3:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
