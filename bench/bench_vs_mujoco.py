@@ -13,8 +13,9 @@ is built from the core's geometry, so anchors, rest lengths and initial state ar
 2. driven V: the same V at rest, support acceleration (2.5 sin(pi t), 0, 0) m/s^2
    (``bench_physics.py`` case (b)).  Reference: the core at rtol = atol = 2.5e-14 (no closed form).
 3. rigid four-string ramp: ``config/thesis_four_string_ramp.yaml`` (H 2 m, L_front 2 m, L_side
-   1 m, 1 kg, support acceleration (2t, -4t, 0) m/s^2).  Reference: s3 slack at g/16 (eq. 3.9,
-   closed form); the later events (s2 and s4 slack) from the core at rtol = atol = 2.5e-14.
+   1 m, 1 kg, support acceleration (2t, -4t, 0) m/s^2).  Reference: closed forms, s3 slack at
+   g/16 (eq. 3.9), s2 and s4 slack at g/8 (the statics of the three strings left); any later
+   event (none in 20 s: the load then swings on s1) from the core at rtol = atol = 2.5e-14.
 
 The core runs at its default tolerance (rtol = atol = 1e-13) through the public API
 (``Simulation.advance_to`` in one call), whatever stepper it has at run time.
@@ -165,9 +166,17 @@ def _core_reference(build: Callable[[float], Simulation]) -> Callable[[float], l
 
 
 def _ramp_reference(duration_s: float) -> list[Ev]:
-    events = _core_reference(_ramp)(duration_s)
-    # eq. (3.9): T3 = 0 at 8 t = g / H (H = 2 m, rates 2 and 4 m/s^3), t = g / 16
-    return [(G / 16.0, k, s) if (k, s) == ('slack', 's3') else (t, k, s) for t, k, s in events]
+    """The ramp's slack times in closed form; the core at REFERENCE_TOL for anything after them.
+
+    s3: eq. (3.9), T3 = 0 at 8 t = g / H (H = 2 m, rates 2 and 4 m/s^3): t = g / 16.  Then s1, s2,
+    s4 hold the load at rest, a determinate statics: with tau_i = T_i / L and d_i = anchor_i - load,
+    sum tau_i d_i = m (2t, -4t, g) gives tau_2 = tau_4 = (g/2 - 4t) / 2, zero at t = g / 8.
+    """
+    closed = {('slack', 's3'): G / 16.0, ('slack', 's2'): G / 8.0, ('slack', 's4'): G / 8.0}
+    out: list[Ev] = []
+    for t, k, s in _core_reference(_ramp)(duration_s):
+        out.append((closed.pop((k, s), t), k, s))  # each closed form replaces the first such event
+    return out
 
 
 CASES = (
@@ -175,7 +184,8 @@ CASES = (
     Case('driven V', _driven_v, _driven_v_support, _core_reference(_driven_v),
          f'core at rtol {REFERENCE_TOL:g}'),
     Case('rigid four-string ramp', _ramp, _ramp_support, _ramp_reference,
-         f's3: g/16 (eq. 3.9); s2, s4: core at rtol {REFERENCE_TOL:g}'),
+         f'closed forms (s3 slack at g/16, eq. 3.9; s2, s4 at g/8, three-string statics); '
+         f'anything later: core at rtol {REFERENCE_TOL:g}'),
 )
 
 

@@ -35,7 +35,7 @@ def test_every_case_and_drive_is_measured_with_this_mujoco(rows):
 
 
 def test_core_events_are_exact(rows):
-    # against the closed form (free V, ramp's s3) or the core at 2.5e-14 (driven V, ramp's s2, s4)
+    # against the closed forms (free V, ramp) or the core at rtol 2.5e-14 (driven V, no closed form)
     for r in rows:
         assert r['core_event_error_s'] <= 1e-9, r
 
