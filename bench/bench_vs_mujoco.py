@@ -24,12 +24,13 @@ MuJoCo: the load is a 1 kg point mass on three slide joints; each string a spati
 anchor site to the load's site with a length limit (``limited="true" range="0 L"``), slack below L;
 limit solver ``solreflimit="2dt 1"`` (time constant two steps, the stiffest MuJoCo keeps stable:
 2 ms at dt 1e-3; critically damped) and ``solimplimit="0.99 0.999 0.001"``, which keeps the
-stretch of every string below ~1 mm with the fixed and the slider-driven support (printed);
-default integrator (semi-implicit Euler; ``--integrator`` for another) and solver (Newton).  The
-stepping runs in C through ``mujoco.rollout`` (no Python per step), with a tendon-length and a
-clock sensor.  Events: sign changes of (tendon length - L) between steps (- to + taut/impact,
-+ to - slack), times by linear interpolation, at dt 1e-3 and at dt 1e-4 (with its own stiffer
-limit: MuJoCo converging to the rigid string).
+stretch of every string to about a millimetre at dt 1e-3 (an impact's penetration: the time
+constant cannot go below 2 dt) and a tenth of that at dt 1e-4, with the fixed and the
+slider-driven support (printed).  Default integrator (semi-implicit Euler; ``--integrator`` for
+another) and solver (Newton).  The stepping runs in C through ``mujoco.rollout`` (no Python per
+step), with a tendon-length and a clock sensor.  Events: sign changes of (tendon length - L)
+between steps (- to + taut/impact, + to - slack), times by linear interpolation, at dt 1e-3 and
+at dt 1e-4 (with its own stiffer limit: MuJoCo converging to the rigid string).
 The support is driven two ways: ``mocap`` (a mocap body whose position is set to the exact x(t)
 before every step: the constraint sees no support velocity) and ``slider`` (a 1e6 kg body on x and
 y slide joints pushed by qfrc_applied = M a(t): prescribed acceleration, the 1 kg load's reaction
@@ -244,8 +245,8 @@ def run_mujoco(case: Case, dt_s: float, drive: str, duration_s: float, integrato
     data = mujoco.MjData(model)
     data.qvel[-3:] = sim.state_vector()[3:]  # the load's slides are the last three dofs
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    state0 = np.empty(mujoco.mj_stateSize(model, spec))
-    mujoco.mj_getState(model, data, state0, spec)
+    state0 = np.empty(mujoco.mj_stateSize(model, int(spec)))
+    mujoco.mj_getState(model, data, state0, int(spec))
     nstep = int(round(duration_s / dt_s))
     t0 = time.process_time()
     t = np.arange(nstep) * dt_s  # the time at the start of each step
@@ -329,7 +330,7 @@ def bench(duration_s: float, repeat: int, n_events: int, integrator: str = 'Eule
                 'core_events': len(out),
                 'mujoco_sim_s_per_cpu_s': duration_s / fast.cpu_s, 'mujoco_event_error_s': event_error_s(
                     fast.events, targets), 'mujoco_events': len(fast.events),
-                'mujoco_max_stretch_m': max(fast.max_stretch_m, fine.max_stretch_m),
+                'mujoco_max_stretch_m': fast.max_stretch_m, 'mujoco_1e-4_max_stretch_m': fine.max_stretch_m,
                 'mujoco_1e-4_sim_s_per_cpu_s': duration_s / fine.cpu_s,
                 'mujoco_1e-4_event_error_s': event_error_s(fine.events, targets),
                 'mujoco_1e-4_events': len(fine.events),
@@ -377,13 +378,15 @@ def main(argv: Sequence[str] | None = None) -> None:
           f'drives: fixed (anchors on the world), mocap (body position set to x(t) each step), '
           f'slider ({SUPPORT_MASS_KG:g} kg body on x/y slides pushed by M a(t))')
     head = ('case', 'drive', 'core sim-s/CPU-s', 'mujoco dt 1e-3 sim-s/CPU-s', 'ratio', 'core event error',
-            'mujoco event error', 'mujoco dt 1e-4 (speed, event error)', 'max stretch', 'events ref/core/mj')
+            'mujoco event error', 'mujoco dt 1e-4 (speed, event error)', 'max stretch dt 1e-3, 1e-4',
+            'events ref/core/mj')
     print(' | '.join(head))
     for r in rows:
         print(f"{r['case']} | {r['drive']} | {r['core_sim_s_per_cpu_s']:.0f} | {r['mujoco_sim_s_per_cpu_s']:.0f} | "
               f"{r['ratio_core_over_mujoco']:.2f} | {r['core_event_error_s']:.1e} s | "
               f"{r['mujoco_event_error_s']:.1e} s | {r['mujoco_1e-4_sim_s_per_cpu_s']:.0f}, "
-              f"{r['mujoco_1e-4_event_error_s']:.1e} s | {1e3 * float(r['mujoco_max_stretch_m']):.3f} mm | "
+              f"{r['mujoco_1e-4_event_error_s']:.1e} s | {1e3 * float(r['mujoco_max_stretch_m']):.3g}, "
+              f"{1e3 * float(r['mujoco_1e-4_max_stretch_m']):.3g} mm | "
               f"{r['reference_events']}/{r['core_events']}/{r['mujoco_events']}")
     print('event errors: largest |t - t_ref| over the first resolvable reference events (count below), '
           'matched to the nearest event of the same string and kind; ratio = core speed / MuJoCo dt 1e-3 speed')

@@ -47,6 +47,7 @@ def test_mujoco_strings_hold_and_its_events_converge_with_the_step(rows):
         if r['drive'] == 'mocap':
             continue  # a mocap support's velocity is invisible to the limit solver: printed, not held
         assert r['mujoco_max_stretch_m'] <= 1e-3, r
+        assert r['mujoco_1e-4_max_stretch_m'] <= r['mujoco_max_stretch_m'], r
         assert r['mujoco_event_error_s'] <= 5e-3, r
         assert r['mujoco_1e-4_event_error_s'] <= r['mujoco_event_error_s'] / 3.0, r
 
