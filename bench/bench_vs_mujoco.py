@@ -28,7 +28,8 @@ stretch of every string to about a millimetre at dt 1e-3 (an impact's penetratio
 constant cannot go below 2 dt) and a tenth of that at dt 1e-4, with the fixed and the
 slider-driven support (printed).  Default integrator (semi-implicit Euler; ``--integrator`` for
 another) and solver (Newton).  The stepping runs in C through ``mujoco.rollout`` (no Python per
-step), with a tendon-length and a clock sensor.  Events: sign changes of (tendon length - L)
+step; here within ~10 % of ``mj_step``'s own C loop, a Python loop over ``mj_step`` costs ~30 %
+more), with a tendon-length and a clock sensor.  Events: sign changes of (tendon length - L)
 between steps (- to + taut/impact, + to - slack), times by linear interpolation, at dt 1e-3 and
 at dt 1e-4 (with its own stiffer limit: MuJoCo converging to the rigid string).
 The support is driven two ways: ``mocap`` (a mocap body whose position is set to the exact x(t)
@@ -255,8 +256,11 @@ def run_mujoco(case: Case, dt_s: float, drive: str, duration_s: float, integrato
         control, control_spec = case.support(t)[0], int(mujoco.mjtState.mjSTATE_MOCAP_POS)
     elif drive == 'slider':
         assert case.support is not None
+        acc = case.support(t)[1]
+        if np.any(acc[:, 2] != 0.0):  # a z slide would also carry the support's weight: not built
+            raise ValueError(f'{case.name}: the slider drive has x and y slides only, the support moves in z')
         control = np.zeros((nstep, model.nv))
-        control[:, :2] = SUPPORT_MASS_KG * case.support(t)[1][:, :2]  # the support's dofs come first
+        control[:, :2] = SUPPORT_MASS_KG * acc[:, :2]  # the support's dofs come first
         control_spec = int(mujoco.mjtState.mjSTATE_QFRC_APPLIED)
     else:
         control, control_spec = None, int(mujoco.mjtState.mjSTATE_CTRL)
