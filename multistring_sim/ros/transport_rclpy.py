@@ -11,6 +11,14 @@ and ``ExternalShutdownException``.
 
 The same validation as the DDS transport runs at declaration (``Node.declare_parameter``), so a
 bad params file stops the node at start with the key, value and allowed range on both.
+
+Callback order as on the DDS transport (whose spin takes every sample of the node's subscriptions,
+then ``/clock``, then runs the due timers).  rclpy's executor runs due timers before ready
+subscriptions, takes one sample per subscription per wait and serves its own ``/clock``
+subscription (created first) before the node's, so under lock-step sim time a tick could miss the
+input sample that arrived before its ``/clock``.  Here each timer callback and rclpy's ``/clock``
+callback first take every sample already received on the node's subscriptions
+(``Subscription.handle.take_message``, what the executor itself calls) and run their callbacks.
 """
 
 from __future__ import annotations
@@ -24,11 +32,13 @@ from typing import Any
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import InvalidHandle
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node as RosNode
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rosgraph_msgs.msg import Clock
 
 from ..errors import ConfigError
 from .args import RosArgs
@@ -105,6 +115,11 @@ class RclpyNode(Node):
         real_name = self._ros.get_name()
         super().__init__(real_name, fq_ns, args.parameter_overrides(join_name(fq_ns, real_name)), dict(args.remaps))
         self._ros.add_on_set_parameters_callback(self._on_set_parameters)
+        #: The node's own subscriptions, whose samples are taken before /clock and the timers.
+        self._inputs: list[Any] = []
+        #: rclpy's /clock subscription (under use_sim_time) once its callback takes the inputs first.
+        self._clock_sub: Any = None
+        self._inputs_before_clock()
 
     # -- parameters -----------------------------------------------------------------------------
     def _declare_on_transport(self, spec: ParameterSpec, value: Any) -> None:
@@ -138,10 +153,46 @@ class RclpyNode(Node):
 
     def create_subscription(self, type_name: str, topic: str, callback: Callable[[Any], None],
                             qos: QoS | int = DEFAULT_QOS) -> object:
-        return self._ros.create_subscription(msg_type(type_name), topic, callback, ros_qos(as_qos(qos)))
+        sub = self._ros.create_subscription(msg_type(type_name), topic, callback, ros_qos(as_qos(qos)))
+        self._inputs.append(sub)
+        return sub
 
     def create_timer(self, period_s: float, callback: Callable[[], None]) -> object:
-        return self._ros.create_timer(period_s, callback)
+        def on_timer() -> None:
+            self._inputs_before_clock()  # use_sim_time may have been switched on since
+            self.take_inputs()
+            callback()
+        return self._ros.create_timer(period_s, on_timer)
+
+    def take_inputs(self) -> None:
+        """Run the callbacks of every sample already received on the node's subscriptions (at most
+        one queue depth each), in the order they were created, as the DDS transport's spin does
+        before ``/clock`` and the timers."""
+        for sub in list(self._inputs):
+            for _ in range(max(1, sub.qos_profile.depth)):
+                try:
+                    with sub.handle:
+                        taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                except InvalidHandle:  # destroyed meanwhile
+                    break
+                if taken is None:
+                    break
+                sub.callback(taken[0])
+
+    def _inputs_before_clock(self) -> None:
+        """Make rclpy's ``/clock`` subscription (its TimeSource's, present under use_sim_time) take
+        the node's input samples before it advances the clock: a sample that came before a
+        ``/clock`` is received at the time before it, as on the DDS transport."""
+        for sub in self._ros.subscriptions:
+            if sub.msg_type is not Clock or sub is self._clock_sub or any(sub is s for s in self._inputs):
+                continue
+            advance = sub.callback
+
+            def on_clock(msg: Any, advance: Callable[[Any], None] = advance) -> None:
+                self.take_inputs()
+                advance(msg)
+            sub.callback = on_clock
+            self._clock_sub = sub
 
     def now_ns(self) -> int:
         return int(self._ros.get_clock().now().nanoseconds)
