@@ -19,10 +19,11 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any, TypeVar, cast
 
 F = TypeVar('F', bound=Callable[..., Any])
 
+numba: Any
 try:  # pragma: no branch - one of the two
     import numba
     NUMBA_VERSION: str | None = str(numba.__version__)
@@ -44,10 +45,10 @@ def njit(fn: F) -> F:
     if not ENABLED:
         return fn
     try:
-        return numba.njit(cache=True, nogil=True)(fn)  # type: ignore[no-any-return]
+        return cast(F, numba.njit(cache=True, nogil=True)(fn))
     except RuntimeError:  # "cannot cache function ...: no locator available" (nowhere writable)
         CACHE = 'memory'
-        return numba.njit(cache=False, nogil=True)(fn)  # type: ignore[no-any-return]
+        return cast(F, numba.njit(cache=False, nogil=True)(fn))
 
 
 def plain(fn: F) -> F:
