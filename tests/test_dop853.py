@@ -222,7 +222,8 @@ def test_first_step_is_scipys_select_initial_step():
         for rtol, atol, max_step in ((1e-9, 1e-12, math.inf), (1e-6, 1e-9, math.inf), (1e-3, 1e-6, 1e-3)):
             s = DOP853(lambda t, y, p=p: _f(p, t, y), 0.0, y0.copy(), 2.0, rtol=rtol, atol=atol, max_step=max_step)
             h = first_step(p, 0.0, y0, _f(p, 0.0, y0), 2.0, max_step, rtol, atol)
-            assert h == pytest.approx(s.h_abs, rel=8 * EPS, abs=0.0), (name, rtol)
+            # older scipy (1.11) leaves the clipping to max_step and to the interval to the step
+            assert h == pytest.approx(min(s.h_abs, 2.0, max_step), rel=8 * EPS, abs=0.0), (name, rtol)
     p, y0 = CASES['harmonic']
     f0 = _f(p, 0.0, y0)
     assert first_step(p, 1.0, y0, f0, 1.0, math.inf, 1e-9, 1e-12) == 0.0

@@ -131,7 +131,8 @@ def _rms(x_sq_sum: float, n: int) -> float:
 def dop853_initial_step(rhs: Rhs, args: tuple[Any, ...], t0: float, y0: Vec, f0: Vec, t_bound: float,
                         max_step: float, rtol: float, atol: float) -> float:
     """scipy's ``select_initial_step`` for DOP853 (error order 7; Hairer, Norsett, Wanner,
-    Sec. II.4): the absolute first step, at most |t_bound - t0| and max_step.  One rhs call."""
+    Sec. II.4), as scipy 1.17 has it: the absolute first step, at most |t_bound - t0| and
+    max_step (scipy 1.11 leaves those clips to the step).  One rhs call."""
     n = y0.size
     if n == 0:
         return math.inf

@@ -34,13 +34,14 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from .dop853 import njit_inline
 from .forces import EPS, Guard, GuardFn
 from .jit import njit, on_warm_up, plain
 
 #: The dense output of one step: t -> [x, y, z, vx, vy, vz].
-Dense = Callable[[float], np.ndarray]
+Dense = Callable[[float], npt.NDArray[np.float64]]
 #: h(t, hargs) -> the guard's value at t (the function :func:`locate` finds the crossing of).
 Hfn = Callable[[float, Any], float]
 
