@@ -22,8 +22,10 @@ from multistring_sim.physics import jit
 from multistring_sim.physics.kinematics import (
     MOTION_LINEAR,
     MOTION_VESSEL,
+    SINCOS_FAST_LIMIT,
     STATE_SIZE,
-    VESSEL_STRIDE,
+    VESSEL_COEFFS,
+    VESSEL_HEADER,
     FixedSupport,
     FunctionSupport,
     SampledSupport,
@@ -31,6 +33,7 @@ from multistring_sim.physics.kinematics import (
     apparent_accel,
     compiled_motion,
     interior_time_s,
+    sincos_scaled,
     support_state,
 )
 
@@ -309,9 +312,33 @@ def test_single_harmonic_roll_at_a_lever_arm_is_the_closed_form():
 def test_the_vessel_compiled_form_has_its_declared_layout():
     src = build_support(SEA, G)
     kind, params = compiled_motion(src, 0.0, 1.0)
-    assert kind == MOTION_VESSEL and params.size == 5 + VESSEL_STRIDE * 32 and params[0] == 32
+    assert kind == MOTION_VESSEL and params.size == VESSEL_HEADER + (1 + VESSEL_COEFFS) * 32 and params[0] == 32
     assert params[1:4].tolist() == [-12.0, 6.0, 9.0] and params[4] == G
-    np.testing.assert_array_equal(params[5::VESSEL_STRIDE], src.realisation.omega_rps)
+    np.testing.assert_array_equal(params[VESSEL_HEADER:VESSEL_HEADER + 32], src.realisation.omega_rps)
+    assert params[5] == np.abs(src.realisation.omega_rps).max()
+
+
+def test_the_harmonics_sines_and_cosines_are_libms_to_round_off():
+    rng = np.random.default_rng(RNG_SEED + 3)
+    quadrant_edges = np.arange(-40, 41) * (math.pi / 4.0)  # the reduction's boundaries
+    w = np.concatenate([rng.uniform(0.05, 12.0, 200), [1.0] * quadrant_edges.size,
+                        np.nextafter(np.ones(quadrant_edges.size), 2.0)])
+    for t in [*rng.uniform(-5e4, 5e4, 40).tolist(), 0.0, 1.0, -1.0, 3600.0, 6.0e4]:
+        tt = np.where(np.arange(w.size) < 200, t, 1.0)
+        ww = w.copy()
+        ww[200:] *= np.concatenate([quadrant_edges, quadrant_edges])
+        c, s = np.empty(w.size), np.empty(w.size)
+        sincos_scaled(ww * tt, 1.0, c, s)
+        x = ww * tt
+        assert np.abs(c - np.cos(x)).max() <= 4.5e-16 and np.abs(s - np.sin(x)).max() <= 4.5e-16
+
+
+def test_vessel_far_beyond_the_fast_reduction_uses_libm():
+    src = build_support(WAVE, G)
+    motion = src
+    t = 2.0 * SINCOS_FAST_LIMIT  # |omega t| above the limit for every harmonic
+    q, _, _ = motion.dof_motion(t)
+    np.testing.assert_allclose(q, motion.dof_series(np.array([t]))[:, 0], rtol=0, atol=1e-9)
 
 
 # ---------------------------------------------------------------------------------------------

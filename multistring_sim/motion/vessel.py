@@ -37,8 +37,9 @@ import numpy as np
 
 from ..physics.kinematics import (
     MOTION_VESSEL,
+    VESSEL_COEFFS,
     VESSEL_FRAME_SIZE,
-    VESSEL_STRIDE,
+    VESSEL_HEADER,
     SupportState,
     evaluate_state,
     state_from_row,
@@ -82,17 +83,19 @@ class HarmonicVesselMotion:
         c = np.asarray(self.coeff, dtype=complex).reshape(6, w.size)
         object.__setattr__(self, 'omega_rps', w)
         object.__setattr__(self, 'coeff', c)
-        # per harmonic j: omega_j, then the coefficients of q (6), q' (6), q'' (6) on cos(w_j t)
-        # and on sin(w_j t): Re(C exp(i w t)) = Re(C) cos(w t) - Im(C) sin(w t)
+        # header, the frequencies, then per harmonic j the coefficients of q (6), q' (6), q'' (6)
+        # on cos(w_j t) and on sin(w_j t): Re(C exp(i w t)) = Re(C) cos(w t) - Im(C) sin(w t)
         stack = np.concatenate([c, c * (1j * w), c * (-(w * w))], axis=0)  # (18, M)
-        params = np.empty(5 + VESSEL_STRIDE * w.size)
-        params[0] = w.size
+        m, h = w.size, VESSEL_HEADER
+        params = np.empty(h + (1 + VESSEL_COEFFS) * m)
+        params[0] = m
         params[1:4] = np.asarray(self.lever_arm_m, dtype=float).reshape(3)
         params[4] = self.gravity_mps2
-        per = params[5:].reshape(w.size, VESSEL_STRIDE)
-        per[:, 0] = w
-        per[:, 1:19] = stack.real.T
-        per[:, 19:37] = -stack.imag.T
+        params[5] = float(np.abs(w).max()) if m else 0.0
+        params[h:h + m] = w
+        per = params[h + m:].reshape(m, VESSEL_COEFFS)
+        per[:, 0:18] = stack.real.T
+        per[:, 18:36] = -stack.imag.T
         object.__setattr__(self, '_params', params)
 
     # -- the six motions -------------------------------------------------------------------

@@ -36,10 +36,16 @@ Kinds and their parameters:
   level, gravity ``(0, 0, -g)``;
 * :data:`MOTION_SIN2` -- ``[t_start, duration, V(3), g]``: ``a = (2 V / duration) sin^2(pi (t -
   t_start) / duration)``, level (the build-up of the sudden stop);
-* :data:`MOTION_VESSEL` -- ``[M, r(3), g, then per harmonic j: omega_j, C_j(18), S_j(18)]``:
-  the six motions and their first two derivatives ``d_k = sum_j C_kj cos(omega_j t) + S_kj
-  sin(omega_j t)`` (k: q, q', q'' of surge, sway, heave, roll, pitch, yaw) driving the exact
-  rigid-body kinematics of :mod:`multistring_sim.motion.vessel` at lever arm ``r``.
+* :data:`MOTION_VESSEL` -- ``[M, r(3), g, max|omega|, omega(M), then per harmonic j: C_j(18),
+  S_j(18)]``: the six motions and their first two derivatives ``d_k = sum_j C_kj cos(omega_j t)
+  + S_kj sin(omega_j t)`` (k: q, q', q'' of surge, sway, heave, roll, pitch, yaw) driving the
+  exact rigid-body kinematics of :mod:`multistring_sim.motion.vessel` at lever arm ``r``.
+
+The harmonics' cosines and sines are the cost of a sea (hundreds per evaluation): they come from
+:func:`sincos_scaled`, fdlibm's kernels behind a three-part Cody-Waite reduction, written without
+branches so the compiler vectorises it (about 6x faster than a libm call per harmonic; within
+2.2e-16 of libm, see tests/test_motion_compiled.py); beyond ``|omega t|`` =
+:data:`SINCOS_FAST_LIMIT` libm takes over.
 """
 
 from __future__ import annotations
@@ -73,8 +79,13 @@ MOTION_KINDS: dict[int, str] = {MOTION_LINEAR: 'linear', MOTION_SINE: 'sine', MO
 STATE_SIZE = 12
 #: Length of a MOTION_LINEAR parameter array.
 LINEAR_SIZE = 25
-#: Floats per harmonic in a MOTION_VESSEL parameter array (omega, 18 cosine, 18 sine coefficients).
-VESSEL_STRIDE = 37
+#: Floats before the harmonics in a MOTION_VESSEL parameter array: M, r(3), g, max |omega|.
+VESSEL_HEADER = 6
+#: Coefficients per harmonic in a MOTION_VESSEL parameter array (18 on the cosine, 18 on the sine).
+VESSEL_COEFFS = 36
+#: Up to this |omega t| the vessel's harmonics use :func:`sincos_scaled`'s reduction, exact there
+#: (n pi/2 in two exact parts for n < 2^19); above it libm's cos and sin.
+SINCOS_FAST_LIMIT = 8.0e5
 #: Length of :func:`vessel_frame`'s output: state(12) | q q' q''(18) | R rows(9) | w x r(3).
 VESSEL_FRAME_SIZE = 42
 
@@ -161,19 +172,68 @@ def _level_rest(out, g):  # type: ignore[no-untyped-def]
     out[11] = -g
 
 
+# fdlibm (Sun Microsystems, freely redistributable): 2/pi, pi/2 in three parts (the first two
+# with 33 significant bits, so n * part is exact for n < 2^20), __kernel_sin / __kernel_cos.
+_INV_PIO2 = 6.36619772367581382433e-01
+_PIO2_1 = 1.57079632673412561417e+00
+_PIO2_2 = 6.07710050630396597660e-11
+_PIO2_2T = 2.02226624879595063154e-21
+_S1 = -1.66666666666666324348e-01
+_S2 = 8.33333333332248946124e-03
+_S3 = -1.98412698298579493134e-04
+_S4 = 2.75573137070700676789e-06
+_S5 = -2.50507602534068634195e-08
+_S6 = 1.58969099521155010221e-10
+_C1 = 4.16666666666666019037e-02
+_C2 = -1.38888888888741095749e-03
+_C3 = 2.48015872894767294178e-05
+_C4 = -2.75573143513906633035e-07
+_C5 = 2.08757232129817482790e-09
+_C6 = -1.13596475577881948265e-11
+
+
+@njit
+def sincos_scaled(w, t, c, s):  # type: ignore[no-untyped-def]
+    """c[j] = cos(w[j] t), s[j] = sin(w[j] t) for |w[j] t| <= SINCOS_FAST_LIMIT (absolute error
+    within a few 1e-16): x = n pi/2 + r, |r| <= pi/4, fdlibm's polynomials of r, the quadrant
+    n mod 4 chosen without branches (so the loop vectorises)."""
+    for j in range(w.shape[0]):
+        x = w[j] * t
+        n = math.floor(x * _INV_PIO2 + 0.5)
+        r = ((x - n * _PIO2_1) - n * _PIO2_2) - n * _PIO2_2T
+        z = r * r
+        sr = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+        cr = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+        q = int(n) & 3
+        odd = q & 1  # quadrants 1, 3: sin <-> cos
+        sin_sign = 1.0 - 2.0 * ((q >> 1) & 1)  # quadrants 2, 3
+        cos_sign = 1.0 - 2.0 * (((q + 1) >> 1) & 1)  # quadrants 1, 2
+        s[j] = sin_sign * (cr if odd else sr)
+        c[j] = cos_sign * (sr if odd else cr)
+
+
 @njit
 def _vessel_dofs(params, t, d):  # type: ignore[no-untyped-def]
     """d[0:18] = q, q', q'' of surge, sway, heave, roll, pitch, yaw at t (MOTION_VESSEL params)."""
+    m = int(params[0])
+    w = params[VESSEL_HEADER:VESSEL_HEADER + m]
+    c = np.empty(m)
+    s = np.empty(m)
+    if abs(t) * params[5] <= SINCOS_FAST_LIMIT:
+        sincos_scaled(w, t, c, s)
+    else:
+        for j in range(m):
+            c[j] = math.cos(w[j] * t)
+            s[j] = math.sin(w[j] * t)
     for k in range(18):
         d[k] = 0.0
-    base = 5
-    for _ in range(int(params[0])):
-        wt = params[base] * t
-        c = math.cos(wt)
-        s = math.sin(wt)
+    base = VESSEL_HEADER + m
+    for j in range(m):
+        cj = c[j]
+        sj = s[j]
         for k in range(18):
-            d[k] += params[base + 1 + k] * c + params[base + 19 + k] * s
-        base += VESSEL_STRIDE
+            d[k] += params[base + k] * cj + params[base + 18 + k] * sj
+        base += VESSEL_COEFFS
 
 
 @njit
@@ -366,7 +426,7 @@ def _params_size(kind: int, params: np.ndarray) -> int:
     m = params[0] if params.size else -1.0
     if not (m >= 0.0 and m == int(m)):
         return -1
-    return 5 + VESSEL_STRIDE * int(m)
+    return VESSEL_HEADER + (1 + VESSEL_COEFFS) * int(m)
 
 
 def compiled_motion(motion: object, t0_s: float, t1_s: float) -> tuple[int, np.ndarray] | None:
@@ -406,7 +466,8 @@ def _warm_up() -> None:
     linear_interval(0.0, 1.0, out[:STATE_SIZE], out[STATE_SIZE:2 * STATE_SIZE], np.empty(LINEAR_SIZE))
     for kind, params in ((MOTION_LINEAR, linear_params(level_row((0.0, 0.0, 0.0), 9.81))),
                          (MOTION_SINE, np.ones(10)), (MOTION_SIN2, np.ones(6)),
-                         (MOTION_VESSEL, np.concatenate(([1.0, 0.0, 0.0, 0.0, 9.81], np.ones(VESSEL_STRIDE))))):
+                         (MOTION_VESSEL, np.concatenate(([1.0, 0.0, 0.0, 0.0, 9.81, 1.0],
+                                                         np.ones(1 + VESSEL_COEFFS))))):
         support_state(kind, params, 0.5, out)
         _state_parts(kind, params, 0.5)
         if kind == MOTION_VESSEL:
