@@ -56,7 +56,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
-from typing import ClassVar, Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -120,7 +120,7 @@ class SupportState:
 # compiled form: one source for the support state and the apparent acceleration
 
 @njit
-def _apparent(a, w, dw, g, x, v):  # type: ignore[no-untyped-def]
+def _apparent(a: Any, w: Any, dw: Any, g: Any, x: Any, v: Any) -> tuple[float, float, float]:
     """(fx, fy, fz) = g - a - dw x x - 2 w x v - w x (w x x), each argument a 3-vector.
 
     Plain Python on tuples for :meth:`SupportState.apparent_accel_mps2` (via :func:`jit.plain`),
@@ -155,7 +155,7 @@ _apparent_py = jit.plain(_apparent)
 
 
 @njit
-def apparent_accel(s12, x, v, out):  # type: ignore[no-untyped-def]
+def apparent_accel(s12: np.ndarray, x: Any, v: Any, out: np.ndarray) -> None:
     """``out[0:3]`` = the apparent acceleration of a load at ``x`` moving at ``v`` in the support
     state ``s12`` (a0 | w | dw | gravity): gravity - a0 - dw x x - 2 w x v - w x (w x x)."""
     f = _apparent(s12[0:3], s12[3:6], s12[6:9], s12[9:12], x, v)
@@ -165,7 +165,7 @@ def apparent_accel(s12, x, v, out):  # type: ignore[no-untyped-def]
 
 
 @njit
-def _level_rest(out, g):  # type: ignore[no-untyped-def]
+def _level_rest(out: np.ndarray, g: float) -> None:
     """A level, non-rotating frame under gravity g: out[3:12] = 0 | 0 | (0, 0, -g)."""
     for i in range(3, 11):
         out[i] = 0.0
@@ -193,7 +193,7 @@ _C6 = -1.13596475577881948265e-11
 
 
 @njit
-def sincos_scaled(w, t, c, s):  # type: ignore[no-untyped-def]
+def sincos_scaled(w: np.ndarray, t: float, c: np.ndarray, s: np.ndarray) -> None:
     """c[j] = cos(w[j] t), s[j] = sin(w[j] t) for |w[j] t| <= SINCOS_FAST_LIMIT (absolute error
     within a few 1e-16): x = n pi/2 + r, |r| <= pi/4, fdlibm's polynomials of r, the quadrant
     n mod 4 chosen without branches (so the loop vectorises)."""
@@ -213,7 +213,7 @@ def sincos_scaled(w, t, c, s):  # type: ignore[no-untyped-def]
 
 
 @njit
-def _vessel_dofs(params, t, d):  # type: ignore[no-untyped-def]
+def _vessel_dofs(params: np.ndarray, t: float, d: np.ndarray) -> None:
     """d[0:18] = q, q', q'' of surge, sway, heave, roll, pitch, yaw at t (MOTION_VESSEL params)."""
     m = int(params[0])
     w = params[VESSEL_HEADER:VESSEL_HEADER + m]
@@ -237,7 +237,7 @@ def _vessel_dofs(params, t, d):  # type: ignore[no-untyped-def]
 
 
 @njit
-def _vessel_rigid(params, d, out, frame):  # type: ignore[no-untyped-def]
+def _vessel_rigid(params: np.ndarray, d: np.ndarray, out: np.ndarray, frame: bool) -> None:
     """The exact rigid-body kinematics of the support point at lever arm r = params[1:4] under
     gravity g = params[4], from the six motions d (q | q' | q''): out[0:12] the support state;
     when ``frame`` (out a whole frame, VESSEL_FRAME_SIZE) also out[30:39] R's rows (vessel ->
@@ -317,7 +317,7 @@ def _vessel_rigid(params, d, out, frame):  # type: ignore[no-untyped-def]
 
 
 @njit
-def support_state(kind, params, t, out):  # type: ignore[no-untyped-def]
+def support_state(kind: int, params: np.ndarray, t: float, out: np.ndarray) -> None:
     """``out[0:12]`` = the support state a0 | w | dw | gravity at ``t`` of the compiled form
     (``kind``, ``params``) (see the module doc); an unknown kind writes NaN."""
     if kind == MOTION_LINEAR:
@@ -344,7 +344,7 @@ def support_state(kind, params, t, out):  # type: ignore[no-untyped-def]
 
 
 @njit
-def vessel_frame(params, t, out):  # type: ignore[no-untyped-def]
+def vessel_frame(params: np.ndarray, t: float, out: np.ndarray) -> None:
     """The whole vessel frame at ``t`` (MOTION_VESSEL params): out (VESSEL_FRAME_SIZE) = support
     state(12) | q q' q''(18) | R rows(9) | w x r(3); ``support_state`` is its first 12."""
     _vessel_dofs(params, t, out[12:30])
@@ -352,7 +352,7 @@ def vessel_frame(params, t, out):  # type: ignore[no-untyped-def]
 
 
 @njit
-def linear_interval(t0, t1, r0, r1, out):  # type: ignore[no-untyped-def]
+def linear_interval(t0: float, t1: float, r0: np.ndarray, r1: np.ndarray, out: np.ndarray) -> None:
     """``out`` (LINEAR_SIZE) = the MOTION_LINEAR parameters of the straight line from the state
     row ``r0`` at ``t0`` to ``r1`` at ``t1`` (t1 > t0): t0 | r0 | (r1 - r0) / (t1 - t0)."""
     inv = 1.0 / (t1 - t0)
@@ -368,7 +368,7 @@ def state_from_row(o: Sequence[float]) -> SupportState:
 
 
 @njit
-def _state_parts(kind, params, t):  # type: ignore[no-untyped-def]
+def _state_parts(kind: int, params: np.ndarray, t: float) -> tuple[Vec3, Vec3, Vec3, Vec3]:
     """:func:`support_state` boxed as four 3-tuples (cheaper from Python than an array)."""
     out = np.empty(STATE_SIZE)
     support_state(kind, params, t, out)
@@ -384,7 +384,8 @@ def evaluate_state(kind: int, params: np.ndarray, t_s: float) -> SupportState:
     return state_from_row(out.tolist())
 
 
-def linear_params(row: Sequence[float], slope: Sequence[float] | None = None, t_ref_s: float = 0.0) -> np.ndarray:
+def linear_params(row: Sequence[float] | np.ndarray, slope: Sequence[float] | np.ndarray | None = None,
+                  t_ref_s: float = 0.0) -> np.ndarray:
     """MOTION_LINEAR parameters: the state ``row + slope (t - t_ref_s)`` (slope zero when omitted)."""
     p = np.zeros(LINEAR_SIZE)
     p[0] = t_ref_s
