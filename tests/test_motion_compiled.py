@@ -341,6 +341,16 @@ def test_vessel_far_beyond_the_fast_reduction_uses_libm():
     np.testing.assert_allclose(q, motion.dof_series(np.array([t]))[:, 0], rtol=0, atol=1e-9)
 
 
+def test_an_evaluated_state_is_an_ordinary_support_state():
+    src = build_support(WAVE, G)
+    st = src.state(3.0)
+    twin = SupportState(st.linear_accel_mps2, st.angular_velocity_rps, st.angular_accel_rps2, st.gravity_mps2)
+    assert st == twin and hash(st) == hash(twin) and repr(st) == repr(twin)
+    assert all(type(c) is float for c in _flat(st))
+    with pytest.raises(AttributeError):
+        st.gravity_mps2 = (0.0, 0.0, 0.0)  # type: ignore[misc]
+
+
 # ---------------------------------------------------------------------------------------------
 # apparent acceleration
 

@@ -375,10 +375,24 @@ def _state_parts(kind: int, params: np.ndarray, t: float) -> tuple[Vec3, Vec3, V
     return (out[0], out[1], out[2]), (out[3], out[4], out[5]), (out[6], out[7], out[8]), (out[9], out[10], out[11])
 
 
+_new_object = object.__new__
+
+
 def evaluate_state(kind: int, params: np.ndarray, t_s: float) -> SupportState:
-    """:func:`support_state` of a compiled form at ``t_s``, as a :class:`SupportState` (Python floats)."""
+    """:func:`support_state` of a compiled form at ``t_s``, as a :class:`SupportState` (Python floats).
+
+    The motions' ``state()`` (hot on the scipy path): the frozen dataclass is filled directly
+    (its ``__init__`` sets each field through ``object.__setattr__``, 0.3 us more per call).
+    """
     if jit.ENABLED:
-        return SupportState(*_state_parts(kind, params, float(t_s)))
+        a, w, dw, g = _state_parts(kind, params, float(t_s))
+        st: SupportState = _new_object(SupportState)
+        fields = st.__dict__
+        fields['linear_accel_mps2'] = a
+        fields['angular_velocity_rps'] = w
+        fields['angular_accel_rps2'] = dw
+        fields['gravity_mps2'] = g
+        return st
     out = np.empty(STATE_SIZE)
     support_state(kind, params, float(t_s), out)
     return state_from_row(out.tolist())
