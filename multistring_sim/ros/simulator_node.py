@@ -83,6 +83,7 @@ from ..app.monitor import ERROR, WARN, AlertLimits, Monitor, Report
 from ..app.scenario import load_scenario_mapping, scenario_from_mapping
 from ..app.schema import unflatten
 from ..errors import ConfigError
+from ..physics import jit
 from ..physics.kinematics import SampledSupport, SupportState
 from ..physics.model import Scenario
 from ..physics.simulation import IntegratorSettings, Simulation
@@ -356,6 +357,8 @@ class SimulatorNode:
         self._failure = ''
         self._restarted_note = ''
         self._stale_logged = False
+        #: Compiled physics status and warm-up time, on each /diagnostics while waiting for the first input.
+        self._startup_values = self._warm_up()
         geo = c.scenario.geometry
         self._names = geo.names
         self.messages = MessageBuilder(node.msg_type, Identity(
@@ -384,6 +387,21 @@ class SimulatorNode:
             f'simulator: {geo.preset} ({", ".join(geo.names)}), {c.scenario.mass_kg:g} kg, '
             f'{type(c.scenario.strings).__name__}, input support/{c.input}, physics {c.physics_rate_hz:g} Hz, '
             f'publish {c.publish_rate_hz:g} Hz, sim time {node.use_sim_time}')
+
+    def _warm_up(self) -> list[tuple[str, str]]:
+        """Compile (or load from numba's cache) the physics before any publisher or subscription
+        exists, so that the first input is served at once; logged at INFO, and the values that
+        ``/diagnostics`` carries while the node waits for its first input (the first status, and the
+        later ones for a reader that matched after it; never on the simulation's outputs, which
+        depend on the inputs only)."""
+        seconds = jit.warm_up()
+        total_s = sum(seconds.values())
+        status = jit.status()
+        modules = ', '.join(f'{name} {s:.3f} s' for name, s in seconds.items()) or 'nothing registered'
+        self.node.logger.info(f'physics: compiled {status["compiled"]} (numba {status["numba"]}, cache '
+                              f'{status["cache"]}), warm-up {total_s:.3f} s ({modules})')
+        return [*((f'physics_{k}', str(v)) for k, v in status.items()), ('physics_warm_up_s', f'{total_s:.6f}'),
+                *((f'physics_warm_up_s.{name}', f'{s:.6f}') for name, s in seconds.items())]
 
     # -- parameters -------------------------------------------------------------------------------
     def _on_parameters(self, changes: dict[str, Any]) -> None:
@@ -605,7 +623,9 @@ class SimulatorNode:
         if self._diag_gate.due(now, level):
             if self._rejected_since_diag:
                 message += f'; input rejected: {self._rejected_reason}'
-            self.pub_diag.publish(self.messages.status(now, level, message, values + self._input_values(now)))
+            startup = self._startup_values if self.sim is None else []  # not on a run's outputs: wall time
+            self.pub_diag.publish(self.messages.status(now, level, message,
+                                                       values + self._input_values(now) + startup))
             self._published_diagnostics()
 
 

@@ -1,0 +1,81 @@
+"""The simulator compiles its physics at start-up, before it is on the graph (issue 11.3), and says so:
+an INFO line with the time, and the compiled status and warm-up time on /diagnostics while it waits
+for its first input."""
+
+from __future__ import annotations
+
+import pytest
+
+from multistring_sim.physics import jit
+from multistring_sim.ros.memory_transport import MemoryBus, MemoryNode
+from multistring_sim.ros.simulator_node import SimulatorNode
+from multistring_sim.testing import allocate_domain_id, running_simulator
+from tests.node_helpers import EVERY_TICK, PERIOD_NS, V30
+
+
+def _values(diag):
+    return {kv.key: kv.value for kv in diag.status[0].values}
+
+
+def test_warm_up_runs_before_any_publisher_or_subscription_and_is_reported_while_waiting_for_input(monkeypatch):
+    events: list[str] = []
+    monkeypatch.setattr(jit, '_warm_ups', [('probe', lambda: events.append('warm_up'))])
+    bus = MemoryBus()
+    node = MemoryNode('simulator', parameter_overrides={'use_sim_time': True, 'diagnostics_rate_hz': EVERY_TICK,
+                                                        **V30}, bus=bus)
+    create_publisher, create_subscription = node.create_publisher, node.create_subscription
+
+    def publisher(type_name, topic, *a, **k):
+        events.append(f'publisher {topic}')
+        return create_publisher(type_name, topic, *a, **k)
+
+    def subscription(type_name, topic, *a, **k):
+        events.append(f'subscription {topic}')
+        return create_subscription(type_name, topic, *a, **k)
+    monkeypatch.setattr(node, 'create_publisher', publisher)
+    monkeypatch.setattr(node, 'create_subscription', subscription)
+    SimulatorNode(node)
+
+    assert events[0] == 'warm_up' and events.count('warm_up') == 1
+    assert 'publisher mass/pose' in events and 'subscription support/accel' in events
+    lines = [(level, text) for level, text in node.log_lines if 'warm-up' in text]
+    assert len(lines) == 1 and lines[0][0].upper() == 'INFO'
+    assert lines[0][1].startswith(f'physics: compiled {jit.ENABLED} ') and 'probe 0.0' in lines[0][1]
+
+    node.advance_clock_to(PERIOD_NS)  # a tick before any input: "waiting"
+    A = node.msg_type('geometry_msgs/msg/AccelStamped')
+    for k in range(2, 5):
+        m = A()
+        m.header.frame_id = 'support'
+        m.header.stamp = node.time_msg(k * PERIOD_NS)
+        node.deliver('support/accel', m)
+        node.spin_once()
+        node.advance_clock_to(k * PERIOD_NS)
+    waiting, *running = bus.messages('/diagnostics')
+    v = _values(waiting)
+    assert v['mode'] == 'waiting'
+    status = jit.status()
+    assert {k: v[f'physics_{k}'] for k in status} == {k: str(s) for k, s in status.items()}
+    assert float(v['physics_warm_up_s']) == pytest.approx(float(v['physics_warm_up_s.probe']), abs=1e-6)
+    assert 0.0 <= float(v['physics_warm_up_s']) < 60.0
+    assert len(running) == 3 and all('sim_time_s' in _values(d) for d in running)
+    assert not any(k.startswith(('physics_warm_up', 'physics_compiled')) for d in running for k in _values(d)), \
+        'never on the outputs of the simulation (they depend on the inputs only)'
+
+
+def test_the_simulator_process_reports_its_compiled_physics_while_waiting_for_input():
+    """On the transport under test (MULTISTRING_SIM_TRANSPORT: dds, or rclpy in CI)."""
+    with running_simulator(V30, domain_id=allocate_domain_id()) as sim:
+        sim.run(None, until_s=0.02)  # /clock without input: waiting
+        sim.publish_accel(0.03)  # the lock step goes on one sample ahead of /clock
+        sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.07, from_s=0.02)
+        rc = sim.stop()
+        ticks = [tk for tk in sim.outputs() if tk.diagnostics is not None]
+    assert rc == 0 and len(ticks) >= 5
+    waiting = [tk for tk in ticks if tk.values['mode'] == 'waiting']
+    assert len(waiting) >= 2
+    for tk in waiting:
+        assert tk.values['physics_compiled'] == str(jit.ENABLED)  # the same interpreter and environment
+        assert tk.values['physics_cache'] == jit.status()['cache']
+        assert float(tk.values['physics_warm_up_s']) >= 0.0
+    assert all('physics_warm_up_s' not in tk.values for tk in ticks if tk.values['mode'] != 'waiting')
