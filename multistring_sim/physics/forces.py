@@ -402,8 +402,8 @@ def rigid_tensions(s: Strings, f: Sequence[float], x: Sequence[float], v: Sequen
     G = N @ N.T
     bb = np.array(b)
     scale = m * (abs(s.gravity_mps2) + float(np.abs(bb).max()) / m + 1.0)
-    T = solve_lcp_min_norm(G, -bb, 1e-10 * scale)
-    return {i: float(T[k]) for k, i in enumerate(active)}
+    T_lcp = solve_lcp_min_norm(G, -bb, 1e-10 * scale)
+    return {i: float(T_lcp[k]) for k, i in enumerate(active)}
 
 
 def accel_tensions(s: Strings, f: Sequence[float], x: Sequence[float], v: Sequence[float],

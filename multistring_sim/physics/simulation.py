@@ -61,10 +61,10 @@ from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
 from ..errors import ConfigError, SimulationError
-from . import forces
+from . import forces, jit, kernel
 from . import impacts as impulses
 from .events import CrossingDetector, Dense, first_event, located_maxima
-from .kinematics import Steadiness, SupportMotion, SupportState, steadiness_of
+from .kinematics import Steadiness, SupportMotion, SupportState, compiled_motion, steadiness_of
 from .model import (
     Event,
     EventKind,
@@ -87,6 +87,10 @@ SPEED_TOL_MPS = 1e-11
 EPS = forces.EPS
 #: A load slower than this (m/s) relative to the support, with a string taut, is at rest.
 REST_SPEED_MPS = 1e-12
+
+
+#: The values of ``IntegratorSettings.stepper``.
+STEPPERS = ('auto', 'kernel', 'scipy')
 
 
 @dataclass(frozen=True)
@@ -113,8 +117,15 @@ class IntegratorSettings:
     rest_scan_s: float = 0.005
     #: With the support at rest, swing a load on one string along the exact elliptic-function flow.
     closed_form_flows: bool = True
-    #: Take the bulk of each segment on scipy's compiled DOP853 (events stay on the dense path).
+    #: Take the bulk of each segment on scipy's compiled DOP853 (events stay on the dense path);
+    #: the scipy path only (see ``stepper``).
     compiled_stepper: bool = True
+    #: Who steps a smooth segment: 'kernel' (physics/kernel.py: DOP853, guards, event location and
+    #: peaks in compiled code -- plain Python when numba is off), 'scipy' (scipy's DOP853 and the
+    #: Python detector), 'auto' (the kernel when numba compiles and the support motion has a
+    #: compiled form, ``kinematics.compiled_motion``; else scipy).  A motion without a compiled
+    #: form (a ``FunctionSupport``, a user's class) always takes the scipy path.
+    stepper: str = 'auto'
     #: A rebound (r > 0) slower than this along the string (m/s) is taken as its chatter's limit.
     chatter_speed_mps: float = 1e-5
     #: At most this many events at one instant before the model is declared inconsistent.
@@ -131,6 +142,8 @@ class IntegratorSettings:
             value = getattr(self, key)
             if not (math.isfinite(value) and value > 0.0):
                 raise ConfigError(f'integrator.{key}', value, 'a finite number > 0')
+        if not (isinstance(self.stepper, str) and self.stepper in STEPPERS):
+            raise ConfigError('integrator.stepper', self.stepper, 'one of ' + ', '.join(repr(k) for k in STEPPERS))
 
 
 _dot = forces.dot
@@ -177,6 +190,10 @@ class Simulation:
         self._snap_peak = [0.0] * self._n    # since the last snapshot
         self._h: float | None = None
         self._stepper: CompiledDop853 | None = None  # made on first use, reused
+        #: The compiled kernel's model and work arrays, made on first use, reused for every segment.
+        self._kernel: _KernelState | None = None
+        #: The support motion's compiled form on the smooth stretch in progress (None: scipy path).
+        self._form: tuple[int, np.ndarray] | None = None
         self._evals_left = 0  # work bound of the advance_to in progress (rhs evaluations)
         self._tension_memo: tuple[tuple[Any, ...] | None, dict[int, float]] = (None, {})
         self._last_event_t_s: float | None = None
@@ -284,6 +301,7 @@ class Simulation:
         while self._t < t_s:
             bps = [b for b in self.motion.breakpoints_s(self._t, t_s) if b > self._t]
             t_stop = bps[0] if bps else t_s
+            self._form = self._compiled_form(t_stop)
             self._advance_smooth(t_stop)
             if bps and self._t >= t_stop:
                 self._check_support(self._t)
@@ -612,6 +630,8 @@ class Simulation:
         output.  Without attention the two paths are the same integrator, 3-4x cheaper here.
         """
         st = self.settings
+        if self._form is not None:
+            return self._integrate_segment_kernel(t_end, max_step)
         if max_step is not None or not st.compiled_stepper or t_end - self._t < 1e-6:
             return self._integrate_segment_dense(t_end, max_step)
         self._segment_start()
@@ -636,6 +656,69 @@ class Simulation:
         if self._t >= t_seg_end or t_seg_end - self._t <= 4 * EPS * max(1.0, abs(t_seg_end)):
             self._t = t_seg_end if t_seg_end < t_end else t_end
         return None
+
+    def _compiled_form(self, t_stop: float) -> tuple[int, np.ndarray] | None:
+        """The motion's compiled form on [t, t_stop] when the kernel steps it, else None."""
+        which = self.settings.stepper
+        if which == 'scipy' or (which == 'auto' and not jit.ENABLED):
+            return None
+        return compiled_motion(self.motion, self._t, t_stop)
+
+    def _integrate_segment_kernel(self, t_end: float, max_step: float | None = None,
+                                  ) -> tuple[float, int] | float | None:
+        """One smooth segment on the compiled kernel (physics/kernel.py): to t_end or the first
+        event (handled here, in Python, as on the scipy path); returns as
+        :meth:`_integrate_segment_dense` does."""
+        st = self.settings
+        self._segment_start()
+        t_seg_end = min(t_end, self._t + st.reproject_interval_s)
+        if max_step is not None:
+            t_seg_end = min(t_seg_end, self._t + 16.0 * max_step)  # a retry covers the step that needed it
+        first = self._first_step(t_seg_end, max_step)
+        ks = self._kernel if self._kernel is not None else self._make_kernel()
+        assert self._form is not None
+        args = ks.mode(self._active, self._form)
+        y = ks.y
+        y[0], y[1], y[2] = self._x
+        y[3], y[4], y[5] = self._v
+        peaks = ks.peaks
+        peaks.fill(-math.inf)
+        status, t, h, nfev, k, retry, moved = kernel.run_segment(
+            args, self._t, y, t_seg_end, first, min(st.max_step_s, max_step or math.inf), st.rtol, st.atol,
+            self._evals_left, ks.work, peaks)
+        self._evals_left -= nfev
+        ys = y.tolist()
+        if status >= kernel.SEG_STEP_TOO_SMALL:
+            raise self._kernel_failure(status, t, ys)
+        if moved and self._at_rest:
+            self._at_rest = False
+        for i in self._active:
+            if peaks[i] > -math.inf:
+                self._note_peak(i, float(peaks[i]))
+        if h:
+            self._h = h
+        self._t, self._x, self._v = t, ys[:3], ys[3:]
+        if status == kernel.SEG_RETRY:
+            return float(retry)
+        if status == kernel.SEG_EVENT:
+            self._record_peaks(t, self._x, self._v)
+            self._handle_guard(k, -1 if k in self._active else +1)
+            return (t, k)
+        if t_seg_end >= t_end:
+            self._t = t_end
+        return None
+
+    def _kernel_failure(self, status: int, t: float, y: Sequence[float]) -> SimulationError:
+        if status == kernel.SEG_OVER_BUDGET:
+            return self._over_budget(t, y)
+        if status == kernel.SEG_NONFINITE:
+            return SimulationError('non-finite state in a step', t, tuple(y))
+        return SimulationError('integrator failed: Required step size is less than spacing between numbers.',
+                               t, tuple(y))
+
+    def _make_kernel(self) -> _KernelState:
+        self._kernel = _KernelState(self._strings)
+        return self._kernel
 
     def _segment_start(self) -> None:
         """Start of a smooth segment: on the taut strings exactly; the tensions there count."""
@@ -1020,3 +1103,53 @@ class _CompiledWatch:
         self.h = t - self.t
         self.t, self.y = t, ys
         return 0
+
+
+class _KernelState:
+    """The compiled kernel's arrays of one simulation, packed once: the model (strings, taut set,
+    motion form; ``kernel.model_args``), the work arrays, the state and the segment's peaks."""
+
+    def __init__(self, strings: forces.Strings) -> None:
+        n = strings.n
+        S, law = strings.packed
+        self.active = np.zeros(max(n, 1), dtype=np.int64)
+        self.taut = np.zeros(max(n, 1), dtype=np.int64)
+        self.y = np.zeros(kernel.N_STATE)
+        self.peaks = np.zeros(max(n, 1))
+        self.work = kernel.work_arrays(n)
+        base = kernel.model_args(S, law, strings.mass_kg, strings.gravity_mps2, self.active, 0, self.taut,
+                                 0, np.zeros(1), )
+        self._head, self._tail = base[:5], base[9:]
+        self._key: tuple[tuple[int, ...], int, int] | None = None
+        self._args = base
+
+    def mode(self, active: tuple[int, ...], form: tuple[int, np.ndarray]) -> tuple[Any, ...]:
+        """The model tuple of taut set ``active`` under the motion's compiled form ``form``."""
+        kind, params = form
+        if not params.flags.writeable:  # one compiled specialisation: writable arrays only
+            params = params.copy()
+        key = (active, kind, id(params))
+        if key != self._key:
+            self.taut.fill(0)
+            for k, i in enumerate(active):
+                self.active[k] = i
+                self.taut[i] = 1
+            self._args = (*self._head, len(active), self.taut, kind, params, *self._tail)
+            self._key = key
+        return self._args
+
+
+def _warm_up() -> None:
+    """Compile (or load) the kernel ahead: a tiny rigid V swinging and an elastic four-string
+    load, both on the kernel, a few steps and events each."""
+    from .geometry import four_string, two_string
+    from .kinematics import FixedSupport
+    from .model import ElasticStrings
+    settings = IntegratorSettings(stepper='kernel')
+    v = Scenario(two_string(30.0, 1.0), 1.0, RigidStrings(0.0), initial_velocity_mps=(0.3, 0.0, 0.0))
+    four = Scenario(four_string(2.0, 2.0, 1.0), 500.0, ElasticStrings(2e7, 0.05), initial_velocity_mps=(0.0, 0.0, 0.5))
+    for scen in (v, four):
+        Simulation(scen, FixedSupport(), settings).advance_to(0.05)
+
+
+jit.on_warm_up('kernel', _warm_up)

@@ -1,0 +1,307 @@
+"""The smooth segment in compiled code: one mode, no motion breakpoint inside (issue 11).
+
+:func:`run_segment` steps the load's equations of motion with DOP853 (``dop853.py``: scipy's
+method step for step) from ``t0`` towards ``t_stop`` and returns to Python at the end or at the
+first event; impacts, mode changes, rest, Zeno chains, everything rare stay in Python
+(``simulation.py``).  At each step end it
+
+* evaluates every string's guard of the mode (``forces.guard_values``) and hands them to the
+  crossing detector (``events.scan_guards``: arming, crossings, unseen excursions -- the rules
+  of ``events.py``'s module doc);
+* on attention, builds the step's 7th-order dense output and puts the first crossing on it to
+  round-off (``events.locate``); an unseen guard's step is first looked inside at 15 points as
+  ``events.first_event`` does, and when its excursion is not found there the step is handed
+  back with a sixteenth of its length as the largest step to retry with;
+* takes the taut strings' tensions into the segment's peaks: at the step end, and for a string
+  with a force law (elastic) also at each located maximum inside the step (dT/dt through zero);
+* counts right-hand-side evaluations against the caller's work bound.
+
+The model is the tuple :func:`model_args` packs once per simulation (the strings, the taut set,
+the compiled support motion and scratch arrays), so a new force law or guard kind is a change
+in ``forces.py`` (a law code), not here.  With numba disabled the same functions run as plain
+Python (the equality tests use that).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .dop853 import (
+    INTERPOLATOR_POWER,
+    N_EXTRA,
+    N_STAGES,
+    STEP_TOO_SMALL,
+    dop853_dense_eval,
+    dop853_dense_prepare,
+    dop853_initial_step,
+    dop853_step,
+)
+from .events import NOTHING, UNSEEN, crosses, is_maximum, locate, look_inside, scan_guards
+from .forces import accel_into, guard_eps_of, guard_values, peak_values, step_tensions
+from .jit import njit
+from .kinematics import STATE_SIZE, apparent_accel, support_state
+
+#: Status of :func:`run_segment`.
+SEG_END = 0           # reached t_stop; y is the state there
+SEG_EVENT = 1         # a guard crossed: t, y at the located crossing, k the guard (= string) index
+SEG_RETRY = 2         # an unseen excursion not found inside a step: retry from t, y with max step `retry`
+SEG_STEP_TOO_SMALL = 3  # DOP853's step size fell below 10 ulps (scipy's failure)
+SEG_NONFINITE = 4     # a non-finite state at a step end
+SEG_OVER_BUDGET = 5   # the work bound (rhs evaluations) would be exceeded
+
+
+#: Size of the state vector [x, y, z, vx, vy, vz].
+N_STATE = 6
+#: A load slower than this (m/s), squared, counts as not moving (simulation.REST_SPEED_MPS).
+_REST_SPEED2 = 1e-24
+
+
+def model_args(S: np.ndarray, law: np.ndarray, mass_kg: float, gravity_mps2: float, active: np.ndarray, na: int,
+               taut: np.ndarray, kind: int, params: np.ndarray) -> tuple[Any, ...]:
+    """The model tuple the compiled functions take: strings S, law codes, mass, gravity (the
+    guards' floor), the taut set active[:na] (ascending) and its flags taut[i], the support motion's
+    compiled form (kind, params), then scratch arrays (support state, apparent acceleration,
+    acceleration, taut tensions per unit mass, two work arrays of the rigid solve)."""
+    n = len(law)
+    return (S, law, mass_kg, gravity_mps2, active, na, taut, kind, params, np.empty(STATE_SIZE), np.empty(3),
+            np.empty(3), np.empty(max(n, 1)), np.empty(max(n, 1), dtype=np.int64), np.empty(max(n, 1)))
+
+
+def work_arrays(n_strings: int) -> tuple[np.ndarray, ...]:
+    """The scratch arrays of :func:`run_segment` for ``n_strings`` strings (made once, reused)."""
+    n = max(n_strings, 1)
+    return (np.empty((N_STAGES + 1, N_STATE)), np.empty((N_EXTRA, N_STATE)), np.empty((INTERPOLATOR_POWER, N_STATE)),
+            np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE), np.empty(N_STATE),
+            np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n),
+            np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64))
+
+
+@njit
+def model_rhs(t: float, y: Any, args: Any, out: Any) -> None:
+    """dy/dt of the load in the mode of ``args`` (:func:`model_args`): [v, a]."""
+    S, law, m, _, active, na, _, kind, params, s12, f, acc, tm, ridx, rtm = args
+    x = y[0:3]
+    v = y[3:6]
+    support_state(kind, params, t, s12)
+    apparent_accel(s12, x, v, f)
+    accel_into(S, law, m, active, na, f, x, v, acc, tm, ridx, rtm)
+    out[0] = y[3]
+    out[1] = y[4]
+    out[2] = y[5]
+    out[3] = acc[0]
+    out[4] = acc[1]
+    out[5] = acc[2]
+
+
+@njit
+def guards_at(t: float, y: Any, args: Any, out: Any) -> None:
+    """Every string's guard at (t, y) into out; args' acc and tm hold the acceleration and the
+    taut tensions per unit mass there after."""
+    S, law, m, _, active, na, taut, kind, params, s12, f, acc, tm, ridx, rtm = args
+    x = y[0:3]
+    v = y[3:6]
+    support_state(kind, params, t, s12)
+    apparent_accel(s12, x, v, f)
+    guard_values(S, law, m, active, na, taut, f, x, v, acc, tm, ridx, rtm, out)
+
+
+@njit
+def dense_guard(t: float, hargs: Any) -> float:
+    """Guard k on the step's dense output at t (the function ``locate`` finds the zero of)."""
+    Q, y_old, t_old, h, k, args, ybuf, gbuf = hargs
+    dop853_dense_eval(Q, y_old, t_old, h, t, ybuf)
+    guards_at(t, ybuf, args, gbuf)
+    return float(gbuf[k])
+
+
+@njit
+def dense_peak(t: float, hargs: Any) -> float:
+    """dT/dt of the k-th taut string on the step's dense output at t."""
+    Q, y_old, t_old, h, k, args, ybuf, gbuf = hargs
+    dop853_dense_eval(Q, y_old, t_old, h, t, ybuf)
+    guards_at(t, ybuf, args, gbuf)
+    S, law, _, _, active, na, _, _, _, _, _, acc, _, _, _ = args
+    peak_values(S, law, active, na, ybuf[0:3], ybuf[3:6], acc, gbuf)
+    return float(gbuf[k])
+
+
+@njit
+def _finite(y: Any) -> bool:
+    for i in range(y.size):  # noqa: SIM110 - numba: no generators
+        if not math.isfinite(y[i]):
+            return False
+    return True
+
+
+@njit
+def _start(args: Any, t0: float, y: Any, t_stop: float, h_first: float, max_step: float, rtol: float, atol: float,
+           work: Any) -> tuple[int, float, int]:
+    """The segment's start: guard directions and floors, f(t0, y), the first step, the guards and
+    peak guards at t0 and their arming.  Returns (rhs evaluations, first step, the index of a
+    guard already on its event side at t0 or -1).  (Local names differ from those of the
+    inlined DOP853 functions.)"""
+    f_start = work[3]
+    g_start, floor, p_start, armed, sides = work[8], work[10], work[11], work[15], work[16]
+    S, law, _, g_mps2, active, na, taut, _, _, _, _, accel, _, _, _ = args
+    n_str = len(law)
+    for j in range(n_str):
+        sides[j] = -1 if taut[j] else 1
+        floor[j] = guard_eps_of(law, S, g_mps2, j, sides[j])
+    model_rhs(t0, y, args, f_start)
+    evals = 1
+    if h_first > 0.0:
+        first = h_first
+    else:
+        first = dop853_initial_step(model_rhs, args, t0, y, f_start, t_stop, max_step, rtol, atol)
+        evals += 1
+    guards_at(t0, y, args, g_start)
+    peak_values(S, law, active, na, y[0:3], y[3:6], accel, p_start)
+    for j in range(n_str):
+        armed[j] = abs(g_start[j]) > floor[j]
+    for j in range(n_str):
+        if sides[j] * g_start[j] > floor[j]:
+            # On its event side already at t0 under this segment's motion (a rigid tension the
+            # support's jump at t0 made negative; Python classified t0 by the motion before it).
+            return evals, first, j
+    return evals, first, -1
+
+
+@njit
+def _first_crossing(args: Any, t: float, t_new: float, work: Any) -> tuple[int, float, int, float]:
+    """The step t -> t_new (dense output in work) has guards needing attention (work's flags):
+    (SEG_EVENT, t, guard) of the earliest located crossing, (SEG_RETRY, .., .., largest step)
+    when an unseen guard's excursion is not found inside, else (SEG_END, ..)."""
+    _, _, Q, _, _, _, ybuf, y_old, g_old, g_new, eps, _, _, gbuf, _, armed, direction, flags = work
+    h = t_new - t
+    t_hit = math.inf
+    k_hit = -1
+    for k in range(len(flags)):
+        if flags[k] == NOTHING:
+            continue
+        t_lo = t
+        g_lo = g_old[k]
+        hargs = (Q, y_old, t, h, k, args, ybuf, gbuf)
+        if flags[k] == UNSEEN:
+            found, t_in, g_in = look_inside(dense_guard, hargs, t, t_new, direction[k], eps[k])
+            armed[k] = True
+            if found:
+                t_lo, g_lo = t_in, g_in
+            elif h > 1e-12 * max(1.0, abs(t_new)):
+                return SEG_RETRY, t, -1, h / 16.0
+            else:
+                g_lo = 0.0  # it really left its surface the wrong way: the event is at the start
+        if crosses(direction[k], g_lo, g_new[k]):
+            th = locate(dense_guard, hargs, t_lo, t_new, g_lo)
+            if th < t_hit:
+                t_hit = th
+                k_hit = k
+    if k_hit >= 0:
+        return SEG_EVENT, t_hit, k_hit, 0.0
+    return SEG_END, t_new, -1, 0.0
+
+
+@njit
+def _located_maxima(args: Any, t: float, t_new: float, work: Any, peaks: Any) -> None:
+    """Each taut string's tension maximum inside the step (dT/dt through zero) into peaks."""
+    _, _, Q, _, _, _, ybuf, y_old, _, _, _, p_old, p_new, gbuf, _, _, _, _ = work
+    S, law, m, _, active, na, _, _, _, _, _, _, tm, _, _ = args
+    h = t_new - t
+    for k in range(na):
+        if is_maximum(p_old[k], p_new[k]):
+            tp = locate(dense_peak, (Q, y_old, t, h, k, args, ybuf, gbuf), t, t_new, p_old[k])
+            dop853_dense_eval(Q, y_old, t, h, tp, ybuf)
+            guards_at(tp, ybuf, args, gbuf)
+            step_tensions(S, law, m, active, na, ybuf[0:3], ybuf[3:6], tm, gbuf)
+            i = active[k]
+            if gbuf[k] > peaks[i]:
+                peaks[i] = gbuf[k]
+
+
+@njit
+def _step_end(args: Any, t_new: float, work: Any) -> tuple[int, bool]:
+    """Guards, peak guards and tensions at the new step end (work's y_new): how many guards need
+    attention (flags set), and whether a tension maximum is inside the step."""
+    _, _, _, _, y_new, _, _, _, g_old, g_new, eps, p_old, p_new, _, tens, armed, direction, flags = work
+    S, law, m, _, active, na, _, _, _, _, _, acc, tm, _, _ = args
+    x = y_new[0:3]
+    v = y_new[3:6]
+    guards_at(t_new, y_new, args, g_new)
+    step_tensions(S, law, m, active, na, x, v, tm, tens)
+    peak_values(S, law, active, na, x, v, acc, p_new)
+    n_att = scan_guards(g_old, g_new, armed, eps, direction, flags)
+    maxima = False
+    for k in range(na):
+        if is_maximum(p_old[k], p_new[k]):
+            maxima = True
+    return n_att, maxima
+
+
+@njit
+def _accept(args: Any, y: Any, work: Any, peaks: Any) -> bool:
+    """The step ends here (no event in it): its end becomes the next step's start, its tensions
+    count in the peaks.  Whether the load moves faster than the rest floor there."""
+    _, _, _, f, y_new, f_new, _, _, g_old, g_new, _, p_old, p_new, _, tens, _, _, _ = work
+    active, na = args[4], args[5]
+    for k in range(na):
+        i = active[k]
+        if tens[k] > peaks[i]:
+            peaks[i] = tens[k]
+        p_old[k] = p_new[k]
+    for i in range(len(g_old)):
+        g_old[i] = g_new[i]
+    for i in range(N_STATE):
+        y[i] = y_new[i]
+        f[i] = f_new[i]
+    return bool(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] > _REST_SPEED2)
+
+
+@njit
+def run_segment(args: Any, t0: float, y: Any, t_stop: float, h0: float, max_step: float, rtol: float, atol: float,
+                evals_left: int, work: Any, peaks: Any) -> tuple[int, float, float, int, int, float, bool]:
+    """Integrate the mode of ``args`` from (t0, y) towards t_stop; see the module doc.
+
+    ``y`` (6) is overwritten with the state at the returned time; ``peaks`` (one per string) is
+    raised to every tension taken on the way.  h0: the first step to try (0: DOP853's own
+    choice).  Returns (status, t, last accepted step, rhs evaluations, guard index or -1,
+    largest step to retry with (SEG_RETRY) or 0, moved: the load's speed was above the rest
+    floor at some step end).
+    """
+    K, Kx, Q, f, y_new, f_new, _, y_old = work[:8]
+    nfev, h_abs, k0 = _start(args, t0, y, t_stop, h0, max_step, rtol, atol, work)
+    if k0 >= 0:
+        return SEG_EVENT, t0, 0.0, nfev, k0, 0.0, False
+    t = t0
+    h_last = 0.0
+    moved = False
+    while t < t_stop:
+        if nfev + 16 > evals_left:
+            return SEG_OVER_BUDGET, t, h_last, nfev, -1, 0.0, moved
+        status, t_new, h_next, nf = dop853_step(model_rhs, args, t, y, f, h_abs, t_stop, max_step, rtol, atol, K,
+                                                y_new, f_new)
+        nfev += nf
+        if status == STEP_TOO_SMALL:
+            return SEG_STEP_TOO_SMALL, t, h_last, nfev, -1, 0.0, moved
+        if not _finite(y_new):
+            return SEG_NONFINITE, t_new, h_last, nfev, -1, 0.0, moved
+        n_att, maxima = _step_end(args, t_new, work)
+        if n_att > 0 or maxima:
+            y_old[:] = y
+            nfev += dop853_dense_prepare(model_rhs, args, t, t_new - t, y_old, y_new, K, Kx, Q)
+        if n_att > 0:
+            found, t_hit, k_hit, retry = _first_crossing(args, t, t_new, work)
+            if found == SEG_RETRY:
+                return SEG_RETRY, t, h_last, nfev, -1, retry, moved
+            if found == SEG_EVENT:
+                dop853_dense_eval(Q, y_old, t, t_new - t, t_hit, y)
+                return SEG_EVENT, t_hit, t_new - t, nfev, k_hit, 0.0, moved
+        if maxima:
+            _located_maxima(args, t, t_new, work, peaks)
+        if _accept(args, y, work, peaks):
+            moved = True
+        h_last = t_new - t
+        t = t_new
+        h_abs = h_next
+    return SEG_END, t, h_last, nfev, -1, 0.0, moved
