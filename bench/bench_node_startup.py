@@ -13,7 +13,7 @@ again at the same directory (``cached``: loaded from disk).  Measured from the h
   stamped at or after it;
 * ``start->pose``: process start -> that pose (what a user who starts the node and its input
   together waits);
-* the node's own ``physics_warm_up_s`` (its first /diagnostics) and its compiled status.
+* the node's own INFO line: compiled or not, cache, warm-up seconds per module.
 
 ``--transport rclpy`` needs a sourced ROS 2 Jazzy.  The machine is shared: run it twice.
 """
@@ -41,11 +41,11 @@ def one_start(label: str, cache_dir: str, transport: str, timeout_s: float = 60.
     sim = SimulatorProcess(PARAMS, domain_id=domain, use_sim_time=False, transport=transport,
                            start_timeout_s=timeout_s)
     try:
+        t0 = time.time_ns()
+        sim.start()  # the harness node, Popen, then wait until every reader and writer matches
+        t_ready = time.time_ns()
         poses: list[tuple[int, int]] = []  # (stamp ns, arrival wall ns)
         sim._subs[0].callback = lambda m: poses.append((stamp_ns(m.header.stamp), time.time_ns()))
-        t0 = time.time_ns()
-        sim.start()  # Popen, then wait until every reader and writer matches
-        t_ready = time.time_ns()
         t_in = time.time_ns()
         sim.publish_accel(t_in * 1e-9, (0.0, 0.0, 0.0))
         deadline = time.monotonic() + timeout_s
@@ -59,17 +59,15 @@ def one_start(label: str, cache_dir: str, transport: str, timeout_s: float = 60.
                 k += 1
             sim.spin(0.002)
         t_pose = next(arr for st, arr in poses if st >= t_in)
-        sim.spin(1.2)  # the first /diagnostics (1 Hz) carries the warm-up figures
-        diag = sim.last_diagnostics().values if any(tk.diagnostics for tk in sim.outputs()) else {}
-        first = next((tk.values for tk in sim.outputs() if 'physics_warm_up_s' in tk.values), diag)
     finally:
         sim.stop()
         release_domain_id(domain)
+    # its INFO line (the waiting /diagnostics carrying the figures may have gone before the match)
+    line = next((ln for ln in sim.stderr().splitlines() if 'warm-up' in ln), 'no warm-up line')
     out = {'ready_s': (t_ready - t0) * 1e-9, 'input_to_pose_s': (t_pose - t_in) * 1e-9,
            'start_to_pose_s': (t_pose - t0) * 1e-9}
     print(f'{label:9s} {transport:5s}: ready {out["ready_s"]:6.3f} s | input->pose {out["input_to_pose_s"]:6.3f} s | '
-          f'start->pose {out["start_to_pose_s"]:6.3f} s | node warm-up {first.get("physics_warm_up_s", "?")} s, '
-          f'compiled {first.get("physics_compiled", "?")}, cache {first.get("physics_cache", "?")}', flush=True)
+          f'start->pose {out["start_to_pose_s"]:6.3f} s\n    node: {line[line.find("physics:"):]}', flush=True)
     return out
 
 

@@ -17,13 +17,18 @@ def _values(diag):
     return {kv.key: kv.value for kv in diag.status[0].values}
 
 
-def test_warm_up_runs_before_any_publisher_or_subscription_and_is_reported_while_waiting_for_input(monkeypatch):
+def test_warm_up_runs_before_parameters_publishers_and_subscriptions_and_is_reported_while_waiting(monkeypatch):
     events: list[str] = []
     monkeypatch.setattr(jit, '_warm_ups', [('probe', lambda: events.append('warm_up'))])
     bus = MemoryBus()
     node = MemoryNode('simulator', parameter_overrides={'use_sim_time': True, 'diagnostics_rate_hz': EVERY_TICK,
                                                         **V30}, bus=bus)
     create_publisher, create_subscription = node.create_publisher, node.create_subscription
+    declare_parameter = node.declare_parameter
+
+    def declare(name, *a, **k):
+        events.append(f'parameter {name}')
+        return declare_parameter(name, *a, **k)
 
     def publisher(type_name, topic, *a, **k):
         events.append(f'publisher {topic}')
@@ -34,10 +39,11 @@ def test_warm_up_runs_before_any_publisher_or_subscription_and_is_reported_while
         return create_subscription(type_name, topic, *a, **k)
     monkeypatch.setattr(node, 'create_publisher', publisher)
     monkeypatch.setattr(node, 'create_subscription', subscription)
+    monkeypatch.setattr(node, 'declare_parameter', declare)
     SimulatorNode(node)
 
     assert events[0] == 'warm_up' and events.count('warm_up') == 1
-    assert 'publisher mass/pose' in events and 'subscription support/accel' in events
+    assert {'parameter mass_kg', 'publisher mass/pose', 'subscription support/accel'} <= set(events)
     lines = [(level, text) for level, text in node.log_lines if 'warm-up' in text]
     assert len(lines) == 1 and lines[0][0].upper() == 'INFO'
     assert lines[0][1].startswith(f'physics: compiled {jit.ENABLED} ') and 'probe 0.0' in lines[0][1]

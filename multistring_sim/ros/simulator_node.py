@@ -328,6 +328,8 @@ class SimulatorNode:
 
     def __init__(self, node: Node) -> None:
         self.node = node
+        #: Compiled physics status and warm-up time, on each /diagnostics while waiting for the first input.
+        self._startup_values = self._warm_up()  # first: building the scenario calls compiled code too
         self.config = declare_parameters(node)
         c = self.config
         self.runtime = RuntimeConfig.from_parameters(node.parameters(), c.publish_rate_hz)
@@ -357,8 +359,6 @@ class SimulatorNode:
         self._failure = ''
         self._restarted_note = ''
         self._stale_logged = False
-        #: Compiled physics status and warm-up time, on each /diagnostics while waiting for the first input.
-        self._startup_values = self._warm_up()
         geo = c.scenario.geometry
         self._names = geo.names
         self.messages = MessageBuilder(node.msg_type, Identity(
@@ -389,8 +389,9 @@ class SimulatorNode:
             f'publish {c.publish_rate_hz:g} Hz, sim time {node.use_sim_time}')
 
     def _warm_up(self) -> list[tuple[str, str]]:
-        """Compile (or load from numba's cache) the physics before any publisher or subscription
-        exists, so that the first input is served at once; logged at INFO, and the values that
+        """Compile (or load from numba's cache) the physics before the node declares its parameters
+        (the scenario's support motion is built with compiled code) or creates any publisher or
+        subscription, so that the first input is served at once; logged at INFO, and the values that
         ``/diagnostics`` carries while the node waits for its first input (the first status, and the
         later ones for a reader that matched after it; never on the simulation's outputs, which
         depend on the inputs only)."""
