@@ -90,6 +90,8 @@ def stream(rotating: bool, n: int = 4000) -> SampledSupport:
 
 def main() -> None:
     print(f'physics: {jit.status()}')
+    if hasattr(jit, 'warm_up'):
+        print(f'warm-up (compile or load from the cache), s: {jit.warm_up()}')
     print(f'{"profile":42s} {"build ms":>9s} {"state us":>9s} {"sample us":>10s} {"compiled_motion us":>19s} '
           f'{"compiled ns":>12s}')
     for name, spec in SPECS.items():
