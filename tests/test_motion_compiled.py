@@ -391,6 +391,10 @@ def test_a_python_motion_has_no_compiled_form():
     (MOTION_LINEAR, np.zeros((25, 1))),
     (MOTION_LINEAR, np.zeros(50)[::2]),
     (MOTION_LINEAR, [0.0] * 25),
+    (0.0, np.zeros(25)),
+    (MOTION_VESSEL, np.array([1.0, 0.0, 0.0, 0.0, G, 1.0, *np.ones(36)])),  # one float short
+    (MOTION_VESSEL, np.array([math.inf, 0.0, 0.0, 0.0, G, 1.0])),
+    (MOTION_VESSEL, np.array([1.0, 0.0, 0.0, 0.0, G, 1.0, 2.0, *np.ones(36)])),  # |omega| above the header's max
     'linear',
 ])
 def test_a_malformed_compiled_form_is_refused_with_a_config_error(form):

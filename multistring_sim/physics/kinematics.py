@@ -53,6 +53,7 @@ from __future__ import annotations
 import bisect
 import functools
 import math
+import operator
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import IntEnum
@@ -438,10 +439,16 @@ def _params_size(kind: int, params: np.ndarray) -> int:
         return 10
     if kind == MOTION_SIN2:
         return 6
-    m = params[0] if params.size else -1.0
-    if not (m >= 0.0 and m == int(m)):
+    m = float(params[0]) if params.size >= VESSEL_HEADER else -1.0
+    if not (math.isfinite(m) and m >= 0.0 and m == int(m)):
         return -1
-    return VESSEL_HEADER + (1 + VESSEL_COEFFS) * int(m)
+    size = VESSEL_HEADER + (1 + VESSEL_COEFFS) * int(m)
+    if params.size != size:
+        return -1
+    omega = params[VESSEL_HEADER:VESSEL_HEADER + int(m)]
+    if omega.size and not float(np.abs(omega).max()) <= params[5]:  # the header's max |omega| bounds them
+        return -1
+    return size
 
 
 def compiled_motion(motion: object, t0_s: float, t1_s: float) -> tuple[int, np.ndarray] | None:
@@ -460,7 +467,7 @@ def compiled_motion(motion: object, t0_s: float, t1_s: float) -> tuple[int, np.n
         return None
     try:
         kind, params = form
-        kind = int(kind)
+        kind = operator.index(kind)
     except (TypeError, ValueError):
         raise ConfigError(f'{type(motion).__name__}.compiled', form,
                           'None or a pair (kind, params) with an integer kind') from None
