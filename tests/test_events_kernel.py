@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from multistring_sim.physics import events as ev
 from multistring_sim.physics import jit
@@ -23,13 +25,13 @@ from multistring_sim.physics.jit import njit
 
 ROOT = Path(__file__).resolve().parents[1]
 EPS = float(np.finfo(float).eps)
-SIN, CUBIC, STEP, NEG_SIN, FLAT = 0, 1, 2, 3, 4
+SIN, CUBIC, STEP, NEG_SIN, FLAT, SCALED = 0, 1, 2, 3, 4, 5
 
 
 @njit
 def h_test(t: float, hargs: tuple) -> float:
     """The test functions by code: sin t; (t - a)(t^2 + 1); a jump from -1 to +1 at a;
-    -sin t; 0 before a, then t - a."""
+    -sin t; 0 before a, then t - a; (a - t)((t - a/2)^2 + a) (a root at a, falling)."""
     code, a = hargs
     if code == SIN:
         return math.sin(t)
@@ -39,6 +41,8 @@ def h_test(t: float, hargs: tuple) -> float:
         return 1.0 if t >= a else -1.0
     if code == NEG_SIN:
         return -math.sin(t)
+    if code == SCALED:
+        return (a - t) * ((t - 0.5 * a) * (t - 0.5 * a) + a)
     return 0.0 if t <= a else t - a
 
 
@@ -89,10 +93,10 @@ def test_upward_crossing_of_minus_sin_at_two_pi(locate):
 
 @pytest.mark.parametrize('locate', LOCATORS)
 @pytest.mark.parametrize('a', [0.1, 0.7316, 1.0 / 3.0, 12.345678901])
-def test_cubic_root_to_a_few_ulps_and_first_on_the_far_side(locate, a):
+def test_cubic_root_is_the_double_just_past_it(locate, a):
     t0, t1 = a - 0.3, a + 0.5
     t = locate(CUBIC, a, t0, t1, (t0 - a) * (t0 * t0 + 1.0))
-    assert abs(t - a) <= 2 * np.spacing(a)
+    assert t == np.nextafter(a, math.inf)  # h's sign is t - a's, exact near a
     _assert_first_on_far_side(CUBIC, a, t0, t1, t)
 
 
@@ -117,6 +121,19 @@ def test_locate_ends(locate):
     assert locate(STEP, 1.0, 0.0, 1.0, -1.0) == 1.0                  # on the far side only at t1
     assert locate(SIN, 0.0, 4.0, 5.0, math.sin(4.0)) == 4.0          # already on the far side at t0
     assert locate(FLAT, 2.0, 0.0, 2.0, -1.0) == 2.0                  # h(t1) = 0: t1
+
+
+@settings(max_examples=300, deadline=None)
+@given(a=st.floats(1e-3, 1e3), left=st.floats(1e-9, 1.0), right=st.floats(1e-9, 1.0), rising=st.booleans())
+def test_locate_returns_the_first_double_on_the_far_side_of_random_roots(a, left, right, rising):
+    code = CUBIC if rising else SCALED
+    t0, t1 = a - left * a, a + right * a
+    h = jit.plain(h_test)
+    t = locate_compiled(code, a, t0, t1, h(t0, (code, a)))
+    assert t == locate_plain(code, a, t0, t1, h(t0, (code, a)))
+    _assert_first_on_far_side(code, a, t0, t1, t)
+    # the sign of h is the sign of t - a (exact near a, the other factor > 0): the double after a
+    assert t == np.nextafter(a, math.inf)
 
 
 @pytest.mark.parametrize('direction, values, expected', [
