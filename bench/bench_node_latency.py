@@ -12,6 +12,10 @@
 * The transport's floor, in the same run: a minimal Cyclone DDS echo process (take support/accel ->
   write mass/pose with the input's stamp, same QoS as the node, nothing else) measured the same way.
   Goal (issue 12): node p50 <= 0.6 ms and node p99 <= 1.3 x echo p99.
+* Scenarios: the V (alpha 30 deg, 2 kg) on support/accel, a 0.5 Hz sway below or above its
+  stability limit; and ``sea4``: the elastic four-string davit slings (H 3 m, 2.2 x 4.5 m, 1500 kg,
+  EA 2e7 N, zeta 0.05) on support/imu samples of an irregular sea (Hs 2.5 m, Tp 9 s, 60 deg off the
+  bow, davit lever arm, 128 frequencies) at 100 Hz, sampled before the run (``IrregularSea.sample``).
 
 The machine is shared (2 cores, several engineers): figures are noisy; run it twice.
 """
@@ -19,6 +23,7 @@ The machine is shared (2 cores, several engineers): figures are noisy; run it tw
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import os
 import statistics
@@ -34,15 +39,54 @@ G = 9.81
 CLK_TCK = os.sysconf('SC_CLK_TCK')
 
 
+SEA = {'profile': 'irregular_sea', 'hs_m': 2.5, 'tp_s': 9.0, 'heading_deg': 120.0, 'seed': 1,
+       'lever_arm_m': [-12.0, 7.0, 10.0], 'n_frequencies': 128}
+SEA4_PARAMS = {'geometry.preset': 'four_string', 'geometry.height_m': 3.0, 'geometry.length_front_m': 2.2,
+               'geometry.length_side_m': 4.5, 'mass_kg': 1500.0, 'strings.model': 'elastic',
+               'strings.axial_stiffness_n': 2.0e7, 'strings.damping_ratio': 0.05, 'input': 'imu'}
+V_PARAMS = {'geometry.alpha_deg': 30.0, 'mass_kg': 2.0}
+
+Vec3 = tuple[float, float, float]
+#: One input sample: (linear, angular, orientation xyzw or None): accel: linear and angular
+#: acceleration; imu: specific force and angular velocity.
+Values = tuple[Vec3, Vec3, 'tuple[float, float, float, float] | None']
+
+
+@functools.lru_cache(maxsize=1)
+def _sea_samples(n: int) -> tuple[Values, ...]:
+    """The irregular sea's support/imu samples at 100 Hz, k = 0 .. n - 1 (computed once, before a run)."""
+    from multistring_sim.config import scenario_from_mapping
+    geo = {'preset': 'four_string', 'height_m': 3.0, 'length_front_m': 2.2, 'length_side_m': 4.5}
+    cfg = scenario_from_mapping({'geometry': geo, 'mass_kg': 1500.0, 'support': SEA,
+                                 'strings': {'model': 'elastic', 'axial_stiffness_n': 2.0e7, 'damping_ratio': 0.05}})
+    out = []
+    for k in range(n):
+        m = cfg.motion.sample(k * 0.01)
+        out.append((m.specific_force_mps2, m.angular_velocity_rps, m.orientation_xyzw))
+    return tuple(out)
+
+
+def scenario(sway_f: float | None, n: int) -> tuple[dict[str, object], str, list[Values]]:
+    """(node parameters, input topic kind, n inputs at 100 Hz): the V swayed at ``sway_f`` x its limit,
+    or (``sway_f`` None) the elastic four-string in the irregular sea on support/imu."""
+    if sway_f is None:
+        return dict(SEA4_PARAMS), 'imu', list(_sea_samples(n))
+    amp = sway_f * G * math.tan(math.radians(30.0))
+    return dict(V_PARAMS), 'accel', [((amp * math.sin(2 * math.pi * 0.5 * k * 0.01), 0.0, 0.0), (0.0, 0.0, 0.0), None)
+                                     for k in range(n)]
+
+
 def cpu_s(pid: int) -> float:
     with open(f'/proc/{pid}/stat') as f:
         fields = f.read().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / CLK_TCK
 
 
-def run_case(label: str, publish_hz: float, sway_f: float, seconds: float, domain: int,
+def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float, domain: int,
              on_input: bool = False) -> dict[str, float]:
-    params = {'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'physics_rate_hz': 1000.0,
+    """``sway_f`` None: the four-string sea scenario (see :func:`scenario`)."""
+    base, kind, inputs = scenario(sway_f, math.ceil(seconds * 100) + 10)
+    params = {**base, 'physics_rate_hz': 1000.0,
               'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0, 'swl_n': 1e6, 'publish_on_input': on_input,
               'diagnostics_rate_hz': 1.0}  # the node's default (the harness asks for every tick)
     sim = SimulatorProcess(params, domain_id=domain, use_sim_time=False)
@@ -51,7 +95,6 @@ def run_case(label: str, publish_hz: float, sway_f: float, seconds: float, domai
         node = sim._node
         arrivals: list[tuple[int, int]] = []  # (pose stamp ns, arrival wall ns)
         sim._subs[0].callback = lambda m: arrivals.append((stamp_ns(m.header.stamp), time.time_ns()))
-        amp = sway_f * G * math.tan(math.radians(30.0))
         sent: list[int] = []
         period_ns = 10_000_000
         t_start = time.time_ns()
@@ -62,9 +105,12 @@ def run_case(label: str, publish_hz: float, sway_f: float, seconds: float, domai
             now = time.time_ns()
             if now - t_start > seconds * 1e9:
                 break
-            if now >= t_start + k * period_ns:
-                t_s = (now - t_start) * 1e-9
-                sim.publish_accel(now * 1e-9, (amp * math.sin(2 * math.pi * 0.5 * t_s), 0.0, 0.0))
+            if now >= t_start + k * period_ns and k < len(inputs):
+                lin, ang, q = inputs[k]
+                if kind == 'accel':
+                    sim.publish_accel(now * 1e-9, lin, ang)
+                else:
+                    sim.publish_imu(now * 1e-9, lin, ang, q)
                 sent.append(now)
                 k += 1
                 if k == 100:  # measure CPU after a 1 s warm-up
@@ -170,28 +216,40 @@ def run_echo(seconds: float, domain: int) -> dict[str, float]:
     return out
 
 
-def tick_cost(publish_hz: float, sway_f: float, n_ticks: int, domain: int, physics_hz: float = 1000.0) -> float:
+def tick_cost(publish_hz: float, sway_f: float | None, n_ticks: int, domain: int,
+              physics_hz: float = 1000.0) -> float:
     """CPU seconds per tick of the node's work (input handling, physics, messages, DDS writes),
     measured in this process on a sim-time node fed its samples and clock directly: independent of
-    how busy the machine is, unlike the process figures."""
+    how busy the machine is, unlike the process figures.  ``sway_f`` None: the four-string sea."""
     from multistring_sim.ros.simulator_node import SimulatorNode
     from multistring_sim.ros.transport_dds import DdsNode, msg_type
+    every = max(1, round(publish_hz / 100.0))  # inputs at 100 Hz
+    base, kind, inputs = scenario(sway_f, n_ticks // every + 3)
     node = DdsNode('simulator', domain_id=domain, loopback=True, parameter_overrides={
-        'use_sim_time': True, 'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'physics_rate_hz': physics_hz,
+        'use_sim_time': True, **base, 'physics_rate_hz': physics_hz,
         'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0})
     try:
         app = SimulatorNode(node)
-        A = msg_type('geometry_msgs/msg/AccelStamped')
-        amp = sway_f * G * math.tan(math.radians(30.0))
+        A, Imu = msg_type('geometry_msgs/msg/AccelStamped'), msg_type('sensor_msgs/msg/Imu')
         period_ns = round(1e9 / publish_hz)
-        every = max(1, round(publish_hz / 100.0))  # inputs at 100 Hz
 
         def feed(j: int) -> None:
-            m = A()
+            lin, ang, q = inputs[j]
+            m = A() if kind == 'accel' else Imu()
             m.header.frame_id = 'support'
             m.header.stamp = node.time_msg(j * 10_000_000)
-            m.accel.linear.x = amp * math.sin(2 * math.pi * 0.5 * j * 0.01)
-            app.on_accel(m)
+            if kind == 'accel':
+                m.accel.linear.x, m.accel.linear.y, m.accel.linear.z = lin
+                m.accel.angular.x, m.accel.angular.y, m.accel.angular.z = ang
+                app.on_accel(m)
+                return
+            m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z = lin
+            m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z = ang
+            if q is None:
+                m.orientation_covariance = [-1.0] + [0.0] * 8
+            else:
+                m.orientation.x, m.orientation.y, m.orientation.z, m.orientation.w = q
+            app.on_imu(m)
         feed(0)
         feed(1)
         t0 = None
@@ -219,7 +277,7 @@ def main() -> int:
     if a.echo_child is not None:
         return echo_child(a.echo_child)
     print('node work per tick, in process (1 kHz physics, 100 Hz input), CPU share = cost x rate:')
-    for sway, label in ((0.5, 'rest'), (1.3, 'swinging')):
+    for sway, label in ((0.5, 'rest'), (1.3, 'swinging'), (None, 'sea4')):
         for rate in (100.0, 1000.0):
             c = tick_cost(rate, sway, 500 if rate == 100.0 else 2000, a.domain + 1)
             print(f'  {label:9s} publish {rate:6.0f} Hz: {c * 1e3:6.3f} ms CPU per tick -> {100 * c * rate:6.1f} % '
@@ -235,6 +293,9 @@ def main() -> int:
             run_case(label, rate, sway, a.seconds, a.domain)
         r = run_case(label + ', publish_on_input', 100.0, sway, a.seconds, a.domain, on_input=True)
         node_oi = node_oi or r
+    sea_label = 'sea4: elastic 4-string, irregular sea, imu'
+    run_case(sea_label, 100.0, None, a.seconds, a.domain)
+    run_case(sea_label + ', publish_on_input', 100.0, None, a.seconds, a.domain, on_input=True)
     echo2 = run_echo(a.seconds, a.domain + 2)
     p99 = max(echo['p99_ms'], echo2['p99_ms'])
     assert node_oi is not None
