@@ -230,6 +230,7 @@ class SimulatorProcess:
 
     def _start(self) -> SimulatorProcess:
         from .ros.transport_dds import DdsNode
+        _compile_physics_once()  # the process then loads numba's disk cache instead of compiling
         self._node = DdsNode('sim_test_harness', self.namespace, domain_id=self.domain_id, loopback=True)
         n = self._node
         self.pub_accel = n.create_publisher('geometry_msgs/msg/AccelStamped', 'support/accel')
@@ -455,6 +456,20 @@ class SimulatorProcess:
         if not with_diag:
             raise SimulatorTimeoutError('no /diagnostics received yet')
         return with_diag[-1]
+
+
+_physics_compiled = False
+
+
+def _compile_physics_once() -> None:
+    """Compile the physics into numba's disk cache here, once per test process, before a simulator
+    process starts: uncached, its start-up compile (30-40 s) would outlast ``start_timeout_s``
+    after every edit of ``physics/``; cached, the process loads it in well under a second."""
+    global _physics_compiled
+    if not _physics_compiled:
+        from .physics import jit, simulation  # noqa: F401 - simulation registers the kernel's warm-up
+        jit.warm_up()
+        _physics_compiled = True
 
 
 @contextlib.contextmanager
