@@ -25,7 +25,7 @@ validates them as scipy does (``rtol >= 100 * eps``, ``atol >= 0``, ``max_step >
 * ``Kx``: float64[N_EXTRA, n], the three extra stages of the dense output;
 * ``Q``: float64[INTERPOLATOR_POWER, n], the interpolant's coefficients (scipy's ``F``).
 
-The functions that take the rhs are inlined into their compiled caller (:func:`njit_inline`):
+The functions that take the rhs are inlined into their compiled caller (:func:`jit.njit_inline`):
 call them from a compiled function (the kernel's segment loop) that names its rhs as a global,
 and that caller caches on disk; whoever owns the caller warms it up (``jit.on_warm_up``).
 """
@@ -34,15 +34,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any, TypeVar, cast
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 from scipy.integrate._ivp import dop853_coefficients as _coef
 from scipy.integrate._ivp import rk as _rk
 
-from . import jit
-from .jit import njit
+from .jit import njit, njit_inline
 
 Vec = npt.NDArray[np.float64]
 Mat = npt.NDArray[np.float64]
@@ -79,28 +78,6 @@ STEP_AT_BOUND = 2
 #: A bound on the step attempts of one call (every rejection shrinks the step by 0.9 at least, so
 #: 'too small' comes first: from 1e308 to 1e-323 takes under 14,000 rejections).
 MAX_ATTEMPTS = 16384
-
-
-F = TypeVar('F', bound=Callable[..., Any])
-
-
-def njit_inline(fn: F) -> F:
-    """:func:`jit.njit`, and inlined into its compiled caller (numba's ``inline='always'``).
-
-    For the functions that take a function (the rhs): numba passes a compiled function from
-    one compiled function to another as the address of its Python object, and a caller holding
-    such an address cannot be cached on disk (it would recompile for seconds at every start).
-    Inlined, the rhs stays a direct call and the caller (the kernel's loop, a test's driver)
-    caches.  Called from Python with an rhs, these compile per process: call them from a
-    compiled function that names its rhs as a global (or closure) instead.
-    """
-    if not jit.ENABLED:
-        return fn
-    import numba  # there: jit.ENABLED
-    try:
-        return cast(F, numba.njit(cache=True, nogil=True, inline='always')(fn))
-    except RuntimeError:  # nowhere writable to cache: as jit.njit
-        return cast(F, numba.njit(cache=False, nogil=True, inline='always')(fn))
 
 
 @njit

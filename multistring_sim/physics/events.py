@@ -22,7 +22,7 @@ its far side, the double just before it has not (this matters where the support 
 and the guard with it: the state handled there has really crossed).
 
 The functions on arrays and functions are compiled (``jit.njit``; those taking a function are
-inlined into their compiled caller, see ``dop853.njit_inline``); the Python classes below call
+inlined into their compiled caller, see ``jit.njit_inline``); the Python classes below call
 their plain-Python form (``jit.plain``) with Python guard functions.
 """
 
@@ -36,9 +36,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .dop853 import njit_inline
 from .forces import EPS, Guard, GuardFn
-from .jit import njit, on_warm_up, plain
+from .jit import njit, njit_inline, on_warm_up, plain
 
 #: The dense output of one step: t -> [x, y, z, vx, vy, vz].
 Dense = Callable[[float], npt.NDArray[np.float64]]

@@ -39,16 +39,33 @@ CACHE: str = 'disk' if ENABLED else 'none'
 _warm_ups: list[tuple[str, Callable[[], object]]] = []
 
 
-def njit(fn: F) -> F:
-    """Compile ``fn`` with numba (nopython, nogil, cached on disk), or return it unchanged."""
+def _compile(fn: F, **options: object) -> F:
     global CACHE
     if not ENABLED:
         return fn
     try:
-        return cast(F, numba.njit(cache=True, nogil=True)(fn))
+        return cast(F, numba.njit(cache=True, nogil=True, **options)(fn))
     except RuntimeError:  # "cannot cache function ...: no locator available" (nowhere writable)
         CACHE = 'memory'
-        return cast(F, numba.njit(cache=False, nogil=True)(fn))
+        return cast(F, numba.njit(cache=False, nogil=True, **options)(fn))
+
+
+def njit(fn: F) -> F:
+    """Compile ``fn`` with numba (nopython, nogil, cached on disk), or return it unchanged."""
+    return _compile(fn)
+
+
+def njit_inline(fn: F) -> F:
+    """:func:`njit`, and inlined into its compiled caller (numba's ``inline='always'``).
+
+    For the functions that take a function (an rhs, a guard): numba passes a compiled function
+    from one compiled function to another as the address of its Python object, and a caller
+    holding such an address cannot be cached on disk (it would recompile for seconds at every
+    start).  Inlined, the callee stays a direct call and the caller (the kernel's loop, a test's
+    driver) caches.  Called from Python with a function argument, these compile per process:
+    call them from a compiled function that names its function argument as a global instead.
+    """
+    return _compile(fn, inline='always')
 
 
 def plain(fn: F) -> F:
