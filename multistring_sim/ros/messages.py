@@ -42,7 +42,7 @@ from typing import Any
 
 from ..app.monitor import Report
 from ..physics.kinematics import SupportState
-from ..physics.model import Event
+from ..physics.model import Event, Snapshot
 
 Vec3 = tuple[float, float, float]
 MessageFactory = Callable[[str], Any]
@@ -80,6 +80,14 @@ _TYPES = {
     'Transform': 'geometry_msgs/msg/Transform', 'AccelStamped': 'geometry_msgs/msg/AccelStamped',
     'Accel': 'geometry_msgs/msg/Accel', 'Imu': 'sensor_msgs/msg/Imu',
 }
+
+
+_ZERO: Vec3 = (0.0, 0.0, 0.0)
+
+
+def _snapshot(r: Report | Snapshot) -> Snapshot:
+    """The snapshot of a report (the node passes the snapshot itself, before the report exists)."""
+    return r.snapshot if isinstance(r, Report) else r
 
 
 def wrench_force_n(position_m: Sequence[float], anchor_m: Sequence[float], tension_n: float) -> Vec3:
@@ -186,38 +194,41 @@ class MessageBuilder:
     def identity_q(self) -> Any:
         return self.T['Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)
 
-    # -- every tick -------------------------------------------------------------------------------
-    def pose(self, t_ns: int, r: Report) -> Any:
+    # -- every tick (from the snapshot alone: the node writes these before the rest of the report) ----
+    def pose(self, t_ns: int, r: Report | Snapshot) -> Any:
         T = self.T
-        pose = T['Pose'](position=self.point(r.snapshot.position_m), orientation=self.identity_q())
+        x = _snapshot(r).position_m
+        pose = T['Pose'](position=T['Point'](x=float(x[0]), y=float(x[1]), z=float(x[2])),
+                         orientation=T['Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0))
         return T['PoseStamped'](header=self.header(t_ns), pose=pose)
 
-    def twist(self, t_ns: int, r: Report) -> Any:
+    def twist(self, t_ns: int, r: Report | Snapshot) -> Any:
         T = self.T
         return T['TwistStamped'](header=self.header(t_ns),
-                                 twist=T['Twist'](linear=self.v3(r.snapshot.velocity_mps), angular=self.v3((0, 0, 0))))
+                                 twist=T['Twist'](linear=self.v3(_snapshot(r).velocity_mps), angular=self.v3(_ZERO)))
 
-    def joint_state(self, t_ns: int, r: Report) -> Any:
-        s = r.snapshot.strings
+    def joint_state(self, t_ns: int, r: Report | Snapshot) -> Any:
+        s = _snapshot(r).strings
         return self.T['JointState'](header=self.header(t_ns), name=[x.name for x in s],
                                     position=[float(x.length_m) for x in s], velocity=[float(x.rate_mps) for x in s],
                                     effort=[float(x.tension_n) for x in s])
 
-    def wrenches(self, t_ns: int, r: Report) -> list[Any]:
+    def wrenches(self, t_ns: int, r: Report | Snapshot) -> list[Any]:
         T = self.T
-        x = r.snapshot.position_m
+        snap = _snapshot(r)
+        x = snap.position_m
         return [T['WrenchStamped'](header=self.header(t_ns), wrench=T['Wrench'](
-            force=self.v3(wrench_force_n(x, a, s.tension_n)), torque=self.v3((0, 0, 0))))
-            for s, a in zip(r.snapshot.strings, self.id.anchors_m, strict=True)]
+            force=self.v3(wrench_force_n(x, a, s.tension_n)), torque=self.v3(_ZERO)))
+            for s, a in zip(snap.strings, self.id.anchors_m, strict=True)]
 
     def margin(self, r: Report) -> Any:
         return self.T['Float64'](data=float(r.margin))
 
-    def tf(self, t_ns: int, r: Report) -> Any:
+    def tf(self, t_ns: int, r: Report | Snapshot) -> Any:
         """The load's pose as the transform ``frame_id`` -> ``load_frame_id``."""
         T = self.T
         tr = T['TransformStamped'](header=self.header(t_ns), child_frame_id=self.id.load_frame_id,
-                                   transform=T['Transform'](translation=self.v3(r.snapshot.position_m),
+                                   transform=T['Transform'](translation=self.v3(_snapshot(r).position_m),
                                                             rotation=self.identity_q()))
         return T['TFMessage'](transforms=[tr])
 

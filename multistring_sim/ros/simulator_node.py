@@ -49,10 +49,12 @@ the last sample is held until samples arrive again.
 
 Each tick's :class:`~multistring_sim.app.monitor.Report` (the one monitor: state, margin,
 per-interval peaks, alert) goes out through the one message builder
-(:mod:`multistring_sim.ros.messages`): pose, twist, strings/state, wrenches, margin and ``/tf``
-first, every tick; markers at ``markers_rate_hz``; ``/diagnostics`` last, at
-``diagnostics_rate_hz`` and at once when the level changes, its ``events`` key carrying every event
-since the previous ``/diagnostics``; ``/tf_static`` (latched) once at the first sample.
+(:mod:`multistring_sim.ros.messages`): pose, twist, strings/state and wrenches first, every tick,
+from the snapshot as soon as the core has advanced (the rest of the report -- margin, alerts --
+is computed after them, for the input -> pose latency); then margin and ``/tf``; markers at
+``markers_rate_hz``; ``/diagnostics`` last, at ``diagnostics_rate_hz`` and at once when the level
+changes, its ``events`` key carrying every event since the previous ``/diagnostics``;
+``/tf_static`` (latched) once at the first sample.
 
 Alerts on ``/diagnostics`` (one DiagnosticStatus, name ``<node>: suspension``): the monitor's
 (ERROR: negative margin, load off its rest point or in free flight, a string above ``swl_n`` at any
@@ -567,30 +569,40 @@ class SimulatorNode:
             target = self.sim.t_s
         target = max(target, self.sim.t_s)  # the clock went back (a replay restarted): keep the present state
         try:
-            report = self.monitor.tick(target)
+            snap, behind_s = self.monitor.advance(target)
         except Exception as exc:  # the core failed: ERROR on /diagnostics, restart with the next good input
-            self._failure = f'physics failed at t = {self.sim.t_s:.6f} s: {type(exc).__name__}: {exc}'
-            self.node.logger.error(self._failure)
-            self._publish_status(now, ERROR, self._failure + '; waiting for the next good input to restart',
-                                 [('mode', 'failed')])
+            self._physics_failed(now, exc)
             return
-        snap = report.snapshot
-        self.support.discard_before(snap.t_s)
+        # The snapshot's messages first (the input -> pose latency), then the report's (margin,
+        # alerts), /tf, markers, /diagnostics and the bookkeeping.
         stamp = self._stamp_ns(snap.t_s)
         b = self.messages
-        self.pub_pose.publish(b.pose(stamp, report))
-        self.pub_twist.publish(b.twist(stamp, report))
-        self.pub_state.publish(b.joint_state(stamp, report))
-        for pub, msg in zip(self.pub_wrench, b.wrenches(stamp, report), strict=True):
+        self.pub_pose.publish(b.pose(stamp, snap))
+        self.pub_twist.publish(b.twist(stamp, snap))
+        self.pub_state.publish(b.joint_state(stamp, snap))
+        for pub, msg in zip(self.pub_wrench, b.wrenches(stamp, snap), strict=True):
             pub.publish(msg)
+        try:
+            report = self.monitor.report(snap, behind_s)
+        except Exception as exc:
+            self._physics_failed(now, exc)
+            return
         self.pub_margin.publish(b.margin(report))
-        self.pub_tf.publish(b.tf(stamp, report))
+        self.pub_tf.publish(b.tf(stamp, snap))
         if self._markers_gate.due(stamp):
             self.pub_markers.publish(b.markers(stamp, report, c.swl_n))
         shown = self._diag_gate.offer(stamp, self._node_alerts(report, stale))
         if shown is not None:  # last, and only at the diagnostics rate or on a level change (latency)
             self.pub_diag.publish(b.diagnostics(stamp, shown.with_alerts(values=self._input_values(now))))
             self._published_diagnostics()
+        self.support.discard_before(snap.t_s)
+
+    def _physics_failed(self, now: int, exc: Exception) -> None:
+        assert self.sim is not None
+        self._failure = f'physics failed at t = {self.sim.t_s:.6f} s: {type(exc).__name__}: {exc}'
+        self.node.logger.error(self._failure)
+        self._publish_status(now, ERROR, self._failure + '; waiting for the next good input to restart',
+                             [('mode', 'failed')])
 
     def _node_alerts(self, report: Report, stale: bool) -> Report:
         errors, warns = [], []
