@@ -5,13 +5,16 @@
 (a) one string, 85 deg amplitude, fixed support: accuracy = phase error against the exact
     elliptic period (time error of the final state) and energy drift;
 (b) the V (alpha 10 deg, drop 1 m) driven by a periodic in-plane acceleration of 2.5 m/s^2
-    (above its stability limit g tan(alpha) = 1.73 m/s^2) so that it keeps switching:
-    accuracy = largest event-time difference against a run at 4x tighter tolerance over 20 s; beside it
-    the thesis's own method (forward Euler, dt = 1 ms, Program_3) and its switch-time error;
+    (``sine`` profile, period 2 s; above its stability limit g tan(alpha) = 1.73 m/s^2) so that
+    it keeps switching, on the compiled kernel and on the scipy path in the same run (their
+    ratio printed): accuracy = largest event-time difference against a run at 4x tighter
+    tolerance over 20 s, and the kernel's against the scipy path's; beside it the thesis's own
+    method (forward Euler, dt = 1 ms, Program_3) and its switch-time error;
 (c) the four-string suspension (H 2 m, L_front 2 m, L_side 1 m, 500 kg) on elastic steel-wire
-    slings (EA 2e7 N, damping ratio 0.05) under a three-frequency support motion: accuracy =
-    largest position difference against a run at 100x tighter tolerance over the first 60 s.
-Goals (issue 2): (a) >= 2000, (b) >= 1000 with event times <= 1e-9 s, (c) >= 200.
+    slings (EA 2e7 N, damping ratio 0.05) under a three-axis sine support motion (periods 7, 9,
+    6 s), kernel and scipy path: accuracy = largest position difference against a run at 100x
+    tighter tolerance over the first 60 s.
+Goals: (a) >= 2000; (b), (c) at rtol 1e-9 >= 1500 on the kernel (issue 11), event times <= 1e-9 s.
 """
 
 from __future__ import annotations
@@ -19,14 +22,15 @@ from __future__ import annotations
 import argparse
 import math
 import time
+from collections.abc import Sequence
 
 import numpy as np
 
 from multistring_sim.analysis.thesis_euler import run_thesis_euler
 from multistring_sim.config import scenario_from_mapping
+from multistring_sim.motion.profiles import build_support
 from multistring_sim.physics import geometry
-from multistring_sim.physics.kinematics import FunctionSupport
-from multistring_sim.physics.model import ElasticStrings, EventKind, RigidStrings, Scenario
+from multistring_sim.physics.model import ElasticStrings, Event, EventKind, RigidStrings, Scenario
 from multistring_sim.physics.simulation import IntegratorSettings, Simulation
 
 G = 9.81
@@ -63,30 +67,46 @@ def case_a(duration_s: float) -> None:
               f'({dt / (n * period):.1e} of the elapsed time); energy drift {drift:.1e}')
 
 
-def _driven_v(rtol: float) -> tuple[Simulation, FunctionSupport]:
-    amp, period = 2.5, 2.0
-    motion = FunctionSupport(lambda t: (amp * math.sin(2 * math.pi * t / period), 0.0, 0.0))
+def _driven_v(rtol: float, stepper: str = 'kernel') -> Simulation:
+    motion = build_support({'profile': 'sine', 'amplitude_mps2': [2.5, 0.0, 0.0], 'period_s': 2.0}, G)
     scen = Scenario(geometry.two_string(10.0, 1.0), 1.0, RigidStrings(0.0))
-    return Simulation(scen, motion, IntegratorSettings(rtol=rtol, atol=rtol)), motion
+    return Simulation(scen, motion, IntegratorSettings(rtol=rtol, atol=rtol, stepper=stepper))
+
+
+def _switches(events: Sequence[Event]) -> list[Event]:
+    return [e for e in events if e.kind in (EventKind.IMPACT, EventKind.SLACK)]
+
+
+def _event_diff(ours: Sequence[Event], ref: Sequence[Event]) -> tuple[int, bool, float]:
+    n = min(len(ours), len(ref))
+    same = all(a.kind == b.kind and a.string == b.string for a, b in zip(ours[:n], ref[:n], strict=True))
+    worst = max(abs(a.t_s - b.t_s) for a, b in zip(ours[:n], ref[:n], strict=True)) if n else float('nan')
+    return n, same, worst
 
 
 def case_b(duration_s: float) -> None:
-    sim, _ = _driven_v(1e-13)
-    snap, cpu = _cpu(lambda: sim.advance_to(duration_s))
-    ev = [e for e in snap.events if e.kind in (EventKind.IMPACT, EventKind.SLACK)]
+    window = min(duration_s, 20.0)
+    rates = {}
+    for stepper in ('scipy', 'kernel'):
+        sim = _driven_v(1e-13, stepper)
+        sim.advance_to(1e-3)  # compiled (or loaded from the cache) before the clock starts
+        snap, cpu = _cpu(lambda sim=sim: sim.advance_to(duration_s))
+        rates[stepper] = duration_s / cpu
+        print(f'(b) driven V alpha 10 deg, {duration_s:.0f} s, {stepper:6s}: {rates[stepper]:8.0f} sim s / CPU s '
+              f'(cpu {cpu:.2f} s); {sum(1 for e in snap.events if e.kind is EventKind.IMPACT)} impacts')
+    print(f'    kernel / scipy path: x{rates["kernel"] / rates["scipy"]:.1f}')
+    first = {s: _switches(_driven_v(1e-13, s).advance_to(window).events) for s in ('scipy', 'kernel')}
+    n, same, worst = _event_diff(first['kernel'], first['scipy'])
+    print(f'    kernel vs scipy path over the first {window:.0f} s: {n} events, same sequence: {same}, '
+          f'max diff {worst:.1e} s')
+    sim = _driven_v(1e-13)
+    ev = _switches(sim.advance_to(duration_s).events)
     # Reference at a 4x tighter tolerance (DOP853's floor is rtol 2.2e-14) over the first 20 s:
     # the driven V above its limit is chaotic, so any two runs part ways eventually.
-    window = min(duration_s, 20.0)
-    ref, _ = _driven_v(2.5e-14)
-    ref_ev = [e for e in ref.advance_to(window).events if e.kind in (EventKind.IMPACT, EventKind.SLACK)]
-    ours = [e for e in ev if e.t_s <= window]
-    n = min(len(ours), len(ref_ev))
-    same = all(a.kind == b.kind and a.string == b.string for a, b in zip(ours[:n], ref_ev[:n], strict=True))
-    worst = max(abs(a.t_s - b.t_s) for a, b in zip(ours[:n], ref_ev[:n], strict=True)) if n else float('nan')
-    impacts = [e for e in ev if e.kind is EventKind.IMPACT]
-    print(f'(b) driven V alpha 10 deg, {duration_s:.0f} s: {duration_s / cpu:8.0f} sim s / CPU s '
-          f'(cpu {cpu:.2f} s); {len(impacts)} impacts; event times vs a 4x tighter run over the first '
-          f'{window:.0f} s ({n} events, same sequence: {same}): max diff {worst:.1e} s')
+    ref_ev = _switches(_driven_v(2.5e-14).advance_to(window).events)
+    n, same, worst = _event_diff([e for e in ev if e.t_s <= window], ref_ev)
+    print(f'    kernel event times vs a 4x tighter run over the first {window:.0f} s ({n} events, '
+          f'same sequence: {same}): max diff {worst:.1e} s')
     # The thesis's forward Euler at 1 ms over the same window.
     accel = lambda t: (2.5 * math.sin(math.pi * t), 0.0, 0.0)  # noqa: E731
     run, cpu_e = _cpu(lambda: run_thesis_euler(math.radians(10.0), 1.0, 1.0, accel, duration_s, 0.001))
@@ -99,19 +119,27 @@ def case_b(duration_s: float) -> None:
           f'{err:.1e} s; switches in the first {window:.0f} s: Euler {len(eu_sw)}, exact {len(ref_sw)}')
 
 
-def _four_elastic(rtol: float) -> Simulation:
-    def accel(t: float) -> tuple[float, float, float]:
-        return (0.8 * math.sin(2 * math.pi * t / 7.0) + 0.3 * math.sin(2 * math.pi * t / 3.1 + 1.0),
-                0.6 * math.sin(2 * math.pi * t / 9.0 + 0.5),
-                1.2 * math.sin(2 * math.pi * t / 6.0) + 0.4 * math.sin(2 * math.pi * t / 2.3 + 2.0))
+def _four_elastic(rtol: float, stepper: str = 'kernel') -> Simulation:
+    motion = build_support({'profile': 'sine', 'amplitude_mps2': [0.8, 0.6, 1.2], 'period_s': [7.0, 9.0, 6.0],
+                            'phase_rad': [0.0, 0.5, 0.0]}, G)
     geo = geometry.four_string(2.0, 2.0, 1.0)
     scen = Scenario(geo, 500.0, ElasticStrings(2e7, 0.05))
-    return Simulation(scen, FunctionSupport(accel), IntegratorSettings(rtol=rtol, atol=rtol))
+    return Simulation(scen, motion, IntegratorSettings(rtol=rtol, atol=rtol, stepper=stepper))
 
 
 def case_c(duration_s: float) -> None:
+    rates = {}
+    for stepper in ('scipy', 'kernel'):
+        sim = _four_elastic(1e-9, stepper)
+        sim.advance_to(1e-3)  # compiled (or loaded from the cache) before the clock starts
+        _, cpu = _cpu(lambda sim=sim: sim.advance_to(duration_s))
+        rates[stepper] = duration_s / cpu
+        print(f'(c) four-string elastic, {duration_s:.0f} s, rtol 1e-09, {stepper:6s}: {rates[stepper]:8.0f} '
+              f'sim s / CPU s (cpu {cpu:.2f} s); {sim.events_total} events')
+    print(f'    kernel / scipy path: x{rates["kernel"] / rates["scipy"]:.1f}')
     for rtol in (1e-9, 1e-8):
         sim = _four_elastic(rtol)
+        sim.advance_to(1e-3)
         snap, cpu = _cpu(lambda sim=sim: sim.advance_to(duration_s))
         window = min(duration_s, 60.0)
         a, b = _four_elastic(rtol), _four_elastic(rtol / 100)
@@ -120,7 +148,7 @@ def case_c(duration_s: float) -> None:
             pa, pb = a.advance_to(k / 10).position_m, b.advance_to(k / 10).position_m
             worst = max(worst, float(np.max(np.abs(np.subtract(pa, pb)))))
         peak = max(sim.peak_tension_n.values())
-        print(f'(c) four-string elastic (EA 2e7 N, zeta 0.05, 500 kg), {duration_s:.0f} s, rtol {rtol:g}: '
+        print(f'(c) four-string elastic (EA 2e7 N, zeta 0.05, 500 kg), {duration_s:.0f} s, rtol {rtol:g}, kernel: '
               f'{duration_s / cpu:8.0f} sim s / CPU s (cpu {cpu:.2f} s); {sim.events_total} events; '
               f'peak tension {peak:.0f} N; position vs 100x tighter run over {window:.0f} s: max diff {worst:.1e} m')
 
