@@ -18,7 +18,9 @@ is built from the core's geometry, so anchors, rest lengths and initial state ar
    event (none in 20 s: the load then swings on s1) from the core at rtol = atol = 2.5e-14.
 
 The core runs at its default tolerance (rtol = atol = 1e-13) through the public API
-(``Simulation.advance_to`` in one call), whatever stepper it has at run time.
+(``Simulation.advance_to`` in one call), whatever stepper it has at run time (``--stepper``,
+default auto: the compiled kernel where the support motion has a compiled form, so the driven V
+uses the ``sine`` profile).
 
 MuJoCo: the load is a 1 kg point mass on three slide joints; each string a spatial tendon from an
 anchor site to the load's site with a length limit (``limited="true" range="0 L"``), slack below L;
@@ -57,10 +59,11 @@ import numpy as np
 
 from multistring_sim.analysis.closed_forms import pendulum_time_between_inclinations_s
 from multistring_sim.config import load_scenario, scenario_from_mapping
+from multistring_sim.motion.profiles import build_support
 from multistring_sim.physics import geometry
-from multistring_sim.physics.kinematics import STANDARD_GRAVITY_MPS2, FunctionSupport
+from multistring_sim.physics.kinematics import STANDARD_GRAVITY_MPS2
 from multistring_sim.physics.model import Event, EventKind, RigidStrings, Scenario
-from multistring_sim.physics.simulation import IntegratorSettings, Simulation
+from multistring_sim.physics.simulation import STEPPERS, IntegratorSettings, Simulation
 
 ROOT = Path(__file__).resolve().parents[1]
 G = STANDARD_GRAVITY_MPS2
@@ -81,11 +84,11 @@ Ev = tuple[float, str, str]
 @dataclasses.dataclass(frozen=True)
 class Case:
     name: str
-    build: Callable[[float], Simulation]  # tolerance -> a fresh core simulation
+    build: Callable[[float, str], Simulation]  # (tolerance, stepper) -> a fresh core simulation
     # support kinematics in the world frame, vectorised over t: (position (n, 3), acceleration (n, 3)),
     # or None for a fixed support
     support: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None
-    reference: Callable[[float], list[Ev]]  # duration -> exact reference events
+    reference: Callable[[float, str], list[Ev]]  # (duration, stepper) -> exact reference events
     reference_text: str
 
 
@@ -101,14 +104,14 @@ def _core_events(events: Sequence[Event]) -> list[Ev]:
 
 # --------------------------------------------------------------------------- the cases
 
-def _free_v(tol: float) -> Simulation:
+def _free_v(tol: float, stepper: str) -> Simulation:
     cfg = scenario_from_mapping({'geometry': {'preset': 'two_string', 'alpha_deg': 10.0, 'drop_m': 1.0},
                                  'mass_kg': 1.0, 'strings': {'model': 'rigid', 'restitution': 0.0},
                                  'initial': {'swing_angle_deg': 18.0}})
-    return Simulation(cfg.scenario, cfg.motion, IntegratorSettings(rtol=tol, atol=tol))
+    return Simulation(cfg.scenario, cfg.motion, IntegratorSettings(rtol=tol, atol=tol, stepper=stepper))
 
 
-def _free_v_exact(duration_s: float) -> list[Ev]:
+def _free_v_exact(duration_s: float, _stepper: str = 'auto') -> list[Ev]:
     """Switch times of the plastic free V in closed form (first impact on s1; the strings alternate).
 
     Listed while the swings last at least MIN_GAP_S: the shorter ones that follow (~150 of them
@@ -135,10 +138,11 @@ def _free_v_exact(duration_s: float) -> list[Ev]:
     return out
 
 
-def _driven_v(tol: float) -> Simulation:
-    motion = FunctionSupport(lambda t: (DRIVEN_AMP_MPS2 * math.sin(2 * math.pi * t / DRIVEN_PERIOD_S), 0.0, 0.0))
+def _driven_v(tol: float, stepper: str) -> Simulation:
+    motion = build_support({'profile': 'sine', 'amplitude_mps2': [DRIVEN_AMP_MPS2, 0.0, 0.0],
+                            'period_s': DRIVEN_PERIOD_S}, G)  # a profile with a compiled form
     scen = Scenario(geometry.two_string(10.0, 1.0), 1.0, RigidStrings(0.0))
-    return Simulation(scen, motion, IntegratorSettings(rtol=tol, atol=tol))
+    return Simulation(scen, motion, IntegratorSettings(rtol=tol, atol=tol, stepper=stepper))
 
 
 def _driven_v_support(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -150,9 +154,10 @@ def _driven_v_support(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return pos, acc
 
 
-def _ramp(tol: float) -> Simulation:
+def _ramp(tol: float, stepper: str) -> Simulation:
     cfg = load_scenario(ROOT / 'config' / 'thesis_four_string_ramp.yaml')
-    return Simulation(cfg.scenario, cfg.motion, dataclasses.replace(cfg.settings, rtol=tol, atol=tol))
+    return Simulation(cfg.scenario, cfg.motion, dataclasses.replace(cfg.settings, rtol=tol, atol=tol,
+                                                                        stepper=stepper))
 
 
 def _ramp_support(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -161,13 +166,13 @@ def _ramp_support(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.outer(t ** 3 / 6.0, rate), np.outer(t, rate)
 
 
-def _core_reference(build: Callable[[float], Simulation]) -> Callable[[float], list[Ev]]:
-    def ref(duration_s: float) -> list[Ev]:
-        return _core_events(build(REFERENCE_TOL).advance_to(duration_s).events)
+def _core_reference(build: Callable[[float, str], Simulation]) -> Callable[[float, str], list[Ev]]:
+    def ref(duration_s: float, stepper: str) -> list[Ev]:
+        return _core_events(build(REFERENCE_TOL, stepper).advance_to(duration_s).events)
     return ref
 
 
-def _ramp_reference(duration_s: float) -> list[Ev]:
+def _ramp_reference(duration_s: float, stepper: str) -> list[Ev]:
     """The ramp's slack times in closed form; the core at REFERENCE_TOL for anything after them.
 
     s3: eq. (3.9), T3 = 0 at 8 t = g / H (H = 2 m, rates 2 and 4 m/s^3): t = g / 16.  Then s1, s2,
@@ -176,7 +181,7 @@ def _ramp_reference(duration_s: float) -> list[Ev]:
     """
     closed = {('slack', 's3'): G / 16.0, ('slack', 's2'): G / 8.0, ('slack', 's4'): G / 8.0}
     out: list[Ev] = []
-    for t, k, s in _core_reference(_ramp)(duration_s):
+    for t, k, s in _core_reference(_ramp)(duration_s, stepper):
         out.append((closed.pop((k, s), t), k, s))  # each closed form replaces the first such event
     return out
 
@@ -239,7 +244,7 @@ def run_mujoco(case: Case, dt_s: float, drive: str, duration_s: float, integrato
     import mujoco
     from mujoco import rollout
 
-    sim = case.build(CORE_TOL)
+    sim = case.build(CORE_TOL, 'auto')  # its geometry and initial state only
     names = sim.scenario.geometry.names
     lengths = sim.scenario.geometry.rest_lengths_m
     model = mujoco.MjModel.from_xml_string(mjcf(sim, dt_s, drive, integrator))
@@ -304,15 +309,16 @@ def _best_cpu(fn: Callable[[], float], repeat: int) -> float:
     return min(fn() for _ in range(repeat))
 
 
-def bench(duration_s: float, repeat: int, n_events: int, integrator: str = 'Euler') -> list[dict[str, object]]:
+def bench(duration_s: float, repeat: int, n_events: int, integrator: str = 'Euler',
+          stepper: str = 'auto') -> list[dict[str, object]]:
     import mujoco
     rows: list[dict[str, object]] = []
     for case in CASES:
-        case.build(CORE_TOL).advance_to(duration_s)  # warm-up: compilation, caches
+        case.build(CORE_TOL, stepper).advance_to(duration_s)  # warm-up: compilation, caches
         out: list[Ev] = []
 
         def core_cpu(case: Case = case, out: list[Ev] = out) -> float:
-            sim = case.build(CORE_TOL)
+            sim = case.build(CORE_TOL, stepper)
             t0 = time.process_time()
             events = sim.advance_to(duration_s).events
             cpu = time.process_time() - t0
@@ -320,7 +326,8 @@ def bench(duration_s: float, repeat: int, n_events: int, integrator: str = 'Eule
             return cpu
 
         cpu_core = _best_cpu(core_cpu, repeat)
-        targets = compared(case.reference(duration_s), n_events)
+        reference = case.reference(duration_s, stepper)
+        targets = compared(reference, n_events)
         core_err = event_error_s(out, targets)
         for drive in (('fixed',) if case.support is None else ('mocap', 'slider')):
             run_mujoco(case, 1e-3, drive, min(duration_s, 1.0), integrator)  # warm-up
@@ -329,7 +336,7 @@ def bench(duration_s: float, repeat: int, n_events: int, integrator: str = 'Eule
             fast, fine = runs[1e-3], runs[1e-4]
             rows.append({
                 'case': case.name, 'drive': drive, 'duration_s': duration_s, 'reference': case.reference_text,
-                'events_compared': len(targets), 'reference_events': len(case.reference(duration_s)),
+                'events_compared': len(targets), 'reference_events': len(reference),
                 'core_sim_s_per_cpu_s': duration_s / cpu_core, 'core_event_error_s': core_err,
                 'core_events': len(out),
                 'mujoco_sim_s_per_cpu_s': duration_s / fast.cpu_s, 'mujoco_event_error_s': event_error_s(
@@ -339,7 +346,7 @@ def bench(duration_s: float, repeat: int, n_events: int, integrator: str = 'Eule
                 'mujoco_1e-4_event_error_s': event_error_s(fine.events, targets),
                 'mujoco_1e-4_events': len(fine.events),
                 'ratio_core_over_mujoco': fast.cpu_s / cpu_core, 'mujoco_version': mujoco.__version__,
-                'mujoco_integrator': integrator,
+                'mujoco_integrator': integrator, 'core_stepper': stepper,
             })
     return rows
 
@@ -359,6 +366,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument('--events', type=int, default=10, help='reference events compared per case (default 10)')
     p.add_argument('--integrator', choices=INTEGRATORS, default='Euler',
                    help="MuJoCo's integrator (default Euler: semi-implicit, MuJoCo's default)")
+    p.add_argument('--stepper', choices=STEPPERS, default='auto',
+                   help="the core's IntegratorSettings.stepper (default auto: the compiled kernel where it applies)")
     p.add_argument('--json', action='store_true', help='print the rows as one JSON list instead of the table')
     args = p.parse_args(argv)
     if not (math.isfinite(args.duration) and 0.0 < args.duration <= 3600.0):
@@ -371,7 +380,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     except ImportError:
         p.exit(2, 'bench_vs_mujoco: needs MuJoCo (pip install mujoco, or the bench extra: pip install .[bench])\n')
     load_before = _loadavg()
-    rows = bench(duration, repeat, args.events, args.integrator)
+    rows = bench(duration, repeat, args.events, args.integrator, args.stepper)
     if args.json:
         print(json.dumps(rows))
         return
