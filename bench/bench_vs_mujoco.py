@@ -384,7 +384,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     if args.json:
         print(json.dumps(rows))
         return
-    print(f'MuJoCo {mujoco.__version__}; {duration:g} simulated s per case; best of {repeat}; '
+    print(f'MuJoCo {mujoco.__version__}; core stepper {args.stepper}; {duration:g} simulated s per case; '
+          f'best of {repeat}; '
           f'load average before: {load_before}, after: {_loadavg()}')
     print(f'MuJoCo strings: spatial tendons, limit range [0, L], solreflimit "{SOLREF_STEPS:g} dt 1", '
           f'solimplimit "{SOLIMP}", integrator {args.integrator}, solver Newton, stepped by mujoco.rollout; '
