@@ -23,6 +23,8 @@ import dataclasses
 import functools
 import math
 import os
+import struct
+import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
@@ -164,7 +166,362 @@ def _make_struct(type_name: str, dds_type_name: str, consts: Any, fields: Any,
     for cname, _ctype, cvalue in consts:
         setattr(cls, cname, cvalue)
     cls.__ros_type__ = type_name  # type: ignore[attr-defined]
+    if sys.byteorder == 'little':  # cyclonedds writes native endianness; the compiled codec is little endian
+        _install_codec(cls, fields, leading)
     return cls
+
+
+# -- a compiled XCDR1 codec (the generic one of cyclonedds-python costs ~60 us a PoseStamped) ----------
+#: (struct code, size) of the primitive field types (as cyclonedds packs the annotations of _BASE).
+_PRIMITIVES = {'bool': ('?', 1), 'byte': ('B', 1), 'char': ('B', 1), 'int8': ('b', 1), 'uint8': ('B', 1),
+               'int16': ('h', 2), 'uint16': ('H', 2), 'int32': ('i', 4), 'uint32': ('I', 4), 'int64': ('q', 8),
+               'uint64': ('Q', 8), 'float32': ('f', 4), 'float64': ('d', 8)}
+_PAD = tuple(bytes(n) for n in range(8))
+#: CDR little endian, XCDR1 (what cyclonedds writes on a little-endian host for a final struct).
+_CDR_LE_HEADER = b'\x00\x01\x00\x00'
+
+
+class _Codegen:
+    """Python source of a serializer or a deserializer of one struct type, byte for byte what
+    cyclonedds-python's generic machines write and read (XCDR1, little endian): every primitive
+    aligned to its size (at most 8) from the end of the 4-byte encapsulation header, strings as
+    uint32 length + 1, the bytes and a NUL, sequences as a uint32 count then the elements, arrays of
+    uint8 / byte / char as bytes.  Runs of fields whose alignment is known here become one
+    ``struct.Struct``; alignment that depends on an earlier string or sequence is computed at run time."""
+
+    def __init__(self, consts: dict[str, Any]) -> None:
+        self.lines: list[str] = []
+        self.consts = consts
+        self.fmt = ''
+        self.vals: list[str] = []  # serializer: value expressions; deserializer: target names
+        self.base, self.r = 8, 0   # (position - 4) % base == r
+        self.n = 0
+        self.indent = '    '
+
+    def var(self, prefix: str) -> str:
+        self.n += 1
+        return f'{prefix}{self.n}'
+
+    def const(self, value: Any, prefix: str = '_k') -> str:
+        name = f'{prefix}{len(self.consts)}'
+        self.consts[name] = value
+        return name
+
+    def emit(self, line: str) -> None:
+        self.lines.append(self.indent + line)
+
+    def unknown(self, base: int = 1) -> None:
+        self.base, self.r = base, 0
+
+    def advance(self, size: int) -> None:
+        self.r = (self.r + size) % self.base
+
+    def align(self, k: int, write: bool) -> None:
+        k = min(k, 8)
+        if k == 1:
+            return
+        if k <= self.base:
+            pad = (-self.r) % k
+            if pad:
+                self.fmt += f'{pad}x'
+                self.r = (self.r + pad) % self.base
+            return
+        self.flush(write)
+        self.emit(f'b += _PAD[(4 - len(b)) % {k}]' if write else f'pos += (4 - pos) % {k}')
+        self.unknown(k)
+
+    def flush(self, write: bool) -> None:
+        if not self.fmt:
+            return
+        s = self.const(struct.Struct('<' + self.fmt), '_s')
+        if write:
+            self.emit(f'b += {s}.pack({", ".join(self.vals)})')
+        elif self.vals:
+            self.emit(f'{", ".join(self.vals)}, = {s}.unpack_from(data, pos)')
+            self.emit(f'pos += {s}.size')
+        else:
+            self.emit(f'pos += {s}.size')
+        self.fmt, self.vals = '', []
+
+
+def _codec_type(node: tuple[Any, Any]) -> tuple[str, Any]:
+    """('prim', (code, size)), ('bytes', n), ('string', bound), ('struct', cls), ('array', (sub, n)),
+    ('sequence', (sub, bound)) of a rosbags field definition."""
+    kind, desc = node
+    if kind == Nodetype.BASE:
+        name, bound = desc
+        if name == 'string':
+            return 'string', bound
+        return 'prim', _PRIMITIVES[name]
+    if kind == Nodetype.NAME:
+        return 'struct', msg_type(desc)
+    if kind == Nodetype.ARRAY:
+        sub, n = desc
+        t = _codec_type(sub)
+        if t[0] == 'prim' and t[1][0] == 'B' and sub[1][0] in ('uint8', 'byte', 'char'):
+            return 'bytes', n
+        return 'array', (t, n)
+    if kind == Nodetype.SEQUENCE:
+        sub, bound = desc
+        return 'sequence', (_codec_type(sub), bound)
+    raise ConfigError('message field kind', kind, 'BASE, NAME, ARRAY or SEQUENCE')
+
+
+def _struct_fields(cls: Any) -> list[tuple[str, tuple[str, Any]]]:
+    return cls.__codec_fields__  # type: ignore[no-any-return]
+
+
+def _gen_write(g: _Codegen, t: tuple[str, Any], expr: str) -> None:
+    kind, d = t
+    if kind == 'prim':
+        code, size = d
+        g.align(size, True)
+        g.fmt += code
+        g.vals.append(expr)
+        g.advance(size)
+    elif kind == 'bytes':
+        v = g.var('_b')
+        g.emit(f'{v} = bytes({expr})')
+        g.emit(f'if len({v}) != {d}: raise ValueError("Incorrectly sized array.")')
+        g.fmt += f'{d}s'
+        g.vals.append(v)
+        g.advance(d)
+    elif kind == 'string':
+        v = g.var('_e')
+        if d:
+            g.emit(f'if len({expr}) > {d}: raise ValueError("String longer than bound.")')
+        g.emit(f'{v} = {expr}.encode("utf-8")')
+        g.align(4, True)
+        g.fmt += 'I'
+        g.vals.append(f'len({v}) + 1')
+        g.flush(True)
+        g.emit(f'b += {v}')
+        g.emit("b += b'\\x00'")
+        g.unknown()
+    elif kind == 'struct':
+        for fname, ft in _struct_fields(d):
+            _gen_write(g, ft, f'{expr}.{fname}')
+    elif kind == 'array':
+        sub, n = d
+        if sub[0] == 'prim':
+            code, size = sub[1]
+            g.align(size, True)
+            g.fmt += f'{n}{code}'
+            g.vals.append(f'*{expr}')
+            g.advance(n * size)
+            return
+        v = g.var('_a')
+        g.emit(f'{v} = {expr}')
+        g.emit(f'if len({v}) != {n}: raise ValueError("Incorrectly sized array.")')
+        _gen_write_loop(g, sub, v)
+    elif kind == 'sequence':
+        sub, bound = d
+        v = g.var('_q')
+        g.emit(f'{v} = {expr}')
+        if bound:
+            g.emit(f'if len({v}) > {bound}: raise ValueError("Sequence longer than bound.")')
+        g.align(4, True)
+        g.fmt += 'I'
+        g.vals.append(f'len({v})')
+        g.advance(4)
+        if sub[0] == 'prim':
+            code, size = sub[1]
+            g.flush(True)
+            g.emit(f'if {v}:')
+            if size > 4:
+                g.emit(f'    b += _PAD[(4 - len(b)) % {size}]')
+            g.emit(f"    b += _pack('<%d{code}' % len({v}), *{v})")
+            g.unknown(min(size, 4))
+        else:
+            _gen_write_loop(g, sub, v)
+
+
+def _gen_write_loop(g: _Codegen, sub: tuple[str, Any], v: str) -> None:
+    g.flush(True)
+    x = g.var('_x')
+    g.emit(f'for {x} in {v}:')
+    outer = g.indent
+    g.indent += '    '
+    g.unknown()
+    if sub[0] == 'struct':
+        g.emit(f'{g.const(_serializer(sub[1]), "_f")}(b, {x})')
+    else:
+        _gen_write(g, sub, x)
+        g.flush(True)
+    g.indent = outer
+    g.unknown()
+
+
+def _gen_read(g: _Codegen, t: tuple[str, Any], post: list[str]) -> str:
+    """Read one field; returns the name that holds its value (lines in ``post`` build structs)."""
+    kind, d = t
+    if kind == 'prim':
+        code, size = d
+        g.align(size, False)
+        v = g.var('_t')
+        g.fmt += code
+        g.vals.append(v)
+        g.advance(size)
+        return v
+    if kind == 'bytes':
+        v = g.var('_t')
+        g.fmt += f'{d}s'
+        g.vals.append(v)
+        g.advance(d)
+        return v
+    if kind == 'string':
+        g.align(4, False)
+        n = g.var('_n')
+        g.fmt += 'I'
+        g.vals.append(n)
+        g.flush(False)
+        v = g.var('_t')
+        g.emit(f'{v} = data[pos:pos + {n} - 1].decode("utf-8")')
+        g.emit(f'pos += {n}')
+        g.unknown()
+        return v
+    if kind == 'struct':
+        args = [f'{fname}={_gen_read(g, ft, post)}' for fname, ft in _struct_fields(d)]
+        v = g.var('_o')
+        post.append(f'{v} = {g.const(d, "_c")}({", ".join(args)})')
+        return v
+    if kind == 'array':
+        sub, n = d
+        if sub[0] == 'prim':
+            code, size = sub[1]
+            g.align(size, False)
+            g.flush(False)
+            s = g.const(struct.Struct(f'<{n}{code}'), '_s')
+            v = g.var('_t')
+            g.emit(f'{v} = list({s}.unpack_from(data, pos))')
+            g.emit(f'pos += {s}.size')
+            g.advance(n * size)
+            return v
+        return _gen_read_loop(g, sub, str(n))
+    if kind == 'sequence':
+        sub, _bound = d
+        g.align(4, False)
+        n = g.var('_n')
+        g.fmt += 'I'
+        g.vals.append(n)
+        g.flush(False)
+        g.advance(4)
+        if sub[0] == 'prim':
+            code, size = sub[1]
+            v = g.var('_t')
+            g.emit(f'if {n}:')
+            if size > 4:
+                g.emit(f'    pos += (4 - pos) % {size}')
+            g.emit(f"    {v} = list(_unpack_from('<%d{code}' % {n}, data, pos))")
+            g.emit(f'    pos += {n} * {size}')
+            g.emit('else:')
+            g.emit(f'    {v} = []')
+            g.unknown(min(size, 4))
+            return v
+        return _gen_read_loop(g, sub, n)
+    raise ConfigError('message field kind', kind, 'a kind the codec knows')
+
+
+def _gen_read_loop(g: _Codegen, sub: tuple[str, Any], count: str) -> str:
+    g.flush(False)
+    v = g.var('_l')
+    g.emit(f'{v} = []')
+    g.emit(f'for _ in range({count}):')
+    outer = g.indent
+    g.indent += '    '
+    g.unknown()
+    if sub[0] == 'struct':
+        x = g.var('_x')
+        g.emit(f'{x}, pos = {g.const(_deserializer(sub[1]), "_f")}(data, pos)')
+    else:
+        post: list[str] = []
+        x = _gen_read(g, sub, post)
+        g.flush(False)
+        for line in post:
+            g.emit(line)
+    g.emit(f'{v}.append({x})')
+    g.indent = outer
+    g.unknown()
+    return v
+
+
+def _compile(name: str, args: str, body: list[str], ret: str, consts: dict[str, Any]) -> Any:
+    src = f'def {name}({args}):\n' + '\n'.join(body) + f'\n    return {ret}\n'
+    scope = {'_PAD': _PAD, '_pack': struct.pack, '_unpack_from': struct.unpack_from, **consts}
+    exec(compile(src, f'<cdr {name}>', 'exec'), scope)  # noqa: S102 - source generated above from a type definition
+    return scope[name]
+
+
+@functools.cache
+def _serializer(cls: Any) -> Callable[[bytearray, Any], None]:
+    """``f(b, msg)``: append the XCDR1 body of ``msg`` (alignment taken from ``len(b) - 4``)."""
+    g = _Codegen({})
+    g.unknown()
+    _gen_write(g, ('struct', cls), 'm')
+    g.flush(True)
+    return _compile('ser', 'b, m', g.lines or ['    pass'], 'None', g.consts)  # type: ignore[no-any-return]
+
+
+@functools.cache
+def _top_serializer(cls: Any) -> Callable[[Any], bytes]:
+    g = _Codegen({})
+    g.emit(f'b = bytearray({_CDR_LE_HEADER!r})')
+    _gen_write(g, ('struct', cls), 'm')
+    g.flush(True)
+    return _compile('serialize', 'm', g.lines, 'bytes(b)', g.consts)  # type: ignore[no-any-return]
+
+
+@functools.cache
+def _deserializer(cls: Any) -> Callable[[bytes, int], tuple[Any, int]]:
+    """``f(data, pos) -> (msg, pos)``: read one ``cls`` at ``pos`` (alignment from ``pos - 4``)."""
+    g = _Codegen({})
+    g.unknown()
+    post: list[str] = []
+    v = _gen_read(g, ('struct', cls), post)
+    g.flush(False)
+    for line in post:
+        g.emit(line)
+    return _compile('de', 'data, pos', g.lines, f'{v}, pos', g.consts)  # type: ignore[no-any-return]
+
+
+@functools.cache
+def _top_deserializer(cls: Any) -> Callable[[bytes], Any]:
+    g = _Codegen({})
+    g.emit('pos = 4')
+    post: list[str] = []
+    v = _gen_read(g, ('struct', cls), post)
+    g.flush(False)
+    for line in post:
+        g.emit(line)
+    return _compile('deserialize', 'data', g.lines, v, g.consts)  # type: ignore[no-any-return]
+
+
+def _install_codec(cls: Any, fields: Any, leading: tuple[tuple[str, Any], ...]) -> None:
+    """Give the struct class the compiled codec (XCDR1 little endian, as the transport writes it:
+    ``DataRepresentation(use_cdrv0_representation=True)``); any other request (XCDR2, big endian, a
+    caller's buffer, data that is not plain little-endian CDR) goes to cyclonedds's generic machines."""
+    codec_fields = [(fname, ('prim', _PRIMITIVES[{T.uint64: 'uint64', T.int64: 'int64'}[ann]]))
+                    for fname, ann in leading]
+    codec_fields += [(fname, _codec_type(node)) for fname, node in fields]
+    if not codec_fields:
+        codec_fields = [('structure_needs_at_least_one_member', ('prim', _PRIMITIVES['uint8']))]
+    cls.__codec_fields__ = codec_fields
+    generic_serialize, generic_deserialize = cls.serialize, cls.deserialize
+
+    def serialize(self: Any, buffer: Any = None, endianness: Any = None, use_version_2: bool | None = None) -> bytes:
+        if buffer is None and endianness is None and not use_version_2:
+            return _top_serializer(cls)(self)
+        return generic_serialize(self, buffer=buffer, endianness=endianness,  # type: ignore[no-any-return]
+                                 use_version_2=use_version_2)
+
+    def deserialize(data: Any, has_header: bool = True, use_version_2: bool | None = None) -> Any:
+        if has_header and use_version_2 is None and isinstance(data, bytes) and data[:2] == b'\x00\x01':
+            return _top_deserializer(cls)(data)
+        return generic_deserialize(data, has_header=has_header, use_version_2=use_version_2)
+
+    cls.serialize = serialize
+    cls.deserialize = staticmethod(deserialize)
+    cls.generic_serialize, cls.generic_deserialize = generic_serialize, generic_deserialize
 
 
 # -- services (rmw_cyclonedds_cpp's wire format) ------------------------------------------------------

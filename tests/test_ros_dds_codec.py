@@ -1,0 +1,146 @@
+"""The DDS transport's compiled XCDR1 codec writes and reads exactly what cyclonedds-python's generic machines do.
+
+Every message type of the Jazzy type store the transport can build, and the service request /
+reply types, with seeded random values (empty and filled sequences, strings of every length
+residue, unicode, extreme integers, non-finite floats): the bytes equal the generic serializer's,
+and both deserializers give the same message back.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+import struct
+import sys
+from typing import Any
+
+import pytest
+
+pytest.importorskip('cyclonedds')
+
+from cyclonedds.idl import IdlStruct  # noqa: E402
+
+from multistring_sim.errors import ConfigError  # noqa: E402
+from multistring_sim.ros import transport_dds as td  # noqa: E402
+
+pytestmark = pytest.mark.skipif(sys.byteorder != 'little', reason='the compiled codec is little endian only')
+
+_INT_RANGES = {'int8': 8, 'int16': 16, 'int32': 32, 'int64': 64}
+_UINT_RANGES = {'uint8': 8, 'byte': 8, 'char': 8, 'uint16': 16, 'uint32': 32, 'uint64': 64}
+_STRINGS = ('', 'a', 'ab', 'abc', 'abcd', 'frame_ü', 'x' * 9, '日本')
+
+
+def _value(rng: random.Random, node: tuple[Any, Any]) -> Any:
+    kind, desc = node
+    if kind == td.Nodetype.BASE:
+        name, bound = desc
+        if name == 'string':
+            s = rng.choice(_STRINGS)
+            return s[:bound] if bound else s
+        if name == 'bool':
+            return rng.random() < 0.5
+        if name in _INT_RANGES:
+            n = _INT_RANGES[name]
+            return rng.choice((-(2 ** (n - 1)), 2 ** (n - 1) - 1, rng.randint(-(2 ** (n - 1)), 2 ** (n - 1) - 1)))
+        if name in _UINT_RANGES:
+            return rng.choice((0, 2 ** _UINT_RANGES[name] - 1, rng.randint(0, 2 ** _UINT_RANGES[name] - 1)))
+        if name == 'float32':
+            return struct.unpack('<f', struct.pack('<f', rng.uniform(-1e6, 1e6)))[0]
+        return rng.choice((rng.uniform(-1e9, 1e9), math.inf, -0.0, 5e-324, 1.0 / 3.0))
+    if kind == td.Nodetype.NAME:
+        return _message(rng, td.msg_type(desc))
+    if kind == td.Nodetype.ARRAY:
+        sub, n = desc
+        return [_value(rng, sub) for _ in range(n)]
+    sub, bound = desc
+    return [_value(rng, sub) for _ in range(rng.randint(0, min(bound or 3, 3)))]
+
+
+def _message(rng: random.Random, cls: Any) -> Any:
+    _consts, fields = td.typestore().fielddefs[cls.__ros_type__]
+    msg = cls()
+    for fname, node in fields:
+        setattr(msg, fname, _value(rng, node))
+    return msg
+
+
+def _message_types() -> list[Any]:
+    out = []
+    for name in sorted(td.typestore().fielddefs):
+        if '/msg/' not in name:
+            continue
+        try:
+            out.append(td.msg_type(name))
+        except ConfigError:  # a field type the transport does not build (wstring): not on the wire here
+            continue
+    return out
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Equal, NaN-safe and -0.0-aware, field by field."""
+    if isinstance(a, float) and isinstance(b, float):
+        return struct.pack('<d', a) == struct.pack('<d', b)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if hasattr(a, '__codec_fields__'):
+        return type(a) is type(b) and all(_same(getattr(a, f), getattr(b, f)) for f, _ in a.__codec_fields__)
+    return type(a) is type(b) and a == b
+
+
+def _check(msg: Any) -> None:
+    cls = type(msg)
+    fast, generic = msg.serialize(), msg.generic_serialize()
+    assert fast == generic, cls.__ros_type__
+    back, generic_back = cls.deserialize(fast), cls.generic_deserialize(generic)
+    assert _same(back, generic_back), cls.__ros_type__
+
+
+def test_the_codec_covers_the_types_the_nodes_use() -> None:
+    types = {t.__ros_type__ for t in _message_types()}
+    assert len(types) > 100
+    for name in ('geometry_msgs/msg/PoseStamped', 'geometry_msgs/msg/AccelStamped', 'sensor_msgs/msg/Imu',
+                 'sensor_msgs/msg/JointState', 'tf2_msgs/msg/TFMessage', 'visualization_msgs/msg/MarkerArray',
+                 'diagnostic_msgs/msg/DiagnosticArray', 'rmw_dds_common/msg/ParticipantEntitiesInfo'):
+        assert name in types
+        assert td.msg_type(name).serialize is not IdlStruct.serialize
+
+
+@pytest.mark.parametrize('seed', range(4))
+def test_every_message_type_encodes_and_decodes_as_cyclonedds_does(seed: int) -> None:
+    rng = random.Random(seed)
+    for cls in _message_types():
+        _check(cls() if seed == 0 else _message(rng, cls))
+
+
+def test_service_types_with_their_request_header_encode_as_cyclonedds_does() -> None:
+    rng = random.Random(7)
+    for srv in td.SRV_DEFINITIONS:
+        for cls in td.service_types(srv):
+            msg = cls(client_guid=2 ** 64 - 1, sequence_number=-(2 ** 63))
+            _check(msg)
+            req_fields = td.get_types_from_msg(
+                td.SRV_DEFINITIONS[srv][0 if cls.__name__.endswith('Request') else 1],
+                'x/msg/Y')['x/msg/Y'][1]
+            for fname, node in req_fields:
+                setattr(msg, fname, _value(rng, node))
+            _check(msg)
+
+
+def test_a_field_of_the_wrong_size_or_type_is_refused_not_written() -> None:
+    Gid = td.msg_type('rmw_dds_common/msg/Gid')
+    with pytest.raises(ValueError):
+        Gid(data=[0] * 15).serialize()
+    with pytest.raises(struct.error):
+        td.msg_type('std_msgs/msg/Float64')(data='x').serialize()
+    with pytest.raises(struct.error):
+        td.msg_type('geometry_msgs/msg/Vector3')(x=None).serialize()
+
+
+def test_other_encodings_go_to_the_generic_machines() -> None:
+    Pose = td.msg_type('geometry_msgs/msg/PoseStamped')
+    msg = Pose()
+    msg.header.frame_id = 'world'
+    msg.pose.position.x = 1.5
+    v2 = msg.serialize(use_version_2=True)
+    assert v2 == msg.generic_serialize(use_version_2=True) and v2[:2] != b'\x00\x01'
+    assert _same(Pose.deserialize(v2), msg)
