@@ -6,7 +6,9 @@ A node advances the core once per input sample.  For each case the load is drive
 ``SampledSupport`` fed one sample per millisecond and advanced to each sample, as the node does;
 printed per call: the CPU time, the right-hand-side evaluations (the integration proper), their
 cost (evaluations x the measured cost of one), and the rest -- the set-up: event bookkeeping,
-guards, the stepper's start, the snapshot.
+guards, the stepper's start, the snapshot.  Each case runs on the compiled kernel (the default,
+``stepper='auto'``; an evaluation's cost measured inside the kernel on a long advance) and on
+the scipy path (a Python evaluation's cost measured by calling it).
 """
 
 from __future__ import annotations
@@ -17,10 +19,10 @@ import time
 
 import numpy as np
 
-from multistring_sim.physics import geometry
-from multistring_sim.physics.kinematics import SampledSupport, SupportState
+from multistring_sim.physics import geometry, kernel
+from multistring_sim.physics.kinematics import FixedSupport, SampledSupport, SupportState
 from multistring_sim.physics.model import ElasticStrings, RigidStrings, Scenario
-from multistring_sim.physics.simulation import Simulation
+from multistring_sim.physics.simulation import IntegratorSettings, Simulation
 
 CASES = {
     'one string swinging (rigid)': Scenario(geometry.custom(['s1'], [[0.0, 0.0, 0.0]], [1.0]), 1.0, RigidStrings(0.0),
@@ -37,9 +39,36 @@ def _sample(t_s: float) -> SupportState:
     return SupportState(linear_accel_mps2=(0.3 * math.sin(t_s), 0.1 * math.cos(2.0 * t_s), 0.0))
 
 
-def measure(scen: Scenario, calls: int, dt_s: float = 1e-3) -> tuple[float, float, float]:
+_KERNEL_EVALS = [0]
+_run_segment = kernel.run_segment
+
+
+def _counted_segment(*args: object) -> tuple:
+    out = _run_segment(*args)
+    _KERNEL_EVALS[0] += out[3]
+    return out
+
+
+kernel.run_segment = _counted_segment  # the simulation calls kernel.run_segment: count its evaluations
+
+
+def _kernel_eval_cost(scen: Scenario) -> float:
+    """CPU per right-hand-side evaluation inside the kernel (with its share of the guards and
+    step control): one long kernel call on a fixed support (the compiled motion kind of a
+    sample interval), divided by its evaluations."""
+    settings = IntegratorSettings(stepper='kernel', closed_form_flows=False, max_step_s=1e-3,
+                                  reproject_interval_s=100.0)
+    sim = Simulation(scen, FixedSupport(), settings)
+    sim.advance_to(0.01)
+    _KERNEL_EVALS[0] = 0
+    t0 = time.process_time()
+    sim.advance_to(10.0)  # one kernel call of 10,000 steps (no event: the load swings or hangs)
+    return (time.process_time() - t0) / max(_KERNEL_EVALS[0], 1)
+
+
+def measure(scen: Scenario, calls: int, stepper: str, dt_s: float = 1e-3) -> tuple[float, float, float]:
     support = SampledSupport()
-    sim = Simulation(scen, support)
+    sim = Simulation(scen, support, IntegratorSettings(stepper=stepper))
     evals = [0]
     rhs = sim._rhs
 
@@ -50,7 +79,7 @@ def measure(scen: Scenario, calls: int, dt_s: float = 1e-3) -> tuple[float, floa
     for k in range(200):  # warm up (the first samples, the first solver)
         support.append(k * dt_s, _sample(k * dt_s))
         sim.advance_to(k * dt_s)
-    evals[0] = 0
+    evals[0] = _KERNEL_EVALS[0] = 0
     t0 = time.process_time()
     for k in range(200, 200 + calls):
         t_s = k * dt_s
@@ -58,7 +87,9 @@ def measure(scen: Scenario, calls: int, dt_s: float = 1e-3) -> tuple[float, floa
         sim.advance_to(t_s)
         support.discard_before(t_s)
     per_call = (time.process_time() - t0) / calls
-    per_call_evals = evals[0] / calls
+    per_call_evals = (evals[0] + _KERNEL_EVALS[0]) / calls
+    if stepper == 'kernel':
+        return per_call, per_call_evals, _kernel_eval_cost(scen)
     # cost of one evaluation at the current state (the work bound is lifted for the measurement)
     y = sim.state_vector()
     t_now = sim.t_s
@@ -75,10 +106,12 @@ def main() -> None:
     ap.add_argument('--calls', type=int, default=3000, help='advances of 1 ms per case (default 3000)')
     args = ap.parse_args()
     for name, scen in CASES.items():
-        per_call, n_evals, per_eval = measure(scen, args.calls)
-        setup = per_call - n_evals * per_eval
-        print(f'{name:38s}: {1e6 * per_call:7.1f} us per 1 ms advance; {n_evals:5.1f} rhs evaluations '
-              f'x {1e6 * per_eval:4.1f} us = {1e6 * n_evals * per_eval:6.1f} us; set-up {1e6 * setup:6.1f} us')
+        for stepper in ('kernel', 'scipy'):
+            per_call, n_evals, per_eval = measure(scen, args.calls, stepper)
+            setup = per_call - n_evals * per_eval
+            print(f'{name:38s} {stepper:6s}: {1e6 * per_call:7.1f} us per 1 ms advance; {n_evals:5.1f} rhs '
+                  f'evaluations x {1e6 * per_eval:5.2f} us = {1e6 * n_evals * per_eval:6.1f} us; '
+                  f'set-up {1e6 * setup:6.1f} us')
 
 
 if __name__ == '__main__':
