@@ -1,8 +1,9 @@
 # Operability sweep of a davit-launched rescue boat (four slings) on a ~50 m support vessel
 # with the synthetic davit_vessel RAO table (multistring_sim/data/davit_vessel_rao.py).
 #   multistring-sim sweep davit_rescue_boat --out sweep_out
-# The full grid is 8 Hs x 6 Tp x 2 headings x 2 designs = 192 cases of 120 s; at the rigid
-# four-string core's ~7 simulated s per wall s that is about 55 min on one worker.
+# The full grid is 8 Hs x 6 Tp x 2 headings x 2 designs = 192 cases of 120 s (6.4 h simulated).
+# Measured with the compiled kernel, --workers 2: 350 CPU s in all (~66 simulated s per CPU s, about
+# 3 min per core), 8.5 min wall on a shared 2-core machine at load average 4-5.
 name: davit_rescue_boat
 scenario: davit_rescue_boat.yaml
 duration_s: 120.0
