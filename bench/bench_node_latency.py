@@ -217,10 +217,14 @@ def run_echo(seconds: float, domain: int) -> dict[str, float]:
 
 
 def tick_cost(publish_hz: float, sway_f: float | None, n_ticks: int, domain: int,
-              physics_hz: float = 1000.0) -> float:
+              physics_hz: float = 1000.0, stepper: str = 'auto') -> float:
     """CPU seconds per tick of the node's work (input handling, physics, messages, DDS writes),
     measured in this process on a sim-time node fed its samples and clock directly: independent of
-    how busy the machine is, unlike the process figures.  ``sway_f`` None: the four-string sea."""
+    how busy the machine is, unlike the process figures.  ``sway_f`` None: the four-string sea.
+    ``stepper``: the node's ``IntegratorSettings.stepper`` (not a node parameter; set here on its
+    configuration before the first input)."""
+    import dataclasses
+
     from multistring_sim.ros.simulator_node import SimulatorNode
     from multistring_sim.ros.transport_dds import DdsNode, msg_type
     every = max(1, round(publish_hz / 100.0))  # inputs at 100 Hz
@@ -230,6 +234,7 @@ def tick_cost(publish_hz: float, sway_f: float | None, n_ticks: int, domain: int
         'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0})
     try:
         app = SimulatorNode(node)
+        app.config = dataclasses.replace(app.config, settings=dataclasses.replace(app.config.settings, stepper=stepper))
         A, Imu = msg_type('geometry_msgs/msg/AccelStamped'), msg_type('sensor_msgs/msg/Imu')
         period_ns = round(1e9 / publish_hz)
 
@@ -272,18 +277,32 @@ def main() -> int:
     ap.add_argument('--domain', type=int, default=75)
     ap.add_argument('--rates', default='100,1000', help='publish rates for the latency/CPU cases')
     ap.add_argument('--sustain', default='250,500', help='further publish rates to probe (<= 1000, the physics rate)')
+    ap.add_argument('--tick-steppers', default='auto,scipy',
+                    help="IntegratorSettings.stepper values for the in-process tick cost ('auto,scipy': the ratio)")
     ap.add_argument('--echo-child', type=int, default=None, help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.echo_child is not None:
         return echo_child(a.echo_child)
+    from multistring_sim.physics.simulation import STEPPERS
+    bad = [x for x in a.tick_steppers.split(',') if x.strip() not in STEPPERS]
+    if bad or not a.tick_steppers.strip():
+        ap.error(f'--tick-steppers {a.tick_steppers!r}: each must be one of {", ".join(STEPPERS)}')
+    steppers = [x.strip() for x in a.tick_steppers.split(',') if x.strip()]
     print('node work per tick, in process (1 kHz physics, 100 Hz input), CPU share = cost x rate:')
     for sway, label in ((0.5, 'rest'), (1.3, 'swinging'), (None, 'sea4')):
         for rate in (100.0, 1000.0):
-            c = tick_cost(rate, sway, 500 if rate == 100.0 else 2000, a.domain + 1)
-            print(f'  {label:9s} publish {rate:6.0f} Hz: {c * 1e3:6.3f} ms CPU per tick -> {100 * c * rate:6.1f} % '
-                  'of one core', flush=True)
-        c = tick_cost(100.0, sway, 500, a.domain + 1, physics_hz=100.0)
-        print(f'  {label:9s} publish    100 Hz, physics_rate_hz 100 (integrator steps up to 10 ms): '
+            costs = []
+            for st in steppers:
+                c = tick_cost(rate, sway, 500 if rate == 100.0 else 2000, a.domain + 1, stepper=st)
+                costs.append(c)
+                print(f'  {label:9s} [{st:6s}] publish {rate:6.0f} Hz: {c * 1e3:6.3f} ms CPU per tick -> '
+                      f'{100 * c * rate:6.1f} % of one core', flush=True)
+            if len(costs) > 1:
+                print(f'  {label:9s} publish {rate:6.0f} Hz: ' + ', '.join(
+                    f'{st} / {steppers[0]} = {c / costs[0]:.2f} x' for st, c in zip(steppers[1:], costs[1:],
+                                                                                    strict=True)), flush=True)
+        c = tick_cost(100.0, sway, 500, a.domain + 1, physics_hz=100.0, stepper=steppers[0])
+        print(f'  {label:9s} [{steppers[0]:6s}] publish    100 Hz, physics_rate_hz 100 (integrator steps up to 10 ms): '
               f'{c * 1e3:6.3f} ms per tick -> {100 * c * 100:6.1f} %', flush=True)
     print(f'simulator node, 1 kHz physics, support/accel at 100 Hz over Cyclone DDS loopback, {a.seconds:g} s each')
     echo = run_echo(a.seconds, a.domain + 2)
