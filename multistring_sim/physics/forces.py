@@ -298,6 +298,13 @@ def guard_values(S: Any, law: Any, m: Any, active: Any, na: Any, taut: Any, f: A
     """Every string's guard value at one state (out[i] for string i; taut[i] != 0 for the taut
     ones); acc and tm[:na] hold the state's acceleration and taut tensions per unit mass after."""
     accel_into(S, law, m, active, na, f, x, v, acc, tm, ridx, rtm)
+    guards_given_tensions(S, law, taut, x, v, tm, out)
+
+
+@njit
+def guards_given_tensions(S: Any, law: Any, taut: Any, x: Any, v: Any, tm: Any, out: Any) -> None:
+    """:func:`guard_values` when tm[:na] already holds the taut tensions per unit mass at (x, v)
+    (an integrator's last evaluation was there)."""
     k = 0
     for i in range(len(out)):
         if taut[i]:

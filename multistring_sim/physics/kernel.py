@@ -40,7 +40,7 @@ from .dop853 import (
     dop853_step,
 )
 from .events import NOTHING, UNSEEN, crosses, is_maximum, locate, look_inside, scan_guards
-from .forces import accel_into, guard_eps_of, guard_values, peak_values, step_tensions
+from .forces import accel_into, guard_eps_of, guard_values, guards_given_tensions, peak_values, step_tensions
 from .jit import njit
 from .kinematics import STATE_SIZE, apparent_accel, support_state
 
@@ -138,7 +138,7 @@ def _finite(y: Any) -> bool:
 
 @njit
 def _start(args: Any, t0: float, y: Any, t_stop: float, h_first: float, max_step: float, rtol: float, atol: float,
-           work: Any) -> tuple[int, float, int]:
+           work: Any, peaks: Any) -> tuple[int, float, int]:
     """The segment's start: guard directions and floors, f(t0, y), the first step, the guards and
     peak guards at t0 and their arming.  Returns (rhs evaluations, first step, the index of a
     guard already on its event side at t0 or -1).  (Local names differ from those of the
@@ -159,6 +159,11 @@ def _start(args: Any, t0: float, y: Any, t_stop: float, h_first: float, max_step
         evals += 1
     guards_at(t0, y, args, g_start)
     peak_values(S, law, active, na, y[0:3], y[3:6], accel, p_start)
+    tens0 = work[14]
+    step_tensions(S, law, args[2], active, na, y[0:3], y[3:6], args[12], tens0)
+    for j in range(na):  # the start's tensions count (a jump of the support may end here)
+        if tens0[j] > peaks[active[j]]:
+            peaks[active[j]] = tens0[j]
     for j in range(n_str):
         armed[j] = abs(g_start[j]) > floor[j]
     for j in range(n_str):
@@ -221,14 +226,16 @@ def _located_maxima(args: Any, t: float, t_new: float, work: Any, peaks: Any) ->
 
 
 @njit
-def _step_end(args: Any, t_new: float, work: Any) -> tuple[int, bool]:
-    """Guards, peak guards and tensions at the new step end (work's y_new): how many guards need
-    attention (flags set), and whether a tension maximum is inside the step."""
+def _step_end(args: Any, work: Any) -> tuple[int, bool]:
+    """Guards, peak guards and tensions at the new step end (work's y_new, just evaluated): how
+    many guards need attention (flags set), and whether a tension maximum is inside the step."""
     _, _, _, _, y_new, _, _, _, g_old, g_new, eps, p_old, p_new, _, tens, armed, direction, flags = work
-    S, law, m, _, active, na, _, _, _, _, _, acc, tm, _, _ = args
+    S, law, m, _, active, na, taut, _, _, _, _, acc, tm, _, _ = args
     x = y_new[0:3]
     v = y_new[3:6]
-    guards_at(t_new, y_new, args, g_new)
+    # The step's last evaluation was f(t_new, y_new): acc and tm hold the state's acceleration
+    # and taut tensions (DOP853's FSAL stage), so the guards need no evaluation of their own.
+    guards_given_tensions(S, law, taut, x, v, tm, g_new)
     step_tensions(S, law, m, active, na, x, v, tm, tens)
     peak_values(S, law, active, na, x, v, acc, p_new)
     n_att = scan_guards(g_old, g_new, armed, eps, direction, flags)
@@ -270,12 +277,12 @@ def run_segment(args: Any, t0: float, y: Any, t_stop: float, h0: float, max_step
     floor at some step end).
     """
     K, Kx, Q, f, y_new, f_new, _, y_old = work[:8]
-    nfev, h_abs, k0 = _start(args, t0, y, t_stop, h0, max_step, rtol, atol, work)
+    nfev, h_abs, k0 = _start(args, t0, y, t_stop, h0, max_step, rtol, atol, work, peaks)
     if k0 >= 0:
         return SEG_EVENT, t0, 0.0, nfev, k0, 0.0, False
     t = t0
     h_last = 0.0
-    moved = False
+    moved = bool(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] > _REST_SPEED2)
     while t < t_stop:
         if nfev + 16 > evals_left:
             return SEG_OVER_BUDGET, t, h_last, nfev, -1, 0.0, moved
@@ -286,7 +293,7 @@ def run_segment(args: Any, t0: float, y: Any, t_stop: float, h0: float, max_step
             return SEG_STEP_TOO_SMALL, t, h_last, nfev, -1, 0.0, moved
         if not _finite(y_new):
             return SEG_NONFINITE, t_new, h_last, nfev, -1, 0.0, moved
-        n_att, maxima = _step_end(args, t_new, work)
+        n_att, maxima = _step_end(args, work)
         if n_att > 0 or maxima:
             y_old[:] = y
             nfev += dop853_dense_prepare(model_rhs, args, t, t_new - t, y_old, y_new, K, Kx, Q)

@@ -670,7 +670,8 @@ class Simulation:
         event (handled here, in Python, as on the scipy path); returns as
         :meth:`_integrate_segment_dense` does."""
         st = self.settings
-        self._segment_start()
+        if self._active and not self._elastic:  # on the taut strings exactly (the kernel takes the peaks)
+            self._x, self._v = self._project(self._x, self._v, self._active)
         t_seg_end = min(t_end, self._t + st.reproject_interval_s)
         if max_step is not None:
             t_seg_end = min(t_seg_end, self._t + 16.0 * max_step)  # a retry covers the step that needed it
@@ -690,11 +691,7 @@ class Simulation:
         ys = y.tolist()
         if status >= kernel.SEG_STEP_TOO_SMALL:
             raise self._kernel_failure(status, t, ys)
-        if moved and self._at_rest:
-            self._at_rest = False
-        for i in self._active:
-            if peaks[i] > -math.inf:
-                self._note_peak(i, float(peaks[i]))
+        self._take_kernel_peaks(peaks, moved)
         if h:
             self._h = h
         self._t, self._x, self._v = t, ys[:3], ys[3:]
@@ -707,6 +704,14 @@ class Simulation:
         if t_seg_end >= t_end:
             self._t = t_end
         return None
+
+    def _take_kernel_peaks(self, peaks: np.ndarray, moved: bool) -> None:
+        """The tensions the kernel took on its way (the start, step ends, located maxima)."""
+        if moved and self._at_rest:
+            self._at_rest = False
+        for i in self._active:
+            if peaks[i] > -math.inf:
+                self._note_peak(i, float(peaks[i]))
 
     def _kernel_failure(self, status: int, t: float, y: Sequence[float]) -> SimulationError:
         if status == kernel.SEG_OVER_BUDGET:
