@@ -33,7 +33,9 @@ tick.  Hostile time, and what the node does:
 
 Before the first sample only ``/diagnostics`` goes out (WARN, waiting for input; no margin, input
 age ``none``).  With ``publish_on_input`` (system clock only) each accepted sample triggers a tick at
-once, for the lowest latency; the timer then only ticks when no sample came for a publish period.
+once, for the lowest latency: the core advances to the sample's time (not past it on the held
+sample: one smooth stretch per sample) and the outputs carry the sample's stamp; the timer then only
+ticks when no sample came for a publish period.
 
 Inputs (``input`` says which one drives the support; messages on the other are counted, not used;
 subscribed BEST_EFFORT KEEP_LAST 1000 by default so that sensor-data publishers match, or RELIABLE
@@ -500,7 +502,7 @@ class SimulatorNode:
         self._last_rx_ns = now
         if self._tick_on_input:
             self._last_input_tick_ns = now
-            self._do_tick()
+            self._do_tick(ns_to_s(out.stamp_ns - self.start_ns))
         if self._stale_logged:
             self.node.logger.info('input resumed')
             self._stale_logged = False
@@ -540,7 +542,8 @@ class SimulatorNode:
             return
         self._do_tick()
 
-    def _do_tick(self) -> None:
+    def _do_tick(self, until_t_s: float | None = None) -> None:
+        """Advance to the node clock (to ``until_t_s`` when it is earlier: an input's time) and publish."""
         self._tick_count += 1
         now = self.node.now_ns()
         c = self.config
@@ -567,6 +570,8 @@ class SimulatorNode:
             self._reanchor(now, self.sim.t_s, f'node clock {gap:.3f} s ahead of the simulation, more than '
                                               f'catch_up_limit_s {self.runtime.catch_up_limit_s:g}')
             target = self.sim.t_s
+        if until_t_s is not None:  # a tick on input: to the sample, not on past it on the held sample
+            target = min(target, until_t_s)
         target = max(target, self.sim.t_s)  # the clock went back (a replay restarted): keep the present state
         try:
             snap, behind_s = self.monitor.advance(target)

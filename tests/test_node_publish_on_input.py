@@ -1,0 +1,50 @@
+"""publish_on_input: each accepted sample ticks at once, to the sample's time (not past it on the held sample)."""
+
+from __future__ import annotations
+
+import math
+
+from multistring_sim.app.conditioner import ns_to_s
+from multistring_sim.physics.kinematics import SampledSupport, SupportState
+from multistring_sim.physics.simulation import Simulation
+from multistring_sim.ros.memory_transport import DEFAULT_SYSTEM_START_NS, MemoryNode, msg_type
+from multistring_sim.ros.node_api import stamp_ns
+from multistring_sim.ros.simulator_node import SimulatorNode
+
+G = 9.81
+
+
+def test_each_input_gives_one_pose_stamped_with_it_exactly_as_the_core_advanced_to_the_samples() -> None:
+    node = MemoryNode('simulator', parameter_overrides={
+        'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'physics_rate_hz': 1000.0, 'publish_rate_hz': 100.0,
+        'publish_on_input': True, 'swl_n': 1e6})
+    app = SimulatorNode(node)
+    A = msg_type('geometry_msgs/msg/AccelStamped')
+    amp = 1.3 * G * math.tan(math.radians(30.0))  # above the stability limit: the load swings
+    start = DEFAULT_SYSTEM_START_NS
+    stamps, accels = [], []
+    for k in range(60):
+        t_ns = start + k * 10_000_000
+        a = amp * math.sin(2 * math.pi * 0.5 * k * 0.01)
+        m = A()
+        m.header.frame_id = 'support'
+        m.header.stamp = node.time_msg(t_ns)
+        m.accel.linear.x = a
+        node.system_clock_ns = t_ns + 300_000  # received 0.3 ms after its stamp
+        node.deliver('support/accel', m)
+        node.spin_once()
+        stamps.append(t_ns)
+        accels.append(a)
+    poses = node.bus.messages('/mass/pose')
+    assert [stamp_ns(p.header.stamp) for p in poses] == stamps  # one per input, stamped with it
+    support = SampledSupport(gravity_mps2=app.config.scenario.gravity_mps2)
+    sim = Simulation(app.config.scenario, support, app.config.settings)
+    g = (0.0, 0.0, -app.config.scenario.gravity_mps2)
+    for t_ns, a, pose in zip(stamps, accels, poses, strict=True):
+        t_s = ns_to_s(t_ns - start)
+        support.append(t_s, SupportState((a, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), g))
+        x = sim.advance_to(t_s).position_m
+        p = pose.pose.position
+        assert (p.x, p.y, p.z) == (x[0], x[1], x[2])
+    assert abs(poses[-1].pose.position.x) > 1e-3, 'the load swings: the comparison is not of a load at rest'
+    node.destroy()
