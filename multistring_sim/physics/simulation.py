@@ -451,6 +451,10 @@ class Simulation:
                     [v[0] - nv * n[0], v[1] - nv * n[1], v[2] - nv * n[2]])
         if all(abs(self._gap(i, x)) < 1e-15 for i in active) and not any(v):
             return x, v  # on every sphere already, not moving (a load at rest)
+        if len(active) == 2:
+            two = self._project_two(x, v, active[0], active[1])
+            if two is not None:
+                return two
         xa = np.array(x)
         for _ in range(3):
             rows, res = [], []
@@ -467,6 +471,34 @@ class Simulation:
         va = np.array(v)
         va = va - J.T @ np.linalg.lstsq(J @ J.T, J @ va, rcond=1e-12)[0]
         return xa.tolist(), va.tolist()
+
+    def _project_two(self, x: Vec, v: Vec, i: int, j: int) -> tuple[Vec, Vec] | None:
+        """:meth:`_project` on two taut strings, the same Gauss-Newton steps with the 2 x 2 normal
+        equations in closed form (J^T (J J^T)^-1 r, the minimum-norm step); None when the two
+        strings are nearly parallel (the least-squares path then)."""
+        L = self._lengths
+        xa = list(x)
+        for _ in range(3):
+            n1, r1 = self._unit(i, xa)
+            n2, r2 = self._unit(j, xa)
+            e1, e2 = r1 - L[i], r2 - L[j]
+            if max(abs(e1), abs(e2)) < 1e-15:
+                break
+            c = _dot(n1, n2)
+            det = 1.0 - c * c
+            if det < 1e-12:
+                return None
+            a1, a2 = (e1 - c * e2) / det, (e2 - c * e1) / det
+            xa = [xa[k] - a1 * n1[k] - a2 * n2[k] for k in range(3)]
+        n1, _ = self._unit(i, xa)
+        n2, _ = self._unit(j, xa)
+        c = _dot(n1, n2)
+        det = 1.0 - c * c
+        if det < 1e-12:
+            return None
+        w1, w2 = _dot(n1, v), _dot(n2, v)
+        b1, b2 = (w1 - c * w2) / det, (w2 - c * w1) / det
+        return xa, [v[k] - b1 * n1[k] - b2 * n2[k] for k in range(3)]
 
     def _rank(self, active: Sequence[int], x: Sequence[float]) -> int:
         if not active:
