@@ -95,7 +95,10 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
         node = sim._node
         arrivals: list[tuple[int, int]] = []  # (pose stamp ns, arrival wall ns)
         sim._subs[0].callback = lambda m: arrivals.append((stamp_ns(m.header.stamp), time.time_ns()))
-        sent: list[int] = []
+        # (the stamp the harness put on the input, its send time): the harness stamps round(t_s * 1e9)
+        # of a float t_s, which is the send time to ~0.2 us only; a pose stamped at the input's own
+        # stamp must match it, so the matching uses the stamp as sent.
+        sent: list[tuple[int, int]] = []
         period_ns = 10_000_000
         t_start = time.time_ns()
         pid = sim.proc.pid
@@ -107,11 +110,12 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
                 break
             if now >= t_start + k * period_ns and k < len(inputs):
                 lin, ang, q = inputs[k]
+                t_s = now * 1e-9
                 if kind == 'accel':
-                    sim.publish_accel(now * 1e-9, lin, ang)
+                    sim.publish_accel(t_s, lin, ang)
                 else:
-                    sim.publish_imu(now * 1e-9, lin, ang, q)
-                sent.append(now)
+                    sim.publish_imu(t_s, lin, ang, q)
+                sent.append((round(t_s * 1e9), now))
                 k += 1
                 if k == 100:  # measure CPU after a 1 s warm-up
                     cpu0, wall0 = cpu_s(pid), time.monotonic()
@@ -124,8 +128,8 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
     lat = []
     j = 0
     arrivals.sort()
-    for s in sent[100:]:
-        while j < len(arrivals) and arrivals[j][0] < s:
+    for stamp, s in sent[100:]:
+        while j < len(arrivals) and arrivals[j][0] < stamp:
             j += 1
         if j < len(arrivals):
             lat.append((arrivals[j][1] - s) * 1e-6)
