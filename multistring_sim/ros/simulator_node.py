@@ -75,6 +75,7 @@ clock_reanchors, physics_restarts).
 from __future__ import annotations
 
 import dataclasses
+import gc
 import math
 from collections import deque
 from collections.abc import Callable, Sequence
@@ -675,8 +676,20 @@ def parameter_help_line(spec: ParameterSpec) -> str:
     return f'{spec.name} = {default}; {allowed}{live}'
 
 
+def started_process_node(node: Node) -> SimulatorNode:
+    """The node of a simulator process: built, then everything that start-up left (the compiled
+    physics, the message types, the parameters: ~200 MB of objects) moved out of the garbage
+    collector's reach (``gc.freeze``, no collection: the harness may already be sending), so that a
+    full collection no longer scans it: otherwise a 60-80 ms pause of the input -> pose path every
+    few seconds.  Not in :class:`SimulatorNode` itself: a process that builds many nodes (the
+    tests) must keep collecting their cycles."""
+    app = SimulatorNode(node)
+    gc.freeze()
+    return app
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    return run(argv, 'simulator', SimulatorNode, parameters_help)
+    return run(argv, 'simulator', started_process_node, parameters_help)
 
 
 if __name__ == '__main__':
