@@ -166,7 +166,8 @@ def test_kernel_work_bound_and_failure_leave_the_simulation_as_it_was():
     support.append(0.0, SupportState())
     support.append(1.0, SupportState(linear_accel_mps2=(1e30, 0.0, 0.0)))
     scen = Scenario(geometry.two_string(20.0, 1.0), 1.0, RigidStrings(0.0))
-    sim = Simulation(scen, support, IntegratorSettings(stepper='kernel'))
+    # A small work bound, so that the plain-Python kernel (NUMBA_DISABLE_JIT=1) reaches it quickly too.
+    sim = Simulation(scen, support, IntegratorSettings(stepper='kernel', max_steps_base=200, max_steps_per_s=1000.0))
     before = sim.checkpoint(), sim.peak_tension_n
     with pytest.raises(SimulationError):
         sim.advance_to(1.0)
