@@ -335,3 +335,16 @@ def test_the_nodes_run_time_parameters_are_the_schemas_and_the_conditioners_defa
     assert {'load_frame_id', 'diagnostics_rate_hz', 'catch_up_limit_s', 'tick_budget_s', 'future_tolerance_s',
             'max_accel_mps2', 'max_angular_rate_rps', 'max_angular_accel_rps2'} <= declared
     assert 'catch_up_limit_s = 1.0' in simulator_node.parameters_help()
+
+
+@pytest.mark.parametrize('stepper', ['auto', 'kernel', 'scipy'])
+def test_the_stepper_is_chosen_by_the_scenario(stepper):
+    cfg = scenario_from_mapping({'integrator': {'stepper': stepper}})
+    assert cfg.settings.stepper == stepper
+
+
+def test_an_unknown_stepper_is_refused_naming_the_key_and_the_choices():
+    with pytest.raises(ConfigError) as err:
+        scenario_from_mapping({'integrator': {'stepper': 'euler'}})
+    msg = str(err.value)
+    assert 'integrator.stepper' in msg and 'euler' in msg and 'kernel' in msg and 'scipy' in msg

@@ -279,7 +279,8 @@ def scenario_from_mapping(raw: Mapping[str, Any] | None) -> ScenarioConfig:
     integ = _mapping('integrator', raw.get('integrator'))
     _no_unknown('integrator', integ, INTEGRATOR_KEYS)
     settings = IntegratorSettings(rtol=_value('integrator', integ, 'rtol'), atol=_value('integrator', integ, 'atol'),
-                                  max_step_s=_value('integrator', integ, 'max_step_s'))
+                                  max_step_s=_value('integrator', integ, 'max_step_s'),
+                                  stepper=_value('integrator', integ, 'stepper'))
     if isinstance(strings, ElasticStrings):
         _check_string_rate(strings, geometry, mass)
     scenario = Scenario(geometry=geometry, mass_kg=mass, strings=strings, initial_position_m=pos,

@@ -264,6 +264,9 @@ SCENARIO_KEYS: tuple[Key, ...] = (
     _n('integrator.atol', 1e-13, '', 'DOP853 absolute tolerance.', 0.0, 1e-3, low_open=True),
     _n('integrator.max_step_s', 0.05, 's', 'Largest integrator step (the node also caps it at 1 / physics_rate_hz).',
        1e-6, 10.0),
+    Key('integrator.stepper', 'choice', 'auto', '', 'Smooth segments on the compiled kernel (numba) or on '
+        "scipy's DOP853: auto (the kernel where numba compiles and the support motion has a compiled form), "
+        'kernel (always; plain Python without numba), scipy.', choices=('auto', 'kernel', 'scipy')),
 )
 
 #: The simulator node's own parameters (not scenario keys).
