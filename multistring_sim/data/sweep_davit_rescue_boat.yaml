@@ -2,8 +2,8 @@
 # with the synthetic davit_vessel RAO table (multistring_sim/data/davit_vessel_rao.py).
 #   multistring-sim sweep davit_rescue_boat --out sweep_out
 # The full grid is 8 Hs x 6 Tp x 2 headings x 2 designs = 192 cases of 120 s (6.4 h simulated).
-# Measured with the compiled kernel, --workers 2: 350 CPU s in all (~66 simulated s per CPU s, about
-# 3 min per core), 8.5 min wall on a shared 2-core machine at load average 4-5.
+# Measured with the compiled kernel, --workers 2 on a shared 2-core machine: 337-350 CPU s in all
+# (~67 simulated s per CPU s); 4.0 min wall at load average 1-3, 8.5 min at load average 4-5.
 name: davit_rescue_boat
 scenario: davit_rescue_boat.yaml
 duration_s: 120.0
