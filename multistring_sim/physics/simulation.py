@@ -370,13 +370,14 @@ class Simulation:
 
     def _save(self) -> tuple[HybridState, tuple[Any, ...]]:
         """The hybrid state and the bookkeeping (events, peaks) to return to after a failure."""
-        return self.checkpoint(), (list(self._pending), self._events_total, list(self._peak),
-                                   list(self._report_peak), list(self._snap_peak))
+        # The events only grow during an advance (appended, never rewritten): their count will do.
+        return self.checkpoint(), (len(self._pending), self._events_total, self._peak[:],
+                                   self._report_peak[:], self._snap_peak[:])
 
     def _restore(self, saved: tuple[HybridState, tuple[Any, ...]]) -> None:
         hs, (pending, total, peak, report, snap) = saved
         self._apply(hs)
-        self._pending, self._events_total = list(pending), total
+        self._pending, self._events_total = self._pending[:pending], total
         self._peak, self._report_peak, self._snap_peak = list(peak), list(report), list(snap)
 
     def _state_repr(self) -> tuple[float, ...]:
@@ -385,11 +386,11 @@ class Simulation:
     def _check_support(self, t: float) -> None:
         st = self.motion.state(t)
         vals = (*st.linear_accel_mps2, *st.angular_velocity_rps, *st.angular_accel_rps2, *st.gravity_mps2)
-        if not all(math.isfinite(c) for c in vals):
+        if not all(map(math.isfinite, vals)):
             raise SimulationError(f'non-finite support kinematics {st}', t, self._state_repr())
 
     def _check_state(self) -> None:
-        if not all(math.isfinite(c) for c in (self._t, *self._x, *self._v)):
+        if not all(map(math.isfinite, (self._t, *self._x, *self._v))):
             raise SimulationError('non-finite state', self._t, self._state_repr())
 
     def _over_budget(self, t: float, y: Sequence[float] | np.ndarray) -> SimulationError:
@@ -405,17 +406,16 @@ class Simulation:
         tensions = self._tensions(self._t, self._x, self._v)
         peaks = [max(p, T) for p, T in zip(self._snap_peak, tensions, strict=True)]
         self._snap_peak = list(tensions)
+        x0, x1, x2 = self._x
+        v0, v1, v2 = self._v
+        active, names = self._active, self._names
         readings = []
-        for i in range(self._n):
-            a = self._anchors[i]
-            d = [self._x[0] - a[0], self._x[1] - a[1], self._x[2] - a[2]]
-            r = math.sqrt(_dot(d, d))
-            rate = _dot(d, self._v) / r if r > 0 else 0.0
-            readings.append(StringReading(self._names[i], r, rate, float(tensions[i]),
-                                          self._is_taut(i, tensions), float(peaks[i])))
-        return Snapshot(self._t, (self._x[0], self._x[1], self._x[2]),
-                        (self._v[0], self._v[1], self._v[2]), tuple(readings), self._mode(tensions),
-                        events)
+        for i, (a0, a1, a2) in enumerate(self._anchors):
+            d0, d1, d2 = x0 - a0, x1 - a1, x2 - a2
+            r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            rate = (d0 * v0 + d1 * v1 + d2 * v2) / r if r > 0 else 0.0
+            readings.append(StringReading(names[i], r, rate, float(tensions[i]), i in active, float(peaks[i])))
+        return Snapshot(self._t, (x0, x1, x2), (v0, v1, v2), tuple(readings), self._mode(tensions), events)
 
     def state_vector(self) -> np.ndarray:
         """``[x, y, z, vx, vy, vz]`` now (a copy)."""
@@ -541,9 +541,6 @@ class Simulation:
         for i, T in self._rigid_tensions(t, x, v, self._active, lcp=self._fixed).items():
             out[i] = max(0.0, T)
         return out
-
-    def _is_taut(self, i: int, tensions: Sequence[float]) -> bool:
-        return i in self._active
 
     def _mode(self, tensions: Sequence[float]) -> Mode:
         if not self._active:
