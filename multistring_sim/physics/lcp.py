@@ -310,6 +310,96 @@ def _check_problem(G: FloatArray, q: FloatArray, tol: float) -> None:
         raise ValueError('G must be symmetric (a Gram matrix)')
 
 
+#: The closed forms for one and two strings are used only when every sign they decide is clear
+#: by more than 2 tol plus this fraction of the terms involved (and two strings are well
+#: conditioned: det G >= _SMALL_DET_RTOL g11 g22); otherwise the general method decides.
+_SMALL_MARGIN_RTOL = 1e-8
+_SMALL_DET_RTOL = 1e-6
+#: ... and the residual of the solve on the pulling strings is at most this fraction of tol (the
+#: enumeration rejects a basis whose residual exceeds tol).
+_SMALL_RESIDUAL = 0.25
+
+
+def _clear(value: float, size: float, tol: float) -> int:
+    """+1 / -1 when ``value`` is above / below zero by more than the margin, else 0 (undecided)."""
+    margin = 2.0 * tol + _SMALL_MARGIN_RTOL * size
+    return 1 if value > margin else -1 if value < -margin else 0
+
+
+def _solve_one(g: float, q0: float, tol: float) -> FloatArray | None:
+    """One string: z = 0 if q > 0, else -q / g (when both signs are clear)."""
+    if not g > 0.0 or _clear(q0, abs(q0), tol) == 0:
+        return None
+    if q0 > 0.0:
+        return np.zeros(1)
+    z0 = -q0 / g
+    ok = _clear(z0, z0, tol) > 0 and abs(g * z0 + q0) <= _SMALL_RESIDUAL * tol
+    return np.array([z0]) if ok else None
+
+
+def _one_of_two(i: int, gi: float, g12: float, qi: float, qj: float, tol: float) -> FloatArray | bool:
+    """Two strings, only string i pulling: z_i = -q_i / g_ii > 0 and w_j = g_ij z_i + q_j > 0.
+
+    The solution if both are clear, False if z_i < 0 clearly (not this basis), True if undecided.
+    """
+    zi = -qi / gi
+    wj = g12 * zi + qj
+    ci, cj = _clear(zi, zi, tol), _clear(wj, abs(g12 * zi) + abs(qj), tol)
+    if ci < 0:
+        return False
+    if ci == 0 or cj == 0 or abs(gi * zi + qi) > _SMALL_RESIDUAL * tol:
+        return True
+    if cj < 0:
+        return False
+    out = np.zeros(2)
+    out[i] = zi
+    return out
+
+
+def _solve_two(G: FloatArray, q: FloatArray, tol: float) -> FloatArray | None:
+    """Two strings: the basis {}, {1}, {2} or {1, 2} whose signs are all clear (module doc)."""
+    (g11, g12), (_, g22) = G.tolist()
+    q1, q2 = q.tolist()
+    if not (g11 > 0.0 and g22 > 0.0):
+        return None
+    det = g11 * g22 - g12 * g12
+    if not det >= _SMALL_DET_RTOL * g11 * g22:
+        return None
+    s1, s2 = _clear(q1, abs(q1), tol), _clear(q2, abs(q2), tol)
+    if s1 == 0 or s2 == 0:
+        return None
+    if s1 > 0 and s2 > 0:
+        return np.zeros(2)
+    for basis in (_one_of_two(0, g11, g12, q1, q2, tol), _one_of_two(1, g22, g12, q2, q1, tol)):
+        if basis is True:
+            return None
+        if basis is not False:
+            return basis   # type: ignore[return-value]
+    # Both pulling: z = -G^-1 q (Cramer; det >= 1e-6 g11 g22 bounds the round-off).
+    z1 = (g12 * q2 - g22 * q1) / det
+    z2 = (g12 * q1 - g11 * q2) / det
+    size = abs(z1) + abs(z2)
+    if _clear(z1, size, tol) > 0 and _clear(z2, size, tol) > 0 and max(
+            abs(g11 * z1 + g12 * z2 + q1), abs(g12 * z1 + g22 * z2 + q2)) <= _SMALL_RESIDUAL * tol:
+        return np.array([z1, z2])
+    return None
+
+
+def _solve_small(G: FloatArray, q: FloatArray, tol: float) -> FloatArray | None:
+    """The least-norm solution for one or two strings in closed form, or None when undecided.
+
+    With g_ii > 0 (and, for two, det G > 0) G is positive definite and (1) has exactly one
+    solution, one of the 2^n bases the enumeration tries: the one whose candidate passes with
+    every tested sign clear of the tolerance band (z_i on the basis > 0, w_i off it > 0).  Only
+    then is the answer returned (the same basis every method here accepts: a margin of 2 tol
+    plus 1e-8 of the terms, far above the round-off of a well-conditioned 2 x 2 solve, and a
+    residual at most tol / 4); anything near a tie, a singular or ill-conditioned G, or a string
+    at the boundary goes to the general method.
+    """
+    if len(q) == 1:
+        return _solve_one(float(G[0, 0]), float(q[0]), tol)
+    return _solve_two(G, q, tol)
+
 def solve_lcp_min_norm_active_set(G: FloatArray, q: FloatArray, tol: float,
                                   warm_start: Sequence[int] | None = None) -> FloatArray:
     """Least-norm solution of the LCP (1)  z >= 0, w = G z + q >= 0, z.w = 0  (see module doc).
@@ -331,6 +421,10 @@ def solve_lcp_min_norm_active_set(G: FloatArray, q: FloatArray, tol: float,
     if not len(q):
         return np.zeros(0)
     guess = _strings(warm_start, len(q))
+    if len(q) <= 2:
+        small = _solve_small(G, q, tol)
+        if small is not None:
+            return small
     z = _verified_guess(G, q, tol, guess)
     if z is None:
         _, W = _dual_active_set(G, q, tol, guess if warm_start is not None else ())
