@@ -520,9 +520,27 @@ class Simulation:
         key = (f, *x, *v, *active, lcp)
         if key == self._tension_memo[0]:  # the same problem again (a load held still, a snapshot)
             return dict(self._tension_memo[1])
-        out = forces.rigid_tensions(self._strings, f, x, v, active, lcp)
+        if not lcp and jit.ENABLED:
+            out = self._min_norm_compiled(f, x, v, active)
+        else:
+            out = forces.rigid_tensions(self._strings, f, x, v, active, lcp)
         self._tension_memo = (key, out)
         return dict(out)
+
+    def _min_norm_compiled(self, f: Sequence[float], x: Sequence[float], v: Sequence[float],
+                           active: Sequence[int]) -> dict[int, float]:
+        """``forces.rigid_tensions(..., lcp=False)``: the same minimum-norm solve, compiled
+        (``forces.rigid_min_norm``; its plain-Python run costs ~25 us in numpy's lstsq wrapper)."""
+        ks = self._kernel if self._kernel is not None else self._make_kernel()
+        nr = len(active)
+        buf, idx, T = ks.fxv, ks.min_norm_idx, ks.min_norm_T
+        buf[0], buf[1], buf[2] = f
+        buf[3], buf[4], buf[5] = x
+        buf[6], buf[7], buf[8] = v
+        for k, i in enumerate(active):
+            idx[k] = i
+        forces.rigid_min_norm(ks.rows, self._m, buf[0:3], buf[3:6], buf[6:9], idx, nr, T)
+        return {i: float(T[k]) for k, i in enumerate(active)}
 
     def _elastic_tension(self, i: int, x: Sequence[float], v: Sequence[float]) -> float:
         return forces.elastic_tension(self._strings, i, x, v)
@@ -1151,6 +1169,11 @@ class _KernelState:
         self.y = np.zeros(kernel.N_STATE)
         self.peaks = np.zeros(max(n, 1))
         self.work = kernel.work_arrays(n)
+        self.rows = S
+        #: Arguments of the compiled minimum-norm tension solve (``Simulation._min_norm_compiled``).
+        self.fxv = np.zeros(9)
+        self.min_norm_idx = np.zeros(max(n, 1), dtype=np.int64)
+        self.min_norm_T = np.zeros(max(n, 1))
         base = kernel.model_args(S, law, strings.mass_kg, strings.gravity_mps2, self.active, 0, self.taut,
                                  0, np.zeros(1), )
         self._head, self._tail = base[:5], base[9:]
