@@ -195,6 +195,8 @@ class Simulation:
         #: The support motion's compiled form on the smooth stretch in progress (None: scipy path).
         self._form: tuple[int, np.ndarray] | None = None
         self._evals_left = 0  # work bound of the advance_to in progress (rhs evaluations)
+        self._in_call = False  # inside advance_to (the support's states are kept: _support)
+        self._state_memo: tuple[float, SupportState] | None = None
         self._tension_memo: tuple[tuple[Any, ...] | None, dict[int, float]] = (None, {})
         self._last_event_t_s: float | None = None
         self._last_impact_string: int | None = None
@@ -279,18 +281,22 @@ class Simulation:
         if t_s < self._t - 1e-12:
             raise ConfigError('t_s', t_s, f'a time >= the simulation time {self._t}')
         saved = self._save()
+        self._in_call = True  # the motion cannot change until the call returns: its states may be kept
         try:
-            with np.errstate(over='ignore', invalid='ignore', divide='ignore'):  # non-finite: checked
-                self._advance(t_s)
-        except SimulationError:
-            self._restore(saved)
-            raise
-        except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
-            # numpy/scipy refusing non-finite or degenerate numbers deep inside a step
-            t_fail = self._t
-            self._restore(saved)
-            raise SimulationError(f'{type(exc).__name__}: {exc}', t_fail, self._state_repr()) from exc
-        return self.snapshot()
+            try:
+                with np.errstate(over='ignore', invalid='ignore', divide='ignore'):  # non-finite: checked
+                    self._advance(t_s)
+            except SimulationError:
+                self._restore(saved)
+                raise
+            except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+                # numpy/scipy refusing non-finite or degenerate numbers deep inside a step
+                t_fail = self._t
+                self._restore(saved)
+                raise SimulationError(f'{type(exc).__name__}: {exc}', t_fail, self._state_repr()) from exc
+            return self.snapshot()
+        finally:
+            self._in_call, self._state_memo = False, None
 
     def _advance(self, t_s: float) -> None:
         """Smooth stretches between the motion's breakpoints, within the call's work bound."""
@@ -384,7 +390,7 @@ class Simulation:
         return (*self._x, *self._v)
 
     def _check_support(self, t: float) -> None:
-        st = self.motion.state(t)
+        st = self._support(t)
         vals = (*st.linear_accel_mps2, *st.angular_velocity_rps, *st.angular_accel_rps2, *st.gravity_mps2)
         if not all(map(math.isfinite, vals)):
             raise SimulationError(f'non-finite support kinematics {st}', t, self._state_repr())
@@ -509,7 +515,15 @@ class Simulation:
     # ------------------------------------------------------------------ forces
 
     def _support(self, t: float) -> SupportState:
-        return self.motion.state(t)
+        """The support's state at t; within an advance_to the last one asked for is kept (the
+        breakpoint's check and the snapshot ask for the same instant)."""
+        memo = self._state_memo
+        if memo is not None and memo[0] == t:
+            return memo[1]
+        st = self.motion.state(t)
+        if self._in_call:
+            self._state_memo = (t, st)
+        return st
 
     def _rigid_tensions(self, t: float, x: Sequence[float], v: Sequence[float],
                         active: Sequence[int], lcp: bool) -> dict[int, float]:
@@ -569,7 +583,7 @@ class Simulation:
 
     def _accel_tensions(self, t: float, x: Sequence[float], v: Sequence[float]) -> tuple[list[float], list[float]]:
         """Load acceleration and the taut strings' tensions per unit mass (in ``_active`` order)."""
-        return forces.accel_tensions(self._strings, self.motion.state(t).apparent_accel_mps2(x, v), x, v,
+        return forces.accel_tensions(self._strings, self._support(t).apparent_accel_mps2(x, v), x, v,
                                      self._active)
 
     def _rhs(self, t: float, y: np.ndarray) -> list[float]:
