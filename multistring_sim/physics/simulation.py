@@ -770,9 +770,10 @@ class Simulation:
         """The tensions the kernel took on its way (the start, step ends, located maxima)."""
         if moved and self._at_rest:
             self._at_rest = False
+        vals = peaks.tolist()
         for i in self._active:
-            if peaks[i] > -math.inf:
-                self._note_peak(i, float(peaks[i]))
+            if vals[i] > -math.inf:
+                self._note_peak(i, vals[i])
 
     def _kernel_failure(self, status: int, t: float, y: Sequence[float]) -> SimulationError:
         if status == kernel.SEG_OVER_BUDGET:
