@@ -318,6 +318,7 @@ _SMALL_DET_RTOL = 1e-6
 #: ... and the residual of the solve on the pulling strings is at most this fraction of tol (the
 #: enumeration rejects a basis whose residual exceeds tol).
 _SMALL_RESIDUAL = 0.25
+_RESIDUAL_BOUND = 64.0 * float(np.finfo(np.float64).eps)
 
 
 def _clear(value: float, size: float, tol: float) -> int:
@@ -333,31 +334,27 @@ def _solve_one(g: float, q0: float, tol: float) -> FloatArray | None:
     if q0 > 0.0:
         return np.zeros(1)
     z0 = -q0 / g
-    ok = _clear(z0, z0, tol) > 0 and abs(g * z0 + q0) <= _SMALL_RESIDUAL * tol
+    ok = _clear(z0, z0, tol) > 0 and _solved(abs(g * z0 + q0), g, z0, tol)
     return np.array([z0]) if ok else None
 
 
-def _one_of_two(i: int, gi: float, g12: float, qi: float, qj: float, tol: float) -> FloatArray | bool:
-    """Two strings, only string i pulling: z_i = -q_i / g_ii > 0 and w_j = g_ij z_i + q_j > 0.
+def _solved(residual: float, g_size: float, z_size: float, tol: float) -> bool:
+    """The solve on a basis leaves a residual below tol for every method: this one's is at most
+    tol / 4 and any backward-stable solve's (the enumeration's lstsq) is below 64 eps |G| |z|."""
+    return residual <= _SMALL_RESIDUAL * tol and _RESIDUAL_BOUND * g_size * z_size <= tol
 
-    The solution if both are clear, False if z_i < 0 clearly (not this basis), True if undecided.
-    """
-    zi = -qi / gi
-    wj = g12 * zi + qj
-    ci, cj = _clear(zi, zi, tol), _clear(wj, abs(g12 * zi) + abs(qj), tol)
-    if ci < 0:
-        return False
-    if ci == 0 or cj == 0 or abs(gi * zi + qi) > _SMALL_RESIDUAL * tol:
-        return True
-    if cj < 0:
-        return False
-    out = np.zeros(2)
-    out[i] = zi
-    return out
+
+def _verdict(signs: Sequence[int], solved: bool) -> int:
+    """A basis of the enumeration: +1 accepted (every test clearly passes: the values in
+    ``signs`` clearly > 0 and ``solved``), -1 rejected (some value clearly < 0), 0 undecided."""
+    if min(signs) < 0:
+        return -1
+    return 1 if min(signs) > 0 and solved else 0
 
 
 def _solve_two(G: FloatArray, q: FloatArray, tol: float) -> FloatArray | None:
-    """Two strings: the basis {}, {1}, {2} or {1, 2} whose signs are all clear (module doc)."""
+    """Two strings: the one basis of {}, {1}, {2}, {1, 2} clearly accepted while every other
+    is clearly rejected (module doc); None otherwise."""
     (g11, g12), (_, g22) = G.tolist()
     q1, q2 = q.tolist()
     if not (g11 > 0.0 and g22 > 0.0):
@@ -365,24 +362,27 @@ def _solve_two(G: FloatArray, q: FloatArray, tol: float) -> FloatArray | None:
     det = g11 * g22 - g12 * g12
     if not det >= _SMALL_DET_RTOL * g11 * g22:
         return None
-    s1, s2 = _clear(q1, abs(q1), tol), _clear(q2, abs(q2), tol)
-    if s1 == 0 or s2 == 0:
-        return None
-    if s1 > 0 and s2 > 0:
-        return np.zeros(2)
-    for basis in (_one_of_two(0, g11, g12, q1, q2, tol), _one_of_two(1, g22, g12, q2, q1, tol)):
-        if basis is True:
-            return None
-        if basis is not False:
-            return basis   # type: ignore[return-value]
-    # Both pulling: z = -G^-1 q (Cramer; det >= 1e-6 g11 g22 bounds the round-off).
-    z1 = (g12 * q2 - g22 * q1) / det
-    z2 = (g12 * q1 - g11 * q2) / det
+    if _verdict((_clear(q1, abs(q1), tol), _clear(q2, abs(q2), tol)), True) > 0:
+        return np.zeros(2)   # the enumeration's first basis, of norm 0: nothing replaces it
+    za, zb = -q1 / g11, -q2 / g22           # one string pulling: z_i = -q_i / g_ii
+    wa, wb = g12 * za + q2, g12 * zb + q1   # ... and the other's w_j = g_ij z_i + q_j
+    z1 = (g12 * q2 - g22 * q1) / det        # both pulling: z = -G^-1 q (Cramer; det >= 1e-6
+    z2 = (g12 * q1 - g11 * q2) / det        # g11 g22 bounds the round-off)
     size = abs(z1) + abs(z2)
-    if _clear(z1, size, tol) > 0 and _clear(z2, size, tol) > 0 and max(
-            abs(g11 * z1 + g12 * z2 + q1), abs(g12 * z1 + g22 * z2 + q2)) <= _SMALL_RESIDUAL * tol:
-        return np.array([z1, z2])
-    return None
+    g_size = g11 + g22 + 2.0 * abs(g12)
+    verdicts = (
+        -1 if min(q1, q2) < -2.0 * tol - _SMALL_MARGIN_RTOL * max(abs(q1), abs(q2)) else 0,
+        _verdict((_clear(za, abs(za), tol), _clear(wa, abs(g12 * za) + abs(q2), tol)),
+                 _solved(abs(g11 * za + q1), g11, abs(za), tol)),
+        _verdict((_clear(zb, abs(zb), tol), _clear(wb, abs(g12 * zb) + abs(q1), tol)),
+                 _solved(abs(g22 * zb + q2), g22, abs(zb), tol)),
+        _verdict((_clear(z1, size, tol), _clear(z2, size, tol)),
+                 _solved(max(abs(g11 * z1 + g12 * z2 + q1), abs(g12 * z1 + g22 * z2 + q2)),
+                         g_size, size, tol)))
+    if sorted(verdicts) != [-1, -1, -1, 1]:
+        return None
+    k = verdicts.index(1)
+    return np.array([za, 0.0] if k == 1 else [0.0, zb] if k == 2 else [z1, z2])
 
 
 def _solve_small(G: FloatArray, q: FloatArray, tol: float) -> FloatArray | None:
