@@ -374,15 +374,18 @@ class Simulation:
         self._last_impact, self._last_impact_string = hs.chain, hs.last_impact_string
         self._last_event_t_s, self._last_event_gap_s, self._h = hs.last_event_t_s, hs.last_event_gap_s, hs.step_s
 
-    def _save(self) -> tuple[HybridState, tuple[Any, ...]]:
-        """The hybrid state and the bookkeeping (events, peaks) to return to after a failure."""
+    def _save(self) -> tuple[Any, ...]:
+        """The hybrid state (checkpoint's fields, without building one) and the bookkeeping
+        (events, peaks) to return to after a failure."""
         # The events only grow during an advance (appended, never rewritten): their count will do.
-        return self.checkpoint(), (len(self._pending), self._events_total, self._peak[:],
-                                   self._report_peak[:], self._snap_peak[:])
+        return (self._t, tuple(self._x), tuple(self._v), self._active, self._fixed, self._at_rest,
+                self._last_impact, self._last_impact_string, self._last_event_t_s, self._last_event_gap_s, self._h,
+                len(self._pending), self._events_total, self._peak[:], self._report_peak[:], self._snap_peak[:])
 
-    def _restore(self, saved: tuple[HybridState, tuple[Any, ...]]) -> None:
-        hs, (pending, total, peak, report, snap) = saved
-        self._apply(hs)
+    def _restore(self, saved: tuple[Any, ...]) -> None:
+        (t, x, v, self._active, self._fixed, self._at_rest, self._last_impact, self._last_impact_string,
+         self._last_event_t_s, self._last_event_gap_s, self._h, pending, total, peak, report, snap) = saved
+        self._t, self._x, self._v = t, list(x), list(v)
         self._pending, self._events_total = self._pending[:pending], total
         self._peak, self._report_peak, self._snap_peak = list(peak), list(report), list(snap)
 
