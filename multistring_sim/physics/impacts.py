@@ -21,13 +21,17 @@ the core):
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from .forces import Strings, Vec, unit
+from .forces import Strings, Vec, dot, unit
 from .lcp import solve_lcp_min_norm
+
+#: Two crease normals this far from parallel are solved in closed form (module doc of ``lcp``).
+_CREASE_DET_RTOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -52,32 +56,56 @@ class Impulse:
 
 def impulse(s: Strings, law: ImpactLaw, x: Sequence[float], v: Sequence[float], cand: Sequence[int],
             new_string: int | None, any_taut_before: bool) -> Impulse:
-    """Solve the impulse LCP over ``cand`` (the strings at full length) at the state (x, v-)."""
+    """Solve the impulse LCP over ``cand`` (the strings at full length) at the state (x, v-).
+
+    Plain floats throughout (a handful of strings: numpy's per-call cost would dominate); G is
+    exactly symmetric (each n_i . n_j is summed in the same order both ways).
+    """
     r = law.restitution
-    va = np.array(v)
-    N = np.array([unit(s, i, x)[0] for i in cand])
-    G = N @ N.T
-    nv = N @ va
-    if r * float(nv.max()) < law.chatter_speed_mps:
+    m = s.mass_kg
+    N = [unit(s, i, x)[0] for i in cand]
+    nv = [dot(n, v) for n in N]
+    if r * max(nv) < law.chatter_speed_mps:
         # A rebound this slow (r times the approach speed) starts a chatter whose bounces sum
         # to a finite time of order 2 u / a; its limit, a plastic catch, moves the load by less
         # than u^2 / a (~1e-11 m at the default threshold; the bounces must stay well above the
         # gap guard's round-off floor to be seen at all: with a small r, a fast approach still
         # rebounds below it).
         r = 0.0
-    q = -nv - r * np.maximum(nv, 0.0)
-    P = solve_lcp_min_norm(G / s.mass_kg, q, 1e-12 * (1.0 + float(np.abs(nv).max())))
-    v_plus = va - (N.T @ P) / s.mass_kg
-    before = float(np.linalg.norm(va))
-    if law.lossless_switch and r == 0.0 and any_taut_before and float(np.linalg.norm(v_plus)) > 0.0:
+    q = np.array([-a - r * max(a, 0.0) for a in nv])
+    G = np.array([[dot(a, b) / m for b in N] for a in N])
+    P = solve_lcp_min_norm(G, q, 1e-12 * (1.0 + max(abs(a) for a in nv))).tolist()
+    v_plus = _after_impulses(v, N, P, m)
+    before = math.sqrt(dot(v, v))
+    after = math.sqrt(dot(v_plus, v_plus))
+    if law.lossless_switch and r == 0.0 and any_taut_before and after > 0.0:
         # Thesis Sec. II.A idealisation: the switch turns the velocity without loss.
-        v_plus *= before / float(np.linalg.norm(v_plus))
-    hit = new_string if new_string is not None else cand[int(np.argmax(nv))]
-    return Impulse(v_plus.tolist(), hit, before, float(np.linalg.norm(v_plus)))
+        v_plus = [c * (before / after) for c in v_plus]
+        after = math.sqrt(dot(v_plus, v_plus))
+    hit = new_string if new_string is not None else cand[max(range(len(nv)), key=nv.__getitem__)]
+    return Impulse(v_plus, hit, before, after)
+
+
+def _after_impulses(v: Sequence[float], N: Sequence[Vec], P: Sequence[float], m: float) -> Vec:
+    """v+ = v- - sum_k P_k n_k / m."""
+    return [v[c] - sum(P[k] * N[k][c] for k in range(len(N))) / m for c in range(3)]
 
 
 def across_crease(s: Strings, x: Sequence[float], v: Sequence[float], pair: Sequence[int]) -> Vec:
-    """The part of v across the crease of the strings in ``pair`` (in the span of their normals)."""
+    """The part of v across the crease of the strings in ``pair`` (in the span of their normals).
+
+    Two well-separated strings (det >= 1e-6 g11 g22, all singular values far above lstsq's
+    rcond): the 2 x 2 normal equations by Cramer's rule; otherwise least squares.
+    """
+    if len(pair) == 2:
+        n1, n2 = unit(s, pair[0], x)[0], unit(s, pair[1], x)[0]
+        g11, g12, g22 = dot(n1, n1), dot(n1, n2), dot(n2, n2)
+        det = g11 * g22 - g12 * g12
+        if det >= _CREASE_DET_RTOL * g11 * g22:
+            b1, b2 = dot(n1, v), dot(n2, v)
+            c1 = (g22 * b1 - g12 * b2) / det
+            c2 = (g11 * b2 - g12 * b1) / det
+            return [c1 * a + c2 * b for a, b in zip(n1, n2, strict=True)]
     Np = np.array([unit(s, i, x)[0] for i in pair])
     va = np.array(v)
     out: Vec = (Np.T @ np.linalg.lstsq(Np @ Np.T, Np @ va, rcond=1e-12)[0]).tolist()
