@@ -298,10 +298,23 @@ def _strings(warm_start: Sequence[int] | None, n: int) -> list[int]:
     return out
 
 
+def _check_small(G: list[list[float]], q: list[float], tol: float) -> None:
+    values = [*q, *(g for row in G for g in row)]
+    if not all(math.isfinite(g) for g in values):
+        raise ValueError('G and q must be finite')
+    if not (math.isfinite(tol) and tol >= 0.0):
+        raise ValueError(f'tol must be a finite number >= 0, got {tol}')
+    if len(q) == 2 and abs(G[0][1] - G[1][0]) > 1e-12 * (1.0 + max(abs(g) for g in values[2:])):
+        raise ValueError('G must be symmetric (a Gram matrix)')
+
+
 def _check_problem(G: FloatArray, q: FloatArray, tol: float) -> None:
     n = len(q)
     if q.shape != (n,) or G.shape != (n, n):
         raise ValueError(f'G must be {n} x {n} for q of length {n}, got G of shape {G.shape}')
+    if n <= 2:   # the same checks in plain floats (numpy's per-call cost dominates here)
+        _check_small(G.tolist(), q.tolist(), tol)
+        return
     if not (np.isfinite(G).all() and np.isfinite(q).all()):
         raise ValueError('G and q must be finite')
     if not (math.isfinite(tol) and tol >= 0.0):
