@@ -46,6 +46,16 @@ test (|w_i| <= tol where z_i > 0, w >= -tol) is applied to the result, and a str
 share is at most tol (round-off on a string exactly at the boundary, w_i = 0 = z_i) is made
 slack by a re-solve on the others.
 
+One and two strings (every impact and switch of a V) are answered in closed form first
+(``_solve_small``: plain floats, no numpy call): G is then positive definite and (1) has exactly
+one solution, on one of the 2^n bases the enumeration tries.  Each basis is classified as
+accepted (every sign it tests -- z_i on it, w_j off it -- clear of the band [-2 tol, 2 tol] by
+1e-8 of the terms, and its solve's residual below tol/4 and below any backward-stable solve's
+bound 64 eps |G| |z|), rejected (some sign clearly negative) or undecided; the closed form answers
+only when one basis is accepted and every other rejected (for two strings also det G >= 1e-6
+g11 g22).  Every method here then takes that basis; anything else (a tie, a string at the
+boundary, parallel strings, a zero row) goes on to the general method below.
+
 Against the alternatives: Lemke's pivoting finds some solution of (1), not the least-norm one,
 and needs lexicographic anti-cycling on the degenerate rank-deficient G; ``scipy.optimize.nnls``
 solves (2) through Lawson and Hanson's LDP reduction but has no warm start, returns a basic z
