@@ -727,7 +727,7 @@ class DdsPublisher:
         passed (False)."""
         try:
             return bool(self._writer.wait_for_acks(max(0, round(timeout_s * 1e9))))
-        except AttributeError:  # cyclonedds 0.10's timeout branch reads Exception.DDS_RETCODE_TIMEOUT
+        except AttributeError:  # cyclonedds-python's timeout branch (11.0.1) reads Exception.DDS_RETCODE_TIMEOUT
             return False
         except DDSException:  # the writer or its participant is gone
             return False
