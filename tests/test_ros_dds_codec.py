@@ -144,3 +144,34 @@ def test_other_encodings_go_to_the_generic_machines() -> None:
     v2 = msg.serialize(use_version_2=True)
     assert v2 == msg.generic_serialize(use_version_2=True) and v2[:2] != b'\x00\x01'
     assert _same(Pose.deserialize(v2), msg)
+
+
+def test_a_sample_that_does_not_decode_is_a_malformed_sample_not_an_exception() -> None:
+    """cyclonedds takes a batch, then decodes it: an exception would lose the batch and stop the spin."""
+    P = td.msg_type('geometry_msgs/msg/PoseStamped')
+    good = P().serialize()
+    for data in (good[:len(good) // 2], good[:6], b'\x00\x01\x00\x00' + b'\xff' * 3):
+        m = P.deserialize(data)
+        assert isinstance(m, td.MalformedSample), data
+        assert m.type_name in str(m) and str(len(data)) in str(m)
+    assert not isinstance(P.deserialize(good), td.MalformedSample)
+
+
+def test_the_spin_drops_and_counts_malformed_samples_and_hands_on_the_rest() -> None:
+    P = td.msg_type('geometry_msgs/msg/PoseStamped')
+    got: list[Any] = []
+    bad = td.MalformedSample('PoseStamped', 3, struct.error('short'))
+    batches = [[bad, P(), bad, P()], []]
+
+    class Reader:
+        def take(self, N: int) -> list[Any]:
+            return batches.pop(0)
+
+    sub = td._Subscription(Reader(), None, got.append, 'mass/pose')  # type: ignore[arg-type]
+    warnings: list[str] = []
+
+    class Node:
+        _logger = type('L', (), {'warning': staticmethod(warnings.append)})()
+    td.DdsNode._drain(Node(), sub)  # type: ignore[arg-type]
+    assert len(got) == 2 and sub.malformed == 2
+    assert len(warnings) == 1 and 'mass/pose' in warnings[0] and 'PoseStamped' in warnings[0]

@@ -515,9 +515,14 @@ def _install_codec(cls: Any, fields: Any, leading: tuple[tuple[str, Any], ...]) 
                                  use_version_2=use_version_2)
 
     def deserialize(data: Any, has_header: bool = True, use_version_2: bool | None = None) -> Any:
-        if has_header and use_version_2 is None and isinstance(data, bytes) and data[:2] == b'\x00\x01':
-            return _top_deserializer(cls)(data)
-        return generic_deserialize(data, has_header=has_header, use_version_2=use_version_2)
+        try:
+            if has_header and use_version_2 is None and isinstance(data, bytes) and data[:2] == b'\x00\x01':
+                return _top_deserializer(cls)(data)
+            return generic_deserialize(data, has_header=has_header, use_version_2=use_version_2)
+        except (struct.error, ValueError, IndexError, TypeError, UnicodeDecodeError) as exc:
+            # a sample that does not decode (truncated, another type under the name): cyclonedds
+            # takes a batch first and decodes it after, so raising would lose the whole batch
+            return MalformedSample(cls.__name__, len(data) if isinstance(data, (bytes, bytearray)) else -1, exc)
 
     cls.serialize = serialize
     cls.deserialize = staticmethod(deserialize)
@@ -733,6 +738,18 @@ class DdsPublisher:
             return False
 
 
+class MalformedSample:
+    """What a reader gives for a sample whose bytes do not decode as its type: skipped and counted
+    by the subscription (``malformed``), never handed to its callback."""
+
+    def __init__(self, type_name: str, size_bytes: int, error: Exception) -> None:
+        self.type_name, self.size_bytes, self.error = type_name, size_bytes, error
+        self.sample_info: Any = None  # cyclonedds sets it on every valid sample
+
+    def __str__(self) -> str:
+        return f'a {self.size_bytes}-byte sample that does not decode as {self.type_name}: {self.error}'
+
+
 class _Subscription:
     def __init__(self, reader: DataReader[Any], condition: ReadCondition, callback: Callable[[Any], None],
                  topic: str) -> None:
@@ -740,6 +757,7 @@ class _Subscription:
         self.condition = condition
         self.callback = callback
         self.topic = topic
+        self.malformed = 0  # samples that did not decode (MalformedSample)
 
     @property
     def gid(self) -> bytes:
@@ -983,7 +1001,7 @@ class DdsNode(Node):
             if not requests:
                 return
             for req in requests:
-                if isinstance(req, InvalidSample):
+                if isinstance(req, (InvalidSample, MalformedSample)):  # no header to answer to
                     continue
                 try:
                     rep = service.handler(req)
@@ -1188,6 +1206,11 @@ class DdsNode(Node):
                 return
             for m in samples:
                 if isinstance(m, InvalidSample):  # a dispose / unregister, not data
+                    continue
+                if isinstance(m, MalformedSample):
+                    s.malformed += 1
+                    if s.malformed == 1 or s.malformed % 1000 == 0:
+                        self._logger.warning(f'{s.topic}: dropped {m} ({s.malformed} so far)')
                     continue
                 s.callback(m)
 
