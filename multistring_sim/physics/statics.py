@@ -61,6 +61,28 @@ across them.
 The margin with winches holds the load at that moving rest point: ``F = m (a - f_app)``, so a
 load lowered at a payout acceleration ``a < g`` on one string has ``margin = 1 - a / g``.
 
+Rigid-body load
+---------------
+A load that is a rigid body (``body.BodySpec``: mass m, CoG, inertia, lifting points; kernel_api's
+``Scenario.body``) hangs at the pose of least potential energy under level gravity, support fixed:
+:func:`body_rest` (``body_rest_of`` for a body and a geometry given apart).  Generalised coordinates:
+the CoG ``x``, a rotation ``phi`` (body axes) about the present attitude ``R`` (``R exp([phi]x)``) and
+each other free point (a hook); a string's end on lifting point k is at ``x + R r_k``, its Jacobian
+``[I, -R [r_k]x]`` and its second derivative in phi ``1/2 (f' r^T + r f'^T) - (f' . r) I``
+(``f' = R^T f``, for the Hessian of ``f . P``).  Rigid strings: the constraints ``|d_s| <= L_s``;
+scipy's SLSQP from the body hung level below its strings finds the minimum (a local one: the stable
+rest next to level), Newton on the KKT system of the strings taut there
+(``grad V + sum mu_s grad c_s = 0``, ``c_s = (|d_s|^2 - L_s^2) / 2 = 0``, each step re-linearised
+at phi = 0; least-squares steps where the pose or the multipliers are not unique) polishes it to
+round-off.  The tensions are then the pull-only minimum-norm solution of the generalised balance
+``sum_s T_s d|d_s|/dq = -dV/dq`` over the taut strings (``T_s = mu_s L_s`` where unique; several
+slings through one point are statically indeterminate and take the minimum norm, as the point load's
+strings do: a body whose lifting points are all at its CoG has the point load's tensions).  Elastic
+strings (``T = k (|d| - L)+``, ``k = EA / L``): Newton with backtracking on the potential energy of
+the weights and the springs, from the rigid rest with its taut strings held as two-way springs,
+then every string one-way.  The pose is checked (no rigid string overstretched, the tensions balance
+the weights to 1e-8 of the weight) or refused with a ConfigError.
+
 Stability margin
 ----------------
 With ``T_s`` the static tensions at rest, level, under the same gravity magnitude,
@@ -104,7 +126,8 @@ from ..errors import ConfigError
 from .geometry import REST_TAUT_TOL_M, Geometry, Vec3, custom, kkt_rest_newton
 from .kinematics import SupportState
 
-__all__ = ['MAX_HOLDING_STRINGS', 'RESIDUAL_TOL', 'STATIC_ZERO_TOL', 'MarginReport', 'Network', 'holding_tensions',
+__all__ = ['MAX_HOLDING_STRINGS', 'BodyRest', 'body_rest', 'body_rest_of',
+           'RESIDUAL_TOL', 'STATIC_ZERO_TOL', 'MarginReport', 'Network', 'holding_tensions',
            'margin_report', 'network_margin_report', 'network_of', 'network_quasi_static', 'network_static_tensions',
            'quasi_static_solution', 'quasi_static_tensions', 'required_string_force_n', 'stability_margin',
            'network_fall', 'network_rest_positions', 'static_tensions', 'taut_at_rest', 'wound_margin_report',
@@ -390,32 +413,9 @@ def holding_tensions(geometry: Geometry, mass_kg: float,
     """
     F = required_string_force_n(geometry, mass_kg, support_state)
     s = _solver(geometry)
-    k = len(s.taut)
     weight = _check_mass(mass_kg) * float(np.linalg.norm(support_state.gravity_mps2))
-    tol = RESIDUAL_TOL * max(weight, float(np.linalg.norm(F)))
     full = np.zeros(len(geometry.strings))
-    t_mn = s.U_pinv @ F
-    if float(t_mn.min()) >= 0.0 and float(np.linalg.norm(F - s.U @ t_mn)) <= tol:
-        full[list(s.taut)] = t_mn
-        return full, F - s.U @ t_mn
-    if k > MAX_HOLDING_STRINGS:
-        raise ConfigError('geometry.strings', list(geometry.names),
-                          f'at most {MAX_HOLDING_STRINGS} strings taut at rest for the pull-only statics')
-    best: FloatArray | None = None
-    best_norm = math.inf
-    for size in range(1, k + 1):
-        for sub in combinations(range(k), size):
-            Us = s.U[:, list(sub)]
-            ts = np.linalg.lstsq(Us, F, rcond=None)[0]
-            if float(ts.min()) < -1e-12 * weight or float(np.linalg.norm(F - Us @ ts)) > tol:
-                continue
-            n = float(ts @ ts)
-            if n < best_norm:
-                cand = np.zeros(k)
-                cand[list(sub)] = np.maximum(ts, 0.0)
-                best, best_norm = cand, n
-    if best is None:
-        best = np.asarray(nnls(s.U, F)[0], dtype=float)
+    best = _pull_only_min_norm(s.U, F, weight, list(geometry.names), s.U_pinv)
     full[list(s.taut)] = best
     return full, F - s.U @ best
 
@@ -734,3 +734,452 @@ def network_rest_positions(anchors_m: Sequence[Vec3], masses_kg: Sequence[float]
         raise ConfigError('geometry.strings', list(rest_lengths_m), 'strings whose ends can all be met at rest '
                           f'(the closest attempt overstretches one by {over:.3g} m)')
     return tuple((float(x[3 * p]), float(x[3 * p + 1]), float(x[3 * p + 2])) for p in range(n))
+
+
+# ---------------------------------------------------------------------------- the rigid-body load
+
+#: A rigid string counts as taut at the body's rest pose within this distance of full length (m).
+BODY_TAUT_TOL_M = 1e-7
+#: Newton on the body's rest pose stops when the residual of its balance is below this fraction of
+#: the weight (N, and N m over the lever arms' scale).
+_BODY_NEWTON_TOL = 1e-13
+#: Newton on the body's rest pose also stops at a step below this fraction of the longest string (m, rad):
+#: converged to round-off.
+_BODY_STEP_TOL = 1e-14
+#: Most Newton iterations on the body's rest pose.
+_BODY_NEWTON_ITERATIONS = 60
+
+Quat = tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class BodyRest:
+    """The rest of a rigid-body load under level gravity, fixed support (SI, support frame).
+
+    ``position_m`` the CoG; ``orientation_wxyz`` the attitude (body -> support, scalar first, unit);
+    ``tensions_n`` per string (every string of the geometry, 0 when slack); ``points_m`` the rest
+    positions of the network's other free points (a hook); ``taut`` the strings taut at rest."""
+
+    position_m: Vec3
+    orientation_wxyz: Quat
+    tensions_n: dict[str, float]
+    points_m: dict[str, Vec3]
+    taut: tuple[str, ...]
+
+    @property
+    def rotation(self) -> FloatArray:
+        """R of the rest attitude (3 x 3, body axes -> support axes)."""
+        return _quat_matrix(self.orientation_wxyz)
+
+
+def _quat_matrix(q: Sequence[float]) -> FloatArray:
+    w, x, y, z = (float(c) for c in q)
+    s = 2.0 / (w * w + x * x + y * y + z * z)
+    return np.array([[1 - s * (y * y + z * z), s * (x * y - w * z), s * (x * z + w * y)],
+                     [s * (x * y + w * z), 1 - s * (x * x + z * z), s * (y * z - w * x)],
+                     [s * (x * z - w * y), s * (y * z + w * x), 1 - s * (x * x + y * y)]])
+
+
+def _matrix_quat(R: FloatArray) -> Quat:
+    from scipy.spatial.transform import Rotation
+    x, y, z, w = Rotation.from_matrix(R).as_quat()
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    return (float(w), float(x), float(y), float(z))
+
+
+def _expm(phi: FloatArray) -> FloatArray:
+    """exp([phi]x): Rodrigues' rotation by the vector phi (rad)."""
+    th = float(np.linalg.norm(phi))
+    K = _skew(phi)
+    if th < 1e-8:
+        return np.eye(3) + K + 0.5 * K @ K
+    return np.eye(3) + math.sin(th) / th * K + (1.0 - math.cos(th)) / (th * th) * K @ K
+
+
+def _skew(v: Sequence[float] | FloatArray) -> FloatArray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+@dataclass(frozen=True)
+class _BodyNet:
+    """A rigging network whose load is a rigid body, in generalised coordinates: the body's 6 (CoG x,
+    rotation phi in body axes about the present attitude) first, then 3 per other free point.  String
+    ends are ``('anchor', i)``, ``('point', i)`` or ``('body', k)`` (lifting point k)."""
+
+    body: Any                      # body.BodySpec
+    anchors_m: FloatArray          # n_a x 3
+    point_names: tuple[str, ...]
+    point_masses_kg: tuple[float, ...]
+    names: tuple[str, ...]
+    ends: tuple[tuple[tuple[str, int], tuple[str, int]], ...]
+    lengths_m: FloatArray
+    stiffness_n_per_m: FloatArray | None   # k per string (elastic), None: rigid
+
+    @property
+    def n_coords(self) -> int:
+        return 6 + 3 * len(self.point_names)
+
+
+@dataclass
+class _Pose:
+    x: FloatArray          # CoG
+    R: FloatArray          # attitude
+    points: FloatArray     # n_p x 3
+
+    def end(self, net: _BodyNet, e: tuple[str, int]) -> FloatArray:
+        kind, i = e
+        if kind == 'anchor':
+            return np.asarray(net.anchors_m[i], dtype=np.float64)
+        if kind == 'point':
+            return np.asarray(self.points[i], dtype=np.float64)
+        return np.asarray(self.x + self.R @ net.body.arms_m[i], dtype=np.float64)
+
+    def end_jacobian(self, net: _BodyNet, e: tuple[str, int]) -> FloatArray:
+        """d(end position) / d(generalised coordinates), 3 x n."""
+        J = np.zeros((3, net.n_coords))
+        kind, i = e
+        if kind == 'point':
+            J[:, 6 + 3 * i:9 + 3 * i] = np.eye(3)
+        elif kind == 'body':
+            J[:, 0:3] = np.eye(3)
+            J[:, 3:6] = -self.R @ _skew(net.body.arms_m[i])
+        return J
+
+    def end_curvature(self, net: _BodyNet, e: tuple[str, int], f: FloatArray) -> FloatArray:
+        """The Hessian of f . (end position) in the generalised coordinates (n x n): nonzero only in the
+        rotation block of a lifting point, 1/2 (f' r^T + r f'^T) - (f' . r) I with f' = R^T f."""
+        H = np.zeros((net.n_coords, net.n_coords))
+        if e[0] == 'body':
+            r = net.body.arms_m[e[1]]
+            fb = self.R.T @ f
+            H[3:6, 3:6] = 0.5 * (np.outer(fb, r) + np.outer(r, fb)) - float(fb @ r) * np.eye(3)
+        return H
+
+    def moved(self, step: FloatArray) -> _Pose:
+        return _Pose(self.x + step[0:3], self.R @ _expm(step[3:6]), self.points + step[6:].reshape(-1, 3))
+
+
+def _gravity_gradient(net: _BodyNet, g: float) -> FloatArray:
+    """dV/dq of the weights under level gravity g along -z: m g on the CoG's z, m_p g on each point's."""
+    grad = np.zeros(net.n_coords)
+    grad[2] = net.body.mass_kg * g
+    grad[8::3] = np.asarray(net.point_masses_kg, dtype=float) * g
+    return grad
+
+
+def _string_geometry(net: _BodyNet, pose: _Pose, s: int) -> tuple[FloatArray, float, FloatArray]:
+    """(d = end b - end a, |d|, d|d|/dq = (J_b - J_a)^T d / |d|) of string s at the pose."""
+    a, b = net.ends[s]
+    d = pose.end(net, b) - pose.end(net, a)
+    r = float(np.linalg.norm(d))
+    Jd = pose.end_jacobian(net, b) - pose.end_jacobian(net, a)
+    return d, r, Jd.T @ (d / r) if r > 0.0 else np.zeros(net.n_coords)
+
+
+def _hang_body(net: _BodyNet, placed: dict[tuple[str, int], FloatArray]) -> FloatArray | None:
+    """The level body's CoG under the placed ends of its strings: horizontally their mean, as high as
+    keeps each lifting point within 0.999 of its string's vertical reach (None: no string reaches it yet)."""
+    arms = net.body.arms_m
+    hung = [(placed[up], float(net.lengths_m[s]), down[1]) for s, (a, b) in enumerate(net.ends)
+            for up, down in ((a, b), (b, a)) if up in placed and up[0] != 'body' and down[0] == 'body']
+    if not hung:
+        return None
+    xy = np.mean([top[0:2] - arms[k][0:2] for top, _, k in hung], axis=0)
+    z = max(float(top[2] - arms[k][2]) - 0.999 * math.sqrt(max(L * L - float(np.sum(
+        (top[0:2] - xy - arms[k][0:2]) ** 2)), 0.0)) for top, L, k in hung)
+    return np.array([xy[0], xy[1], z])
+
+
+def _start_pose(net: _BodyNet) -> _Pose:
+    """The body level, every free end hung from the ends already placed (breadth-first from the anchors):
+    a point 0.999 of its string's length below, the body by :func:`_hang_body`."""
+    placed: dict[tuple[str, int], FloatArray] = {('anchor', i): a for i, a in enumerate(net.anchors_m)}
+    points = np.zeros((len(net.point_names), 3))
+    x: FloatArray | None = None
+    for _ in range(len(net.names) + 1):
+        for s, (a, b) in enumerate(net.ends):
+            for up, down in ((a, b), (b, a)):
+                if up in placed and down not in placed and down[0] == 'point':
+                    placed[down] = points[down[1]] = placed[up] - np.array([0.0, 0.0, 0.999 * net.lengths_m[s]])
+        if x is None:
+            x = _hang_body(net, placed)
+            if x is not None:
+                placed.update({('body', k): x + r for k, r in enumerate(net.body.arms_m)})
+    if x is None or len(placed) < len(net.anchors_m) + len(net.point_names) + len(net.body.arms_m):
+        raise ConfigError('geometry.strings', list(net.names), 'strings that hang the body (and every free point) '
+                          'from an anchor')
+    return _Pose(x, np.eye(3), points)
+
+
+def _slsqp_rest(net: _BodyNet, g: float) -> _Pose:
+    """Least potential energy with every string no longer than its rest length (SLSQP over the CoG, a
+    rotation vector and the points; a local minimum from the level start)."""
+    from scipy.optimize import minimize
+    start = _start_pose(net)
+    grad = _gravity_gradient(net, g) / (net.body.mass_kg * g)
+    scale = max(1.0, float(net.lengths_m.max()))
+
+    def pose_of(z: FloatArray) -> _Pose:
+        return _Pose(z[0:3], _expm(z[3:6]), z[6:].reshape(-1, 3))
+
+    def gaps(z: FloatArray) -> FloatArray:
+        p = pose_of(z)
+        return np.array([(float(net.lengths_m[s]) ** 2 - float(np.sum((p.end(net, b) - p.end(net, a)) ** 2)))
+                         / scale ** 2 for s, (a, b) in enumerate(net.ends)])
+
+    z0 = np.concatenate([start.x, np.zeros(3), start.points.ravel()])
+    res = minimize(lambda z: float(grad @ z), z0, jac=lambda z: grad, method='SLSQP',
+                   constraints=[{'type': 'ineq', 'fun': gaps}], options={'ftol': 1e-15, 'maxiter': 2000})
+    return pose_of(np.asarray(res.x, dtype=float))
+
+
+def _rigid_kkt(net: _BodyNet, pose: _Pose, taut: Sequence[int], mu: FloatArray, grad_v: FloatArray,
+               ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(residual [grad V + sum mu_s grad c_s ; c_s], Jacobian rows grad c_s, Hessian of the Lagrangian) of
+    the rigid strings ``taut``, c_s = (|d_s|^2 - L_s^2) / 2."""
+    n = net.n_coords
+    J = np.zeros((len(taut), n))
+    H = np.zeros((n, n))
+    c = np.zeros(len(taut))
+    for row, s in enumerate(taut):
+        a, b = net.ends[s]
+        d = pose.end(net, b) - pose.end(net, a)
+        Jd = pose.end_jacobian(net, b) - pose.end_jacobian(net, a)
+        J[row] = Jd.T @ d
+        c[row] = 0.5 * (float(d @ d) - float(net.lengths_m[s]) ** 2)
+        H += mu[row] * (Jd.T @ Jd + pose.end_curvature(net, b, d) - pose.end_curvature(net, a, d))
+    return np.concatenate([grad_v + J.T @ mu, c]), J, H
+
+
+def _polish_rigid(net: _BodyNet, pose: _Pose, g: float) -> tuple[_Pose, tuple[int, ...]]:
+    """Newton on the KKT system of the strings taut at the pose (SLSQP stops ~1e-9 m short); each step
+    re-linearised about the present attitude (phi = 0).  Minimum-norm steps where the multipliers or the
+    pose are not unique (strings through one point, a turn about the vertical through a hook)."""
+    taut = tuple(s for s in range(len(net.names))
+                 if _string_geometry(net, pose, s)[1] > float(net.lengths_m[s]) - 1e-6 * max(1.0, net.lengths_m[s]))
+    if not taut:
+        raise ConfigError('geometry.strings', list(net.names), 'strings of which at least one is taut at rest')
+    grad_v = _gravity_gradient(net, g)
+    n, k = net.n_coords, len(taut)
+    _, J, _ = _rigid_kkt(net, pose, taut, np.zeros(k), grad_v)
+    mu: FloatArray = np.asarray(np.linalg.lstsq(J.T, -grad_v, rcond=None)[0], dtype=float)
+    tol = _BODY_NEWTON_TOL * float(np.abs(grad_v).max()) * max(1.0, float(net.lengths_m.max()))
+    for _ in range(_BODY_NEWTON_ITERATIONS):
+        F, J, H = _rigid_kkt(net, pose, taut, mu, grad_v)
+        if float(np.abs(F).max()) < tol:
+            break
+        K = np.block([[H, J.T], [J, np.zeros((k, k))]])
+        step = np.linalg.lstsq(K, -F, rcond=None)[0]
+        pose = pose.moved(step[:n])
+        mu = mu + step[n:]
+        if float(np.abs(step[:n]).max()) <= _BODY_STEP_TOL * max(1.0, float(net.lengths_m.max())):
+            break
+    else:
+        raise ConfigError('geometry.strings', list(net.names), 'a body whose rest pose Newton finds (it did not '
+                          f'converge in {_BODY_NEWTON_ITERATIONS} iterations)')
+    return pose, taut
+
+
+def _elastic_energy(net: _BodyNet, pose: _Pose, g: float, bilateral: frozenset[int] = frozenset(),
+                    ) -> tuple[float, FloatArray, FloatArray]:
+    """(V, dV/dq, d2V/dq2) of the weights and the elastic strings, T = k (|d| - L) where |d| > L (and
+    where shorter for the strings ``bilateral``, held as two-way springs while Newton starts)."""
+    assert net.stiffness_n_per_m is not None
+    n = net.n_coords
+    grad = _gravity_gradient(net, g)
+    energy = float(net.body.mass_kg * g * pose.x[2] + g * sum(m * p[2] for m, p in zip(
+        net.point_masses_kg, pose.points, strict=True)))
+    H = np.zeros((n, n))
+    for s, (a, b) in enumerate(net.ends):
+        d = pose.end(net, b) - pose.end(net, a)
+        r = float(np.linalg.norm(d))
+        e = r - float(net.lengths_m[s])
+        if e <= 0.0 and s not in bilateral:
+            continue
+        k = float(net.stiffness_n_per_m[s])
+        T, u = k * e, d / r
+        Jd = pose.end_jacobian(net, b) - pose.end_jacobian(net, a)
+        energy += 0.5 * k * e * e
+        grad += T * (Jd.T @ u)
+        K3 = k * np.outer(u, u) + (T / r) * (np.eye(3) - np.outer(u, u))
+        H += Jd.T @ K3 @ Jd + pose.end_curvature(net, b, T * u) - pose.end_curvature(net, a, T * u)
+    return energy, grad, H
+
+
+def _newton_elastic(net: _BodyNet, pose: _Pose, g: float, taut: Sequence[int]) -> _Pose:
+    """The elastic network's rest pose, from the rigid one: Newton (backtracking on the potential energy)
+    with the strings taut at the rigid rest held as two-way springs, then those that came out compressed
+    let go and Newton again, until every two-way string is stretched; then Newton on the true energy."""
+    bilateral = frozenset(taut)
+    for _ in range(len(net.names) + 1):
+        pose = _newton_energy(net, pose, g, bilateral)
+        compressed = {s for s in bilateral if _string_geometry(net, pose, s)[1] < net.lengths_m[s]}
+        if not compressed:
+            break
+        bilateral = bilateral - compressed
+    return _newton_energy(net, pose, g, frozenset())
+
+
+def _newton_energy(net: _BodyNet, pose: _Pose, g: float, bilateral: frozenset[int]) -> _Pose:
+    scale = net.body.mass_kg * g + g * sum(net.point_masses_kg)
+    for _ in range(_BODY_NEWTON_ITERATIONS):
+        V, grad, H = _elastic_energy(net, pose, g, bilateral)
+        if float(np.abs(grad).max()) < _BODY_NEWTON_TOL * scale * max(1.0, float(net.lengths_m.max())):
+            return pose
+        step: FloatArray = -np.asarray(np.linalg.lstsq(H, grad, rcond=None)[0], dtype=float)
+        if float(np.abs(step).max()) <= _BODY_STEP_TOL * max(1.0, float(net.lengths_m.max())):
+            return pose.moved(step)  # converged to round-off (the gradient's floor is k times an ulp)
+        if float(grad @ step) >= 0.0:  # not a descent direction (indefinite): the gradient's
+            step = -grad / scale
+        t = 1.0
+        # backtracking (Armijo), unless the predicted decrease is below the energy's round-off
+        while t > 1e-12 and -float(grad @ step) > 1e-12 * (abs(V) + scale * float(net.lengths_m.max())):
+            if _elastic_energy(net, pose.moved(t * step), g, bilateral)[0] <= V + 1e-4 * t * float(grad @ step):
+                break
+            t *= 0.5
+        pose = pose.moved(t * step)
+    k = [] if net.stiffness_n_per_m is None else net.stiffness_n_per_m.tolist()
+    raise ConfigError('strings.axial_stiffness_n', k, 'elastic strings whose rest pose Newton finds (not in '
+                      f'{_BODY_NEWTON_ITERATIONS} iterations)')
+
+
+def _pull_only_min_norm(U: FloatArray, F: FloatArray, weight: float, names: list[str],
+                        U_pinv: FloatArray | None = None) -> FloatArray:
+    """The minimum-norm T >= 0 of U T = F (the convex QP solved exactly by enumerating supports: its
+    optimum is the minimum-norm solution on its own support); where no T >= 0 balances F, the
+    nonnegative least-squares one.  ``weight`` sets the tolerances (N); ``names`` the geometry's
+    strings (for the refusal); ``U_pinv`` the pseudo-inverse when it is at hand."""
+    tol = RESIDUAL_TOL * max(weight, float(np.linalg.norm(F)))
+    t_mn = (np.linalg.pinv(U) if U_pinv is None else U_pinv) @ F
+    if float(t_mn.min()) >= 0.0 and float(np.linalg.norm(F - U @ t_mn)) <= tol:
+        return np.asarray(t_mn, dtype=float)
+    k = U.shape[1]
+    if k > MAX_HOLDING_STRINGS:
+        raise ConfigError('geometry.strings', names, f'at most {MAX_HOLDING_STRINGS} strings taut at rest for the '
+                          'pull-only statics')
+    best: FloatArray | None = None
+    best_norm = math.inf
+    for size in range(1, k + 1):
+        for sub in combinations(range(k), size):
+            ts = np.linalg.lstsq(U[:, list(sub)], F, rcond=None)[0]
+            if float(ts.min()) < -1e-12 * weight or float(np.linalg.norm(F - U[:, list(sub)] @ ts)) > tol:
+                continue
+            if float(ts @ ts) < best_norm:
+                best = np.zeros(k)
+                best[list(sub)] = np.maximum(ts, 0.0)
+                best_norm = float(ts @ ts)
+    return best if best is not None else np.asarray(nnls(U, F)[0], dtype=float)
+
+
+def _body_net(body: Any, geometry: Geometry, lifting_points: dict[str, str], strings: Any) -> _BodyNet:
+    """The statics' form of a body load on ``geometry``'s strings (``lifting_points``: the lifting point
+    of each string ending on the load)."""
+    points = tuple(getattr(geometry, 'points', ()))
+    index = {p.name: i for i, p in enumerate(points)}
+    anchors: list[Vec3] = []
+    ends = []
+    for st in geometry.strings:
+        upper_name = getattr(st, 'from_point', None)
+        if upper_name is None:
+            anchors.append(st.anchor_m)
+            upper = ('anchor', len(anchors) - 1)
+        else:
+            upper = ('point', index[upper_name])
+        lower_name = getattr(st, 'to_point', 'load')
+        if lower_name == 'load':
+            lp = lifting_points.get(st.name)
+            if lp is None:
+                raise ConfigError(f'geometry.strings.{st.name}.lifting_point', None, 'the lifting point the string '
+                                  f'ends on (one of {", ".join(body.names) or "none: the body has none"})')
+            lower = ('body', body.point_index(lp))
+        else:
+            lower = ('point', index[lower_name])
+        ends.append((upper, lower))
+    lengths = np.array([float(s.rest_length_m) for s in geometry.strings])
+    k = None
+    if hasattr(strings, 'axial_stiffness_n'):
+        k = float(strings.axial_stiffness_n) / lengths
+    return _BodyNet(body, np.asarray(anchors, dtype=float).reshape(-1, 3), tuple(p.name for p in points),
+                    tuple(float(p.mass_kg) for p in points), geometry.names, tuple(ends), lengths, k)
+
+
+def _rest_tensions(net: _BodyNet, pose: _Pose, g: float, taut: Sequence[int]) -> FloatArray:
+    """Tensions per string at the rest pose: elastic k (|d| - L)+; rigid the pull-only minimum-norm
+    solution of sum_s T_s d|d_s|/dq = -dV/dq over the taut strings."""
+    T = np.zeros(len(net.names))
+    if net.stiffness_n_per_m is not None:
+        for s in range(len(net.names)):
+            T[s] = max(0.0, float(net.stiffness_n_per_m[s]) * (_string_geometry(net, pose, s)[1] - net.lengths_m[s]))
+        return T
+    U = np.array([_string_geometry(net, pose, s)[2] for s in taut]).T
+    weight = g * (net.body.mass_kg + sum(net.point_masses_kg))
+    T[list(taut)] = _pull_only_min_norm(U, -_gravity_gradient(net, g), weight, list(net.names))
+    return T
+
+
+def _check_rest(net: _BodyNet, pose: _Pose, g: float, T: FloatArray) -> None:
+    """Refuse a pose that overstretches a rigid string or that the tensions do not balance."""
+    weight = g * (net.body.mass_kg + sum(net.point_masses_kg))
+    Q = _gravity_gradient(net, g).copy()
+    worst = 0.0
+    for s in range(len(net.names)):
+        _, r, col = _string_geometry(net, pose, s)
+        Q += T[s] * col
+        worst = max(worst, r - float(net.lengths_m[s]))
+    if net.stiffness_n_per_m is None and worst > 1e-9 * max(1.0, float(net.lengths_m.max())):
+        raise ConfigError('geometry.strings', net.lengths_m.tolist(), 'strings whose ends can all be met at rest '
+                          f'(the closest attempt overstretches one by {worst:.3g} m)')
+    arm = max(1.0, float(np.abs(net.body.arms_m).max(initial=0.0)))
+    if float(np.abs(Q).max()) > 1e-8 * weight * arm:
+        raise ConfigError('geometry.strings', list(net.names), 'strings that hold the body at rest pulling only '
+                          f'(the pull-only tensions leave {float(np.abs(Q).max()):.3g} N (N m) unbalanced)')
+
+
+def _lifting_points_of(geometry: Geometry) -> tuple[tuple[str, str], ...]:
+    out = []
+    for st in geometry.strings:
+        point = getattr(st, 'lifting_point', None)  # core's StringSpec field (kernel_api.md section 1)
+        if point is not None:
+            out.append((st.name, str(point)))
+    return tuple(out)
+
+
+@lru_cache(maxsize=64)
+def _body_rest_cached(body: Any, geometry: Geometry, lifting_points: tuple[tuple[str, str], ...], strings: Any,
+                      g: float) -> BodyRest:
+    net = _body_net(body, geometry, dict(lifting_points), strings)
+    pose, taut = _polish_rigid(net, _slsqp_rest(net, g), g)
+    if net.stiffness_n_per_m is not None:
+        pose = _newton_elastic(net, pose, g, taut)
+        taut = tuple(s for s in range(len(net.names)) if _string_geometry(net, pose, s)[1] > net.lengths_m[s])
+    T = _rest_tensions(net, pose, g, taut)
+    _check_rest(net, pose, g, T)
+    x = pose.x
+    return BodyRest(position_m=(float(x[0]), float(x[1]), float(x[2])), orientation_wxyz=_matrix_quat(pose.R),
+                    tensions_n={name: float(t) for name, t in zip(net.names, T, strict=True)},
+                    points_m={name: (float(p[0]), float(p[1]), float(p[2]))
+                              for name, p in zip(net.point_names, pose.points, strict=True)},
+                    taut=tuple(net.names[s] for s in taut))
+
+
+def body_rest_of(body: Any, geometry: Geometry, lifting_points: dict[str, str] | None = None,
+                 strings: Any = None, gravity_mps2: float = 9.81) -> BodyRest:
+    """The rest pose and string tensions of the rigid body ``body`` (``body.BodySpec``) hung by the strings
+    of ``geometry`` under level gravity ``gravity_mps2`` along -z, support fixed (see "Rigid-body load" in
+    the module docstring).  Every string ending on the load ends on a lifting point: its
+    ``StringSpec.lifting_point``, or ``lifting_points[string name]``; ``strings`` the string model
+    (``model.RigidStrings`` (default) or ``model.ElasticStrings``: k = EA / L)."""
+    g = _check_g(gravity_mps2)
+    pts = dict(_lifting_points_of(geometry))
+    pts.update(lifting_points or {})
+    return _body_rest_cached(body, geometry, tuple(sorted(pts.items())), strings, g)
+
+
+def body_rest(scenario: Any) -> BodyRest:
+    """The rest of the scenario's body load (``Scenario.body``) on its strings (their
+    ``StringSpec.lifting_point``), its string model and gravity: :func:`body_rest_of`."""
+    body = getattr(scenario, 'body', None)
+    if body is None:
+        raise ConfigError('load.body', None, 'a scenario whose load is a rigid body (Scenario.body)')
+    return body_rest_of(body, scenario.geometry, None, scenario.strings, scenario.gravity_mps2)
