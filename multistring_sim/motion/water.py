@@ -51,6 +51,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..physics.hydro import (
     HYDRO_OUT_SIZE,
+    NODE_READING_SIZE,
     STRETCH_NONE,
     STRETCH_WHEELER,
     WATER_HEADER,
@@ -58,11 +59,14 @@ from ..physics.hydro import (
     WATER_STATE_SIZE,
     LoadShape,
     hydro_at,
+    node_params,
+    node_reading,
     support_to_earth,
     water_state,
     wavenumber,
 )
 from ..physics.jit import plain
+from ..physics.kinematics import MOTION_LINEAR, MOTION_VESSEL, Steadiness, compiled_motion, steadiness_of
 from ._spec import Spec
 from .irregular import IrregularSea, irregular_sea_from_spec
 from .spectrum import WaveRealisation
@@ -288,3 +292,106 @@ def load_in_seakeeping_frame(motion: HarmonicVesselMotion, t_s: float, position_
                      out)
     o = out.tolist()
     return (o[0], o[1], o[2]), (o[3], o[4], o[5]), out[6:15].reshape(3, 3).copy()
+
+
+# ---------------------------------------------------------------------------------------------
+# the load node's water (kernel_api.md section 2): what the simulation carries
+
+@dataclass(frozen=True)
+class NodeWaterReading:
+    """The water at the load node at one instant, as a snapshot reports it (SI; :func:`~multistring_sim.
+    physics.hydro.node_reading`): the surface, the submergence and the force in the support frame."""
+
+    elevation_m: float               # eta: the surface above still water at the load's horizontal position
+    submergence_m: float             # h: the bottom's depth under the local surface (< 0: in the air)
+    submerged_fraction: float        # V(h) / V, 0 .. 1
+    force_n: Vec3                    # the explicit hydrodynamic force, support frame (buoyancy, Froude-Krylov,
+    #                                  added mass on the water's acceleration, slamming, drag)
+    added_mass_kg: Vec3              # A11, A22, A33 (level axes)
+    slamming_n: float                # vertical (level axes)
+    buoyancy_n: float                # vertical (level axes)
+    drag_n: Vec3                     # support frame
+    surface_point_m: Vec3            # the surface above (below) the load's reference point, support frame
+    surface_normal: Vec3             # the surface's unit normal there, support frame
+
+    def as_dict(self) -> dict[str, object]:
+        return {name: getattr(self, name) for name in self.__dataclass_fields__}
+
+
+@dataclass(frozen=True, eq=False)
+class NodeWater:
+    """The water of a load node: the sea, the load's shape and their compiled form ``params``
+    (``hp`` of :func:`~multistring_sim.physics.hydro.node_force`, :func:`~multistring_sim.physics.
+    hydro.node_guards`, :func:`~multistring_sim.physics.hydro.node_reading`), for a support motion
+    whose frame the compiled code knows (a vessel, or a fixed level support: :func:`node_water`)."""
+
+    sea: Sea
+    shape: LoadShape
+    params: np.ndarray
+    guard_count: int
+
+    def reading(self, t_s: float, kind: int, mparams: np.ndarray, position_m: Vec3 | np.ndarray,
+                velocity_mps: Vec3 | np.ndarray) -> NodeWaterReading:
+        """The water at a load node at ``position_m`` moving at ``velocity_mps`` (support frame) at
+        ``t_s``, the support motion's compiled form (``kind``, ``mparams``)."""
+        out = np.empty(NODE_READING_SIZE)
+        node_reading(self.params, int(kind), mparams, float(t_s), np.asarray(position_m, dtype=float),
+                     np.asarray(velocity_mps, dtype=float), out)
+        o = out.tolist()
+        return NodeWaterReading(o[0], o[1], o[2], (o[3], o[4], o[5]), (o[6], o[7], o[8]), o[9], o[10],
+                                (o[11], o[12], o[13]), (o[14], o[15], o[16]), (o[17], o[18], o[19]))
+
+    def reading_for(self, motion: object, t_s: float, position_m: Vec3 | np.ndarray,
+                    velocity_mps: Vec3 | np.ndarray) -> NodeWaterReading:
+        """:meth:`reading` with the compiled form ``motion`` gives at ``t_s``."""
+        kind, mparams = _node_motion(motion, t_s)
+        return self.reading(t_s, kind, mparams, position_m, velocity_mps)
+
+
+def _node_motion(motion: object, t_s: float) -> tuple[int, np.ndarray]:
+    """The compiled form of a motion the node water supports, or ConfigError naming it."""
+    form = compiled_motion(motion, t_s, t_s)
+    if form is not None and form[0] == MOTION_VESSEL:
+        return form
+    if form is not None and form[0] == MOTION_LINEAR and steadiness_of(motion) == Steadiness.AT_REST_LEVEL:
+        return form
+    raise ConfigError('support.profile', type(motion).__name__,
+                      'a vessel motion (regular_wave with wave, irregular_sea) or a fixed level support, with '
+                      'water: the other motions give the support\'s acceleration, not where it is above the '
+                      'water')
+
+
+def node_water(sea: Sea, shape: LoadShape, motion: object) -> NodeWater:
+    """The load node's water for ``sea`` and ``shape`` on ``motion``: a vessel (the sea must be
+    the vessel's, as :func:`sea_for_support` gives them) or a fixed level support (its origin at
+    the frame's origin, the still water ``mrp_above_swl_m`` below it).  The sea's, the shape's
+    and the motion's gravity must agree."""
+    kind, mparams = _node_motion(motion, 0.0)
+    g = float(mparams[4]) if kind == MOTION_VESSEL else -float(mparams[12])
+    for key, value in (('water.gravity_mps2', sea.gravity_mps2), ('load_shape.g_mps2', shape.g_mps2)):
+        if value != g:
+            raise ConfigError(key, value, f'the support motion\'s gravity {g} m/s^2')
+    hp = node_params(shape.params, sea.params)
+    return NodeWater(sea, shape, hp, int(hp[1]))
+
+
+def node_water_from_spec(support: Mapping[str, object], water: object, load_shape: object, motion: object,
+                         gravity_mps2: float = 9.81) -> NodeWater:
+    """The node water of a scenario's ``support:``, ``water:`` and ``load_shape:`` mappings (the
+    one call the schema makes): a fixed support (``profile: fixed``) over calm water, or the sea
+    of a vessel's ``regular_wave`` (with ``wave``) / ``irregular_sea``, built by the scenario's own
+    builder and checked to be the one ``motion`` moves with (the same compiled form, bit for bit)."""
+    shape = load_shape_from_spec(load_shape, gravity_mps2=gravity_mps2)
+    if support.get('profile', 'fixed') == 'fixed':
+        opts = water_options_from_spec(water)
+        sea = Sea(np.empty(0), np.empty(0), np.empty(0), np.empty(0),
+                  **_options(opts['depth_m'], opts['mrp_above_swl_m'], opts['stretching'],  # type: ignore[arg-type]
+                             gravity_mps2))
+        return node_water(sea, shape, motion)
+    sea, own = sea_for_support(support, gravity_mps2, water)
+    given = compiled_motion(motion, 0.0, 0.0)
+    mine = own.compiled(0.0, 0.0)
+    if given is None or given[0] != mine[0] or not np.array_equal(given[1], mine[1]):
+        raise ConfigError('support', dict(support), 'the motion the water is built from (the scenario\'s own '
+                          'support motion): the sea would not be the one that moves the vessel')
+    return node_water(sea, shape, motion)

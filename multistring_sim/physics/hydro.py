@@ -129,20 +129,35 @@ above the local surface: water entry where it falls through zero, exit where it 
 zero) and :func:`top_clearance_m` (the top's: full submersion and emergence); both at once from
 the sea by :func:`water_guards`.
 
-Plugging into the kernel (left for the kernel's owner; what it needs):
+The load node in the support frame (kernel_api.md section 2)
+------------------------------------------------------------
 
-1. the load's state in the seakeeping frame: :func:`support_to_earth` from the vessel's compiled
-   frame (``MOTION_VESSEL`` params; a level fixed support is the identity plus its height);
-2. :func:`hydro_at` (the water at the load and the force) per right-hand side;
-3. the force into the support frame, ``R^T F`` (:func:`earth_to_support`), and the mass matrix
-   ``m I + R^T diag(A11, A22, A33) R``: the load's acceleration in the support frame is
-   ``(m I + R^T A R)^-1 (m g_s + strings + R^T F) - (a0 + dw x x + 2 w x v + w x (w x x))`` --
-   the frame's inertial terms act on the added mass too, gravity only on m (buoyancy is in F);
-4. the guards among the segment's events: entry, exit, submersion and emergence change no mode
-   but are where the force is not smooth (the volume law's dA33/dh jumps at h = 0 and h = H, so
-   the slamming force does), so the integrator restarts there as at a motion breakpoint; a
-   ``LAW_TABLE`` row is a jump of dA33/dh too (the sphere's laws are C1);
-5. the reported tensions and the margin with ``m + A33`` in place of m and F among the loads.
+The kernel integrates the load node in the support frame; :func:`node_force` gives it the water
+from the support motion's compiled form (``kind``, ``mparams``) as the kernel has it:
+
+1. :func:`node_frame`: the node's place and velocity in the seakeeping frame, ``R`` (support ->
+   level axes) and the frame's acceleration at the node ``a_frame = a0 + dw x x + 2 w x v + w x (w
+   x x)`` (``= gravity - f_app``), from the vessel's compiled frame (``MOTION_VESSEL``) or, for a
+   fixed level support (``MOTION_LINEAR`` at rest), the identity -- the support's origin at the
+   frame's origin, the still water ``mrp_above_swl_m`` below it; any other form has no place above
+   the water and gives NaN (the builder refuses it first);
+2. :func:`hydro_at` there (the water at the load and the force);
+3. into the support frame: in the inertial seakeeping frame ``(m I + A_e) a_e = m g_e + T_e + F_e``
+   (gravity on m only, buoyancy in F_e), and ``R^T a_e = a_rel + a_frame``, so
+
+       (m I + A) a_rel = m f_app + T + F,   A = R^T A_e R,   F = R^T F_e - A a_frame
+
+   -- the frame's inertial terms act on the added mass too.  :func:`node_force` returns F and A
+   (symmetric to the bit), :func:`node_accel` the solve (:func:`mass_inverse_3x3`);
+4. :func:`node_guards`: entry / exit (the bottom's clearance), submersion / emergence (the top's)
+   and, for an added-mass table, h - h_i per row: none changes a mode, each is where the force is
+   not smooth (the volume law's dA33/dh jumps at h = 0 and h = H, so the slamming force does), so
+   the integrator restarts there as at a motion breakpoint;
+5. :func:`node_reading`: what a snapshot reports (the surface at the load, the submerged
+   fraction, the force in the support frame, the surface point and normal for a marker).
+
+The node's parameters ``hp`` (:func:`node_params`): ``[NODE_HEADER, guard count, water offset,
+length, shape, water]``, built by :func:`multistring_sim.motion.water.node_water`.
 """
 
 from __future__ import annotations
@@ -155,7 +170,16 @@ import numpy as np
 from ..errors import ConfigError
 from . import jit
 from .jit import njit
-from .kinematics import SINCOS_FAST_LIMIT, VESSEL_FRAME_SIZE, VESSEL_HEADER, sincos_scaled, vessel_frame
+from .kinematics import (
+    MOTION_LINEAR,
+    MOTION_VESSEL,
+    SINCOS_FAST_LIMIT,
+    VESSEL_FRAME_SIZE,
+    VESSEL_HEADER,
+    apparent_accel,
+    sincos_scaled,
+    vessel_frame,
+)
 
 # ---------------------------------------------------------------------------------------------
 # water
@@ -610,6 +634,260 @@ def earth_to_support(rows: np.ndarray, fe: np.ndarray, out: np.ndarray) -> None:
         out[j] = rows[j] * fe[0] + rows[3 + j] * fe[1] + rows[6 + j] * fe[2]
 
 
+# ---------------------------------------------------------------------------------------------
+# the load node's water force in the support frame (kernel_api.md section 2)
+
+#: Floats of a node parameter array before the shape: shape offset, guard count, water offset, length.
+NODE_HEADER = 4
+#: Length of :func:`node_frame`'s output: x_e(3) | v_e(3) | R rows(9) | a_frame(3).
+NODE_FRAME_SIZE = 18
+#: Length of :func:`node_reading`'s output (see there).
+NODE_READING_SIZE = 22
+#: Water guards of a shape without an added-mass table: the bottom's and the top's clearance.
+NODE_BASE_GUARDS = 2
+
+
+def node_params(shape: np.ndarray, water: np.ndarray) -> np.ndarray:
+    """The load node's water parameters ``hp``: [NODE_HEADER, guard count, water offset, length,
+    shape (:func:`shape_params`), water (:func:`water_state`'s params)], one C-contiguous array."""
+    shape = np.ascontiguousarray(shape, dtype=np.float64)
+    water = np.ascontiguousarray(water, dtype=np.float64)
+    off = NODE_HEADER + shape.size
+    hp = np.empty(off + water.size)
+    hp[0] = NODE_HEADER
+    hp[1] = NODE_BASE_GUARDS + int(shape[S_N])
+    hp[2] = off
+    hp[3] = hp.size
+    hp[NODE_HEADER:off] = shape
+    hp[off:] = water
+    return hp
+
+
+@njit
+def _at_rest_level(mparams: np.ndarray) -> bool:
+    """A MOTION_LINEAR form at rest and level at every time: a0 = w = dw = 0, gravity (0, 0, -g), no slope."""
+    for i in range(1, 10):
+        if mparams[i] != 0.0:
+            return False
+    if mparams[10] != 0.0 or mparams[11] != 0.0 or not mparams[12] < 0.0:
+        return False
+    for i in range(13, 25):  # noqa: SIM110 - numba: no generators
+        if mparams[i] != 0.0:
+            return False
+    return True
+
+
+@njit
+def node_frame(kind: int, mparams: np.ndarray, t: float, x_s: np.ndarray, v_s: np.ndarray,
+               out: np.ndarray) -> None:
+    """The load node at ``x_s`` moving at ``v_s`` (support frame) seen from the seakeeping frame
+    at t, for the support motion's compiled form (``kind``, ``mparams``): out (NODE_FRAME_SIZE) =
+    position x_e(3) | velocity v_e(3) | R's rows(9, support -> level axes) | the support frame's
+    acceleration at the node a_frame(3, support axes) = a0 + dw x x + 2 w x v + w x (w x x) =
+    gravity - apparent_accel (so that R^T a_e = a_rel + a_frame).
+
+    ``MOTION_VESSEL``: the vessel's exact rigid-body frame (:func:`support_to_earth`).  A fixed
+    level support (``MOTION_LINEAR`` whose state is at rest and level at every time): the
+    identity, the support's origin at the seakeeping frame's.  Any other form writes NaN (the
+    builder :func:`multistring_sim.motion.water.node_water` refuses such motions by name).
+    """
+    if kind == MOTION_VESSEL:
+        f = np.empty(VESSEL_FRAME_SIZE)
+        vessel_frame(mparams, t, f)
+        px = mparams[1] + x_s[0]
+        py = mparams[2] + x_s[1]
+        pz = mparams[3] + x_s[2]
+        w0 = f[3]
+        w1 = f[4]
+        w2 = f[5]
+        rv0 = w1 * pz - w2 * py + v_s[0]
+        rv1 = w2 * px - w0 * pz + v_s[1]
+        rv2 = w0 * py - w1 * px + v_s[2]
+        for i in range(3):
+            r0 = f[30 + 3 * i]
+            r1 = f[31 + 3 * i]
+            r2 = f[32 + 3 * i]
+            out[i] = f[12 + i] + r0 * px + r1 * py + r2 * pz
+            out[3 + i] = f[18 + i] + r0 * rv0 + r1 * rv1 + r2 * rv2
+        for i in range(9):
+            out[6 + i] = f[30 + i]
+        fa = np.empty(3)
+        apparent_accel(f[0:12], x_s, v_s, fa)
+        out[15] = f[9] - fa[0]
+        out[16] = f[10] - fa[1]
+        out[17] = f[11] - fa[2]
+        return
+    still = kind == MOTION_LINEAR and _at_rest_level(mparams)
+    for i in range(NODE_FRAME_SIZE):
+        out[i] = 0.0 if still else math.nan
+    if still:
+        for i in range(3):
+            out[i] = x_s[i]
+            out[3 + i] = v_s[i]
+        out[6] = 1.0
+        out[10] = 1.0
+        out[14] = 1.0
+
+
+@njit
+def _node_eval(hp: np.ndarray, kind: int, mparams: np.ndarray, t: float, x_s: np.ndarray, v_s: np.ndarray,
+               fr: np.ndarray, wat: np.ndarray, ho: np.ndarray) -> None:
+    """The node's frame (fr), the water at it (wat) and hydro_at's output (ho)."""
+    node_frame(kind, mparams, t, x_s, v_s, fr)
+    if math.isnan(fr[0]):  # a support form without a place (node_frame): NaN throughout
+        for i in range(WATER_STATE_SIZE):
+            wat[i] = math.nan
+        for i in range(HYDRO_OUT_SIZE):
+            ho[i] = math.nan
+        return
+    off = int(hp[2])
+    hydro_at(hp[NODE_HEADER:off], hp[off:int(hp[3])], t, fr[0:3], fr[3:6], wat, ho)
+
+
+@njit
+def node_force(hp: np.ndarray, kind: int, mparams: np.ndarray, t: float, x_s: np.ndarray, v_s: np.ndarray,
+               out_F: np.ndarray, out_A: np.ndarray) -> None:
+    """The water on the load node at ``x_s`` moving at ``v_s`` (support frame) at t, the support
+    motion's compiled form (``kind``, ``mparams``) as the kernel has it: ``out_F`` (3, N) and
+    ``out_A`` (9, kg, row major, symmetric), both in the support frame, such that the node's
+    equation of motion is
+
+        (m I + A) a_rel = m f_app(x, v) + (string forces) + F
+
+    with ``f_app`` the apparent acceleration of :func:`~multistring_sim.physics.kinematics.apparent_accel`
+    (gravity, frame acceleration, Euler, Coriolis, centrifugal per unit mass): ``A = R^T diag(A11,
+    A22, A33) R`` and ``F = R^T F_e - A a_frame``, F_e the explicit force of :func:`hydro_force`
+    (buoyancy, Froude-Krylov and added mass on the water's acceleration, slamming, drag; seakeeping
+    frame) and ``-A a_frame`` the frame's inertial terms acting on the added mass (the module doc,
+    "Plugging into the kernel").  Gravity acts on m only (the buoyancy is in F).  In the air both
+    are zero."""
+    fr = np.empty(NODE_FRAME_SIZE)
+    wat = np.empty(WATER_STATE_SIZE)
+    ho = np.empty(HYDRO_OUT_SIZE)
+    _node_eval(hp, kind, mparams, t, x_s, v_s, fr, wat, ho)
+    # A = R^T diag(a) R: A_ij = sum_k R_ki a_k R_kj; R_ki = fr[6 + 3 k + i]
+    for i in range(3):
+        for j in range(i, 3):  # computed once, mirrored: symmetric to the bit
+            s = 0.0
+            for k in range(3):
+                s += fr[6 + 3 * k + i] * ho[3 + k] * fr[6 + 3 * k + j]
+            out_A[3 * i + j] = s
+            out_A[3 * j + i] = s
+    for i in range(3):
+        fe = fr[6 + i] * ho[0] + fr[9 + i] * ho[1] + fr[12 + i] * ho[2]
+        out_F[i] = fe - (out_A[3 * i] * fr[15] + out_A[3 * i + 1] * fr[16] + out_A[3 * i + 2] * fr[17])
+
+
+@njit
+def mass_inverse_3x3(m: float, A: np.ndarray, out: np.ndarray) -> None:
+    """out (9, row major) = (m I + A)^-1 for a symmetric positive semi-definite A (9, row major)
+    and m > 0: the adjugate over the determinant (m I + A is symmetric positive definite with
+    eigenvalues >= m, so the determinant is >= m^3)."""
+    a = m + A[0]
+    b = A[1]
+    c = A[2]
+    d = m + A[4]
+    e = A[5]
+    f = m + A[8]
+    c00 = d * f - e * e
+    c01 = c * e - b * f
+    c02 = b * e - c * d
+    det = a * c00 + b * c01 + c * c02
+    inv = 1.0 / det
+    out[0] = c00 * inv
+    out[1] = c01 * inv
+    out[2] = c02 * inv
+    out[3] = c01 * inv
+    out[4] = (a * f - c * c) * inv
+    out[5] = (b * c - a * e) * inv
+    out[6] = c02 * inv
+    out[7] = (b * c - a * e) * inv
+    out[8] = (a * d - b * b) * inv
+
+
+@njit
+def node_accel(hp: np.ndarray, kind: int, mparams: np.ndarray, t: float, x_s: np.ndarray, v_s: np.ndarray,
+               m: float, f_app: np.ndarray, f_strings: np.ndarray, out_a: np.ndarray) -> None:
+    """out_a (3) = the load node's acceleration relative to the support frame: (m I + A)^-1 (m f_app
+    + f_strings + F) with A, F of :func:`node_force` (``f_app`` per unit mass, ``f_strings`` the
+    strings' force on the node, N, both in the support frame)."""
+    F = np.empty(3)
+    A = np.empty(9)
+    node_force(hp, kind, mparams, t, x_s, v_s, F, A)
+    Mi = np.empty(9)
+    mass_inverse_3x3(m, A, Mi)
+    r0 = m * f_app[0] + f_strings[0] + F[0]
+    r1 = m * f_app[1] + f_strings[1] + F[1]
+    r2 = m * f_app[2] + f_strings[2] + F[2]
+    for i in range(3):
+        out_a[i] = Mi[3 * i] * r0 + Mi[3 * i + 1] * r1 + Mi[3 * i + 2] * r2
+
+
+@njit
+def node_guards(hp: np.ndarray, kind: int, mparams: np.ndarray, t: float, x_s: np.ndarray, out: np.ndarray) -> None:
+    """out[:hp[1]] = the load node's water guards at ``x_s`` (support frame) at t: out[0] the
+    bottom's height above the local surface (m; water entry falling through 0, exit rising),
+    out[1] the top's (submerged falling through 0, emerged rising), out[2 + i] = h - h_i for
+    each row of an added-mass table (dA33/dh jumps there).  None changes a mode; each is a point
+    where the force is not smooth, where the integration restarts."""
+    fr = np.empty(NODE_FRAME_SIZE)
+    node_frame(kind, mparams, t, x_s, x_s, fr)  # (the velocity is not used)
+    off = int(hp[2])
+    shape = hp[NODE_HEADER:off]
+    g2 = np.empty(2)
+    if math.isnan(fr[0]):
+        g2[0] = math.nan
+        g2[1] = math.nan
+    else:
+        water_guards(shape, hp[off:int(hp[3])], t, fr[0:3], g2)
+    out[0] = g2[0]
+    out[1] = g2[1]
+    n = int(shape[S_N])
+    for i in range(n):
+        out[2 + i] = -g2[0] - shape[SHAPE_SIZE + i]
+
+
+@njit
+def node_reading(hp: np.ndarray, kind: int, mparams: np.ndarray, t: float, x_s: np.ndarray, v_s: np.ndarray,
+                 out: np.ndarray) -> None:
+    """What a snapshot reports of the water at the load node (NODE_READING_SIZE): out[0] the
+    surface's elevation above still water at the load (eta, m), out[1] the submergence h (m, < 0
+    in the air), out[2] the submerged fraction V(h) / V, out[3:6] the explicit force R^T F_e
+    (support frame, N: buoyancy, Froude-Krylov, added mass on the water's acceleration, slamming,
+    drag -- not the frame's terms on the added mass), out[6:9] A11, A22, A33 (kg, level axes),
+    out[9] the slamming force (vertical, N), out[10] the buoyancy (vertical, N), out[11:14] the
+    drag (support frame, N), out[14:17] the surface point above (or below)
+    the load's reference point and out[17:20] the surface's unit normal, both in the support frame,
+    out[20] the still-water level's z (seakeeping frame), out[21] the body's volume (m^3)."""
+    fr = np.empty(NODE_FRAME_SIZE)
+    wat = np.empty(WATER_STATE_SIZE)
+    ho = np.empty(HYDRO_OUT_SIZE)
+    _node_eval(hp, kind, mparams, t, x_s, v_s, fr, wat, ho)
+    off = int(hp[2])
+    shape = hp[NODE_HEADER:off]
+    swl = hp[off + 3]
+    vt = total_volume_m3(shape)
+    out[0] = wat[0]
+    out[1] = ho[7]
+    out[2] = ho[6] / vt
+    for i in range(3):  # R^T F_e, R^T drag_e
+        out[3 + i] = fr[6 + i] * ho[0] + fr[9 + i] * ho[1] + fr[12 + i] * ho[2]
+        out[6 + i] = ho[3 + i]
+        out[11 + i] = fr[6 + i] * ho[14] + fr[9 + i] * ho[15] + fr[12 + i] * ho[11]
+    out[9] = ho[9]
+    out[10] = ho[10]
+    # the surface point P_e = (x_e, y_e, swl + eta): P_s = x_s + R^T (P_e - x_e); normal R^T n_e
+    dz = swl + wat[0] - fr[2]
+    nx = -wat[2]
+    ny = -wat[3]
+    nn = 1.0 / math.sqrt(nx * nx + ny * ny + 1.0)
+    for i in range(3):
+        out[14 + i] = x_s[i] + fr[12 + i] * dz
+        out[17 + i] = (fr[6 + i] * nx + fr[9 + i] * ny + fr[12 + i]) * nn
+    out[20] = swl
+    out[21] = vt
+
+
 def equivalent_slamming_coefficient(shape: np.ndarray, h_m: float) -> float:
     """DNV-RP-H103 section 3.2's C_s = 2 (dA33/dh) / (rho A_p) of the added-mass law at submergence h:
     the slamming force of the law at entry speed v is 1/2 rho C_s A_p v^2."""
@@ -811,6 +1089,14 @@ def _warm_up() -> None:
     o = np.empty(15)
     support_to_earth(vp, 0.5, x, x, o)
     earth_to_support(o[6:15], x, np.empty(3))
+    hp = node_params(sh, wp)
+    for kind, mp in ((MOTION_VESSEL, vp), (MOTION_LINEAR, np.concatenate(([0.0], np.zeros(11), [-9.81],
+                                                                          np.zeros(12))))):
+        node_force(hp, kind, mp, 0.5, x, x, np.empty(3), np.empty(9))
+        node_accel(hp, kind, mp, 0.5, x, x, 1.0, x, x, np.empty(3))
+        node_guards(hp, kind, mp, 0.5, x, np.empty(2))
+        node_reading(hp, kind, mp, 0.5, x, x, np.empty(NODE_READING_SIZE))
+    mass_inverse_3x3(1.0, np.zeros(9), np.empty(9))
 
 
 jit.on_warm_up('hydro', _warm_up)
