@@ -158,6 +158,10 @@ def test_node_accel_solves_the_equation_of_motion_written_in_the_seakeeping_fram
     a_e = np.linalg.solve(m * np.eye(3) + np.diag(ho[3:6]), m * np.array([0.0, 0.0, -G]) + R @ T_s + ho[0:3])
     a_rel = R.T @ (a_e - pdd - Rdd @ rx - 2.0 * Rd @ vs)
     assert np.allclose(a, a_rel, rtol=0, atol=1e-11 * max(1.0, float(np.abs(a_e).max())))
+    # the network's form: free acceleration + the inverse mass block times the strings' force
+    acc, minv = np.empty(3), np.empty(9)
+    _both('node_free')[variant](nw.params, kind, mp, t, xs, vs, m, f_app, acc, minv)
+    assert np.allclose(acc + minv.reshape(3, 3) @ T_s, a_rel, rtol=0, atol=1e-11 * max(1.0, float(np.abs(a_e).max())))
 
 
 @pytest.mark.parametrize('variant', [0, 1], ids=['compiled', 'plain'])

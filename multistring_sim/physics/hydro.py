@@ -824,6 +824,25 @@ def node_accel(hp: np.ndarray, kind: int, mparams: np.ndarray, t: float, x_s: np
 
 
 @njit
+def node_free(hp: np.ndarray, kind: int, mparams: np.ndarray, t: float, x_s: np.ndarray, v_s: np.ndarray,
+              m: float, f_app: np.ndarray, out_acc: np.ndarray, out_minv: np.ndarray) -> None:
+    """The load node's free acceleration and inverse mass block, for a network's solve: ``out_acc``
+    (3) = (m I + A)^-1 (m f_app + F) (the node's acceleration with no string pulling) and
+    ``out_minv`` (9) = (m I + A)^-1, so that with the strings' force f_s the acceleration is
+    ``out_acc + out_minv f_s`` (the rigid strings' G = J M^-1 J^T and impulses take out_minv as the
+    node's block)."""
+    F = np.empty(3)
+    A = np.empty(9)
+    node_force(hp, kind, mparams, t, x_s, v_s, F, A)
+    mass_inverse_3x3(m, A, out_minv)
+    r0 = m * f_app[0] + F[0]
+    r1 = m * f_app[1] + F[1]
+    r2 = m * f_app[2] + F[2]
+    for i in range(3):
+        out_acc[i] = out_minv[3 * i] * r0 + out_minv[3 * i + 1] * r1 + out_minv[3 * i + 2] * r2
+
+
+@njit
 def node_guards(hp: np.ndarray, kind: int, mparams: np.ndarray, t: float, x_s: np.ndarray, out: np.ndarray) -> None:
     """out[:hp[1]] = the load node's water guards at ``x_s`` (support frame) at t: out[0] the
     bottom's height above the local surface (m; water entry falling through 0, exit rising),
@@ -1094,6 +1113,7 @@ def _warm_up() -> None:
                                                                           np.zeros(12))))):
         node_force(hp, kind, mp, 0.5, x, x, np.empty(3), np.empty(9))
         node_accel(hp, kind, mp, 0.5, x, x, 1.0, x, x, np.empty(3))
+        node_free(hp, kind, mp, 0.5, x, x, 1.0, x, np.empty(3), np.empty(9))
         node_guards(hp, kind, mp, 0.5, x, np.empty(2))
         node_reading(hp, kind, mp, 0.5, x, x, np.empty(NODE_READING_SIZE))
     mass_inverse_3x3(1.0, np.zeros(9), np.empty(9))
