@@ -15,7 +15,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
+from dataclasses import replace
 from typing import Any
+
+import numpy as np
 
 from ..errors import ConfigError
 from ..physics.simulation import IntegratorSettings, Simulation
@@ -84,7 +87,6 @@ class NetworkRun:
     def advance_to(self, t_s: float) -> Any:
         snap = self.sim.advance_to(t_s)
         if self._pending_events:  # the initial resolution's events go out with the first snapshot
-            from dataclasses import replace
             snap = replace(snap, events=(*self._pending_events, *snap.events))
             self._pending_events = []
         for s in snap.strings:
@@ -98,6 +100,60 @@ class NetworkRun:
     def take_interval_peaks_n(self) -> dict[str, float]:
         out, self._interval = self._interval, {}
         return out
+
+    # -- the node's restart path (Simulation's semantics) ------------------------------------------------
+
+    def state_vector(self) -> Any:
+        """Every free node's position then velocity (support frame), the load first: a flat copy
+        ``[x_0, .., x_P, v_0, .., v_P]`` (m, m/s)."""
+        ck = self.sim.checkpoint()
+        return np.concatenate([np.ravel(ck.positions_m), np.ravel(ck.velocities_mps)])
+
+    def restart_from(self, state: Any, t_s: float | None = None) -> None:
+        """Carry on from ``state`` (:meth:`state_vector`'s layout, or a Snapshot with every free node in
+        ``points``) at ``t_s`` (default: the snapshot's time, else now); the gap is not integrated, the
+        taut set is derived afresh there; the event count, the peaks and the winch drives are kept."""
+        names = self.sim.net.node_names
+        if hasattr(state, 'points'):
+            by_name = {p.name: (p.position_m, p.velocity_mps) for p in state.points}
+            if set(by_name) != set(names):
+                raise ConfigError('state.points', sorted(by_name), 'a snapshot of every free node: ' + ', '.join(names))
+            t = state.t_s if t_s is None else t_s
+        else:
+            vals = np.asarray(state, dtype=float).ravel()
+            if vals.shape != (6 * len(names),):
+                raise ConfigError('state', list(vals), f'{6 * len(names)} numbers: the positions then velocities of '
+                                  + ', '.join(names))
+            X, V = vals[:3 * len(names)].reshape(-1, 3), vals[3 * len(names):].reshape(-1, 3)
+            by_name = {n: (X[i], V[i]) for i, n in enumerate(names)}
+            t = self.t_s if t_s is None else t_s
+        if not math.isfinite(float(t)):
+            raise ConfigError('t_s', t, 'a finite time')
+        self._restart_at(float(t), by_name)
+
+    def _restart_at(self, t: float, by_name: dict[str, Any]) -> None:
+        ck = self.sim.checkpoint()
+        drives = tuple((name, d.checkpoint()) for name, d in self.sim.drives.items())
+        self.sim.restart_from(replace(ck, t_s=t, winch_drives=drives))
+        self.sim.set_points_state({n: (list(map(float, x)), list(map(float, v))) for n, (x, v) in by_name.items()})
+        self._pending_events += list(self.sim.snapshot().events)
+
+    def reset_to_rest(self, t_s: float) -> None:
+        """Carry on from rest at ``t_s``: every free node at its rest position for the paid-out lengths of
+        now (a winch on the fall translates the whole rest configuration, ``statics.wound_rest_state``),
+        velocities 0.  Elastic strings start at that rigid rest (their static stretch, m g / k, is not
+        added here)."""
+        from ..physics.statics import wound_rest_state
+        if not math.isfinite(t_s):
+            raise ConfigError('t_s', t_s, 'a finite time')
+        geo = self.scenario.geometry
+        lengths = [st.rest_length_m if st.winch is None else self.sim.drives[st.winch].state(t_s)[0]
+                   for st in geo.strings]
+        still = [0.0] * len(lengths)
+        g, _, _ = wound_rest_state(geo, lengths, still, still)
+        zero = (0.0, 0.0, 0.0)
+        by_name = {'load': (g.rest_point_m, zero), **{p.name: (p.rest_position_m, zero) for p in g.points}}
+        self._restart_at(float(t_s), by_name)
 
 
 def make_simulation(scenario: Any, motion: Any, settings: IntegratorSettings) -> Any:
