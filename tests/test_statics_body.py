@@ -202,3 +202,81 @@ def test_refusals_name_the_key():
     short = geo.custom(list(CORNERS), [(0.0, 0.0, 3.0)] * 4, [0.5] * 4)
     with pytest.raises(ConfigError, match='geometry.strings'):
         statics.body_rest_of(spec, short, {n: n for n in CORNERS}, RigidStrings(), G)
+
+
+# ------------------------------------------------------------------------------ the body's margin
+
+def _two_strings(axis: int, a: float = 0.5, L: float = 2.0, inertia=None, m: float = 80.0):
+    """A body hung level by two vertical strings of length L from anchors at +-a along ``axis`` (0 x, 1 y) to
+    lifting points right below them; the CoG at the body origin, L below the anchors' midpoint."""
+    e = np.zeros(3)
+    e[axis] = a
+    I = inertia if inertia is not None else body.box(1.2, 0.8, 0.5, m).inertia_kgm2
+    spec = body.BodySpec(m, I, (0.0, 0.0, 0.0), (body.LiftingPoint('p1', tuple(e)), body.LiftingPoint('p2', tuple(-e))))
+    g = geo.custom(['t1', 't2'], [tuple(e), tuple(-e)], [L, L])
+    pts = {'t1': 'p1', 't2': 'p2'}
+    return spec, g, pts, statics.body_rest_of(spec, g, pts, RigidStrings(), G)
+
+
+def test_the_margin_at_rest_is_one_and_a_heave_scales_every_tension() -> None:
+    spec = _box()
+    anchors = [(1.3, -0.9, 3.0), (-1.3, -0.9, 3.0), (-1.3, 0.9, 3.0), (1.3, 0.9, 3.0)]
+    g = geo.custom(list(CORNERS), anchors, [2.5] * 4)
+    pts = {n: n for n in CORNERS}
+    rest = statics.body_rest_of(spec, g, pts, RigidStrings(), G)
+    level = statics.SupportState(gravity_mps2=(0.0, 0.0, -G))
+    r = statics.body_margin_report(spec, g, rest, level, pts)
+    assert r.margin == pytest.approx(1.0, abs=1e-12) and r.balanced
+    assert np.allclose(r.tensions_n, [rest.tensions_n[n] for n in CORNERS], rtol=1e-10)
+    for a in (-3.0, 2.0):  # a heave of the support: every tension times (g + a) / g, margin 1 + a / g
+        r = statics.body_margin_report(spec, g, rest, statics.SupportState((0.0, 0.0, a), gravity_mps2=(0, 0, -G)), pts)
+        assert r.margin == pytest.approx(1.0 + a / G, rel=1e-12)
+        assert np.allclose(r.tensions_n, np.array([rest.tensions_n[n] for n in CORNERS]) * (G + a) / G, rtol=1e-10)
+
+
+def test_a_roll_acceleration_loads_the_strings_by_the_euler_torque_and_leaves_the_sway_unbalanced() -> None:
+    # Two vertical strings at y = +-a; the support's angular acceleration alpha about x: the body held at rest
+    # needs the torque I_x alpha (T2 - T1 = I_x alpha / a... with the sign below) and the lateral force
+    # m alpha L on its CoG L below the axis, which vertical strings cannot give: residual m alpha L, margin
+    # -alpha L / g.  Closed form: T1,2 = m g / 2 -+ ... from the balance written here.
+    m, a, L, alpha = 80.0, 0.5, 2.0, 0.3
+    spec, g, pts, rest = _two_strings(1, a, L, m=m)
+    Ix = spec.inertia_kgm2[0][0]
+    r = statics.body_margin_report(spec, g, rest, statics.SupportState(angular_accel_rps2=(alpha, 0.0, 0.0),
+                                                                       gravity_mps2=(0.0, 0.0, -G)), pts)
+    # torque about x of the strings (up at +-a along y): a T1 - a T2 = I_x alpha
+    assert r.tension('t1') == pytest.approx(m * G / 2 + Ix * alpha / (2 * a), rel=1e-12)
+    assert r.tension('t2') == pytest.approx(m * G / 2 - Ix * alpha / (2 * a), rel=1e-12)
+    assert not r.balanced
+    assert r.residual_norm_n == pytest.approx(m * alpha * L, rel=1e-12)
+    assert r.margin == pytest.approx(-alpha * L / G, rel=1e-12)
+
+
+def test_a_body_spinning_with_the_support_needs_the_gyroscopic_torque() -> None:
+    # The support turns at w about z; the body hangs on the axis (no centrifugal force on its CoG), its
+    # inertia with a product I_xz: held at rest it turns with the frame and needs tau = W x I W = (0, I_xz w^2, 0),
+    # which the strings at x = +-a give: a (T2 - T1) = I_xz w^2... (sign from the balance), T1 + T2 = m g.
+    m, a, L, w, ixz = 80.0, 0.6, 2.0, 0.7, 1.5
+    I = ((10.0, 0.0, ixz), (0.0, 12.0, 0.0), (ixz, 0.0, 8.0))
+    spec, g, pts, rest = _two_strings(0, a, L, inertia=I, m=m)
+    r = statics.body_margin_report(spec, g, rest, statics.SupportState(angular_velocity_rps=(0.0, 0.0, w),
+                                                                       gravity_mps2=(0.0, 0.0, -G)), pts)
+    # the strings' torque about y: lifting point (+-a, 0, 0) pulled up: r x F = (0, -+a T, 0); needs I_xz w^2
+    assert r.tension('t1') == pytest.approx(m * G / 2 - ixz * w * w / (2 * a), rel=1e-12)
+    assert r.tension('t2') == pytest.approx(m * G / 2 + ixz * w * w / (2 * a), rel=1e-12)
+    assert r.balanced
+    assert r.margin == pytest.approx(1.0 - ixz * w * w / (a * m * G), rel=1e-12)
+
+
+def test_the_thesis_four_string_body_with_its_lifting_points_at_the_cog_has_the_point_load_margin() -> None:
+    four = geo.four_string(2.0, 2.0, 1.0)
+    spec = body.BodySpec(1.0, body.box(0.4, 0.4, 0.4, 1.0).inertia_kgm2, (0.0, 0.0, 0.0),
+                         tuple(body.LiftingPoint(n, (0.0, 0.0, 0.0)) for n in four.names))
+    pts = {n: n for n in four.names}
+    rest = statics.body_rest_of(spec, four, pts, RigidStrings(), G)
+    for t in (0.2, 0.613125, 0.9):  # the thesis ramp xdd = 2t, ydd = -4t: s3 slack at 0.613125 s
+        state = statics.SupportState((2 * t, -4 * t, 0.0), gravity_mps2=(0.0, 0.0, -G))
+        rb, rp = statics.body_margin_report(spec, four, rest, state, pts), statics.margin_report(four, 1.0, state)
+        assert rb.margin == pytest.approx(rp.margin, abs=1e-12)
+        assert np.allclose(rb.tensions_n, rp.tensions_n, rtol=0, atol=1e-12)
+        assert rb.limiting_string == rp.limiting_string

@@ -83,6 +83,14 @@ the weights and the springs, from the rigid rest with its taut strings held as t
 then every string one-way.  The pose is checked (no rigid string overstretched, the tensions balance
 the weights to 1e-8 of the weight) or refused with a ConfigError.
 
+The body's margin (:func:`body_margin_report`) is the point load's definition at the rest pose: the
+body (and every free point) held there, in the support frame, needs the generalised force
+``Q = [m (f_app(x, 0) - a), -(I R^T dw + W x I W), m_p (f_app(x_p, 0) - a)]`` (``W = R^T w``: held at
+rest the body turns with the frame, Euler's equations; ``a`` the rest configuration's own acceleration);
+the quasi-static tensions are the minimum-norm solution of ``sum_s T_s d|d_s|/dq = Q`` over the strings
+taut at rest (least squares in the norm ``r^T M^-1 r``, ``M = diag(m, I, m_p)``), the static ones that of
+level gravity, and ``margin_T``, the residual ``sqrt(M_total r^T M^-1 r)`` and the margin follow as below.
+
 Stability margin
 ----------------
 With ``T_s`` the static tensions at rest, level, under the same gravity magnitude,
@@ -130,6 +138,7 @@ __all__ = ['MAX_HOLDING_STRINGS', 'BodyRest', 'body_rest', 'body_rest_of',
            'RESIDUAL_TOL', 'STATIC_ZERO_TOL', 'MarginReport', 'Network', 'holding_tensions',
            'margin_report', 'network_margin_report', 'network_of', 'network_quasi_static', 'network_static_tensions',
            'quasi_static_solution', 'quasi_static_tensions', 'required_string_force_n', 'stability_margin',
+           'body_apparent_force', 'body_margin_report',
            'network_fall', 'network_rest_positions', 'static_tensions', 'taut_at_rest', 'wound_margin_report',
            'wound_rest_state']
 
@@ -433,42 +442,13 @@ def network_margin_report(net: Network, support_state: SupportState,
     tensions, residual = _net_solve(net, F)
     static = network_static_tensions(net, g)
     weight = float(sum(net.masses_kg)) * g
-    tension_margin = math.inf
-    limiting: str | None = None
-    for i in _net_solver(net).taut:
-        ts, t = float(static[i]), float(tensions[i])
-        if ts > STATIC_ZERO_TOL * weight:
-            ratio = t / ts
-        elif t < 0.0:
-            ratio = t / weight
-        else:
-            continue
-        if ratio < tension_margin:
-            tension_margin, limiting = ratio, net.names[i]
-    if limiting is None:  # every taut string carries no static load: nothing to lose but balance
-        tension_margin = 1.0
     if len(net.points) == 1:
         res_norm = float(np.linalg.norm(residual))
     else:  # the unbalanced acceleration's force on the whole mass: sqrt(M sum_p |r_p|^2 / m_p)
         r2 = (residual.reshape(-1, 3) ** 2).sum(axis=1)
         res_norm = math.sqrt(float(sum(net.masses_kg)) * float((r2 / np.asarray(net.masses_kg, dtype=float)).sum()))
-    balanced = res_norm <= RESIDUAL_TOL * weight
-    margin = tension_margin
-    if not balanced and -res_norm / weight < margin:
-        margin, limiting = -res_norm / weight, None
-    return MarginReport(
-        names=net.names,
-        tensions_n=tuple(float(t) for t in tensions),
-        static_tensions_n=tuple(float(t) for t in static),
-        required_force_n=(float(F[0]), float(F[1]), float(F[2])),
-        residual_n=(float(residual[0]), float(residual[1]), float(residual[2])),
-        weight_n=weight,
-        tension_margin=float(tension_margin),
-        margin=float(margin),
-        limiting_string=limiting,
-        balanced=balanced,
-        residual_norm_n=res_norm if len(net.points) > 1 else None,
-    )
+    return _margin_of(net.names, _net_solver(net).taut, tensions, static, F, residual, res_norm, weight,
+                      res_norm if len(net.points) > 1 else None)
 
 
 def margin_report(geometry: Geometry, mass_kg: float, support_state: SupportState) -> MarginReport:
@@ -1183,3 +1163,124 @@ def body_rest(scenario: Any) -> BodyRest:
     if body is None:
         raise ConfigError('load.body', None, 'a scenario whose load is a rigid body (Scenario.body)')
     return body_rest_of(body, scenario.geometry, None, scenario.strings, scenario.gravity_mps2)
+
+
+# ---------------------------------------------------------------------------- the body's margin
+
+@dataclass(frozen=True)
+class _BodySolver:
+    net: _BodyNet
+    pose: _Pose
+    taut: tuple[int, ...]
+    A: FloatArray          # n x k: d|d_s|/dq of the taut strings (generalised: CoG, body-axes rotation, points)
+    pinv: FloatArray       # k x n, least squares in the norm r^T M^-1 r
+    minv: FloatArray       # n x n: M^-1 (1/m, I^-1, 1/m_p)
+
+
+@lru_cache(maxsize=64)
+def _body_solver(body: Any, geometry: Geometry, lifting_points: tuple[tuple[str, str], ...],
+                 position_m: Vec3, orientation_wxyz: Quat, points_m: tuple[Vec3, ...], taut: tuple[str, ...],
+                 ) -> _BodySolver:
+    net = _body_net(body, geometry, dict(lifting_points), None)
+    pose = _Pose(np.asarray(position_m, dtype=float), _quat_matrix(orientation_wxyz),
+                 np.asarray(points_m, dtype=float).reshape(-1, 3))
+    idx = tuple(net.names.index(s) for s in taut)
+    if not idx:
+        raise ConfigError('geometry.strings', list(net.names), 'a body with at least one string taut at rest')
+    A = np.array([_string_geometry(net, pose, s)[2] for s in idx]).T
+    n = net.n_coords
+    minv = np.zeros((n, n))
+    minv[0:3, 0:3] = np.eye(3) / body.mass_kg
+    I = np.asarray(body.inertia_kgm2, dtype=float)
+    minv[3:6, 3:6] = np.linalg.inv(I)
+    for p, m in enumerate(net.point_masses_kg):
+        minv[6 + 3 * p:9 + 3 * p, 6 + 3 * p:9 + 3 * p] = np.eye(3) / m
+    ev, vecs = np.linalg.eigh(minv)
+    w = vecs @ np.diag(np.sqrt(ev)) @ vecs.T       # M^-1/2
+    pinv = np.asarray(np.linalg.pinv(w @ A) @ w, dtype=np.float64)
+    return _BodySolver(net, pose, idx, A, pinv, minv)
+
+
+def body_apparent_force(solver: _BodySolver, support_state: SupportState,
+                        accel_mps2: Sequence[float] | None = None) -> FloatArray:
+    """The generalised force Q the strings must balance (``sum_s T_s d|d_s|/dq = Q``) to hold the body and
+    the points at rest in the support frame (moving with the rest configuration at ``accel_mps2``): on the
+    CoG m (f_app(x, 0) - a), on the rotation -(I R^T dw + W x I W) with W = R^T w (the body turns with the
+    frame: Euler's equations), on each point m_p (f_app(x_p, 0) - a)."""
+    net, pose = solver.net, solver.pose
+    a = np.zeros(3) if accel_mps2 is None else np.asarray(accel_mps2, dtype=float)
+    Q = np.zeros(net.n_coords)
+    Q[0:3] = net.body.mass_kg * (np.asarray(support_state.apparent_accel_mps2(tuple(pose.x), (0.0, 0.0, 0.0))) - a)
+    I = np.asarray(net.body.inertia_kgm2, dtype=float)
+    W = pose.R.T @ np.asarray(support_state.angular_velocity_rps, dtype=float)
+    dW = pose.R.T @ np.asarray(support_state.angular_accel_rps2, dtype=float)
+    Q[3:6] = -(I @ dW + np.cross(W, I @ W))
+    for p, m in enumerate(net.point_masses_kg):
+        f = support_state.apparent_accel_mps2(tuple(pose.points[p]), (0.0, 0.0, 0.0))
+        Q[6 + 3 * p:9 + 3 * p] = m * (np.asarray(f) - a)
+    if not np.all(np.isfinite(Q)):
+        raise ConfigError('support_state', support_state, 'finite accelerations and gravity')
+    return Q
+
+
+def body_margin_report(body: Any, geometry: Geometry, rest: BodyRest, support_state: SupportState,
+                       lifting_points: dict[str, str] | None = None,
+                       accel_mps2: Sequence[float] | None = None) -> MarginReport:
+    """The margin of a rigid-body load held at its rest pose ``rest`` (:func:`body_rest`) under
+    ``support_state``: the quasi-static tensions are the minimum-norm solution of the generalised balance
+    over the strings taut at rest (:func:`body_apparent_force`), the static ones that of level gravity of
+    the same magnitude, ``margin_T = min T / T_s`` and the residual (in the norm ``sqrt(M r^T M^-1 r)``,
+    M the total mass) as for the point load (module docstring); ``accel_mps2``: the rest configuration's
+    own acceleration (a winch on the fall), zero when None."""
+    pts = dict(_lifting_points_of(geometry))
+    pts.update(lifting_points or {})
+    net0 = _body_net(body, geometry, pts, None)
+    solver = _body_solver(body, geometry, tuple(sorted(pts.items())), tuple(rest.position_m),
+                          tuple(rest.orientation_wxyz), tuple(tuple(rest.points_m[n]) for n in net0.point_names),
+                          tuple(rest.taut))
+    g_vec = support_state.gravity_mps2
+    g = math.sqrt(g_vec[0] ** 2 + g_vec[1] ** 2 + g_vec[2] ** 2)
+    if not (math.isfinite(g) and g > 0.0):
+        raise ConfigError('support_state.gravity_mps2', g_vec, 'a finite nonzero gravity vector')
+    Q = body_apparent_force(solver, support_state, accel_mps2)
+    T_taut = solver.pinv @ Q
+    residual = Q - solver.A @ T_taut
+    static_taut = solver.pinv @ (-_gravity_gradient(solver.net, g))
+    total = body.mass_kg + sum(solver.net.point_masses_kg)
+    weight = total * g
+    res_norm = math.sqrt(max(0.0, total * float(residual @ solver.minv @ residual)))
+    tensions = np.zeros(len(solver.net.names))
+    static = np.zeros(len(solver.net.names))
+    tensions[list(solver.taut)] = T_taut
+    static[list(solver.taut)] = static_taut
+    return _margin_of(solver.net.names, solver.taut, tensions, static, -Q, -residual, res_norm, weight, res_norm)
+
+
+def _margin_of(names: tuple[str, ...], taut: Sequence[int], tensions: FloatArray, static: FloatArray,
+               F: FloatArray, residual: FloatArray, res_norm: float, weight: float,
+               residual_norm_n: float | None) -> MarginReport:
+    """The report of the module docstring's margin from the quasi-static and static tensions, the load's
+    required force ``F[0:3]`` and residual ``residual[0:3]`` (N, the strings' side) and the residual's size."""
+    tension_margin, limiting = math.inf, None
+    for i in taut:
+        ts, t = float(static[i]), float(tensions[i])
+        if ts > STATIC_ZERO_TOL * weight:
+            ratio = t / ts
+        elif t < 0.0:
+            ratio = t / weight
+        else:
+            continue
+        if ratio < tension_margin:
+            tension_margin, limiting = ratio, names[i]
+    if limiting is None:  # every taut string carries no static load: nothing to lose but balance
+        tension_margin = 1.0
+    balanced = res_norm <= RESIDUAL_TOL * weight
+    margin = tension_margin
+    if not balanced and -res_norm / weight < margin:
+        margin, limiting = -res_norm / weight, None
+    return MarginReport(names=names, tensions_n=tuple(float(t) for t in tensions),
+                        static_tensions_n=tuple(float(t) for t in static),
+                        required_force_n=(float(F[0]), float(F[1]), float(F[2])),
+                        residual_n=(float(residual[0]), float(residual[1]), float(residual[2])),
+                        weight_n=weight, tension_margin=float(tension_margin), margin=float(margin),
+                        limiting_string=limiting, balanced=balanced, residual_norm_n=residual_norm_n)
