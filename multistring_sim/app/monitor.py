@@ -14,12 +14,19 @@ the same call times:
 * per winch (``Snapshot.winches``): paid-out length, line speed, line tension and brake, in the
   ``/diagnostics`` key values ``winch_paid_out_m.<name>``, ``winch_speed_mps.<name>``,
   ``winch_tension_n.<name>``, ``winch_braked.<name>``;
+* a rigid-body load (``Scenario.body``): the margin of the body held at its rest pose
+  (:func:`~multistring_sim.physics.statics.body_rest`, :func:`~multistring_sim.physics.statics.body_margin_report`:
+  the same definition, with the Euler and gyroscopic torques on the body), and its attitude from
+  ``Snapshot.bodies`` relative to the rest attitude: roll, pitch, yaw (``body.attitude_change_rpy``) and the
+  tilt (``body.tilt_rad``: the angle of the body's z axis from its rest direction, roll and pitch together),
+  in the key values ``tilt_deg``, ``roll_deg``, ``pitch_deg``, ``yaw_deg``, ``tilt_warn_deg``;
 * the peak tension of each string in the interval since the previous report, and the largest so far;
 * the alert assessment (DESIGN.md "Stability margin and alerts"): ERROR when the margin is
   negative, the load is in free flight or has left its rest point (more than ``rest_tolerance_m``
   from it, or faster than ``rest_speed_mps``), or a string carried more than ``swl_n`` at any
   instant of the interval (so every interval whose peak exceeds the safe working load raises
-  ERROR, not only the first); WARN when ``0 <= margin < margin_warn``.  ``mode`` is ``rest``
+  ERROR, not only the first); WARN when ``0 <= margin < margin_warn``, and when a body's tilt exceeds
+  ``tilt_warn_deg``.  ``mode`` is ``rest``
   while the load is within the rest limits, else the core's mode.
 
 The work per tick is bounded: the core is advanced in chunks of at most ``chunk_s`` of simulated
@@ -36,10 +43,18 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 from ..errors import ConfigError
+from ..physics import body as rigid_body
 from ..physics.kinematics import SupportMotion, SupportState
 from ..physics.model import Event, Mode, Snapshot
 from ..physics.simulation import Simulation
-from ..physics.statics import stability_margin, wound_margin_report
+from ..physics.statics import (
+    BodyRest,
+    body_margin_report,
+    body_rest,
+    stability_margin,
+    wound_margin_report,
+    wound_rest_state,
+)
 
 OK, WARN, ERROR = 0, 1, 2
 
@@ -52,12 +67,37 @@ class AlertLimits:
     swl_n: float = 1.0e5
     rest_tolerance_m: float = 1e-3
     rest_speed_mps: float = 1e-3
+    #: WARN when a body's tilt from its rest attitude exceeds this, deg.
+    tilt_warn_deg: float = 10.0
 
     def __post_init__(self) -> None:
-        for name in ('margin_warn', 'swl_n', 'rest_tolerance_m', 'rest_speed_mps'):
+        for name in ('margin_warn', 'swl_n', 'rest_tolerance_m', 'rest_speed_mps', 'tilt_warn_deg'):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0.0:
                 raise ConfigError(name, v, 'a finite number >= 0')
+        if self.tilt_warn_deg > 180.0:
+            raise ConfigError('tilt_warn_deg', self.tilt_warn_deg, 'an angle in [0, 180] deg')
+
+
+@dataclass(frozen=True)
+class Attitude:
+    """A body's attitude relative to its rest attitude (rad): roll, pitch, yaw (REP-103 fixed axes of the
+    rest attitude, ``body.attitude_change_rpy``) and the tilt (``body.tilt_rad``)."""
+
+    roll_rad: float
+    pitch_rad: float
+    yaw_rad: float
+    tilt_rad: float
+
+    @classmethod
+    def of(cls, q_rest: Sequence[float], q: Sequence[float]) -> Attitude:
+        roll, pitch, yaw = rigid_body.attitude_change_rpy(q_rest, q)
+        return cls(roll, pitch, yaw, rigid_body.tilt_rad(q_rest, q))
+
+    def values(self, tilt_warn_deg: float) -> list[tuple[str, str]]:
+        return [('tilt_deg', repr(math.degrees(self.tilt_rad))), ('roll_deg', repr(math.degrees(self.roll_rad))),
+                ('pitch_deg', repr(math.degrees(self.pitch_rad))), ('yaw_deg', repr(math.degrees(self.yaw_rad))),
+                ('tilt_warn_deg', repr(float(tilt_warn_deg)))]
 
 
 def event_text(e: Event) -> str:
@@ -96,6 +136,9 @@ class Report:
     #: The asked time was not reached within the tick's budget (the rest comes next tick).
     behind_s: float = 0.0
     extra_values: tuple[tuple[str, str], ...] = field(default=())
+    #: A body load's attitude from its rest attitude (None for a point load).
+    attitude: Attitude | None = None
+    tilt_warn_deg: float = 10.0
 
     @property
     def level(self) -> int:
@@ -118,6 +161,8 @@ class Report:
         out = [('margin', repr(float(self.margin))), ('margin_warn', repr(float(self.margin_warn))),
                ('mode', self.mode), ('core_mode', snap.mode.value), ('taut_strings', ','.join(taut)),
                ('displacement_m', repr(float(self.displacement_m)))]
+        if self.attitude is not None:
+            out += self.attitude.values(self.tilt_warn_deg)
         out += [(f'tension_n.{s.name}', repr(float(s.tension_n))) for s in snap.strings]
         for w in snap.winches:
             out += [(f'winch_paid_out_m.{w.name}', repr(float(w.paid_out_m))),
@@ -133,9 +178,10 @@ class Report:
 
 def assess(snap: Snapshot, margin: float, rest_point_m: Sequence[float], limits: AlertLimits,
            interval_peak_n: Mapping[str, float], rest_velocity_mps: Sequence[float] = (0.0, 0.0, 0.0),
-           ) -> tuple[tuple[str, ...], tuple[str, ...], str, float]:
+           attitude: Attitude | None = None) -> tuple[tuple[str, ...], tuple[str, ...], str, float]:
     """``(errors, warnings, mode, displacement_m)`` of a state (the alert policy, one place); the rest
-    point moves at ``rest_velocity_mps`` while winches change the strings' lengths."""
+    point moves at ``rest_velocity_mps`` while winches change the strings' lengths; a body's ``attitude``
+    (from its rest attitude) warns above ``limits.tilt_warn_deg``."""
     disp = math.sqrt(sum((p - r) ** 2 for p, r in zip(snap.position_m, rest_point_m, strict=True)))
     speed = math.sqrt(sum((v - r) ** 2 for v, r in zip(snap.velocity_mps, rest_velocity_mps, strict=True)))
     left_rest = disp > limits.rest_tolerance_m or speed > limits.rest_speed_mps
@@ -155,6 +201,11 @@ def assess(snap: Snapshot, margin: float, rest_point_m: Sequence[float], limits:
         errors.append(f'tension above swl_n {limits.swl_n:g} N on {", ".join(over)} (peak {peak:.1f} N)')
     if 0.0 <= margin < limits.margin_warn:
         warns.append(f'margin {margin:.3f} < margin_warn {limits.margin_warn:g}')
+    if attitude is not None and math.degrees(attitude.tilt_rad) > limits.tilt_warn_deg:
+        def deg(a: float) -> float:  # to 0.01 deg, no '-0.00'
+            return round(math.degrees(a), 2) + 0.0
+        warns.append(f'tilt {deg(attitude.tilt_rad):.2f} deg > tilt_warn_deg {limits.tilt_warn_deg:g} '
+                     f'(roll {deg(attitude.roll_rad):.2f}, pitch {deg(attitude.pitch_rad):.2f} deg)')
     return tuple(errors), tuple(warns), mode, disp
 
 
@@ -219,7 +270,10 @@ class Monitor:
         support = self.support.state(snap.t_s)
         scen = sim.scenario
         rest_v: tuple[float, float, float] = (0.0, 0.0, 0.0)
-        if scen.winches:
+        attitude = None
+        if getattr(scen, 'body', None) is not None:
+            margin, rest_point, rest_v, attitude = self._body(snap, support)
+        elif scen.winches:
             lengths, rates, accels = self.wound_lengths(snap.t_s)
             r, geometry, rest_v = wound_margin_report(scen.geometry, scen.mass_kg, support, lengths, rates, accels)
             margin, rest_point = r.margin, geometry.rest_point_m
@@ -228,6 +282,30 @@ class Monitor:
         for e in snap.events:
             self.last_event = event_text(e)
         interval = self.sim.take_interval_peaks_n()  # since the previous report, every jump and maximum
-        errors, warns, mode, disp = assess(snap, margin, rest_point, self.limits, interval, rest_v)
+        errors, warns, mode, disp = assess(snap, margin, rest_point, self.limits, interval, rest_v, attitude)
         return Report(snap.t_s, snap, support, float(margin), self.limits.margin_warn, interval,
-                      sim.peak_tension_n, mode, disp, errors, warns, self.last_event, sim.events_total, behind_s)
+                      sim.peak_tension_n, mode, disp, errors, warns, self.last_event, sim.events_total, behind_s,
+                      attitude=attitude, tilt_warn_deg=self.limits.tilt_warn_deg)
+
+    def _body(self, snap: Snapshot, support: SupportState) -> tuple[float, Sequence[float], tuple[float, float, float],
+                                                                     Attitude | None]:
+        """A body load's margin at its rest pose, its rest CoG and that point's velocity, and its attitude
+        from the rest attitude (None while the snapshot carries no body)."""
+        scen = self.sim.scenario
+        rest: BodyRest = body_rest(scen)
+        accel: tuple[float, float, float] | None = None
+        rest_v: tuple[float, float, float] = (0.0, 0.0, 0.0)
+        if scen.winches:  # a winch on the network's fall translates the whole rest configuration
+            lengths, rates, accels = self.wound_lengths(snap.t_s)
+            g, rest_v, accel = wound_rest_state(scen.geometry, lengths, rates, accels)
+            s = [g.rest_point_m[i] - scen.geometry.rest_point_m[i] for i in range(3)]
+
+            def moved(p: Sequence[float]) -> tuple[float, float, float]:
+                return (p[0] + s[0], p[1] + s[1], p[2] + s[2])
+            rest = replace(rest, position_m=moved(rest.position_m),
+                           points_m={n: moved(p) for n, p in rest.points_m.items()})
+        body = getattr(scen, 'body', None)  # core's Scenario.body (kernel_api.md section 1)
+        report = body_margin_report(body, scen.geometry, rest, support, None, accel)
+        bodies = getattr(snap, 'bodies', ())
+        attitude = Attitude.of(rest.orientation_wxyz, bodies[0].orientation_wxyz) if bodies else None
+        return report.margin, rest.position_m, rest_v, attitude
