@@ -333,10 +333,11 @@ def _check_problem(G: FloatArray, q: FloatArray, tol: float) -> None:
         raise ValueError('G must be symmetric (a Gram matrix)')
 
 
-#: The closed forms for one and two strings are used only when every sign they decide is clear
-#: by more than 2 tol plus this fraction of the terms involved (and two strings are well
+#: The closed forms for one and two strings (and the simulation's held-load statics) are used only
+#: when every sign they decide is clear by more than 2 tol plus this fraction of the terms involved (and two strings are well
 #: conditioned: det G >= _SMALL_DET_RTOL g11 g22); otherwise the general method decides.
-_SMALL_MARGIN_RTOL = 1e-8
+MARGIN_RTOL = 1e-8
+_SMALL_MARGIN_RTOL = MARGIN_RTOL
 _SMALL_DET_RTOL = 1e-6
 #: ... and the residual of the solve on the pulling strings is at most this fraction of tol (the
 #: enumeration rejects a basis whose residual exceeds tol).

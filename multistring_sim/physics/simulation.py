@@ -61,7 +61,7 @@ from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
 from ..errors import ConfigError, SimulationError
-from . import forces, jit, kernel
+from . import forces, jit, kernel, lcp
 from . import impacts as impulses
 from . import winch as winches
 from .events import CrossingDetector, Dense, first_event, located_maxima
@@ -82,6 +82,8 @@ from .state import HybridState
 from .stepper import CompiledDop853
 
 Vec = list[float]
+#: The held load's statics (``Simulation._held_projector``): the unit vectors n_i and P = pinv(N^T), as rows.
+_Held = tuple[list[tuple[float, float, float]], list[tuple[float, float, float]]]
 
 #: A string within this distance (m) of its full length counts as taut (rigid model).
 TAUT_TOL_M = 1e-9
@@ -211,6 +213,8 @@ class Simulation:
         self._in_call = False  # inside advance_to (the support's states are kept: _support)
         self._state_memo: tuple[float, SupportState] | None = None
         self._tension_memo: tuple[tuple[Any, ...] | None, dict[int, float]] = (None, {})
+        #: (x and the taut set, P) of the held load's statics (``_held_tensions``).
+        self._held_memo: tuple[tuple[float, ...], _Held | None] | None = None
         self._last_event_t_s: float | None = None
         self._last_impact_string: int | None = None
         self._last_event_gap_s: float | None = None
@@ -446,8 +450,7 @@ class Simulation:
         events = tuple(self._pending)
         self._pending = []
         tensions = self._tensions(self._t, self._x, self._v)
-        peaks = [max(p, T) for p, T in zip(self._snap_peak, tensions, strict=True)]
-        self._snap_peak = list(tensions)
+        snap_peak = self._snap_peak
         x0, x1, x2 = self._x
         v0, v1, v2 = self._v
         active, names = self._active, self._names
@@ -456,10 +459,13 @@ class Simulation:
             d0, d1, d2 = x0 - a0, x1 - a1, x2 - a2
             r = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
             rate = (d0 * v0 + d1 * v1 + d2 * v2) / r if r > 0 else 0.0
-            readings.append(StringReading(names[i], r, rate, float(tensions[i]), i in active, float(peaks[i])))
+            T = float(tensions[i])
+            p = snap_peak[i]
+            readings.append(_string_reading(names[i], r, rate, T, i in active, float(T if T > p else p)))
+        self._snap_peak = list(tensions)
         winch_readings = self._winch_readings(tensions) if self._drives else ()
-        return Snapshot(self._t, (x0, x1, x2), (v0, v1, v2), tuple(readings), self._mode(tensions), events,
-                        winch_readings)
+        return _snapshot(self._t, (x0, x1, x2), (v0, v1, v2), tuple(readings), self._mode(tensions), events,
+                         winch_readings)
 
     def state_vector(self) -> np.ndarray:
         """``[x, y, z, vx, vy, vz]`` now (a copy)."""
@@ -727,12 +733,58 @@ class Simulation:
         key = (f, *x, *v, *active, lcp, self._wq)
         if key == self._tension_memo[0]:  # the same problem again (a load held still, a snapshot)
             return dict(self._tension_memo[1])
-        if not lcp and jit.ENABLED:
-            out = self._min_norm_compiled(t, f, x, v, active)
-        else:
-            out = forces.rigid_tensions(self._sv(t), f, x, v, active, lcp)
+        out = self._held_tensions(f, x, v, active) if lcp and len(active) >= 3 and not self._wound else None
+        if out is None:
+            if not lcp and jit.ENABLED:
+                out = self._min_norm_compiled(t, f, x, v, active)
+            else:
+                out = forces.rigid_tensions(self._sv(t), f, x, v, active, lcp)
         self._tension_memo = (key, out)
         return dict(out)
+
+    def _held_tensions(self, f: Sequence[float], x: Sequence[float], v: Sequence[float],
+                       active: tuple[int, ...] | Sequence[int]) -> dict[int, float] | None:
+        """The tension LCP over ``active`` for a load at rest (v = 0) when its answer is clear:
+        every string pulls, clearly.
+
+        At rest b = m N f (N: the strings' unit vectors as rows), in the range of G = N N^T, so
+        with N of rank 3 the least-norm solution of G T = b -- the LCP's answer when it is
+        positive -- is T = m P f, P = N (N^T N)^-1 = pinv(N^T), which depends on x and the set
+        only: kept while the load is held there (one 3-vector product per call instead of the
+        LCP).  Taken only when every T_i clears the LCP's tolerance band by the margin of
+        ``lcp._clear`` (2 tol + 1e-8 of the tensions) and N is well conditioned; anything else
+        (a tension near zero, a slack string, nearly coplanar strings) returns None: the LCP.
+        """
+        if v[0] != 0.0 or v[1] != 0.0 or v[2] != 0.0:
+            return None
+        key = (x[0], x[1], x[2], *active)
+        memo = self._held_memo
+        if memo is None or memo[0] != key:
+            memo = (key, self._held_projector(x, active))
+            self._held_memo = memo
+        if memo[1] is None:
+            return None
+        N, P = memo[1]
+        m = self._m
+        f0, f1, f2 = f
+        T = [m * (p0 * f0 + p1 * f1 + p2 * f2) for p0, p1, p2 in P]
+        # the LCP's tolerance (forces.rigid_tensions): 1e-10 m (|g| + max_i |b_i| / m + 1), b_i = m n_i . f
+        nf = max(abs(n0 * f0 + n1 * f1 + n2 * f2) for n0, n1, n2 in N)
+        tol = 1e-10 * m * (abs(self.scenario.gravity_mps2) + nf + 1.0)
+        if min(T) <= 2.0 * tol + lcp.MARGIN_RTOL * max(T):
+            return None
+        return dict(zip(active, T, strict=True))
+
+    def _held_projector(self, x: Sequence[float], active: Sequence[int]) -> _Held | None:
+        """N (rows n_i) and P = pinv(N^T) (rows p_i) of :meth:`_held_tensions`, or None unless N
+        is of rank 3 by a wide margin (its smallest singular value above 1e-4 of its largest)."""
+        rows = [tuple(self._unit(i, x)[0]) for i in active]
+        N = np.array(rows)
+        sv = np.linalg.svd(N, compute_uv=False)
+        if not sv[-1] >= 1e-4 * sv[0]:
+            return None
+        P = [(float(a), float(b), float(c)) for a, b, c in np.linalg.pinv(N.T).tolist()]
+        return [(a, b, c) for a, b, c in rows], P
 
     def _min_norm_compiled(self, t: float, f: Sequence[float], x: Sequence[float], v: Sequence[float],
                            active: Sequence[int]) -> dict[int, float]:
@@ -1176,7 +1228,7 @@ class Simulation:
     # ------------------------------------------------------------------ events
 
     def _emit(self, kind: EventKind, i: int | None, before: float, after: float) -> None:
-        self._pending.append(Event(self._t, kind, None if i is None else self._names[i], before, after))
+        self._pending.append(_event(self._t, kind, None if i is None else self._names[i], before, after))
         self._events_total += 1
 
     def _handle_guard(self, i: int, direction: int) -> None:
@@ -1348,6 +1400,55 @@ class Simulation:
         self._emit(EventKind.REST, None, after, 0.0)
         self._at_rest = True
         self._last_impact = None
+
+
+_new_object = object.__new__
+
+
+def _string_reading(name: str, length_m: float, rate_mps: float, tension_n: float, taut: bool,
+                    peak_tension_n: float) -> StringReading:
+    """``StringReading(...)`` without the frozen dataclass's ``__init__`` (it sets each field through
+    ``object.__setattr__``: ~0.8 us more per string and snapshot); the same record
+    (tests/test_physics_snapshot_records.py checks equality with the constructor's)."""
+    rec: StringReading = _new_object(StringReading)
+    d = rec.__dict__
+    d['name'] = name
+    d['length_m'] = length_m
+    d['rate_mps'] = rate_mps
+    d['tension_n'] = tension_n
+    d['taut'] = taut
+    d['peak_tension_n'] = peak_tension_n
+    return rec
+
+
+def _snapshot(t_s: float, position_m: tuple[float, float, float], velocity_mps: tuple[float, float, float],
+              strings: tuple[StringReading, ...], mode: Mode, events: tuple[Event, ...],
+              winches: tuple[WinchReading, ...]) -> Snapshot:
+    """``Snapshot(...)`` filled directly, as :func:`_string_reading`."""
+    rec: Snapshot = _new_object(Snapshot)
+    d = rec.__dict__
+    d['t_s'] = t_s
+    d['position_m'] = position_m
+    d['velocity_mps'] = velocity_mps
+    d['strings'] = strings
+    d['mode'] = mode
+    d['events'] = events
+    d['winches'] = winches
+    d['points'] = ()
+    return rec
+
+
+def _event(t_s: float, kind: EventKind, string: str | None, before: float, after: float) -> Event:
+    """``Event(t_s, kind, string, before, after)`` filled directly, as :func:`_string_reading`."""
+    rec: Event = _new_object(Event)
+    d = rec.__dict__
+    d['t_s'] = t_s
+    d['kind'] = kind
+    d['string'] = string
+    d['load_speed_before_mps'] = before
+    d['load_speed_after_mps'] = after
+    d['winch'] = None
+    return rec
 
 
 def _check_point_load(geo: Geometry) -> None:

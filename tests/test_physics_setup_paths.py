@@ -1,0 +1,98 @@
+"""The short-call paths of ``Simulation`` (issue 11 item 7) give the records and answers of the long ones.
+
+* the snapshot's records, filled without the frozen dataclasses' ``__init__``, equal the
+  constructors' (field for field, equality and hash);
+* a load held still by four rigid strings takes its tensions from the cached statics
+  ``T = m pinv(N^T) f`` (``Simulation._held_tensions``): equal to the tension LCP's answer to
+  round-off at every call under a varying support, and the LCP itself decides wherever a tension
+  comes near zero (the four-string ramp's slack times stay the closed forms g/16 and g/8).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+
+from multistring_sim.config import load_scenario
+from multistring_sim.physics import forces, geometry
+from multistring_sim.physics import simulation as simmod
+from multistring_sim.physics.kinematics import SampledSupport, SupportState
+from multistring_sim.physics.model import Event, EventKind, Mode, RigidStrings, Scenario, Snapshot, StringReading
+from multistring_sim.physics.simulation import IntegratorSettings, Simulation
+from tests.physics_helpers import G
+
+ROOT = __import__('pathlib').Path(__file__).resolve().parents[1]
+
+
+def test_fast_records_equal_the_constructors():
+    r = simmod._string_reading('s1', 1.25, -0.5, 12.0, True, 13.5)
+    assert r == StringReading('s1', 1.25, -0.5, 12.0, True, 13.5)
+    assert hash(r) == hash(StringReading('s1', 1.25, -0.5, 12.0, True, 13.5))
+    assert dataclasses.asdict(r) == dataclasses.asdict(StringReading('s1', 1.25, -0.5, 12.0, True, 13.5))
+    e = simmod._event(0.5, EventKind.SLACK, 's2', 1.0, 0.75)
+    assert e == Event(0.5, EventKind.SLACK, 's2', 1.0, 0.75) and e.winch is None
+    snap = simmod._snapshot(1.0, (0.0, 0.0, -1.0), (0.1, 0.0, 0.0), (r,), Mode.SWING, (e,), ())
+    assert snap == Snapshot(1.0, (0.0, 0.0, -1.0), (0.1, 0.0, 0.0), (r,), Mode.SWING, (e,), ())
+    assert snap.points == () and snap.tensions_n == {'s1': 12.0}
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        snap.t_s = 2.0  # type: ignore[misc]
+    # every field is filled: a field added to a record must be added here too
+    assert [f.name for f in dataclasses.fields(StringReading)] == list(r.__dict__)
+    assert [f.name for f in dataclasses.fields(Snapshot)] == list(snap.__dict__)
+    assert [f.name for f in dataclasses.fields(Event)] == list(e.__dict__)
+
+
+def _held_davit() -> tuple[Simulation, SampledSupport]:
+    support = SampledSupport()
+    scen = Scenario(geometry.four_string(3.0, 2.2, 4.5), 1500.0, RigidStrings(0.0))
+    return Simulation(scen, support, IntegratorSettings(stepper='auto')), support
+
+
+def _sample(t_s: float) -> SupportState:
+    return SupportState(linear_accel_mps2=(0.3 * math.sin(t_s), 0.1 * math.cos(2.0 * t_s), 0.0))
+
+
+def test_held_load_tensions_equal_the_lcp_at_every_call():
+    sim, support = _held_davit()
+    calls = 0
+    for k in range(400):
+        t = 1e-3 * k
+        support.append(t, _sample(t))
+        snap = sim.advance_to(t)
+        assert snap.mode is Mode.REST and sim._fixed
+        f = support.state(t).apparent_accel_mps2(list(snap.position_m), [0.0, 0.0, 0.0])
+        lcp = forces.rigid_tensions(sim._strings, f, list(snap.position_m), [0.0, 0.0, 0.0], sim._active, True)
+        for i, s in enumerate(snap.strings):
+            assert s.tension_n == pytest.approx(lcp[i], rel=1e-12, abs=1e-9)
+            assert s.tension_n > 0.0
+        calls += 1
+    assert calls == 400
+    assert sim._held_memo is not None and sim._held_memo[1] is not None  # the cached statics answered
+
+
+def test_held_statics_give_way_to_the_lcp_near_a_slack_string():
+    # The ramp: s3's tension falls through zero at g/16, s2 and s4 at g/8 (closed forms, eq. 3.9 and
+    # the three-string statics); the held load's fast path must not decide any of them.
+    cfg = load_scenario(ROOT / 'config' / 'thesis_four_string_ramp.yaml')
+    sim = Simulation(cfg.scenario, cfg.motion, cfg.settings)
+    events = []
+    for k in range(1, 141):
+        events += sim.advance_to(0.01 * k).events
+    slack = {e.string: e.t_s for e in events if e.kind is EventKind.SLACK}
+    assert slack['s3'] == pytest.approx(G / 16.0, abs=1e-9)
+    assert slack['s2'] == pytest.approx(G / 8.0, abs=1e-9)
+    assert slack['s4'] == pytest.approx(G / 8.0, abs=1e-9)
+
+
+def test_held_statics_refuse_coplanar_strings():
+    # three strings in one vertical plane cannot hold the load (rank 2): no cached statics
+    sim, _ = _held_davit()
+    x = [0.0, 0.0, -1.0]
+    sim._held_memo = None
+    flat = sim._held_projector.__func__  # type: ignore[attr-defined]
+
+    class _Planar:
+        _unit = staticmethod(lambda i, _x: ([(-1.0, 0.0, 1.0), (1.0, 0.0, 1.0), (0.0, 0.0, 1.0)][i], 1.0))
+    assert flat(_Planar(), x, (0, 1, 2)) is None
