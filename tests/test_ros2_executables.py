@@ -129,15 +129,6 @@ def test_simulator_exits_0_on_two_sigints(dds_domain_id):
     assert proc.returncode == 0, head + rest
 
 
-def test_a_rigging_network_is_refused_by_the_node_with_the_reason(dds_domain_id):
-    """The hook preset runs offline; the live node says so (it does not run networks yet) and exits 2."""
-    r = subprocess.run(_cmd('simulator', '-p', f'scenario_file:={REPO / "config" / "davit_rescue_boat_lowering.yaml"}'),
-                       env=_env(dds_domain_id), capture_output=True, text=True, timeout=120)
-    assert r.returncode == 2, r.stderr
-    assert "geometry.preset = 'hook' is invalid" in r.stderr and 'multistring-sim simulate' in r.stderr
-    assert 'Traceback' not in r.stderr
-
-
 @pytest.mark.skipif(__import__('importlib').util.find_spec('rclpy') is not None, reason='rclpy imports here')
 def test_rclpy_transport_without_ros_is_one_clear_error():
     r = subprocess.run(_cmd('simulator', transport='rclpy'), env=_env('0'), capture_output=True, text=True,

@@ -49,6 +49,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from ..app.monitor import Report
+from ..physics.geometry import LOAD
 from ..physics.kinematics import SupportState
 from ..physics.model import Event, Snapshot
 
@@ -104,6 +105,21 @@ def wrench_force_n(position_m: Sequence[float], anchor_m: Sequence[float], tensi
     r = math.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
     k = tension_n / r if r > 0 else 0.0
     return (k * d[0], k * d[1], k * d[2])
+
+
+#: The rotation (w, x, y, z) that turns z (RViz's cylinder axis) onto the body axis x, y or z.
+_Z_ONTO: dict[str, tuple[float, float, float, float]] = {
+    'x': (math.sqrt(0.5), 0.0, math.sqrt(0.5), 0.0),   # +90 deg about y: z -> x
+    'y': (math.sqrt(0.5), -math.sqrt(0.5), 0.0, 0.0),  # -90 deg about x: z -> y
+    'z': (1.0, 0.0, 0.0, 0.0)}
+
+
+def quaternion_product(p: Sequence[float], q: Sequence[float]) -> tuple[float, float, float, float]:
+    """Hamilton product p q of scalar-first quaternions (the rotation q, then p)."""
+    pw, px, py, pz = p
+    qw, qx, qy, qz = q
+    return (pw * qw - px * qx - py * qy - pz * qz, pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx, pw * qz + px * qy - py * qx + pz * qw)
 
 
 def anchor_frame_id(frame_id: str, string_name: str) -> str:
@@ -168,7 +184,14 @@ class DiagnosticsGate:
 
 @dataclass(frozen=True)
 class Identity:
-    """Who publishes: the frames, the DiagnosticStatus name and hardware id, the strings."""
+    """Who publishes: the frames, the DiagnosticStatus name and hardware id, the strings.
+
+    A rigging network's strings need not hang from an anchor nor end on the load: ``uppers[i]`` is
+    the free point at string i's upper end (None: its anchor ``anchors_m[i]``), ``lowers[i]`` the
+    free point at its lower end (``'load'``), ``lifting_points[i]`` the lifting point of the body
+    it ends on (None: the point itself).  Empty tuples: every string from its anchor to the load
+    (the point-load presets).  ``body``: the load's :class:`~multistring_sim.physics.body.BodySpec`
+    (its shape is drawn, its lifting points placed), None for a point load."""
 
     frame_id: str
     load_frame_id: str
@@ -176,6 +199,85 @@ class Identity:
     hardware_id: str
     names: tuple[str, ...]
     anchors_m: tuple[Vec3, ...]
+    uppers: tuple[str | None, ...] = ()
+    lowers: tuple[str, ...] = ()
+    lifting_points: tuple[str | None, ...] = ()
+    body: Any = None
+
+    def __post_init__(self) -> None:
+        n = len(self.names)
+        if not self.uppers:
+            object.__setattr__(self, 'uppers', (None,) * n)
+        if not self.lowers:
+            object.__setattr__(self, 'lowers', (LOAD,) * n)
+        if not self.lifting_points:
+            object.__setattr__(self, 'lifting_points', (None,) * n)
+        if not (len(self.anchors_m) == len(self.uppers) == len(self.lowers) == len(self.lifting_points) == n):
+            raise ValueError(f'Identity: one anchor, upper end, lower end and lifting point per string ({n})')
+
+    @classmethod
+    def of(cls, frame_id: str, load_frame_id: str, status_name: str, hardware_id: str, scenario: Any) -> Identity:
+        """The identity of ``scenario`` (a :class:`~multistring_sim.physics.model.Scenario`): its strings'
+        ends (a network's points, a body's lifting points) and its body."""
+        strings = scenario.geometry.strings
+        return cls(frame_id, load_frame_id, status_name, hardware_id, tuple(s.name for s in strings),
+                   tuple(tuple(float(c) for c in s.anchor_m) for s in strings),  # type: ignore[misc]
+                   tuple(s.from_point for s in strings), tuple(s.to_point for s in strings),
+                   tuple(getattr(s, 'lifting_point', None) for s in strings), getattr(scenario, 'body', None))
+
+    @property
+    def anchored(self) -> tuple[int, ...]:
+        """The strings that hang from an anchor (their anchors go on ``/tf_static``)."""
+        return tuple(i for i, u in enumerate(self.uppers) if u is None)
+
+
+def point_frame_id(frame_id: str, point_name: str) -> str:
+    """The TF frame of a rigging network's free point (a hook) other than the load (on ``/tf``)."""
+    return f'{frame_id}_point_{point_name}'
+
+
+def _body_of(snap: Snapshot) -> Any:
+    """The load's BodyReading of a snapshot, None for a point load (or a core without bodies)."""
+    bodies = getattr(snap, 'bodies', ())
+    return bodies[0] if bodies else None
+
+
+def ros_xyzw(orientation_wxyz: Sequence[float]) -> tuple[float, float, float, float]:
+    """A scalar-first unit quaternion (w, x, y, z) as geometry_msgs/Quaternion's (x, y, z, w)."""
+    w, x, y, z = (float(c) for c in orientation_wxyz)
+    return (x, y, z, w)
+
+
+def rotation_matrix(orientation_wxyz: Sequence[float]) -> Any:
+    """R (body axes -> support axes) of a body's attitude: :func:`multistring_sim.physics.body.rotation_matrix`,
+    imported on the first body (a point-load node does not load the body's compiled functions)."""
+    from ..physics.body import rotation_matrix as body_rotation
+    return body_rotation(orientation_wxyz)
+
+
+def string_ends_m(identity: Identity, snap: Snapshot) -> list[tuple[Vec3, Vec3]]:
+    """Each string's upper and lower end (support frame, m) in ``snap``: its anchor or the free point
+    at its top, and the free point (or the body's lifting point, ``x + R (p_k - cog)``) at its bottom."""
+    where: dict[str, Vec3] = {p.name: p.position_m for p in snap.points}
+    where[LOAD] = snap.position_m
+    body, spec = _body_of(snap), identity.body
+    R = None
+    out = []
+    for i, (upper, lower, lift) in enumerate(zip(identity.uppers, identity.lowers, identity.lifting_points,
+                                                 strict=True)):
+        top = identity.anchors_m[i] if upper is None else where[upper]
+        bottom = where[lower]
+        if lift is not None and body is not None and spec is not None and lower == LOAD:
+            if R is None:
+                R = rotation_matrix(body.orientation_wxyz)
+            p = spec.lifting_points[spec.point_index(lift)].position_m
+            c = spec.cog_m
+            arm = (p[0] - c[0], p[1] - c[1], p[2] - c[2])
+            x = body.position_m
+            bottom = tuple(float(x[r] + R[r, 0] * arm[0] + R[r, 1] * arm[1] + R[r, 2] * arm[2])
+                           for r in range(3))  # type: ignore[assignment]
+        out.append((top, bottom))
+    return out
 
 
 class MessageBuilder:
@@ -184,6 +286,8 @@ class MessageBuilder:
     def __init__(self, factory: MessageFactory, identity: Identity) -> None:
         self.T = {k: factory(v) for k, v in _TYPES.items()}
         self.id = identity
+        self._all_to_load = identity.body is None and all(u is None for u in identity.uppers) and \
+            all(lo == LOAD for lo in identity.lowers)
 
     # -- small parts ------------------------------------------------------------------------------
     def time(self, t_ns: int) -> Any:
@@ -202,18 +306,32 @@ class MessageBuilder:
     def identity_q(self) -> Any:
         return self.T['Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)
 
+    def quaternion(self, xyzw: Sequence[float]) -> Any:
+        return self.T['Quaternion'](x=float(xyzw[0]), y=float(xyzw[1]), z=float(xyzw[2]), w=float(xyzw[3]))
+
+    def orientation(self, snap: Snapshot) -> Any:
+        """The load's attitude in the support frame: a body's, identity for a point load."""
+        body = _body_of(snap)
+        return self.identity_q() if body is None else self.quaternion(ros_xyzw(body.orientation_wxyz))
+
     # -- every tick (from the snapshot alone: the node writes these before the rest of the report) ----
     def pose(self, t_ns: int, r: Report | Snapshot) -> Any:
         T = self.T
-        x = _snapshot(r).position_m
+        snap = _snapshot(r)
+        x = snap.position_m
         pose = T['Pose'](position=T['Point'](x=float(x[0]), y=float(x[1]), z=float(x[2])),
-                         orientation=T['Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0))
+                         orientation=self.orientation(snap))
         return T['PoseStamped'](header=self.header(t_ns), pose=pose)
 
     def twist(self, t_ns: int, r: Report | Snapshot) -> Any:
+        """The load's velocity (a body's: its CoG's, and its angular velocity relative to the support
+        frame in support axes), support frame."""
         T = self.T
+        snap = _snapshot(r)
+        body = _body_of(snap)
+        angular = _ZERO if body is None else body.angular_velocity_rps
         return T['TwistStamped'](header=self.header(t_ns),
-                                 twist=T['Twist'](linear=self.v3(_snapshot(r).velocity_mps), angular=self.v3(_ZERO)))
+                                 twist=T['Twist'](linear=self.v3(snap.velocity_mps), angular=self.v3(angular)))
 
     def joint_state(self, t_ns: int, r: Report | Snapshot) -> Any:
         s = _snapshot(r).strings
@@ -231,53 +349,107 @@ class MessageBuilder:
                                     effort=[float(x.line_tension_n) for x in w])
 
     def wrenches(self, t_ns: int, r: Report | Snapshot) -> list[Any]:
+        """The force each string exerts on its upper end (its anchor, or the hook above a sling): what
+        a load cell there reads, support frame."""
         T = self.T
         snap = _snapshot(r)
-        x = snap.position_m
+        if self._all_to_load:  # the point-load presets: anchor to load (the every-tick fast path)
+            x = snap.position_m
+            ends: Sequence[tuple[Sequence[float], Sequence[float]]] = [(a, x) for a in self.id.anchors_m]
+        else:
+            ends = string_ends_m(self.id, snap)
         return [T['WrenchStamped'](header=self.header(t_ns), wrench=T['Wrench'](
-            force=self.v3(wrench_force_n(x, a, s.tension_n)), torque=self.v3(_ZERO)))
-            for s, a in zip(snap.strings, self.id.anchors_m, strict=True)]
+            force=self.v3(wrench_force_n(bottom, top, s.tension_n)), torque=self.v3(_ZERO)))
+            for s, (top, bottom) in zip(snap.strings, ends, strict=True)]
 
     def margin(self, r: Report) -> Any:
         return self.T['Float64'](data=float(r.margin))
 
     def tf(self, t_ns: int, r: Report | Snapshot) -> Any:
-        """The load's pose as the transform ``frame_id`` -> ``load_frame_id``."""
+        """The load's pose as the transform ``frame_id`` -> ``load_frame_id`` (a body's attitude; a point
+        load's axes are the support's), then each other free point (a hook) as ``frame_id`` ->
+        ``<frame_id>_point_<name>`` (translation only)."""
         T = self.T
-        tr = T['TransformStamped'](header=self.header(t_ns), child_frame_id=self.id.load_frame_id,
-                                   transform=T['Transform'](translation=self.v3(_snapshot(r).position_m),
-                                                            rotation=self.identity_q()))
-        return T['TFMessage'](transforms=[tr])
+        snap = _snapshot(r)
+        head = self.header(t_ns)
+        trs = [T['TransformStamped'](header=head, child_frame_id=self.id.load_frame_id,
+                                     transform=T['Transform'](translation=self.v3(snap.position_m),
+                                                              rotation=self.orientation(snap)))]
+        for p in snap.points:
+            if p.name != LOAD:
+                trs.append(T['TransformStamped'](
+                    header=head, child_frame_id=point_frame_id(self.id.frame_id, p.name),
+                    transform=T['Transform'](translation=self.v3(p.position_m), rotation=self.identity_q())))
+        return T['TFMessage'](transforms=trs)
 
     def tf_static(self, t_ns: int) -> Any:
-        """The string anchors as fixed transforms ``frame_id`` -> ``<frame_id>_anchor_<name>``."""
+        """The anchors of the strings that hang from one, as fixed transforms ``frame_id`` ->
+        ``<frame_id>_anchor_<name>``."""
         T = self.T
-        trs = [T['TransformStamped'](header=self.header(t_ns), child_frame_id=anchor_frame_id(self.id.frame_id, n),
-                                     transform=T['Transform'](translation=self.v3(a), rotation=self.identity_q()))
-               for n, a in zip(self.id.names, self.id.anchors_m, strict=True)]
+        trs = [T['TransformStamped'](header=self.header(t_ns),
+                                     child_frame_id=anchor_frame_id(self.id.frame_id, self.id.names[i]),
+                                     transform=T['Transform'](translation=self.v3(self.id.anchors_m[i]),
+                                                              rotation=self.identity_q()))
+               for i in self.id.anchored]
         return T['TFMessage'](transforms=trs)
 
     # -- slower -----------------------------------------------------------------------------------
     def markers(self, t_ns: int, r: Report, swl_n: float) -> Any:
-        """RViz / Foxglove: the strings as lines (green to red with tension / swl_n, grey when slack), the load."""
+        """RViz / Foxglove: the strings as lines from their upper to their lower end (green to red with
+        tension / swl_n, grey when slack), the load (a body as its box or cylinder, else a sphere)
+        and every other free point (a hook) as a small sphere."""
         T = self.T
         M = T['Marker']
-        x = r.snapshot.position_m
+        snap = r.snapshot
         pts, cols = [], []
-        for s, a in zip(r.snapshot.strings, self.id.anchors_m, strict=True):
+        for s, (top, bottom) in zip(snap.strings, string_ends_m(self.id, snap), strict=True):
             frac = min(1.0, max(0.0, s.tension_n / swl_n))
             col = T['ColorRGBA'](r=frac, g=1.0 - frac, b=0.0, a=1.0) if s.taut else \
                 T['ColorRGBA'](r=0.5, g=0.5, b=0.5, a=0.6)
-            pts += [self.point(a), self.point(x)]
+            pts += [self.point(top), self.point(bottom)]
             cols += [col, col]
         lines = M(header=self.header(t_ns), ns='strings', id=0, type=M.LINE_LIST, action=M.ADD,
                   pose=T['Pose'](position=self.point((0, 0, 0)), orientation=self.identity_q()),
                   scale=self.v3((0.01, 0.0, 0.0)), points=pts, colors=cols,
                   color=T['ColorRGBA'](r=0.0, g=1.0, b=0.0, a=1.0))
-        load = M(header=self.header(t_ns), ns='load', id=1, type=M.SPHERE, action=M.ADD,
-                 pose=T['Pose'](position=self.point(x), orientation=self.identity_q()),
-                 scale=self.v3((0.1, 0.1, 0.1)), color=T['ColorRGBA'](r=0.2, g=0.4, b=1.0, a=1.0))
-        return T['MarkerArray'](markers=[lines, load])
+        out = [lines, self._load_marker(t_ns, snap)]
+        k = 2
+        for p in snap.points:
+            if p.name == LOAD:
+                continue
+            out.append(M(header=self.header(t_ns), ns='points', id=k, type=M.SPHERE, action=M.ADD,
+                         pose=T['Pose'](position=self.point(p.position_m), orientation=self.identity_q()),
+                         scale=self.v3((0.06, 0.06, 0.06)), color=T['ColorRGBA'](r=0.9, g=0.7, b=0.1, a=1.0)))
+            k += 1
+        return T['MarkerArray'](markers=out)
+
+    def _load_marker(self, t_ns: int, snap: Snapshot) -> Any:
+        """The load: a body's shape (BodySpec.shape: a box, or a cylinder -- RViz's along its z axis,
+        turned onto the body's axis) centred on the body frame's origin ``x_cog - R cog``; a sphere
+        of 0.1 m at a point load (and at a body without a shape, at its CoG)."""
+        T = self.T
+        M = T['Marker']
+        body, spec = _body_of(snap), self.id.body
+        shape = None if spec is None or body is None else getattr(spec, 'shape', None)
+        colour = T['ColorRGBA'](r=0.2, g=0.4, b=1.0, a=1.0)
+        if shape is None:
+            return M(header=self.header(t_ns), ns='load', id=1, type=M.SPHERE, action=M.ADD,
+                     pose=T['Pose'](position=self.point(snap.position_m), orientation=self.orientation(snap)),
+                     scale=self.v3((0.1, 0.1, 0.1)), color=colour)
+        R = rotation_matrix(body.orientation_wxyz)
+        c = spec.cog_m
+        x = body.position_m
+        origin = tuple(float(x[i] - (R[i, 0] * c[0] + R[i, 1] * c[1] + R[i, 2] * c[2])) for i in range(3))
+        q = tuple(float(v) for v in body.orientation_wxyz)
+        if hasattr(shape, 'radius_m'):  # a cylinder
+            d = 2.0 * float(shape.radius_m)
+            scale, kind = (d, d, float(shape.length_m)), M.CYLINDER
+            q = quaternion_product(q, _Z_ONTO[shape.axis])
+        else:
+            scale, kind = (float(shape.length_m), float(shape.width_m), float(shape.height_m)), M.CUBE
+        return M(header=self.header(t_ns), ns='load', id=1, type=kind, action=M.ADD,
+                 pose=T['Pose'](position=self.point(origin), orientation=self.quaternion(ros_xyzw(q))),
+                 scale=self.v3(scale), color=colour)
 
     def status(self, t_ns: int, level: int, message: str, values: Sequence[tuple[str, str]]) -> Any:
         """A DiagnosticArray with the one status ``<node>: suspension``."""

@@ -113,9 +113,8 @@ def write_simulation_bag(cfg: object, duration_s: float, out_path: str | os.Path
     t_winch = join(ns, STATE_TOPIC) if scen.winches else None
     custom = {SCENARIO_KEY: scenario_yaml(cfg.raw), SOURCE_KEY: source,  # type: ignore[attr-defined]
               **(extra_custom_data or {})}
-    b = MessageBuilder(rosbags_factory(types), Identity(
-        opt.frame_id, opt.load_frame_id, f'{opt.node_name}: {STATUS_NAME}', join(ns, opt.node_name),
-        tuple(geo.names), tuple(s.anchor_m for s in geo.strings)))
+    b = MessageBuilder(rosbags_factory(types), Identity.of(
+        opt.frame_id, opt.load_frame_id, f'{opt.node_name}: {STATUS_NAME}', join(ns, opt.node_name), scen))
     markers = RateGate(every_tick_or(opt.markers_rate_hz, opt.publish_rate_hz))
     diag = DiagnosticsGate(None if opt.diagnostics_rate_hz is None else
                            every_tick_or(opt.diagnostics_rate_hz, opt.publish_rate_hz))

@@ -5,9 +5,20 @@
 
 A thin shell around the physics core: it declares its parameters, turns them once into a frozen
 :class:`SimulatorConfig` (the scenario through ``multistring_sim.config``), feeds the input
-samples into a :class:`~multistring_sim.physics.kinematics.SampledSupport`, asks the
-:class:`~multistring_sim.physics.simulation.Simulation` to advance to the node's clock at every
-publish tick and converts the snapshot into messages.
+samples into a :class:`~multistring_sim.physics.kinematics.SampledSupport`, asks the simulation
+that :func:`~multistring_sim.app.offline.make_simulation` picks for the scenario (the point load's
+:class:`~multistring_sim.physics.simulation.Simulation`, a rigging network's
+:class:`~multistring_sim.app.offline.NetworkRun`: the ``hook`` preset, ``geometry.points``) to
+advance to the node's clock at every publish tick and converts the snapshot into messages.  A
+network's strings go on ``strings/state`` and their wrenches (the pull on each string's upper end:
+its anchor, or the hook above a sling) as the presets' do, its free points on ``/tf``
+(``<frame_id>_point_<name>``) and in the markers (docs/topics.md).
+
+A tick that cannot keep up (a network integrated slower than real time, a loaded machine) stays
+bounded: it integrates chunks of two publish periods until ``tick_budget_s`` of wall time is spent
+and publishes what it has, WARN "<s> behind the clock" on ``/diagnostics``; once behind by more
+than ``catch_up_limit_s`` the node re-anchors (the gap is not integrated), so neither the held
+support samples nor a tick's work grow with the lag.
 
 Time.  The simulation starts (t_s = 0, the scenario's initial state) at the stamp of the first
 accepted input sample; a sample stamped ``s`` enters the support motion at ``s - start``, outputs
@@ -33,10 +44,12 @@ tick.  Hostile time, and what the node does:
 
 Winches (a scenario with ``winches``, from ``scenario_file``: the structured keys come from the file
 only): ``winch/command`` and ``winch/brake`` in, ``winch/state`` out every tick (sensor_msgs/JointState
-by winch name; :mod:`multistring_sim.ros.winch_commands`).  Each accepted order reaches the core at
-its reception time on the node clock (never before the simulation's present); a winch without an
-accepted command for ``winch_command_timeout_s`` is braked exactly at that deadline; clamped and refused
-commands are counted and reported WARN on ``/diagnostics`` (``winch_*`` keys).
+by winch name; :mod:`multistring_sim.ros.winch_commands`); the file's command profile
+(``winches[].commands``) is for the offline tools and is not run on the node (logged at start).
+Each accepted order reaches the core at its reception time on the node clock (never before the
+simulation's present); a winch without an accepted command for ``winch_command_timeout_s`` is
+braked exactly at that deadline; clamped and refused commands are counted and reported WARN on
+``/diagnostics`` (``winch_*`` keys).
 
 Before the first sample only ``/diagnostics`` goes out (WARN, waiting for input; no margin, input
 age ``none``).  With ``publish_on_input`` (system clock only) each accepted sample triggers a tick at
@@ -92,13 +105,14 @@ from typing import Any
 from ..app import schema
 from ..app.conditioner import Accepted, InputLimits, Rejected, SupportConditioner, ns_to_s, time_base_mismatch
 from ..app.monitor import ERROR, WARN, AlertLimits, Monitor, Report
+from ..app.offline import make_simulation
 from ..app.scenario import load_scenario_mapping, scenario_from_mapping
 from ..app.schema import unflatten
 from ..errors import ConfigError
 from ..physics import jit
 from ..physics.kinematics import SampledSupport, SupportState
 from ..physics.model import Scenario
-from ..physics.simulation import IntegratorSettings, Simulation
+from ..physics.simulation import IntegratorSettings
 from .args import flatten as ros_flatten
 from .args import refuse_undeclared_parameters
 from .messages import (
@@ -219,6 +233,8 @@ def scenario_mapping(params: dict[str, Any], given: set[str], soft: set[str] | f
             continue
         if k.required and k.name not in given and isinstance(value, float) and math.isnan(value):
             continue
+        if k.name == 'geometry.fall_length_m' and k.name not in given and params['geometry.fall_winch']:
+            continue  # a wound fall's length is its winch's paid-out length (the default would conflict)
         flat[k.name] = value
     custom_keys = ('geometry.string_names', 'geometry.anchors_m', 'geometry.rest_lengths_m')
     structured = dict(structured or {})
@@ -357,15 +373,16 @@ def config_from_parameters(p: dict[str, Any], given: set[str], soft: set[str] | 
     """The frozen config from the flat parameter values (``given``: explicitly set; ``soft``: set
     only by the scenario file, see :func:`scenario_mapping`; ``structured``: the scenario file's
     structured keys, :func:`scenario_file_structures`)."""
-    if p.get('geometry.preset') == 'hook' or 'geometry.points' in (structured or {}):
-        raise ConfigError('geometry.preset', p.get('geometry.preset'),
-                          'two_string, four_string, or custom without free points on the live node: rigging '
-                          'networks (the hook preset, geometry.points) run offline (multistring-sim simulate) '
-                          'in this version, not yet on the node')
     cfg = scenario_from_mapping(scenario_mapping(p, given, soft, note, structured))
+    scenario = cfg.scenario
+    if scenario.winch_commands:  # the node's winches follow winch/command (and winch/brake) only
+        if note is not None:
+            note(f'scenario_file: the winches\' commands ({len(scenario.winch_commands)}, the offline profile) '
+                 'ignored: the node takes winch/command and winch/brake')
+        scenario = dataclasses.replace(scenario, winch_commands=())
     settings = dataclasses.replace(cfg.settings, max_step_s=min(cfg.settings.max_step_s, 1.0 / p['physics_rate_hz']))
     return SimulatorConfig(
-        scenario=cfg.scenario, settings=settings, physics_rate_hz=p['physics_rate_hz'],
+        scenario=scenario, settings=settings, physics_rate_hz=p['physics_rate_hz'],
         publish_rate_hz=p['publish_rate_hz'], markers_rate_hz=p['markers_rate_hz'], frame_id=p['frame_id'],
         input_frame_id=p['input_frame_id'],
         input=p['input'], input_reliability=p['input_reliability'], publish_on_input=p['publish_on_input'],
@@ -411,7 +428,8 @@ class SimulatorNode:
                                               history_gap_s=rt.catch_up_limit_s)
         self.counts = self.conditioner.counts
         self.support = SampledSupport(gravity_mps2=self._g)
-        self.sim: Simulation | None = None
+        #: What make_simulation gives (Simulation | NetworkRun; the monitor's protocol, typed Any there).
+        self.sim: Any = None
         self.monitor: Monitor | None = None
         self.start_ns: int | None = None
         #: Node clock minus the input timeline (ns): 0 until a re-anchor.
@@ -432,9 +450,8 @@ class SimulatorNode:
         self._stale_logged = False
         geo = c.scenario.geometry
         self._names = geo.names
-        self.messages = MessageBuilder(node.msg_type, Identity(
-            c.frame_id, rt.load_frame_id, f'{node.name}: {STATUS_NAME}', node.fully_qualified_name,
-            tuple(geo.names), tuple(s.anchor_m for s in geo.strings)))
+        self.messages = MessageBuilder(node.msg_type, Identity.of(
+            c.frame_id, rt.load_frame_id, f'{node.name}: {STATUS_NAME}', node.fully_qualified_name, c.scenario))
         q = DEFAULT_QOS
         self.pub_pose = node.create_publisher('geometry_msgs/msg/PoseStamped', 'mass/pose', q)
         self.pub_twist = node.create_publisher('geometry_msgs/msg/TwistStamped', 'mass/twist', q)
@@ -570,7 +587,7 @@ class SimulatorNode:
         if self.start_ns is None:
             self.start_ns = out.stamp_ns
             self.support.append(0.0, out.state)
-            self.sim = Simulation(self.config.scenario, self.support, self.config.settings)
+            self.sim = make_simulation(self.config.scenario, self.support, self.config.settings)
             self.monitor = Monitor(self.sim, self.support, self._alert_limits(),
                                    chunk_s=2.0 / self.config.publish_rate_hz, budget_s=self.runtime.tick_budget_s)
             self.pub_tf_static.publish(self.messages.tf_static(out.stamp_ns))
