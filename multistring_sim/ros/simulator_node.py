@@ -272,11 +272,16 @@ def scenario_mapping(params: dict[str, Any], given: set[str], soft: set[str] | f
     return unflatten(flat)
 
 
-#: Scenario keys whose values are structured lists (of mappings) that a ROS parameter cannot hold: the
-#: node takes them from its ``scenario_file`` only, as they are (the winches, the hook's slings, the
-#: points of a network); a custom ``geometry.strings`` too when it is in the network form
-#: (``from``/``to``) or names winches, else it becomes the three flat arrays.
-FILE_ONLY_KEYS = ('winches', 'geometry.slings', 'geometry.points')
+#: Scenario keys the node has no parameter for (the schema's ``node=False`` keys: structured lists of
+#: mappings a ROS parameter cannot hold -- the winches, the hook's slings, a network's points -- and the
+#: sections of a body load and of the water, ``load.body.*``, ``water.*``, ``load_shape.*``): the node
+#: takes them from its ``scenario_file`` only, as they are; a custom ``geometry.strings`` too when it is
+#: in the network form (``from``/``to``), names winches or lifting points, else it becomes the three
+#: flat arrays.  ``name``, ``description`` and ``support.*`` are not the node's (its support motion comes
+#: from its input topics).
+FILE_ONLY_KEYS: tuple[str, ...] = tuple(
+    k.name for k in schema.scenario_keys()
+    if not k.node and k.name not in ('name', 'description', 'geometry.strings') and not k.name.startswith('support.'))
 
 
 def _flat_strings(strings: list[Any]) -> bool:
@@ -285,19 +290,45 @@ def _flat_strings(strings: list[Any]) -> bool:
                and 'rest_length_m' in s for s in strings)
 
 
+def _dotted_get(raw: Any, dotted: str) -> tuple[bool, Any]:
+    """``(found, value)`` of the dotted key in a nested mapping."""
+    node = raw
+    for part in dotted.split('.'):
+        if not isinstance(node, dict) or part not in node:
+            return False, None
+        node = node[part]
+    return True, node
+
+
+def _dotted_pop(raw: dict[str, Any], dotted: str) -> None:
+    """Remove the dotted key from a nested mapping (copying the sections on the way, leaving none
+    empty behind)."""
+    head, _, leaf = dotted.partition('.')
+    if not leaf:
+        raw.pop(head, None)
+        return
+    section = raw.get(head)
+    if isinstance(section, dict):
+        section = dict(section)
+        _dotted_pop(section, leaf)
+        if section:
+            raw[head] = section
+        else:
+            raw.pop(head)
+
+
 def scenario_file_structures(path: str) -> dict[str, Any]:
-    """The structured keys (:data:`FILE_ONLY_KEYS`, a network ``geometry.strings``) of a scenario file,
-    by dotted name, as the file gives them (the scenario checks them)."""
+    """The keys of a scenario file the node has no parameter for (:data:`FILE_ONLY_KEYS`, a network
+    ``geometry.strings``), by dotted name, as the file gives them (the scenario checks them)."""
     raw = load_scenario_mapping(path)
     out = {}
     for dotted in (*FILE_ONLY_KEYS, 'geometry.strings'):
-        head, _, leaf = dotted.rpartition('.')
-        section = raw.get(head) if head else raw
-        if isinstance(section, dict) and leaf in section:
-            value = section[leaf]
-            if dotted == 'geometry.strings' and isinstance(value, list) and _flat_strings(value):
-                continue
-            out[dotted] = value
+        found, value = _dotted_get(raw, dotted)
+        if not found:
+            continue
+        if dotted == 'geometry.strings' and isinstance(value, list) and _flat_strings(value):
+            continue
+        out[dotted] = value
     return out
 
 
@@ -312,13 +343,8 @@ def scenario_file_defaults(path: str) -> dict[str, Any]:
     raw = dict(load_scenario_mapping(path))
     for k in ('support', 'name', 'description'):
         raw.pop(k, None)
-    structured = scenario_file_structures(path)
-    for dotted in structured:
-        head, _, leaf = dotted.rpartition('.')
-        if head:
-            raw[head] = {k: v for k, v in raw[head].items() if k != leaf}
-        else:
-            raw.pop(leaf)
+    for dotted in scenario_file_structures(path):
+        _dotted_pop(raw, dotted)
     geo = raw.get('geometry')
     if isinstance(geo, dict) and isinstance(geo.get('strings'), list):
         geo = dict(geo)
