@@ -2,7 +2,8 @@
 
 :func:`make_simulation` is the one place that picks the core's simulation of a scenario: the point
 load's :class:`~multistring_sim.physics.simulation.Simulation`, or, for a rigging network with free
-points (the ``hook`` preset, the custom network form), :class:`NetworkRun` around
+points (the ``hook`` preset, the custom network form), a rigid-body load or water at the load,
+:class:`NetworkRun` around
 :class:`~multistring_sim.physics.network.NetworkSimulation` with the interface the monitor uses.
 
 :func:`simulation_reports` drives one :class:`~multistring_sim.physics.simulation.Simulation` on the
@@ -50,12 +51,20 @@ class NetworkRun:
     about the interval: a bound from below).
     """
 
-    def __init__(self, scenario: Any, motion: Any, settings: IntegratorSettings) -> None:
+    def __init__(self, scenario: Any, motion: Any, settings: IntegratorSettings, water: Any = None) -> None:
+        import inspect
+
         from ..physics.network import NetworkSimulation
         self.scenario = scenario
         self.motion = motion
+        extra: dict[str, Any] = {}
+        if water is not None:
+            if 'water' not in inspect.signature(NetworkSimulation).parameters:
+                raise ConfigError('water', type(water).__name__, "a build whose network core takes the water at the "
+                                  "load (NetworkSimulation(..., water=); kernel_api.md section 1)")
+            extra['water'] = water
         self.sim = NetworkSimulation(scenario, motion, rtol=settings.rtol, atol=settings.atol,
-                                     max_step_s=settings.max_step_s)
+                                     max_step_s=settings.max_step_s, **extra)
         snap = self.sim.snapshot()
         self._pending_events = list(snap.events)
         self._last_peak = {s.name: s.peak_tension_n for s in snap.strings}
@@ -156,10 +165,13 @@ class NetworkRun:
         self._restart_at(float(t_s), by_name)
 
 
-def make_simulation(scenario: Any, motion: Any, settings: IntegratorSettings) -> Any:
-    """The core's simulation of ``scenario``: a :class:`NetworkRun` for a network with free points."""
-    if getattr(scenario.geometry, 'points', ()):
-        return NetworkRun(scenario, motion, settings)
+def make_simulation(scenario: Any, motion: Any, settings: IntegratorSettings, water: Any = None) -> Any:
+    """The core's simulation of ``scenario`` (the one choice, for the node and the offline tools): the point
+    load's :class:`~multistring_sim.physics.simulation.Simulation`, or a :class:`NetworkRun` for a network
+    with free points, a rigid-body load (``Scenario.body``) or water at the load (``water``: motion/water.py's
+    ``NodeWater``, ``ScenarioConfig.water``; a point load in water is a one-node network)."""
+    if getattr(scenario.geometry, 'points', ()) or getattr(scenario, 'body', None) is not None or water is not None:
+        return NetworkRun(scenario, motion, settings, water)
     return Simulation(scenario, motion, settings)
 
 
@@ -167,7 +179,8 @@ def simulation_reports(cfg: Any, duration_s: float, publish_rate_hz: float,
                        limits: AlertLimits | None = None) -> Iterator[tuple[int, float, Report]]:
     """``(k, t_s, report)`` at every tick; ``cfg`` a :class:`~multistring_sim.config.ScenarioConfig`."""
     n = tick_count(duration_s, publish_rate_hz)
-    monitor = Monitor(make_simulation(cfg.scenario, cfg.motion, cfg.settings), cfg.motion, limits,
+    monitor = Monitor(make_simulation(cfg.scenario, cfg.motion, cfg.settings, getattr(cfg, 'water', None)),
+                      cfg.motion, limits,
                       chunk_s=max(0.1, 2.0 / publish_rate_hz))  # one core call per tick, as the node
     for k in range(n + 1):
         t_s = k / publish_rate_hz

@@ -29,7 +29,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..physics.model import ElasticStrings, RigidStrings, Scenario
     from ..physics.simulation import IntegratorSettings
 
-__all__ = ['DEFAULT_SCENARIO', 'GEOMETRY_KEYS', 'INITIAL_KEYS', 'INTEGRATOR_KEYS', 'STRING_KEYS', 'TOP_KEYS',
+__all__ = ['DEFAULT_SCENARIO', 'BodyLoad', 'body_load_from_mapping',
+           'GEOMETRY_KEYS', 'INITIAL_KEYS', 'INTEGRATOR_KEYS', 'STRING_KEYS', 'TOP_KEYS',
            'ScenarioConfig', 'apply_overrides', 'flatten', 'load_scenario', 'load_scenario_mapping',
            'parse_value', 'scenario_from_mapping', 'swing_state', 'unflatten']
 
@@ -75,6 +76,10 @@ class ScenarioConfig:
     winches: tuple[WinchInput, ...] = ()
     #: The rigging network with free points (hook preset, custom network form); None otherwise.
     rigging: RiggingInput | None = None
+    #: A rigid-body load (``load.body``): its spec, the strings' lifting points and its rest; None otherwise.
+    body: BodyLoad | None = None
+    #: The water at the load (``water:`` and ``load_shape:``; motion/water.py's ``NodeWater``); None: dry.
+    water: Any = None
 
 
 def _mapping(key: str, value: object) -> Mapping[str, Any]:
@@ -467,7 +472,7 @@ def _plain_custom(spec: Mapping[str, Any]) -> geo.Geometry:
     length_key = KEYS['geometry.rest_lengths_m']
     for i, s in enumerate(strings):
         s = _mapping(f'geometry.strings[{i}]', s)
-        _no_unknown(f'geometry.strings[{i}]', s, {'name', 'anchor_m', 'rest_length_m'})
+        _no_unknown(f'geometry.strings[{i}]', s, {'name', 'anchor_m', 'rest_length_m', 'lifting_point'})
         name = s.get('name', f's{i + 1}')
         if not isinstance(name, str) or not name:
             raise ConfigError(f'geometry.strings[{i}].name', name, 'a non-empty string')
@@ -620,10 +625,18 @@ def scenario_from_mapping(raw: Mapping[str, Any] | None) -> ScenarioConfig:
     mass = _value('', raw, 'mass_kg')
     geometry, rig = _geometry(raw_geometry, by_name, mass)
     _check_winch_use(winch_inputs, geometry, rig)
-    if rig is None:
-        _check_string_angles(geometry, raw_geometry)
     strings = _strings(_mapping('strings', raw.get('strings')))
-    pos, vel = _initial(_mapping('initial', raw.get('initial')), geometry, isinstance(strings, ElasticStrings), rig)
+    if rig is None and _mapping('load', raw.get('load')).get('body') is None:  # a body: its rest is solved below
+        _check_string_angles(geometry, raw_geometry)
+    body = _body_load(raw, raw_geometry, geometry, mass, strings, g)
+    init = _mapping('initial', raw.get('initial'))
+    if body is not None:
+        for leaf in ('swing_angle_deg', 'swing_rate_deg_s'):
+            if init.get(leaf, 0.0) != 0.0:
+                raise ConfigError(f'initial.{leaf}', init[leaf], '0 for a body load (it starts at its rest pose; '
+                                  'give initial.position_m / velocity_mps for its CoG)')
+        geometry = body.geometry
+    pos, vel = _initial(init, geometry, isinstance(strings, ElasticStrings), rig)
     integ = _mapping('integrator', raw.get('integrator'))
     _no_unknown('integrator', integ, INTEGRATOR_KEYS)
     settings = IntegratorSettings(rtol=_value('integrator', integ, 'rtol'), atol=_value('integrator', integ, 'atol'),
@@ -634,11 +647,13 @@ def scenario_from_mapping(raw: Mapping[str, Any] | None) -> ScenarioConfig:
     specs, commands = _winch_objects(winch_inputs)
     scenario = Scenario(geometry=geometry, mass_kg=mass, strings=strings, initial_position_m=pos,
                         initial_velocity_mps=vel, gravity_mps2=g, winches=specs, winch_commands=commands)
+    if body is not None:
+        scenario = _scenario_with_body(scenario, body)
     motion = build_support(_mapping('support', raw.get('support')), g)
     name = _value('', raw, 'name')
     _value('', raw, 'description')
     return ScenarioConfig(name=name, scenario=scenario, motion=motion, settings=settings, raw=raw,
-                          winches=winch_inputs, rigging=rig)
+                          winches=winch_inputs, rigging=rig, body=body, water=_water(raw, motion, g))
 
 
 def _winch_objects(winches: tuple[WinchInput, ...]) -> tuple[tuple[Any, ...], tuple[tuple[str, Any], ...]]:
@@ -726,3 +741,163 @@ def load_scenario_mapping(path: str | Path) -> dict[str, Any]:
 
 def load_scenario(path: str | Path, overrides: list[str] | None = None) -> ScenarioConfig:
     return scenario_from_mapping(apply_overrides(load_scenario_mapping(path), overrides or []))
+
+
+# -- a rigid-body load ------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class BodyLoad:
+    """A validated body load: ``spec`` (``physics.body.BodySpec``), the lifting point each string to the
+    load ends on (``lifting_points``: string name -> lifting point name), the geometry with its free
+    points and the load's rest point (the CoG) at the body's rest, and that rest (``statics.BodyRest``)."""
+
+    spec: Any
+    lifting_points: Mapping[str, str]
+    geometry: Any
+    rest: Any
+
+
+def _body_spec(raw_body: object, mass_kg: float) -> Any:
+    """The ``load.body`` mapping as a ``BodySpec`` (its mass ``mass_kg``)."""
+    from ..physics import body as rigid
+    spec = _mapping('load.body', raw_body)
+    shape = _value('load.body', spec, 'shape')
+    allowed = {leaf_of(k.name) for k in schema.scenario_keys() if k.name.startswith('load.body.')
+               and (k.when is None or shape in k.when[1])}
+    _no_unknown('load.body', spec, allowed, repr(shape))
+    items = schema.check_items(KEYS['load.body.lifting_points'], spec.get('lifting_points', []),
+                               'load.body.lifting_points')
+    points: list[Any] = []
+    for n, item in enumerate(items):
+        if not _is_name(item['name']) or item['name'] in {p.name for p in points}:
+            raise ConfigError(f'load.body.lifting_points[{n}].name', item['name'], 'a name of letters, digits or _ '
+                              'that no other lifting point has')
+        points.append(rigid.LiftingPoint(item['name'], tuple(item['position_m'])))
+    if shape == 'box':
+        preset = rigid.box(_value('load.body', spec, 'length_m'), _value('load.body', spec, 'width_m'),
+                           _value('load.body', spec, 'height_m'), mass_kg, points)
+    else:
+        preset = rigid.cylinder(_value('load.body', spec, 'radius_m'), _value('load.body', spec, 'length_m'),
+                                _value('load.body', spec, 'axis'), mass_kg, points)
+    inertia = _value('load.body', spec, 'inertia_kgm2') if 'inertia_kgm2' in spec else None
+    cog = _vec3('load.body.cog_m', spec.get('cog_m', [0.0, 0.0, 0.0]))
+    return rigid.BodySpec(mass_kg, preset.inertia_kgm2 if inertia is None else inertia, cog, tuple(points),
+                          preset.shape)
+
+
+def _named_points(raw_geometry: Mapping[str, Any]) -> dict[str, tuple[str, object]]:
+    """{string name: (the key that named it, lifting point given)} from the raw geometry mapping."""
+    preset = raw_geometry.get('preset', KEYS['geometry.preset'].default)
+    if preset in ('two_string', 'four_string'):
+        given = raw_geometry.get('lifting_points')
+        if given is None:
+            return {}
+        names = _value('geometry', raw_geometry, 'lifting_points')
+        return {f's{i + 1}': (f'geometry.lifting_points[{i}]', lp) for i, lp in enumerate(names)}
+    leaf = 'slings' if preset == 'hook' else 'strings'
+    out = {}
+    for i, item in enumerate(raw_geometry.get(leaf) or []):
+        if isinstance(item, Mapping) and item.get('lifting_point') is not None:
+            out[str(item.get('name', f's{i + 1}'))] = (f'geometry.{leaf}[{i}].lifting_point', item['lifting_point'])
+    return out
+
+
+def _lifting_points(raw_geometry: Mapping[str, Any], geometry: Any, body: Any) -> dict[str, str]:
+    """The lifting point of each string ending on the load, checked against the body's points."""
+    named = _named_points(raw_geometry)
+    on_load = [s.name for s in geometry.strings if getattr(s, 'to_point', 'load') == LOAD_POINT]
+    if body is None:
+        for key, lp in named.values():
+            raise ConfigError(key, lp, 'no lifting point: the load is a point mass (give load.body for a body)')
+        return {}
+    out: dict[str, str] = {}
+    for name, (key, lp) in named.items():
+        if name not in on_load:
+            raise ConfigError(key, lp, f'a lifting point only on a string to the load ({name} ends elsewhere)')
+        if lp not in body.names:
+            raise ConfigError(key, lp, 'one of the body\'s lifting points (' + (', '.join(body.names) or 'none') + ')')
+        out[name] = str(lp)
+    missing = [n for n in on_load if n not in out]
+    if missing:
+        preset = geometry.preset
+        key = 'geometry.lifting_points' if preset in ('two_string', 'four_string') else \
+            f'geometry.{"slings" if preset == "hook" else "strings"}'
+        raise ConfigError(key, missing, 'a lifting_point (one of ' + (', '.join(body.names) or 'none') + ') for every '
+                          'string to a body load')
+    return out
+
+
+def _body_load(raw: Mapping[str, Any], raw_geometry: Mapping[str, Any], geometry: Any, mass_kg: float,
+               strings: Any, g: float) -> BodyLoad | None:
+    """The ``load:`` section (a rigid body, or nothing: the point load) with its rest under level gravity."""
+    load = _mapping('load', raw.get('load'))
+    _no_unknown('load', load, {'body'})
+    body = _body_spec(load['body'], mass_kg) if load.get('body') is not None else None
+    points = _lifting_points(raw_geometry, geometry, body)
+    if body is None:
+        return None
+    from ..physics.statics import body_rest_of
+    rest = body_rest_of(body, geometry, points, strings, g)
+    geometry = dataclasses.replace(geometry, rest_point_m=rest.position_m, points=tuple(
+        dataclasses.replace(p, rest_position_m=rest.points_m[p.name]) for p in geometry.points))
+    return BodyLoad(body, points, geometry, rest)
+
+
+def body_load_from_mapping(raw: Mapping[str, Any]) -> BodyLoad | None:
+    """The body load of a scenario mapping (its spec, lifting points and rest from the statics), validated as
+    :func:`scenario_from_mapping` does, without building the core's scenario (statics and design tools)."""
+    if not isinstance(raw, Mapping):
+        raise ConfigError('scenario', raw, 'a mapping of scenario keys')
+    check_depth('scenario', raw)
+    raw = copy.deepcopy(dict(raw))
+    _no_unknown('', raw, TOP_KEYS)
+    winches = {w.name: w for w in _winches(raw.get('winches'))}
+    raw_geometry = _mapping('geometry', raw.get('geometry'))
+    mass = _value('', raw, 'mass_kg')
+    geometry, _ = _geometry(raw_geometry, winches, mass)
+    strings = _strings(_mapping('strings', raw.get('strings')))
+    return _body_load(raw, raw_geometry, geometry, mass, strings, _value('', raw, 'gravity_mps2'))
+
+
+def _core_body_fields() -> bool:
+    """Whether this build's core takes a body load (kernel_api.md section 1: ``Scenario.body``,
+    ``StringSpec.lifting_point``)."""
+    from ..physics.geometry import StringSpec
+    from ..physics.model import Scenario
+    return {'body'} <= {f.name for f in dataclasses.fields(Scenario)} and \
+        {'lifting_point'} <= {f.name for f in dataclasses.fields(StringSpec)}
+
+
+def _scenario_with_body(scenario: Any, body: BodyLoad) -> Any:
+    """The core's Scenario of a body load: the body, the strings on their lifting points, the rest CoG and
+    attitude as the initial state unless given."""
+    if not _core_body_fields():
+        shape = type(body.spec.shape).__name__.replace('Shape', '').lower()
+        raise ConfigError('load.body.shape', shape, 'a build whose core simulates rigid-body '
+                          'loads (Scenario.body, StringSpec.lifting_point: this core has point loads only)')
+    strings = tuple(dataclasses.replace(s, lifting_point=body.lifting_points.get(s.name))  # type: ignore[call-arg]
+                    for s in body.geometry.strings)
+    geometry = dataclasses.replace(body.geometry, strings=strings)
+    return dataclasses.replace(scenario, geometry=geometry, body=body.spec)  # type: ignore[call-arg]
+
+
+def _water(raw: Mapping[str, Any], motion: Any, g: float) -> Any:
+    """motion/water.py's NodeWater of ``water:`` and ``load_shape:`` (None when neither is given)."""
+    if raw.get('water') is None and raw.get('load_shape') is None:
+        return None
+    if raw.get('load_shape') is None:
+        raise ConfigError('load_shape', None, 'a load shape for the water (load_shape.kind: '
+                          + ', '.join(schema.LOAD_SHAPES) + ')')
+    for section in ('water', 'load_shape'):  # the schema's checks first (names, ranges); then the builders'
+        given = _mapping(section, raw.get(section))
+        _no_unknown(section, given, _section_keys(section))
+        for leaf, value in given.items():
+            if value is not None:
+                KEYS[f'{section}.{leaf}'].check(value)
+    from ..motion import water
+    build = getattr(water, 'node_water_from_spec', None)
+    if build is None:
+        raise ConfigError('water', raw.get('water'), 'a build with the water at the load (motion/water.py\'s '
+                          'node_water_from_spec)')
+    return build(support=_mapping('support', raw.get('support')), water=raw.get('water'),
+                 load_shape=raw.get('load_shape'), motion=motion, gravity_mps2=g)

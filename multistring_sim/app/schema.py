@@ -49,7 +49,7 @@ MAX_YAML_CHARS = 1_000_000
 #: Support profiles of :mod:`multistring_sim.motion.profiles` (a test holds them equal).
 SUPPORT_PROFILES = ('fixed', 'constant', 'ramp', 'sine', 'sudden_stop', 'regular_wave', 'irregular_sea')
 
-KINDS = ('number', 'bool', 'string', 'choice', 'vec3', 'strings', 'names', 'numbers', 'list')
+KINDS = ('number', 'bool', 'string', 'choice', 'vec3', 'strings', 'names', 'numbers', 'list', 'rows')
 
 
 @dataclass(frozen=True)
@@ -60,7 +60,8 @@ class Key:
     ``choices``), ``vec3`` ([x, y, z] finite numbers), ``strings`` (a custom geometry's list of
     ``{name, anchor_m, rest_length_m}``), ``names`` / ``numbers`` (the node's flat arrays), ``list``
     (a list of mappings whose keys are the Keys in ``items``, leaf names: ``winches``, ``geometry.slings``;
-    :func:`check_items` checks each item, errors name ``winches[1].speed_limit_mps``).
+    :func:`check_items` checks each item, errors name ``winches[1].speed_limit_mps``), ``rows`` (a list of
+    ``row_length`` finite numbers in the range each: a 3 x 3 inertia tensor, a table's rows).
     ``when`` is ``(dotted key, values)``: the key belongs to the scenario only when that key has
     one of those values (a two_string key under a four_string preset is refused by name).
     ``scenario``: a key of a scenario YAML; ``node``: a parameter of the simulator node.
@@ -84,6 +85,9 @@ class Key:
     items: tuple[Key, ...] = ()
     #: ``list``: whether an empty list is allowed.
     empty_ok: bool = True
+    #: ``rows``: the numbers in each row (and ``rows`` of them when > 0).
+    row_length: int = 0
+    rows: int = 0
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -124,6 +128,9 @@ class Key:
         elif self.kind == 'list':
             text = ('a list' if self.empty_ok else 'a non-empty list') + ' of {' + ', '.join(
                 i.name for i in self.items) + '}'
+        elif self.kind == 'rows':
+            text = (f'{self.rows} rows' if self.rows else 'a list of rows') + f' of {self.row_length} finite ' \
+                f'numbers in {self.range_text()}{unit}'
         else:
             text = f'a list of finite numbers in {self.range_text()}{unit}'
         if self.required:
@@ -166,10 +173,23 @@ class Key:
             return [self._number(c, bad) for c in value]
         if self.kind == 'list':
             return check_items(self, value, self.name)
+        if self.kind == 'rows':
+            return self._rows(value, bad)
         # 'strings': the items are checked where the geometry is built (keys per item)
         if not isinstance(value, (list, tuple)) or not value:
             raise bad
         return list(value)
+
+    def _rows(self, value: object, bad: ConfigError) -> list[list[float]]:
+        if not isinstance(value, (list, tuple)) or (self.rows and len(value) != self.rows):
+            raise bad
+        out = []
+        for i, row in enumerate(value):
+            if not isinstance(row, (list, tuple)) or len(row) != self.row_length:
+                raise ConfigError(f'{self.name}[{i}]', row, f'a row of {self.row_length} finite numbers')
+            out.append([self._number(c, ConfigError(f'{self.name}[{i}][{j}]', c, f'a finite number in '
+                                                    f'{self.range_text()}')) for j, c in enumerate(row)])
+        return out
 
     def _number(self, value: object, bad: ConfigError) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -311,6 +331,7 @@ SLING_ITEMS: tuple[Key, ...] = (
     _item('length_m', 'number', ABSENT, 'm', 'Rest length hook to sling point (or winch).', 1e-3, 1e4,
           why='1 mm to 10 km'),
     _item('winch', 'string', ABSENT, '', 'The winch the sling is wound on (instead of length_m).'),
+    _item('lifting_point', 'string', ABSENT, '', 'A body load (load.body): the lifting point the sling ends on.'),
 )
 
 POINT_ITEMS: tuple[Key, ...] = (
@@ -329,7 +350,21 @@ CUSTOM_STRING_ITEMS: tuple[Key, ...] = (
     _item('rest_length_m', 'number', ABSENT, 'm', 'Rest length (or winch).', 1e-3, 1e4, why='1 mm to 10 km'),
     _item('winch', 'string', ABSENT, '', 'The winch the string is wound on (its rest length is the paid-out '
           'length; instead of rest_length_m).'),
+    _item('lifting_point', 'string', ABSENT, '', 'A body load (load.body): the lifting point a string to the load '
+          'ends on.'),
 )
+
+LIFTING_POINT_ITEMS: tuple[Key, ...] = (
+    _item('name', 'string', REQUIRED, '', f'Lifting point name ({_NAME_WHY}); strings name it with lifting_point.'),
+    _item('position_m', 'vec3', REQUIRED, 'm', 'Its position in the body frame (from the shape\'s centre: x forward '
+          '(bow), y to port, z up).', -1e4, 1e4),
+)
+
+_BOX = ('load.body.shape', ('box',))
+_CYL = ('load.body.shape', ('cylinder',))
+_BOX_CYL = ('load.body.shape', ('box', 'cylinder'))
+#: The hydrodynamic shapes of physics/hydro.py (motion/water.py's load_shape parser).
+LOAD_SHAPES = ('box', 'vertical_cylinder', 'sphere')
 
 #: Every scenario key, in the order the README and the help list them.
 SCENARIO_KEYS: tuple[Key, ...] = (
@@ -372,7 +407,57 @@ SCENARIO_KEYS: tuple[Key, ...] = (
        when=_HOOK),
     Key('geometry.slings', 'list', [dict(s) for s in DEFAULT_SLINGS], 'm', 'hook: slings from the hook to '
         'points on the load.', when=_HOOK, node=False, items=SLING_ITEMS, empty_ok=False),
-    _n('mass_kg', 1.0, 'kg', 'Load mass.', **_POS),
+    _n('mass_kg', 1.0, 'kg', 'Load mass (a body load\'s too).', **_POS),
+    Key('geometry.lifting_points', 'names', ABSENT, '', 'two_string, four_string with a body load: the lifting '
+        'point each string (s1, s2, ...) ends on, in string order.', when=('geometry.preset', ('two_string',
+                                                                                               'four_string')),
+        node=False),
+    Key('load.body.shape', 'choice', REQUIRED, '', 'A rigid-body load (instead of a point): box or cylinder, '
+        'centred on the body frame (x forward, y to port, z up); its mass is mass_kg.', choices=('box', 'cylinder'),
+        node=False),
+    _n('load.body.length_m', REQUIRED, 'm', 'box: length along x; cylinder: length along its axis.', *_LENGTH,
+       when=_BOX_CYL, node=False, why=_LENGTH_WHY),
+    _n('load.body.width_m', REQUIRED, 'm', 'box: width along y (beam).', *_LENGTH, when=_BOX, node=False,
+       why=_LENGTH_WHY),
+    _n('load.body.height_m', REQUIRED, 'm', 'box: height along z.', *_LENGTH, when=_BOX, node=False, why=_LENGTH_WHY),
+    _n('load.body.radius_m', REQUIRED, 'm', 'cylinder: radius.', *_LENGTH, when=_CYL, node=False, why=_LENGTH_WHY),
+    Key('load.body.axis', 'choice', 'x', '', 'cylinder: the body axis it lies along.', choices=('x', 'y', 'z'),
+        when=_CYL, node=False),
+    Key('load.body.cog_m', 'vec3', [0.0, 0.0, 0.0], 'm', 'Centre of gravity in the body frame.', -1e4, 1e4,
+        node=False),
+    Key('load.body.inertia_kgm2', 'rows', ABSENT, 'kg m^2', 'Inertia tensor about the CoG, body axes, 3 rows of 3 '
+        '(not given: the uniform shape\'s about its centre, taken about the CoG).', -1e12, 1e12, node=False,
+        row_length=3, rows=3, why='symmetric positive definite, principal moments obeying I1 + I2 >= I3'),
+    Key('load.body.lifting_points', 'list', [], 'm', 'Lifting points {name, position_m} (body frame) that strings '
+        'name with lifting_point.', node=False, items=LIFTING_POINT_ITEMS, empty_ok=False),
+    _n('water.depth_m', ABSENT, 'm', 'Water depth (not given: deep water).', 0.0, 1e5, low_open=True, node=False),
+    _n('water.mrp_above_swl_m', 0.0, 'm', 'Height of the vessel\'s motion reference point (a fixed support: the '
+       'support origin) above still water.', -1e4, 1e4, node=False),
+    Key('water.stretching', 'choice', 'wheeler', '', 'Kinematics above the still-water level: wheeler stretching '
+        'or none (linear, extrapolated).', choices=('wheeler', 'none'), node=False),
+    Key('load_shape.kind', 'choice', REQUIRED, '', 'The load\'s shape for the water (physics/hydro.py; needed with '
+        'water).', choices=LOAD_SHAPES, node=False),
+    _n('load_shape.length_m', ABSENT, 'm', 'box: length.', *_LENGTH, node=False, why=_LENGTH_WHY),
+    _n('load_shape.width_m', ABSENT, 'm', 'box: width.', *_LENGTH, node=False, why=_LENGTH_WHY),
+    _n('load_shape.radius_m', ABSENT, 'm', 'vertical_cylinder, sphere: radius.', *_LENGTH, node=False,
+       why=_LENGTH_WHY),
+    _n('load_shape.height_m', ABSENT, 'm', 'box, vertical_cylinder: height.', *_LENGTH, node=False, why=_LENGTH_WHY),
+    _n('load_shape.bottom_below_ref_m', ABSENT, 'm', 'The bottom below the load\'s reference point (not given: '
+       'half the height).', -1e4, 1e4, node=False),
+    _n('load_shape.added_mass_kg', ABSENT, 'kg', 'Heave added mass fully submerged (not given: the shape\'s '
+       'default, physics/hydro.py).', 0.0, 1e12, node=False),
+    _n('load_shape.lateral_added_mass_kg', ABSENT, 'kg', 'Horizontal added mass fully submerged (not given: the '
+       'shape\'s default).', 0.0, 1e12, node=False),
+    _n('load_shape.cd_vertical', ABSENT, '', 'Vertical drag coefficient (not given: the shape\'s default).', 0.0,
+       100.0, node=False),
+    _n('load_shape.cd_horizontal', ABSENT, '', 'Horizontal drag coefficient (not given: the shape\'s default).',
+       0.0, 100.0, node=False),
+    Key('load_shape.law', 'choice', ABSENT, '', 'Added mass against submergence: volume, karman_sphere or table '
+        '(not given: the shape\'s default).', choices=('volume', 'karman_sphere', 'table'), node=False),
+    Key('load_shape.added_mass_table', 'rows', ABSENT, 'm, kg', 'law table: rows [h_m, A33_kg] of the added mass '
+        'against the submerged depth.', 0.0, 1e12, node=False, row_length=2),
+    Key('load_shape.slam_on_exit', 'bool', True, '', 'The slamming term also while leaving the water.', node=False),
+    _n('load_shape.density_kgpm3', 1025.0, 'kg/m^3', 'Water density.', 0.0, 1e5, low_open=True, node=False),
     Key('strings.model', 'choice', 'rigid', '', 'String model: rigid (impacts) or elastic (spring-damper).',
         choices=('rigid', 'elastic')),
     _n('strings.restitution', 0.0, '', "rigid: Newton's coefficient of restitution r of an impact.", 0.0, 1.0,
@@ -426,6 +511,8 @@ NODE_KEYS: tuple[Key, ...] = (
        scenario=False, live=True),
     _n('swl_n', 1.0e5, 'N', 'Safe working load of each string: ERROR above it.', scenario=False, live=True,
        **_POS),
+    _n('tilt_warn_deg', 10.0, 'deg', 'WARN when a body load tilts further than this from its rest attitude (its z '
+       'axis; roll and pitch together).', 0.0, 180.0, scenario=False, live=True),
     Key('input_reliability', 'choice', 'best_effort', '', 'QoS of the input subscriptions: best_effort '
         '(KEEP_LAST 1000; matches sensor-data and reliable publishers alike) or reliable (only reliable '
         'publishers; no sample lost).', choices=('best_effort', 'reliable'), scenario=False),
@@ -549,7 +636,7 @@ def _allowed_cell(k: Key) -> str:
     if k.kind == 'choice':
         return ', '.join(f'`{c}`' for c in k.choices)
     return {'bool': 'true, false', 'string': 'text', 'vec3': '[x, y, z]', 'strings': 'list',
-            'names': 'list of names', 'list': 'list'}[k.kind]
+            'names': 'list of names', 'list': 'list', 'rows': f'rows of {k.row_length}'}[k.kind]
 
 
 def with_items(keys: Sequence[Key]) -> Iterator[tuple[str, Key]]:

@@ -97,7 +97,7 @@ def run(cfg: ScenarioConfig, duration_s: float, progress: bool = False) -> dict[
     Runs longer than :data:`PROGRESS_CHUNK_S` advance in pieces of it; with ``progress`` a line
     goes to stderr every :data:`PROGRESS_EVERY_S` of wall time (simulated time, share, CPU)."""
     check_duration(duration_s)
-    sim = make_simulation(cfg.scenario, cfg.motion, cfg.settings)
+    sim = make_simulation(cfg.scenario, cfg.motion, cfg.settings, cfg.water)
     t0 = time.process_time()
     wall0 = last = time.monotonic()
     t_s = 0.0
