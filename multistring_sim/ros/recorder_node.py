@@ -5,10 +5,13 @@
 
 Records, by default, every input and output of the simulator in the node's namespace
 (``support/accel``, ``support/imu``, ``mass/pose``, ``mass/twist``, ``strings/state``,
-``strings/<name>/wrench`` for each of ``string_names``, ``stability/margin``, ``markers``), the
-winch topics (``winch/command``, ``winch/brake``, ``winch/state``: a topic nobody publishes stays an
-empty channel) and ``/diagnostics``; ``topics`` (``name:pkg/msg/Type`` entries) replaces that list,
-``extra_topics`` adds to it.  The bag is written by :class:`~multistring_sim.logs.bag_writer.BagWriter`
+``strings/<name>/wrench`` for each of ``string_names`` -- a rigging network's fall and slings too,
+``stability/margin``, ``markers``), the winch topics (``winch/command``, ``winch/brake``,
+``winch/state``: a topic nobody publishes stays an empty channel), ``/diagnostics``, ``/tf`` (the load's
+frame with a body's attitude, a network's free points) and ``/tf_static`` (the anchors; subscribed
+TRANSIENT_LOCAL, so a recorder started after the simulator still gets it, and stored with the latched
+QoS, so ``ros2 bag play`` latches it again); ``topics`` (``name:pkg/msg/Type`` entries) replaces that
+list, ``extra_topics`` adds to it.  The bag is written by :class:`~multistring_sim.logs.bag_writer.BagWriter`
 (metadata v9, ``ros2msg`` schemas, ``cdr``, QoS and type-hash channel metadata, zstd chunks,
 splits by ``max_bag_size_bytes`` / ``max_bag_duration_s``).
 
@@ -41,18 +44,21 @@ from rosbags.interfaces import Nodetype
 
 from ..errors import BagError, ConfigError
 from ..logs.bag_writer import DEFAULT_QOS as BAG_DEFAULT_QOS
+from ..logs.bag_writer import LATCHED_QOS as BAG_LATCHED_QOS
 from ..logs.bag_writer import BagWriter, BagWriterConfig
 from ..logs.schemas import JAZZY
 from .args import refuse_undeclared_parameters
-from .messages import INPUT_TOPICS, OUTPUT_TOPICS, WRENCH_TYPE
+from .messages import INPUT_TOPICS, OUTPUT_TOPICS, TF_TOPICS, WRENCH_TYPE
 from .node_api import Node, QoS, stamp_ns
 from .winch_commands import WINCH_TOPICS
 
 NODE_NAME = 'recorder'
 
 #: The simulator's contract (DESIGN.md), relative to the namespace; wrench topics are added per string, and
-#: the winch topics (WINCH_TOPICS: a controller's commands, the winches' state) after them.
+#: the winch topics (WINCH_TOPICS: a controller's commands, the winches' state) and TF_TOPICS after them.
 CONTRACT_TOPICS: tuple[tuple[str, str], ...] = INPUT_TOPICS + OUTPUT_TOPICS
+#: Latched topics: subscribed TRANSIENT_LOCAL and stored with the latched QoS.
+LATCHED_TOPICS = frozenset({'/tf_static'})
 
 
 def parse_topic_entry(entry: str, key: str) -> tuple[str, str]:
@@ -193,7 +199,7 @@ class Recorder:
             entries = [parse_topic_entry(t, 'topics') for t in topics if t]
         else:
             entries = list(CONTRACT_TOPICS) + [(f'strings/{n}/wrench', WRENCH_TYPE) for n in names] + \
-                list(WINCH_TOPICS)
+                list(WINCH_TOPICS) + list(TF_TOPICS)
         entries += [parse_topic_entry(t, 'extra_topics') for t in extra if t]
 
         self.bag_path = Path(bag_path or default_bag_path())
@@ -206,15 +212,17 @@ class Recorder:
         self.topics: list[str] = []
         self.raw = False
         qos = QoS(depth=int(depth), reliable=True)
+        latched = QoS(depth=int(depth), reliable=True, transient_local=True)
         for topic, type_name in entries:
             fq = node.resolve_topic(topic)
             if fq in self.topics:
                 continue
             # The publishers' offered QoS is not visible through the node API: the bag stores
-            # the ROS default profile (what the simulator offers).
-            self.writer.add_topic(fq, type_name, (BAG_DEFAULT_QOS,))
+            # the profile the simulator offers (ROS default; latched for /tf_static).
+            is_latched = fq in LATCHED_TOPICS
+            self.writer.add_topic(fq, type_name, (BAG_LATCHED_QOS if is_latched else BAG_DEFAULT_QOS,))
             sub = node.create_subscription(type_name, topic, self._callback(fq, starts_with_header(type_name)),
-                                           qos)
+                                           latched if is_latched else qos)
             self.raw = bool(raw) and use_raw_samples(sub)
             self.topics.append(fq)
         self._chunk_interval_ns = int(chunk_s * 1e9)
