@@ -15,7 +15,14 @@ bag, so this module depends on no reader) and returns a :class:`BagAnalysis`:
   speed m/s, payout positive, effort = line tension N): paid-out length at the start and the end,
   its least and largest, the fastest line speed, the largest and least line tension and when, and
   the winch's ``winch_stop`` / ``winch_limit`` events; plotted as paid-out length and line tension
-  over time (``winch.png``).
+  over time (``winch.png``);
+* a rigid-body load (``mass/pose`` orientation not the identity): its attitude in the support frame
+  over time as REP-103 roll, pitch, yaw (:func:`multistring_sim.physics.body.attitude_change_rpy` from
+  the support's axes), the largest of each and when, and the largest tilt from the rest attitude the
+  monitor reported (``/diagnostics`` key ``tilt_deg``, when the bag has it); plotted as ``attitude.png``;
+* a rigging network's free points (a hook: ``/tf`` frames ``<frame_id>_point_<name>``): each point's
+  lowest and highest z and its largest horizontal excursion from its first position; plotted as
+  x, y, z over time (``points.png``).
 
 Where the figures come from:
 
@@ -115,6 +122,35 @@ def static_at_lengths(scenario: Scenario, winch_names: Sequence[str], paid_out_r
 
 
 @dataclass
+class AttitudeFigures:
+    """A body load's attitude (support frame, REP-103 fixed-axis roll x, pitch y, yaw z), degrees."""
+
+    max_abs_roll_deg: float
+    max_abs_roll_t_s: float
+    max_abs_pitch_deg: float
+    max_abs_pitch_t_s: float
+    max_abs_yaw_deg: float
+    max_abs_yaw_t_s: float
+    #: The monitor's tilt from the rest attitude (/diagnostics tilt_deg), largest seen; NaN without it.
+    max_tilt_from_rest_deg: float = math.nan
+
+
+@dataclass
+class PointFigures:
+    """A rigging network's free point (a hook) from ``/tf``, support frame."""
+
+    name: str
+    samples: int
+    min_z_m: float
+    max_z_m: float
+    max_horizontal_excursion_m: float
+
+
+#: The TF child frame of a network's free point: ``<frame_id>_point_<name>`` (ros/messages.point_frame_id).
+POINT_FRAME_INFIX = '_point_'
+
+
+@dataclass
 class Switch:
     t_s: float
     string: str | None
@@ -155,6 +191,8 @@ class BagAnalysis:
     anchors_m: list[tuple[float, float, float]] | None = None
     winches: list[WinchFigures] = field(default_factory=list)
     winch_names: list[str] = field(default_factory=list)
+    attitude: AttitudeFigures | None = None
+    points: list[PointFigures] = field(default_factory=list)
 
     def figures(self) -> dict[str, Any]:
         """JSON-ready figures (no time series)."""
@@ -173,6 +211,8 @@ class BagAnalysis:
             'margin': {'min': self.margin_min, 'min_t_s': self.margin_min_t_s, 'warn': self.margin_warn,
                        'below_warn_s': self.margin_below_warn_s, 'negative_s': self.margin_negative_s},
             'winches': {w.name: {k: v for k, v in asdict(w).items() if k != 'name'} for w in self.winches},
+            'attitude': None if self.attitude is None else asdict(self.attitude),
+            'points': {p.name: {k: v for k, v in asdict(p).items() if k != 'name'} for p in self.points},
         }
 
     @property
@@ -194,7 +234,7 @@ def _split(topic: str) -> tuple[str, str]:
 
 def wanted_topic(topic: str) -> bool:
     """True for the topics the analysis reads (the caller may filter the bag with it)."""
-    return topic == '/diagnostics' or bool(_split(topic)[0])
+    return topic in ('/diagnostics', '/tf') or bool(_split(topic)[0])
 
 
 def _parse_last_event(text: str) -> dict[str, Any] | None:
@@ -241,6 +281,10 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
     eff: list[Sequence[float]] = []
     pose_t: list[int] = []
     pose: list[tuple[float, float, float]] = []
+    orientation: list[tuple[float, float, float, float]] = []
+    point_t: dict[str, list[int]] = {}
+    point_xyz: dict[str, list[tuple[float, float, float]]] = {}
+    tilt_deg: list[float] = []
     twist_t: list[int] = []
     twist: list[tuple[float, float, float]] = []
     margin_t: list[int] = []
@@ -268,6 +312,9 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
                 if ns is not None and st.hardware_id and not st.hardware_id.startswith(ns.rstrip('/') + '/'):
                     continue
                 values = {kv.key: kv.value for kv in st.values}
+                if 'tilt_deg' in values:
+                    with contextlib.suppress(ValueError):
+                        tilt_deg.append(float(values['tilt_deg']))
                 if 'margin' in values and 'sim_time_s' in values:
                     with contextlib.suppress(ValueError):
                         diag_margin.append((_stamp_ns(msg.header), float(values['margin'])))
@@ -286,6 +333,15 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
                                           or fallback[-1]['kind'] != e['kind']):
                         fallback.append(e)
             continue
+        if topic == '/tf':
+            for tr in msg.transforms:
+                head = tr.header.frame_id + POINT_FRAME_INFIX
+                if tr.child_frame_id.startswith(head):
+                    name = tr.child_frame_id[len(head):]
+                    v = tr.transform.translation
+                    point_t.setdefault(name, []).append(_stamp_ns(tr.header))
+                    point_xyz.setdefault(name, []).append((float(v.x), float(v.y), float(v.z)))
+            continue
         prefix, kind = _split(topic)
         if not prefix:
             continue
@@ -300,8 +356,10 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
             eff.append([float(v) for v in msg.effort])
         elif kind == 'mass/pose':
             p = msg.pose.position
+            q = msg.pose.orientation
             pose_t.append(_stamp_ns(msg.header))
             pose.append((float(p.x), float(p.y), float(p.z)))
+            orientation.append((float(q.x), float(q.y), float(q.z), float(q.w)))
         elif kind == 'mass/twist':
             v = msg.twist.linear
             twist_t.append(_stamp_ns(msg.header))
@@ -400,6 +458,15 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
             max_tension_t_s=float(wt[kmax]), min_tension_n=float(WT[kmin, i]), min_tension_t_s=float(wt[kmin]),
             stop_events_t_s=[e['t_s'] for e in events if e['kind'] == 'winch_stop' and e.get('winch') == name],
             limit_events_t_s=[e['t_s'] for e in events if e['kind'] == 'winch_limit' and e.get('winch') == name]))
+    attitude = _attitude(series, orientation, tilt_deg)
+    points = []
+    for name in sorted(point_t):
+        P = np.array(point_xyz[name], dtype=float)
+        series[f'point_t_s.{name}'] = (np.array(point_t[name], dtype=np.int64) - start_ns) * 1e-9
+        series[f'point_m.{name}'] = P
+        horizontal = np.hypot(P[:, 0] - P[0, 0], P[:, 1] - P[0, 1])
+        points.append(PointFigures(name, len(P), float(P[:, 2].min()), float(P[:, 2].max()),
+                                   float(horizontal.max())))
     return BagAnalysis(
         namespace=ns or '/', duration_s=float(ts[-1] - ts[0]), samples=len(ts), static_source=static_source,
         events_source=events_source, margin_source=margin_source, strings=figures, events=events, switches=switches,
@@ -408,7 +475,25 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
         margin_min=mmin, margin_min_t_s=mmin_t, margin_warn=margin_warn,
         margin_below_warn_s=float(mhold[mv < margin_warn].sum()) if len(mv) else 0.0,
         margin_negative_s=float(mhold[mv < 0.0].sum()) if len(mv) else 0.0,
-        series=series, names=names, anchors_m=anchors, winches=winch_figures, winch_names=list(winch_names or []))
+        series=series, names=names, anchors_m=anchors, winches=winch_figures, winch_names=list(winch_names or []),
+        attitude=attitude, points=points)
+
+
+def _attitude(series: dict[str, np.ndarray], orientation: Sequence[tuple[float, float, float, float]],
+              tilt_deg: Sequence[float]) -> AttitudeFigures | None:
+    """The body's roll, pitch, yaw (deg) per ``mass/pose`` into ``series['attitude_deg']`` and their
+    extremes; None for a point load (every orientation the identity)."""
+    if not orientation or all(q == (0.0, 0.0, 0.0, 1.0) for q in orientation):
+        return None
+    from ..physics.body import attitude_change_rpy
+    level = (1.0, 0.0, 0.0, 0.0)
+    rpy = np.degrees(np.array([attitude_change_rpy(level, (q[3], q[0], q[1], q[2])) for q in orientation]))
+    series['attitude_deg'] = rpy
+    t = series['pose_t_s']
+    k = [int(np.argmax(np.abs(rpy[:, j]))) for j in range(3)]
+    return AttitudeFigures(float(abs(rpy[k[0], 0])), float(t[k[0]]), float(abs(rpy[k[1], 1])), float(t[k[1]]),
+                           float(abs(rpy[k[2], 2])), float(t[k[2]]),
+                           float(max(tilt_deg)) if tilt_deg else math.nan)
 
 
 def _cos_two_alpha(geometry: Geometry) -> float:
@@ -505,6 +590,29 @@ def plots(a: BagAnalysis) -> dict[str, bytes]:
         ax_t.set_xlabel('t (s)')
         out['winch'] = _png(fig)
         plt.close(fig)
+    if a.attitude is not None:
+        fig, ax = plt.subplots(figsize=(8, 3.5), layout='constrained')
+        for j, label in enumerate(('roll (x)', 'pitch (y)', 'yaw (z)')):
+            ax.plot(s['pose_t_s'], s['attitude_deg'][:, j], lw=1, label=label)
+        ax.set_xlabel('t (s)')
+        ax.set_ylabel('angle (deg)')
+        ax.set_title('Load attitude in the support frame (REP-103 roll, pitch, yaw)')
+        ax.legend()
+        out['attitude'] = _png(fig)
+        plt.close(fig)
+    if a.points:
+        fig, axs = plt.subplots(3, 1, figsize=(8, 6.5), sharex=True, layout='constrained')
+        for p in a.points:
+            P = s[f'point_m.{p.name}']
+            for j, ax in enumerate(axs):
+                ax.plot(s[f'point_t_s.{p.name}'], P[:, j], lw=1, label=p.name)
+        for j, ax in enumerate(axs):
+            ax.set_ylabel(f'{"xyz"[j]} (m)')
+        axs[0].set_title('Free points of the rigging (hook...) in the support frame')
+        axs[0].legend()
+        axs[-1].set_xlabel('t (s)')
+        out['points'] = _png(fig)
+        plt.close(fig)
     return out
 
 
@@ -550,6 +658,16 @@ def summary_lines(a: BagAnalysis) -> list[str]:
                      f'line tension max {w.max_tension_n:.2f} N at {w.max_tension_t_s:.3f} s, min '
                      f'{w.min_tension_n:.2f} N at {w.min_tension_t_s:.3f} s, {len(w.stop_events_t_s)} winch_stop, '
                      f'{len(w.limit_events_t_s)} winch_limit')
+    if a.attitude is not None:
+        at = a.attitude
+        tilt = '' if math.isnan(at.max_tilt_from_rest_deg) else \
+            f'; tilt from rest (monitor) max {at.max_tilt_from_rest_deg:.3f} deg'
+        lines.append(f'  attitude: |roll| max {at.max_abs_roll_deg:.3f} deg at {at.max_abs_roll_t_s:.3f} s, |pitch| '
+                     f'max {at.max_abs_pitch_deg:.3f} deg at {at.max_abs_pitch_t_s:.3f} s, |yaw| max '
+                     f'{at.max_abs_yaw_deg:.3f} deg at {at.max_abs_yaw_t_s:.3f} s{tilt}')
+    for p in a.points:
+        lines.append(f'  point {p.name}: z {p.min_z_m:.4f} to {p.max_z_m:.4f} m, largest horizontal excursion '
+                     f'{p.max_horizontal_excursion_m:.4f} m ({p.samples} samples)')
     return lines
 
 
