@@ -6,7 +6,10 @@ in ``BAG`` (``support/accel`` or ``support/imu``, read as the live node reads th
 ``support:`` is replaced by the recording), writes the result as a simulator bag ``BAG2`` (the
 same topics as ``simulate --out``), analyses both bags and prints how they differ: peak tension
 and time below 10 % of static per string, slack events, impacts (switches) and the mean energy
-loss per switch, free-flight jumps, minimum margin and time with a negative margin.
+loss per switch, free-flight jumps, minimum margin and time with a negative margin, and -- for a
+rigging network or a body load on either side -- each free point's lowest z (the hook) and the
+body's largest roll, pitch and yaw.  ``OTHER.yaml`` may be any scenario the offline tools run (a
+point load, a rigging network, a body load): the simulation comes from ``app.offline.make_simulation``.
 
 The input is never written to: ``--out`` must be a new path outside the input bag.  A corrupt or
 truncated bag, a type the bag does not define, or a bag without support-motion topics stops the
@@ -62,6 +65,9 @@ def compare(before: dict[str, Any], after: dict[str, Any]) -> dict[str, Any]:
             'free_flight_jumps': len(f['free_flight_events_t_s']),
             'margin_min': f['margin']['min'],
             'margin_negative_s': f['margin']['negative_s'],
+            'point_min_z_m': {p: v['min_z_m'] for p, v in f.get('points', {}).items()},
+            'attitude_max_abs_deg': None if not f.get('attitude') else {
+                a: f['attitude'][f'max_abs_{a}_deg'] for a in ('roll', 'pitch', 'yaw')},
         }
     return {'recorded': side(before), 'replayed': side(after)}
 
@@ -108,6 +114,13 @@ def command(args: argparse.Namespace) -> int:
                        ('free_flight_jumps', 'free-flight jumps'), ('margin_min', 'minimum margin'),
                        ('margin_negative_s', 'margin < 0 (s)')):
         print(f'{label:32}{_fmt(r[key]):>16}{_fmt(n[key]):>16}')
+    for p in dict.fromkeys([*r['point_min_z_m'], *n['point_min_z_m']]):
+        print(f'{"lowest z of " + p + " (m)":32}{_fmt(r["point_min_z_m"].get(p)):>16}'
+              f'{_fmt(n["point_min_z_m"].get(p)):>16}')
+    if r['attitude_max_abs_deg'] or n['attitude_max_abs_deg']:
+        for a in ('roll', 'pitch', 'yaw'):
+            print(f'{"largest |" + a + "| (deg)":32}{_fmt((r["attitude_max_abs_deg"] or {}).get(a)):>16}'
+                  f'{_fmt((n["attitude_max_abs_deg"] or {}).get(a)):>16}')
     return 0
 
 
