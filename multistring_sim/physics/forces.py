@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 
 from .jit import njit, plain
-from .lcp import solve_lcp_min_norm
+from .lcp import solve_lcp_min_norm, solve_lcp_small
 from .model import ElasticStrings, Scenario
 
 Vec = list[float]
@@ -497,11 +497,13 @@ def rigid_tensions(s: Strings, f: Sequence[float], x: Sequence[float], v: Sequen
     for i in active:
         b.append(m * _rigid_b_py(s.rows, i, f, x, v, n))
         ns.append(list(n))
-    N = np.array(ns)
-    G = N @ N.T
-    bb = np.array(b)
-    scale = m * (abs(s.gravity_mps2) + float(np.abs(bb).max()) / m + 1.0)
-    T_lcp = solve_lcp_min_norm(G, -bb, 1e-10 * scale)
+    tol = 1e-10 * (m * (abs(s.gravity_mps2) + max(abs(c) for c in b) / m + 1.0))
+    T_lcp: Sequence[float] | None = None
+    if len(active) <= 2:  # closed form on plain floats (a V's switch, a catch), else the general method
+        T_lcp = solve_lcp_small([[dot(p, q) for q in ns] for p in ns], [-c for c in b], tol)
+    if T_lcp is None:
+        N = np.array(ns)
+        T_lcp = solve_lcp_min_norm(N @ N.T, -np.array(b), tol).tolist()
     return {i: float(T_lcp[k]) for k, i in enumerate(active)}
 
 

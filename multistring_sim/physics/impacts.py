@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .forces import COL_RATE, Strings, Vec, dot, unit
-from .lcp import solve_lcp_min_norm
+from .lcp import solve_lcp_min_norm, solve_lcp_small
 
 #: Two crease normals this far from parallel are solved in closed form (module doc of ``lcp``).
 _CREASE_DET_RTOL = 1e-6
@@ -73,9 +73,9 @@ def impulse(s: Strings, law: ImpactLaw, x: Sequence[float], v: Sequence[float], 
         # gap guard's round-off floor to be seen at all: with a small r, a fast approach still
         # rebounds below it).
         r = 0.0
-    q = np.array([-a - r * max(a, 0.0) for a in nv])
-    G = np.array([[dot(a, b) / m for b in N] for a in N])
-    P = solve_lcp_min_norm(G, q, 1e-12 * (1.0 + max(abs(a) for a in nv))).tolist()
+    q = [-a - r * max(a, 0.0) for a in nv]
+    G = [[dot(a, b) / m for b in N] for a in N]
+    P = _solve(G, q, 1e-12 * (1.0 + max(abs(a) for a in nv)))
     v_plus = _after_impulses(v, N, P, m)
     before = math.sqrt(dot(v, v))
     after = math.sqrt(dot(v_plus, v_plus))
@@ -85,6 +85,13 @@ def impulse(s: Strings, law: ImpactLaw, x: Sequence[float], v: Sequence[float], 
         after = math.sqrt(dot(v_plus, v_plus))
     hit = new_string if new_string is not None else cand[max(range(len(nv)), key=nv.__getitem__)]
     return Impulse(v_plus, hit, before, after)
+
+
+def _solve(G: list[list[float]], q: list[float], tol: float) -> list[float]:
+    """The impulse LCP: one or two strings in closed form on the floats, else (three or more, or a
+    tie) the general method."""
+    P = solve_lcp_small(G, q, tol) if len(q) <= 2 else None
+    return P if P is not None else solve_lcp_min_norm(np.array(G), np.array(q), tol).tolist()
 
 
 def _after_impulses(v: Sequence[float], N: Sequence[Vec], P: Sequence[float], m: float) -> Vec:

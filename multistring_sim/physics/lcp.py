@@ -47,7 +47,8 @@ share is at most tol (round-off on a string exactly at the boundary, w_i = 0 = z
 slack by a re-solve on the others.
 
 One and two strings (every impact and switch of a V) are answered in closed form first
-(``_solve_small``: plain floats, no numpy call): G is then positive definite and (1) has exactly
+(``solve_lcp_small``: plain floats, no numpy call; callers with lists call it directly and go
+to the general method only when it returns None): G is then positive definite and (1) has exactly
 one solution, on one of the 2^n bases the enumeration tries.  Each basis is classified as
 accepted (every sign it tests -- z_i on it, w_j off it -- clear of the band [-2 tol, 2 tol] by
 1e-8 of the terms, and its solve's residual below tol/4 and below any backward-stable solve's
@@ -308,7 +309,7 @@ def _strings(warm_start: Sequence[int] | None, n: int) -> list[int]:
     return out
 
 
-def _check_small(G: list[list[float]], q: list[float], tol: float) -> None:
+def _check_small(G: Sequence[Sequence[float]], q: Sequence[float], tol: float) -> None:
     values = [*q, *(g for row in G for g in row)]
     if not all(math.isfinite(g) for g in values):
         raise ValueError('G and q must be finite')
@@ -351,15 +352,15 @@ def _clear(value: float, size: float, tol: float) -> int:
     return 1 if value > margin else -1 if value < -margin else 0
 
 
-def _solve_one(g: float, q0: float, tol: float) -> FloatArray | None:
+def _solve_one(g: float, q0: float, tol: float) -> list[float] | None:
     """One string: z = 0 if q > 0, else -q / g (when both signs are clear)."""
     if not g > 0.0 or _clear(q0, abs(q0), tol) == 0:
         return None
     if q0 > 0.0:
-        return np.zeros(1)
+        return [0.0]
     z0 = -q0 / g
     ok = _clear(z0, z0, tol) > 0 and _solved(abs(g * z0 + q0), g, z0, tol)
-    return np.array([z0]) if ok else None
+    return [z0] if ok else None
 
 
 def _solved(residual: float, g_size: float, z_size: float, tol: float) -> bool:
@@ -376,18 +377,18 @@ def _verdict(signs: Sequence[int], solved: bool) -> int:
     return 1 if min(signs) > 0 and solved else 0
 
 
-def _solve_two(G: FloatArray, q: FloatArray, tol: float) -> FloatArray | None:
+def _solve_two(G: Sequence[Sequence[float]], q: Sequence[float], tol: float) -> list[float] | None:
     """Two strings: the one basis of {}, {1}, {2}, {1, 2} clearly accepted while every other
     is clearly rejected (module doc); None otherwise."""
-    (g11, g12), (_, g22) = G.tolist()
-    q1, q2 = q.tolist()
+    (g11, g12), (_, g22) = G
+    q1, q2 = q
     if not (g11 > 0.0 and g22 > 0.0):
         return None
     det = g11 * g22 - g12 * g12
     if not det >= _SMALL_DET_RTOL * g11 * g22:
         return None
     if _verdict((_clear(q1, abs(q1), tol), _clear(q2, abs(q2), tol)), True) > 0:
-        return np.zeros(2)   # the enumeration's first basis, of norm 0: nothing replaces it
+        return [0.0, 0.0]   # the enumeration's first basis, of norm 0: nothing replaces it
     za, zb = -q1 / g11, -q2 / g22           # one string pulling: z_i = -q_i / g_ii
     wa, wb = g12 * za + q2, g12 * zb + q1   # ... and the other's w_j = g_ij z_i + q_j
     z1 = (g12 * q2 - g22 * q1) / det        # both pulling: z = -G^-1 q (Cramer; det >= 1e-6
@@ -406,23 +407,42 @@ def _solve_two(G: FloatArray, q: FloatArray, tol: float) -> FloatArray | None:
     if sorted(verdicts) != [-1, -1, -1, 1]:
         return None
     k = verdicts.index(1)
-    return np.array([za, 0.0] if k == 1 else [0.0, zb] if k == 2 else [z1, z2])
+    return [za, 0.0] if k == 1 else [0.0, zb] if k == 2 else [z1, z2]
+
+
+def solve_lcp_small(G: Sequence[Sequence[float]], q: Sequence[float], tol: float) -> list[float] | None:
+    """The least-norm solution for one or two strings in closed form, or None when undecided.
+
+    ``G`` and ``q`` as plain floats (lists: the callers with a handful of strings, an impact, a
+    V's switch, build them so; no numpy call), checked as :func:`solve_lcp_min_norm_active_set`
+    checks them (ValueError).  With g_ii > 0 (and, for two, det G > 0) G is positive definite
+    and (1) has exactly one solution, one of the 2^n bases the enumeration tries: the one whose
+    candidate passes with every tested sign clear of the tolerance band (z_i on the basis > 0,
+    w_i off it > 0).  Only then is the answer returned (the same basis every method here
+    accepts: a margin of 2 tol plus 1e-8 of the terms, far above the round-off of a
+    well-conditioned 2 x 2 solve, and a residual at most tol / 4); anything near a tie, a
+    singular or ill-conditioned G, or a string at the boundary returns None: the caller goes
+    on to :func:`solve_lcp_min_norm_active_set` (the general method).
+    """
+    n = len(q)
+    if n not in (1, 2) or len(G) != n or any(len(row) != n for row in G):
+        raise ValueError(f'solve_lcp_small: one or two strings, G n x n, got G {G} for q {q}')
+    _check_small(G, q, tol)
+    return _small_closed(G, q, tol)
+
+
+def _small_closed(G: Sequence[Sequence[float]], q: Sequence[float], tol: float) -> list[float] | None:
+    """:func:`solve_lcp_small` on a checked problem."""
+    if len(q) == 1:
+        return _solve_one(float(G[0][0]), float(q[0]), tol)
+    return _solve_two(G, q, tol)
 
 
 def _solve_small(G: FloatArray, q: FloatArray, tol: float) -> FloatArray | None:
-    """The least-norm solution for one or two strings in closed form, or None when undecided.
+    """:func:`solve_lcp_small` on arrays (checked), as an array."""
+    small = _small_closed(G.tolist(), q.tolist(), tol)
+    return None if small is None else np.array(small)
 
-    With g_ii > 0 (and, for two, det G > 0) G is positive definite and (1) has exactly one
-    solution, one of the 2^n bases the enumeration tries: the one whose candidate passes with
-    every tested sign clear of the tolerance band (z_i on the basis > 0, w_i off it > 0).  Only
-    then is the answer returned (the same basis every method here accepts: a margin of 2 tol
-    plus 1e-8 of the terms, far above the round-off of a well-conditioned 2 x 2 solve, and a
-    residual at most tol / 4); anything near a tie, a singular or ill-conditioned G, or a string
-    at the boundary goes to the general method.
-    """
-    if len(q) == 1:
-        return _solve_one(float(G[0, 0]), float(q[0]), tol)
-    return _solve_two(G, q, tol)
 
 def solve_lcp_min_norm_active_set(G: FloatArray, q: FloatArray, tol: float,
                                   warm_start: Sequence[int] | None = None) -> FloatArray:

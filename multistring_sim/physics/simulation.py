@@ -627,7 +627,7 @@ class Simulation:
             nv = _dot(n, v)
             return ([a[0] + L * n[0], a[1] + L * n[1], a[2] + L * n[2]],
                     [v[0] - nv * n[0], v[1] - nv * n[1], v[2] - nv * n[2]])
-        if all(abs(self._gap(i, x)) < 1e-15 for i in active) and not any(v):
+        if not any(v) and all(abs(self._gap(i, x)) < 1e-15 for i in active):
             return x, v  # on every sphere already, not moving (a load at rest)
         if len(active) == 2:
             two = self._project_two(x, v, active[0], active[1])
@@ -677,34 +677,38 @@ class Simulation:
     def _project_two(self, x: Vec, v: Vec, i: int, j: int) -> tuple[Vec, Vec] | None:
         """:meth:`_project` on two taut strings, the same Gauss-Newton steps with the 2 x 2 normal
         equations in closed form (J^T (J J^T)^-1 r, the minimum-norm step); None when the two
-        strings are nearly parallel (the least-squares path then)."""
-        L = self._lengths
+        strings are nearly parallel (the least-squares path then).  Unit vectors by
+        :func:`_unit_to` (``forces.string_unit``'s arithmetic, without its list)."""
+        ai, aj = self._anchors[i], self._anchors[j]
+        Li, Lj = self._lengths[i], self._lengths[j]
         xa = list(x)
         for _ in range(3):
-            n1, r1 = self._unit(i, xa)
-            n2, r2 = self._unit(j, xa)
-            e1, e2 = r1 - L[i], r2 - L[j]
+            n1x, n1y, n1z, r1 = _unit_to(ai, xa)
+            n2x, n2y, n2z, r2 = _unit_to(aj, xa)
+            e1, e2 = r1 - Li, r2 - Lj
             if max(abs(e1), abs(e2)) < 1e-15:
                 break
-            c = _dot(n1, n2)
+            c = n1x * n2x + n1y * n2y + n1z * n2z
             det = 1.0 - c * c
             if det < 1e-12:
                 return None
             a1, a2 = (e1 - c * e2) / det, (e2 - c * e1) / det
-            xa = [xa[k] - a1 * n1[k] - a2 * n2[k] for k in range(3)]
-        n1, _ = self._unit(i, xa)
-        n2, _ = self._unit(j, xa)
-        c = _dot(n1, n2)
+            xa = [xa[0] - a1 * n1x - a2 * n2x, xa[1] - a1 * n1y - a2 * n2y, xa[2] - a1 * n1z - a2 * n2z]
+        n1x, n1y, n1z, _ = _unit_to(ai, xa)
+        n2x, n2y, n2z, _ = _unit_to(aj, xa)
+        c = n1x * n2x + n1y * n2y + n1z * n2z
         det = 1.0 - c * c
         if det < 1e-12:
             return None
-        w1, w2 = _dot(n1, v), _dot(n2, v)
+        w1 = n1x * v[0] + n1y * v[1] + n1z * v[2]
+        w2 = n2x * v[0] + n2y * v[1] + n2z * v[2]
         b1, b2 = (w1 - c * w2) / det, (w2 - c * w1) / det
-        return xa, [v[k] - b1 * n1[k] - b2 * n2[k] for k in range(3)]
+        return xa, [v[0] - b1 * n1x - b2 * n2x, v[1] - b1 * n1y - b2 * n2y, v[2] - b1 * n1z - b2 * n2z]
 
     def _rank(self, active: Sequence[int], x: Sequence[float]) -> int:
-        if not active:
-            return 0
+        """The rank of the taut strings' unit vectors (tolerance 1e-9): at most len(active)."""
+        if len(active) <= 1:
+            return len(active)
         J = np.array([self._unit(i, x)[0] for i in active])
         return int(np.linalg.matrix_rank(J, tol=1e-9))
 
@@ -812,14 +816,26 @@ class Simulation:
             for i in self._active:
                 out[i] = max(0.0, self._elastic_tension(t, i, x, v))
             return out
-        if len(self._active) == 1 and not self._fixed:  # one string: T = m (n . f + v_t^2 / r)
-            out[self._active[0]] = max(0.0, self._accel_tensions(t, x, v)[1][0] * self._m)
+        if (len(self._active) == 1 or (len(self._active) == 2 and self._pair_conditioned(x))) and not self._fixed:
+            # one string: T = m (n . f + v_t^2 / r); two well apart: the 2 x 2 solve in closed form
+            for i, tm in zip(self._active, self._accel_tensions(t, x, v)[1], strict=True):
+                out[i] = max(0.0, tm * self._m)
             return out
         # The reported tensions: the LCP when held, else the least-squares solve of the taut set
         # (better conditioned than the integrator's closed form for nearly parallel strings).
         for i, T in self._rigid_tensions(t, x, v, self._active, lcp=self._fixed).items():
             out[i] = max(0.0, T)
         return out
+
+    def _pair_conditioned(self, x: Sequence[float]) -> bool:
+        """Whether the two taut strings are far from parallel (1 - (n1 . n2)^2 >= 1e-6, G's
+        condition number below 4e6): their tensions' closed form (Cramer's rule on the 2 x 2
+        normal equations, ``forces.accel_into``) is then as accurate as the least-squares solve,
+        which nearly parallel strings keep."""
+        n1 = _unit_to(self._anchors[self._active[0]], x)
+        n2 = _unit_to(self._anchors[self._active[1]], x)
+        c = n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2]
+        return 1.0 - c * c >= 1e-6
 
     def _mode(self, tensions: Sequence[float]) -> Mode:
         if not self._active:
@@ -1342,7 +1358,7 @@ class Simulation:
         self._active = active
         if active:
             self._x, self._v = self._project(self._x, self._v, active)
-        self._fixed = self._rank(active, self._x) >= 3 and not self._moving(active)
+        self._fixed = len(active) >= 3 and self._rank(active, self._x) >= 3 and not self._moving(active)
         if self._fixed:
             self._v = [0.0, 0.0, 0.0]
         at_rest = bool(active) and (self._fixed or _dot(self._v, self._v) <= REST_SPEED_MPS ** 2)
@@ -1400,6 +1416,14 @@ class Simulation:
         self._emit(EventKind.REST, None, after, 0.0)
         self._at_rest = True
         self._last_impact = None
+
+
+def _unit_to(a: Sequence[float], x: Sequence[float]) -> tuple[float, float, float, float]:
+    """(n_x, n_y, n_z, r): the outward unit vector from anchor ``a`` to ``x`` and the distance, with
+    ``forces.string_unit``'s arithmetic (the same floats) as a tuple."""
+    dx, dy, dz = x[0] - a[0], x[1] - a[1], x[2] - a[2]
+    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+    return dx / r, dy / r, dz / r, r
 
 
 _new_object = object.__new__
