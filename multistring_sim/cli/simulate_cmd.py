@@ -4,6 +4,10 @@ Runs the event-driven core offline and reports every event, each string's peak t
 the final state; with winches, each winch's final state (paid-out length, line speed, line tension,
 brake) and, in ``--json``, its state every 0.1 s of simulated time (``winch_samples``); a rigging
 network with free points (the ``hook`` preset) runs on the network core (``app.offline.make_simulation``).
+A rigid-body load (``load.body``): its rest (CoG, attitude as roll and pitch from level, sling tensions:
+``statics.body_rest``), its final attitude and its largest tilt from the rest attitude sampled every 0.1 s
+(``--json``: ``body_rest``, ``body_samples`` [t_s, roll, pitch, yaw, tilt in deg from the rest attitude],
+``body_max_tilt``).
 ``CONFIG`` may be ``default`` for the embedded default scenario.  A run longer than a minute of
 simulated time reports its progress on stderr every few seconds of wall time;
 ``--duration`` is at most 1e6 s (11.6 days).  Switching ``strings.model`` or ``geometry.preset``
@@ -20,6 +24,7 @@ import time
 from typing import Any
 
 from ..app import schema
+from ..app.monitor import Attitude
 from ..app.offline import make_simulation
 from ..app.scenario import (
     DEFAULT_SCENARIO,
@@ -37,7 +42,8 @@ MAX_DURATION_S = 1.0e6
 PROGRESS_CHUNK_S = 60.0
 #: Wall time between two progress lines on stderr, s.
 PROGRESS_EVERY_S = 5.0
-#: With winches, the run advances (and samples each winch's state) every this much simulated time, s.
+#: With winches or a body, the run advances (and samples each winch's state, the body's attitude) every this
+#: much simulated time, s.
 WINCH_SAMPLE_S = 0.1
 
 
@@ -82,7 +88,27 @@ def state_dict(snap: Snapshot) -> dict[str, Any]:
         # a rigging network's free points besides the load (the hook ...)
         'points': {p.name: {'position_m': list(p.position_m), 'velocity_mps': list(p.velocity_mps)}
                    for p in getattr(snap, 'points', ()) if p.name != 'load'},
+        # a rigid-body load (kernel_api.md: Snapshot.bodies, BodyReading): CoG, attitude (body -> support)
+        'bodies': {b.name: {'position_m': list(b.position_m), 'orientation_wxyz': list(b.orientation_wxyz),
+                            'velocity_mps': list(b.velocity_mps), 'angular_velocity_rps': list(b.angular_velocity_rps)}
+                   for b in getattr(snap, 'bodies', ())},
     }
+
+
+def attitude_deg(q_rest: Any, q: Any) -> list[float]:
+    """[roll, pitch, yaw, tilt] in deg of the attitude q from q_rest (the monitor's Attitude)."""
+    a = Attitude.of(q_rest, q)
+    return [math.degrees(v) for v in (a.roll_rad, a.pitch_rad, a.yaw_rad, a.tilt_rad)]
+
+
+def body_rest_dict(cfg: ScenarioConfig) -> dict[str, Any]:
+    """The body's rest: CoG, attitude (and as roll, pitch from level), points, the strings' tensions."""
+    assert cfg.body is not None
+    rest = cfg.body.rest
+    roll, pitch, _, tilt = attitude_deg((1.0, 0.0, 0.0, 0.0), rest.orientation_wxyz)
+    return {'position_m': list(rest.position_m), 'orientation_wxyz': list(rest.orientation_wxyz), 'roll_deg': roll,
+            'pitch_deg': pitch, 'tilt_deg': tilt, 'tensions_n': dict(rest.tensions_n),
+            'points_m': {n: list(p) for n, p in rest.points_m.items()}}
 
 
 def check_duration(duration_s: float) -> float:
@@ -102,14 +128,18 @@ def run(cfg: ScenarioConfig, duration_s: float, progress: bool = False) -> dict[
     wall0 = last = time.monotonic()
     t_s = 0.0
     events: list[Event] = []
-    chunk = PROGRESS_CHUNK_S if not cfg.scenario.winches else WINCH_SAMPLE_S
+    chunk = PROGRESS_CHUNK_S if not (cfg.scenario.winches or cfg.body) else WINCH_SAMPLE_S
     samples: dict[str, list[list[float]]] = {w.name: [] for w in cfg.scenario.winches}
+    body_samples: list[list[float]] = []
     while t_s < duration_s:
         t_s = min(duration_s, t_s + chunk)
         snap = sim.advance_to(t_s)
         events += snap.events
         for w in snap.winches:
             samples[w.name].append([snap.t_s, w.paid_out_m, w.line_speed_mps, w.line_tension_n])
+        bodies: Any = getattr(snap, 'bodies', ())  # core's Snapshot.bodies (kernel_api.md section 1)
+        if cfg.body is not None and bodies:
+            body_samples.append([snap.t_s, *attitude_deg(cfg.body.rest.orientation_wxyz, bodies[0].orientation_wxyz)])
         now = time.monotonic()
         if progress and t_s < duration_s and now - last >= PROGRESS_EVERY_S:
             last = now
@@ -127,6 +157,12 @@ def run(cfg: ScenarioConfig, duration_s: float, progress: bool = False) -> dict[
     if samples:  # each winch every WINCH_SAMPLE_S: [t_s, paid-out m, line speed m/s, line tension N]
         out['winch_samples'] = samples
         out['winch_sampled_max_line_tension_n'] = {n: max(r[3] for r in rows) for n, rows in samples.items()}
+    if cfg.body is not None:
+        out['body_rest'] = body_rest_dict(cfg)
+        out['body_samples'] = body_samples
+        if body_samples:
+            worst = max(body_samples, key=lambda r: r[4])
+            out['body_max_tilt'] = {'t_s': worst[0], 'tilt_deg': worst[4], 'roll_deg': worst[1], 'pitch_deg': worst[2]}
     return out
 
 
@@ -160,6 +196,23 @@ def command(args: argparse.Namespace) -> int:
         print(f"winch {name}: paid out {w['paid_out_m']:.6f} m, line speed {w['line_speed_mps']:.6f} m/s, line "
               f"tension {w['line_tension_n']:.4f} N{' (braked)' if w['braked'] else ''}; largest line tension "
               f"sampled every {WINCH_SAMPLE_S:g} s {result['winch_sampled_max_line_tension_n'][name]:.4f} N")
+    if 'body_rest' in result:
+        print_body(result)
     if args.out:
         print(f'bag written: {args.out}')
     return 0
+
+
+def print_body(result: dict[str, Any]) -> None:
+    """The body's lines of the text report: its rest, its final attitude, its largest tilt."""
+    rest = result['body_rest']
+    print(f"body at rest: CoG ({', '.join(f'{c:.6f}' for c in rest['position_m'])}) m, roll {rest['roll_deg']:.4f} "
+          f"deg, pitch {rest['pitch_deg']:.4f} deg (from level); tensions "
+          + ', '.join(f'{k} {v:.4f} N' for k, v in rest['tensions_n'].items()))
+    if result['body_samples']:
+        t, roll, pitch, yaw, tilt = result['body_samples'][-1]
+        print(f'body at t = {t:.3f} s from its rest attitude: roll {roll:.4f}, pitch {pitch:.4f}, yaw {yaw:.4f}, '
+              f'tilt {tilt:.4f} deg')
+        w = result['body_max_tilt']
+        print(f"largest tilt sampled every {WINCH_SAMPLE_S:g} s: {w['tilt_deg']:.4f} deg at t = {w['t_s']:.3f} s "
+              f"(roll {w['roll_deg']:.4f}, pitch {w['pitch_deg']:.4f} deg)")
