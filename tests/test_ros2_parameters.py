@@ -42,6 +42,10 @@ COMMANDS = [
     ('set', 'no_such_parameter', '1'),  # undeclared
     ('set', 'margin_warn', '0.25'),     # accepted
     ('get', 'margin_warn'),
+    ('describe', 'tilt_warn_deg'),      # a body load's tilt alert: live, [0, 180] deg
+    ('set', 'tilt_warn_deg', '180.5'),  # out of range
+    ('set', 'tilt_warn_deg', '4.5'),    # accepted
+    ('get', 'tilt_warn_deg'),
 ]
 
 
@@ -137,6 +141,12 @@ def test_refusals_are_rclpys_words(sessions):
     assert answers['get margin_warn'] == 'Double value is: 0.25'
     assert 'Min value: 5e-324' in answers['describe mass_kg']  # mass_kg > 0: the smallest double above 0
     assert 'allowed: a double in (0, inf)' in answers['describe mass_kg']
+    assert answers['set tilt_warn_deg 180.5'] == \
+        'Setting parameter failed: Parameter tilt_warn_deg out of range Min: 0.0, Max: 180.0, value: 180.5'
+    assert answers['set tilt_warn_deg 4.5'] == 'Set parameter successful'
+    assert answers['get tilt_warn_deg'] == 'Double value is: 4.5'
+    describe = answers['describe tilt_warn_deg']
+    assert 'Min value: 0.0' in describe and 'Max value: 180.0' in describe and 'a double in [0, 180]' in describe
 
 
 @pytest.mark.parametrize('dumped_by', ['rclpy', 'dds'])

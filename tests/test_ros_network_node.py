@@ -186,3 +186,17 @@ def test_a_network_slower_than_its_clock_warns_then_reanchors_and_keeps_its_memo
     assert rig.app.restarts == 0 and not rig.app._failure
     assert math.isfinite(sim_times[-1]) and sim_times[-1] > 6.0  # it went on with the input's time line
 
+
+
+def test_tilt_warn_deg_is_a_live_parameter_range_checked_and_reaches_the_monitor(network_file):
+    from multistring_sim.errors import ConfigError
+    rig = NetworkRig(network_file)
+    rig.run_accel(PERIOD_NS, 2)
+    assert rig.app.monitor.limits.tilt_warn_deg == 10.0  # the schema's default
+    rig.node.set_parameters({'tilt_warn_deg': 4.5})
+    assert rig.app.monitor.limits.tilt_warn_deg == 4.5
+    with pytest.raises(ConfigError, match='tilt_warn_deg'):
+        rig.node.set_parameters({'tilt_warn_deg': 180.5})
+    assert rig.app.monitor.limits.tilt_warn_deg == 4.5
+    with pytest.raises(ConfigError, match='tilt_warn_deg'):
+        NetworkRig(network_file, {'tilt_warn_deg': -1.0})

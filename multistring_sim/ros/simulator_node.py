@@ -80,14 +80,16 @@ changes, its ``events`` key carrying every event since the previous ``/diagnosti
 
 Alerts on ``/diagnostics`` (one DiagnosticStatus, name ``<node>: suspension``): the monitor's
 (ERROR: negative margin, load off its rest point or in free flight, a string above ``swl_n`` at any
-instant of the interval; WARN: margin below ``margin_warn``), plus the node's: WARN when the input
+instant of the interval; WARN: margin below ``margin_warn``, a body load tilted from its rest attitude
+by more than ``tilt_warn_deg``, a live parameter in [0, 180] deg), plus the node's: WARN when the input
 timed out, samples were rejected since the previous ``/diagnostics``, the clock was re-anchored,
 the time bases are mixed up, or a tick ran out of budget; ERROR when the physics core failed.
 A core failure keeps the node up: ERROR with the reason until the next good input, from which the
 simulation restarts from the last good state (from rest when the core refuses that state) and
 outputs resume.  Key values: the monitor's (margin, margin_warn, mode, core_mode, taut_strings,
 displacement_m, tension_n.<s>, interval_peak_tension_n.<s>, peak_tension_n, last_event, events,
-events_total, sim_time_s) and the node's (input, input_<counter> for every counter of
+events_total, sim_time_s; for a body tilt_deg, roll_deg, pitch_deg, yaw_deg, tilt_warn_deg) and the
+node's (input, input_<counter> for every counter of
 :class:`~multistring_sim.app.conditioner.InputCounts`, input_age_s, last_rejection,
 clock_reanchors, physics_restarts).
 """
@@ -181,6 +183,7 @@ class SimulatorConfig:
     publish_on_input: bool
     margin_warn: float
     swl_n: float
+    tilt_warn_deg: float
     input_timeout_s: float
     rest_tolerance_m: float
     rest_speed_mps: float
@@ -412,7 +415,8 @@ def config_from_parameters(p: dict[str, Any], given: set[str], soft: set[str] | 
         publish_rate_hz=p['publish_rate_hz'], markers_rate_hz=p['markers_rate_hz'], frame_id=p['frame_id'],
         input_frame_id=p['input_frame_id'],
         input=p['input'], input_reliability=p['input_reliability'], publish_on_input=p['publish_on_input'],
-        margin_warn=p['margin_warn'], swl_n=p['swl_n'], input_timeout_s=p['input_timeout_s'],
+        margin_warn=p['margin_warn'], swl_n=p['swl_n'], tilt_warn_deg=p['tilt_warn_deg'],
+        input_timeout_s=p['input_timeout_s'],
         rest_tolerance_m=p['rest_tolerance_m'], rest_speed_mps=p['rest_speed_mps'])
 
 
@@ -549,7 +553,7 @@ class SimulatorNode:
 
     def _alert_limits(self) -> AlertLimits:
         c = self.config
-        return AlertLimits(c.margin_warn, c.swl_n, c.rest_tolerance_m, c.rest_speed_mps)
+        return AlertLimits(c.margin_warn, c.swl_n, c.rest_tolerance_m, c.rest_speed_mps, c.tilt_warn_deg)
 
     # -- time -------------------------------------------------------------------------------------
     def _clock_valid(self, now_ns: int) -> bool:
