@@ -59,7 +59,7 @@ def test_a_network_run_is_recorded_with_every_string_tf_and_the_latched_tf_stati
                '-p', f'bag_path:={bag}', '-p', f'string_names:=[{", ".join(STRINGS)}]']
         rec = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
-            head = _wait_for_line(rec, 'recording 18 topics')  # 8 contract, 5 wrenches, 3 winch, /tf, /tf_static
+            head = _wait_for_line(rec, 'recording 21 topics')  # contract 8, wrenches 5, winch 3, water 3, TF 2
             end = time.monotonic() + 30.0
             while sim.input_subscriber_count() < 2 and time.monotonic() < end:
                 sim.spin(0.05)  # the recorder's support/accel reader matched: the rest match alike

@@ -104,7 +104,7 @@ def test_recorder_stops_cleanly_on_two_sigints_and_logs_its_summary_once(tmp_pat
     """launch delivers SIGINT twice ~50 ms apart: still exit 0, the bag complete, one summary."""
     proc = subprocess.Popen(_cmd('recorder', '-p', f'bag_path:={tmp_path / "bag"}'), env=_env(dds_domain_id),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    head = _wait_for(proc, 'recording 15 topics')  # the contract, 2 wrenches, the 3 winch topics, /tf, /tf_static
+    head = _wait_for(proc, 'recording 18 topics')  # the contract, 2 wrenches, 3 winch, 3 water topics, /tf, /tf_static
     time.sleep(0.5)
     proc.send_signal(signal.SIGINT)
     time.sleep(0.05)

@@ -26,6 +26,12 @@ topic                          type                                        when
                                                                            ``load_frame_id`` (the load)
 ``/tf_static``                 tf2_msgs/msg/TFMessage                      once, latched: ``frame_id`` ->
                                                                            ``<frame_id>_anchor_<name>``
+``water/surface``              geometry_msgs/msg/PointStamped              every tick, with water: the free
+                                                                           surface above (below) the load's
+                                                                           reference point
+``water/submerged_fraction``   std_msgs/msg/Float64                        every tick, with water: V(h) / V
+``water/wrench``               geometry_msgs/msg/WrenchStamped             every tick, with water: the
+                                                                           hydrodynamic force on the load
 ``markers``                    visualization_msgs/msg/MarkerArray          ``markers_rate_hz``
 ``/diagnostics``               diagnostic_msgs/msg/DiagnosticArray         ``diagnostics_rate_hz`` (1 Hz),
                                                                            and at once when the level
@@ -72,6 +78,14 @@ INPUT_TOPICS: tuple[tuple[str, str], ...] = (
     ('support/imu', 'sensor_msgs/msg/Imu'),
 )
 WRENCH_TYPE = 'geometry_msgs/msg/WrenchStamped'
+#: The water topics (a scenario with ``water:``; ``Snapshot.water``, hydro's NodeWaterReading), relative.
+WATER_TOPICS: tuple[tuple[str, str], ...] = (
+    ('water/surface', 'geometry_msgs/msg/PointStamped'),
+    ('water/submerged_fraction', 'std_msgs/msg/Float64'),
+    ('water/wrench', WRENCH_TYPE),
+)
+#: Side of the square water patch the markers draw around the load, m.
+WATER_PATCH_M = 6.0
 TF_TYPE = 'tf2_msgs/msg/TFMessage'
 TF_TOPICS: tuple[tuple[str, str], ...] = (('/tf', TF_TYPE), ('/tf_static', TF_TYPE))
 
@@ -88,6 +102,7 @@ _TYPES = {
     'TFMessage': TF_TYPE, 'TransformStamped': 'geometry_msgs/msg/TransformStamped',
     'Transform': 'geometry_msgs/msg/Transform', 'AccelStamped': 'geometry_msgs/msg/AccelStamped',
     'Accel': 'geometry_msgs/msg/Accel', 'Imu': 'sensor_msgs/msg/Imu',
+    'PointStamped': 'geometry_msgs/msg/PointStamped',
 }
 
 
@@ -120,6 +135,17 @@ def quaternion_product(p: Sequence[float], q: Sequence[float]) -> tuple[float, f
     qw, qx, qy, qz = q
     return (pw * qw - px * qx - py * qy - pz * qz, pw * qx + px * qw + py * qz - pz * qy,
             pw * qy - px * qz + py * qw + pz * qx, pw * qz + px * qy - py * qx + pz * qw)
+
+
+def quaternion_z_onto(n: Sequence[float]) -> tuple[float, float, float, float]:
+    """The shortest rotation (w, x, y, z) turning the z axis onto the unit vector ``n``:
+    axis z x n, angle acos(n_z); q = (1 + n_z, -n_y, n_x, 0) normalised (n = -z: half a turn about x)."""
+    nx, ny, nz = (float(c) for c in n)
+    w = 1.0 + nz
+    if w < 1e-12:
+        return (0.0, 1.0, 0.0, 0.0)
+    norm = math.sqrt(w * w + nx * nx + ny * ny)
+    return (w / norm, -ny / norm, nx / norm, 0.0)
 
 
 def anchor_frame_id(frame_id: str, string_name: str) -> str:
@@ -393,6 +419,24 @@ class MessageBuilder:
                for i in self.id.anchored]
         return T['TFMessage'](transforms=trs)
 
+    # -- water (a scenario with water: Snapshot.water is hydro's NodeWaterReading) ------------------
+    def water_surface(self, t_ns: int, r: Report | Snapshot) -> Any:
+        """``water/surface``: the free surface above (below) the load's reference point, support frame."""
+        w = _snapshot(r).water  # type: ignore[attr-defined]
+        return self.T['PointStamped'](header=self.header(t_ns), point=self.point(w.surface_point_m))
+
+    def water_fraction(self, r: Report | Snapshot) -> Any:
+        """``water/submerged_fraction``: the submerged volume over the load's volume, 0 .. 1."""
+        return self.T['Float64'](data=float(_snapshot(r).water.submerged_fraction))  # type: ignore[attr-defined]
+
+    def water_wrench(self, t_ns: int, r: Report | Snapshot) -> Any:
+        """``water/wrench``: the hydrodynamic force on the load (buoyancy, Froude-Krylov, added mass on the
+        water's acceleration, slamming, drag), support frame, at the load's reference point."""
+        T = self.T
+        w = _snapshot(r).water  # type: ignore[attr-defined]
+        return T['WrenchStamped'](header=self.header(t_ns), wrench=T['Wrench'](force=self.v3(w.force_n),
+                                                                               torque=self.v3(_ZERO)))
+
     # -- slower -----------------------------------------------------------------------------------
     def markers(self, t_ns: int, r: Report, swl_n: float) -> Any:
         """RViz / Foxglove: the strings as lines from their upper to their lower end (green to red with
@@ -421,7 +465,21 @@ class MessageBuilder:
                          pose=T['Pose'](position=self.point(p.position_m), orientation=self.identity_q()),
                          scale=self.v3((0.06, 0.06, 0.06)), color=T['ColorRGBA'](r=0.9, g=0.7, b=0.1, a=1.0)))
             k += 1
+        water = getattr(snap, 'water', None)
+        if water is not None:
+            out.append(self._water_marker(t_ns, water, k))
         return T['MarkerArray'](markers=out)
+
+    def _water_marker(self, t_ns: int, water: Any, marker_id: int) -> Any:
+        """The water surface around the load: a thin translucent square of side WATER_PATCH_M centred on
+        the surface point, its z axis along the surface normal (the local tangent plane)."""
+        T = self.T
+        M = T['Marker']
+        q = quaternion_z_onto(water.surface_normal)
+        return M(header=self.header(t_ns), ns='water', id=marker_id, type=M.CUBE, action=M.ADD,
+                 pose=T['Pose'](position=self.point(water.surface_point_m), orientation=self.quaternion(ros_xyzw(q))),
+                 scale=self.v3((WATER_PATCH_M, WATER_PATCH_M, 0.005)),
+                 color=T['ColorRGBA'](r=0.1, g=0.4, b=0.8, a=0.35))
 
     def _load_marker(self, t_ns: int, snap: Snapshot) -> Any:
         """The load: a body's shape (BodySpec.shape: a box, or a cylinder -- RViz's along its z axis,

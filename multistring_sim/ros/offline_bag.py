@@ -11,7 +11,8 @@ the support inputs:
   specific force, angular velocity, and the orientation (roll, pitch; yaw 0) that tilts gravity
   into the frame) every tick, carrying the scenario's support state at ``t_s``, as the node reads them;
 * the node's outputs (see :mod:`multistring_sim.ros.messages`; ``winch/state`` when the scenario has
-  winches, driven by its offline command profile), ``/tf_static`` once at the first tick.
+  winches, driven by its offline command profile; ``water/surface``, ``water/submerged_fraction`` and
+  ``water/wrench`` when it has water, from ``Snapshot.water``), ``/tf_static`` once at the first tick.
 
 Ticks are at ``t_s = k / publish_rate_hz`` for ``k = 0 .. floor(duration_s * rate)``; every message
 of a tick is stamped (and logged at) ``start_ns + t_s``.  ``/diagnostics`` goes out every tick by
@@ -42,6 +43,7 @@ from .messages import (
     OUTPUT_TOPICS,
     STATUS_NAME,
     TF_TYPE,
+    WATER_TOPICS,
     WRENCH_TYPE,
     DiagnosticsGate,
     Identity,
@@ -111,6 +113,7 @@ def write_simulation_bag(cfg: object, duration_s: float, out_path: str | os.Path
     out = {n: join(ns, n) for n, _ in OUTPUT_TOPICS}
     t_wrench = [join(ns, f'strings/{name}/wrench') for name in geo.names]
     t_winch = join(ns, STATE_TOPIC) if scen.winches else None
+    t_water = [join(ns, n) for n, _ in WATER_TOPICS] if getattr(cfg, 'water', None) is not None else []
     custom = {SCENARIO_KEY: scenario_yaml(cfg.raw), SOURCE_KEY: source,  # type: ignore[attr-defined]
               **(extra_custom_data or {})}
     b = MessageBuilder(rosbags_factory(types), Identity.of(
@@ -125,6 +128,8 @@ def write_simulation_bag(cfg: object, duration_s: float, out_path: str | os.Path
             w.add_topic(topic, type_name)
         if t_winch is not None:
             w.add_topic(t_winch, JOINT_STATE)
+        for topic, (_, type_name) in zip(t_water, WATER_TOPICS, strict=False):
+            w.add_topic(topic, type_name)
         w.add_topic('/tf_static', TF_TYPE, (LATCHED_QOS,))
         for k, t_s, r in simulation_reports(cfg, duration_s, opt.publish_rate_hz, opt.limits):
             stamp = opt.start_ns + round(t_s * 1e9)
@@ -140,6 +145,10 @@ def write_simulation_bag(cfg: object, duration_s: float, out_path: str | os.Path
                 w.write(t_winch, b.winch_state(stamp, r), stamp)
             for topic, msg in zip(t_wrench, b.wrenches(stamp, r), strict=True):
                 w.write(topic, msg, stamp)
+            if t_water and getattr(r.snapshot, 'water', None) is not None:
+                w.write(t_water[0], b.water_surface(stamp, r), stamp)
+                w.write(t_water[1], b.water_fraction(r), stamp, stamp)
+                w.write(t_water[2], b.water_wrench(stamp, r), stamp)
             w.write(out['stability/margin'], b.margin(r), stamp, stamp)
             w.write('/tf', b.tf(stamp, r), stamp)
             if markers.due(stamp):

@@ -7,8 +7,9 @@ Records, by default, every input and output of the simulator in the node's names
 (``support/accel``, ``support/imu``, ``mass/pose``, ``mass/twist``, ``strings/state``,
 ``strings/<name>/wrench`` for each of ``string_names`` -- a rigging network's fall and slings too,
 ``stability/margin``, ``markers``), the winch topics (``winch/command``, ``winch/brake``,
-``winch/state``: a topic nobody publishes stays an empty channel), ``/diagnostics``, ``/tf`` (the load's
-frame with a body's attitude, a network's free points) and ``/tf_static`` (the anchors; subscribed
+``winch/state``: a topic nobody publishes stays an empty channel), the water topics (``water/surface``,
+``water/submerged_fraction``, ``water/wrench``: a bag of a scenario with water played back), ``/diagnostics``,
+``/tf`` (the load's frame with a body's attitude, a network's free points) and ``/tf_static`` (the anchors; subscribed
 TRANSIENT_LOCAL, so a recorder started after the simulator still gets it, and stored with the latched
 QoS, so ``ros2 bag play`` latches it again); ``topics`` (``name:pkg/msg/Type`` entries) replaces that
 list, ``extra_topics`` adds to it.  The bag is written by :class:`~multistring_sim.logs.bag_writer.BagWriter`
@@ -48,7 +49,7 @@ from ..logs.bag_writer import LATCHED_QOS as BAG_LATCHED_QOS
 from ..logs.bag_writer import BagWriter, BagWriterConfig
 from ..logs.schemas import JAZZY
 from .args import refuse_undeclared_parameters
-from .messages import INPUT_TOPICS, OUTPUT_TOPICS, TF_TOPICS, WRENCH_TYPE
+from .messages import INPUT_TOPICS, OUTPUT_TOPICS, TF_TOPICS, WATER_TOPICS, WRENCH_TYPE
 from .node_api import Node, QoS, stamp_ns
 from .winch_commands import WINCH_TOPICS
 
@@ -199,7 +200,7 @@ class Recorder:
             entries = [parse_topic_entry(t, 'topics') for t in topics if t]
         else:
             entries = list(CONTRACT_TOPICS) + [(f'strings/{n}/wrench', WRENCH_TYPE) for n in names] + \
-                list(WINCH_TOPICS) + list(TF_TOPICS)
+                list(WINCH_TOPICS) + list(WATER_TOPICS) + list(TF_TOPICS)
         entries += [parse_topic_entry(t, 'extra_topics') for t in extra if t]
 
         self.bag_path = Path(bag_path or default_bag_path())

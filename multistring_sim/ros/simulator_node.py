@@ -403,6 +403,10 @@ def config_from_parameters(p: dict[str, Any], given: set[str], soft: set[str] | 
     only by the scenario file, see :func:`scenario_mapping`; ``structured``: the scenario file's
     structured keys, :func:`scenario_file_structures`)."""
     cfg = scenario_from_mapping(scenario_mapping(p, given, soft, note, structured))
+    if getattr(cfg, 'water', None) is not None:
+        raise ConfigError('water', 'given', 'no water section on the live node in this version: its support '
+                          'motion comes from the input topics, which do not place the vessel in the sea the '
+                          'water needs (run it offline: multistring-sim simulate --out BAG writes the water topics)')
     scenario = cfg.scenario
     if scenario.winch_commands:  # the node's winches follow winch/command (and winch/brake) only
         if note is not None:
