@@ -70,11 +70,14 @@ def test_swl_is_checked_against_the_pull_only_tensions() -> None:
     assert max(s.max_tension_n for s in res.strings) == pytest.approx(t1, rel=1e-12)
 
 
-def test_v_with_lateral_envelope_is_unbalanced() -> None:
+def test_v_with_lateral_envelope_swings_sideways_and_its_tensions_grow() -> None:
+    # across its plane the V swings into the apparent gravity: margin sqrt(g^2 + ydd^2) / g >= 1, worst at
+    # ydd = 0; the largest tension at |ydd| = 0.5: m sqrt(g^2 + 0.25) / (2 cos 20 deg)
     res = design_check(two_string(20.0, 1.0), 2.0, parse_envelope('y=0.5', 20))
-    assert not res.balanced_everywhere
-    assert res.worst_margin == pytest.approx(-0.5 / G, rel=1e-9)
-    assert res.limiting_string is None and not res.slack_criterion_ok
+    assert res.balanced_everywhere
+    assert res.worst_margin == pytest.approx(1.0, rel=1e-12)
+    assert res.strings[0].max_tension_n == pytest.approx(2.0 * math.sqrt(G * G + 0.25) / (2 * math.cos(
+        math.radians(20.0))), rel=1e-12)
 
 
 def test_ellipsoid_samples_lie_on_the_inscribed_ellipsoid() -> None:

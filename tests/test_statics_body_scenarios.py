@@ -95,3 +95,16 @@ def test_the_thesis_four_string_body_simulates_as_the_point_load():
         assert [s.tension_n for s in a.strings] == pytest.approx([s.tension_n for s in b.strings], rel=1e-7, abs=1e-9)
     assert [(e.kind, e.string) for e in events_b] == [(e.kind, e.string) for e in events_p]
     assert [e.t_s for e in events_b] == pytest.approx([e.t_s for e in events_p], abs=1e-9)
+
+
+def test_the_davit_boat_body_swings_with_its_rig_under_a_horizontal_acceleration():
+    # One anchor (the davit head): the rig turns about it into the apparent gravity, every tension times
+    # |g_a| / g (no rotation of the support: no torque on the body), margin |g_a| / g.
+    raw, load = _load('davit_rescue_boat_body.yaml')
+    for a in ((2.0, 0.0, 0.0), (0.0, -1.5, 0.0), (1.0, 1.0, 0.5)):
+        g_a = math.sqrt(a[0] ** 2 + a[1] ** 2 + (G + a[2]) ** 2)
+        r = statics.body_margin_report(load.spec, load.geometry, load.rest, SupportState(a, gravity_mps2=(0, 0, -G)),
+                                       dict(load.lifting_points))
+        assert r.swung and r.balanced
+        assert r.margin == pytest.approx(g_a / G, rel=1e-12)
+        assert r.tensions_n == pytest.approx([t * g_a / G for t in r.static_tensions_n], rel=1e-11)

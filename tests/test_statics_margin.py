@@ -100,37 +100,49 @@ def test_v_margin_sign_agrees_with_eq_2_63(alpha_deg: float, xdd: float, ydd: fl
     assert margin == pytest.approx((G - lhs) / G, abs=1e-12 * (1.0 + abs(lhs) / G))
 
 
-def test_v_lateral_acceleration_gives_minus_the_unbalanced_weight_fraction() -> None:
-    # Across its plane a V is a plain pendulum: a lateral acceleration cannot be balanced at rest.
+def test_v_lateral_acceleration_swings_it_sideways_and_every_tension_grows() -> None:
+    # Across its plane a V is a plain pendulum: a lateral acceleration cannot be balanced at rest, so the V
+    # swings about its anchor line until its plane holds the apparent gravity (g, ydd): each tension
+    # m sqrt(g^2 + ydd^2) / (2 cos alpha), the margin sqrt(g^2 + ydd^2) / g.
     geo = two_string(20.0, 1.0)
     for ydd in (1e-3, 0.5, -2.0, 9.81):
         rep = margin_report(geo, 1.3, accel(0.0, ydd))
-        assert not rep.balanced
-        assert rep.tension_margin == pytest.approx(1.0, abs=1e-14)
-        assert rep.margin == pytest.approx(-abs(ydd) / G, rel=1e-13)
-        assert rep.limiting_string is None
-        np.testing.assert_allclose(rep.residual_n, [0.0, 1.3 * ydd, 0.0], atol=1e-14)
+        assert rep.swung and rep.balanced
+        g_a = math.hypot(G, ydd)
+        assert rep.margin == pytest.approx(g_a / G, rel=1e-13)
+        assert rep.tensions_n == pytest.approx([1.3 * g_a / (2 * math.cos(math.radians(20.0)))] * 2, rel=1e-13)
+        np.testing.assert_allclose(rep.residual_n, [0.0, 0.0, 0.0], atol=1e-13)
 
 
-def test_unbalanced_margin_takes_the_worse_of_slack_and_residual() -> None:
+def test_a_swung_v_keeps_the_in_plane_margin_of_eq_2_63_with_the_swung_gravity() -> None:
+    # In the swung plane the V is loaded by the along-axis part xdd and the across part g' = sqrt(g^2 + ydd^2):
+    # margin g' / g - |xdd| / (g tan alpha) (eq. 2.63 with g'), negative past it (a string would push).
     geo, a = two_string(20.0, 1.0), math.tan(math.radians(20.0))
-    rep = margin_report(geo, 1.0, accel(3.0 * G * a, 0.1))   # far past eq. 2.63, slight lateral
-    assert rep.tension_margin == pytest.approx(-2.0, abs=1e-12)
-    assert rep.margin == rep.tension_margin and rep.limiting_string == 's2'
-    rep = margin_report(geo, 1.0, accel(0.5 * G * a, 4.0))   # in-plane fine, lateral dominates
-    assert rep.margin == pytest.approx(-4.0 / G, rel=1e-13)
+    for xdd, ydd in ((3.0 * G * a, 0.1), (0.5 * G * a, 4.0), (-1.0, 2.0)):
+        rep = margin_report(geo, 1.0, accel(xdd, ydd))
+        assert rep.swung
+        assert rep.margin == pytest.approx(math.hypot(G, ydd) / G - abs(xdd) / (G * a), rel=1e-12)
+        assert rep.limiting_string == ('s2' if xdd > 0 else 's1')
 
 
-def test_single_string_pendulum_horizontal_acceleration_is_unbalanced() -> None:
-    # One string: T = u . F; any horizontal acceleration swings it (margin = -|a_h| / g).
+def test_a_swing_of_more_than_90_deg_is_not_taken_the_rest_stays_unbalanced() -> None:
+    # the support falling faster than g with a lateral part: the apparent gravity points above the horizontal,
+    # the V would swing over the top (its strings go slack on the way): the unbalanced rest's margin stands
+    geo = two_string(20.0, 1.0)
+    rep = margin_report(geo, 1.0, accel(0.0, 2.0, -G - 1.0))
+    assert not rep.swung and not rep.balanced and rep.margin < 0.0
+
+
+def test_single_string_pendulum_horizontal_acceleration_swings_it() -> None:
+    # One string: any horizontal acceleration swings it into the apparent gravity: T = m |g_a|.
     geo = custom(['s'], [[0.1, -0.2, 0.3]], [2.0])
     m = 0.7
     rep = margin_report(geo, m, accel(0.0, 0.0, 2.0))   # vertical only: balanced, T = m (g + a)
-    assert rep.balanced and rep.tensions_n[0] == pytest.approx(m * (G + 2.0), rel=1e-14)
+    assert rep.balanced and not rep.swung and rep.tensions_n[0] == pytest.approx(m * (G + 2.0), rel=1e-14)
     assert rep.margin == pytest.approx((G + 2.0) / G, rel=1e-14)
     rep = margin_report(geo, m, accel(3.0, 4.0, 0.0))
-    assert rep.tensions_n[0] == pytest.approx(m * G, rel=1e-14)
-    assert rep.margin == pytest.approx(-5.0 / G, rel=1e-13)
+    assert rep.swung and rep.tensions_n[0] == pytest.approx(m * math.sqrt(G * G + 25.0), rel=1e-14)
+    assert rep.margin == pytest.approx(math.sqrt(G * G + 25.0) / G, rel=1e-13)
     rep = margin_report(geo, m, accel(0.0, 0.0, -G - 1.0))  # support falls faster than g
     assert rep.balanced and rep.margin == pytest.approx(-1.0 / G, rel=1e-12)
 

@@ -136,14 +136,17 @@ def test_hook_margin_is_one_at_rest_and_one_minus_a_over_g_for_a_winch_accelerat
         assert r.balanced
 
 
-def test_hook_margin_under_lateral_acceleration_is_minus_the_unbalanced_fraction() -> None:
+def test_hook_under_lateral_acceleration_swings_about_the_fall_anchor() -> None:
+    # One anchor: the whole rig (fall, hook, slings, load) turns about it into the apparent gravity
+    # (2, 0, -g): every tension times sqrt(g^2 + 4) / g, the fall (m + m_h) sqrt(g^2 + 4).
     m, mh = 1000.0, 50.0
     net = hook_network((0.0, 0.0, 0.0), 2.0, mh, m, SYMMETRIC)
     r = network_margin_report(net, SupportState(linear_accel_mps2=(2.0, 0.0, 0.0)))
-    assert not r.balanced and r.limiting_string is None
-    # the fall is vertical: the whole horizontal apparent force (m + m_h) * 2 N is unbalanced
-    assert r.residual_fraction == pytest.approx((m + mh) * 2.0 / ((m + mh) * G), rel=1e-12)
-    assert r.margin == pytest.approx(-2.0 / G, rel=1e-12)
+    assert r.swung and r.balanced
+    k = math.sqrt(G * G + 4.0) / G
+    assert r.margin == pytest.approx(k, rel=1e-12)
+    assert r.tensions_n == pytest.approx([t * k for t in network_static_tensions(net, G)], rel=1e-12)
+    assert r.tension('fall') == pytest.approx((m + mh) * math.sqrt(G * G + 4.0), rel=1e-12)
 
 
 def test_single_load_network_is_the_geometry_statics_bit_for_bit() -> None:

@@ -76,7 +76,7 @@ def test_holding_tensions_never_push_and_balance_when_possible(geo, a, m) -> Non
     scale = float(np.linalg.norm(F)) + m * 9.81
     np.testing.assert_allclose(U @ hold[idx] + r_hold, F, atol=1e-10 * scale)
     rep = margin_report(geo, m, state)
-    if rep.balanced and rep.margin >= 0.0:
+    if rep.balanced and not rep.swung and rep.margin >= 0.0:
         # everything taut-able and pulling: the pull-only solution is the minimum-norm one
         np.testing.assert_allclose(hold, rep.tensions_n, atol=1e-10 * scale)
         assert float(np.linalg.norm(r_hold)) <= 1e-9 * scale

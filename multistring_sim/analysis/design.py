@@ -484,7 +484,8 @@ def design_check(geometry: Geometry, mass_kg: float, envelope: Envelope, *, grav
         state = _state(*p, g)
         rep = margin_report(geometry, m, state)
         static = np.array(rep.static_tensions_n)
-        hold, _ = holding_tensions(geometry, m, state)
+        # swung (a V across its plane, one string): its tensions there; else the pull-only ones at rest
+        hold = np.maximum(np.array(rep.tensions_n), 0.0) if rep.swung else holding_tensions(geometry, m, state)[0]
         qs = np.array(rep.tensions_n)
         with np.errstate(divide='ignore', invalid='ignore'):
             ratio = np.where(static > 0.0, qs / np.where(static > 0.0, static, 1.0), math.inf)

@@ -172,6 +172,9 @@ class MarginReport:
     limiting_string: str | None
     balanced: bool
     residual_norm_n: float | None = None
+    #: The taut strings could not balance the apparent weight at rest: the tensions (and the margin) are
+    #: those of the equilibrium the suspension swings to (module docstring, "swung equilibrium").
+    swung: bool = False
 
     @property
     def residual_fraction(self) -> float:
@@ -447,6 +450,10 @@ def network_margin_report(net: Network, support_state: SupportState,
     else:  # the unbalanced acceleration's force on the whole mass: sqrt(M sum_p |r_p|^2 / m_p)
         r2 = (residual.reshape(-1, 3) ** 2).sum(axis=1)
         res_norm = math.sqrt(float(sum(net.masses_kg)) * float((r2 / np.asarray(net.masses_kg, dtype=float)).sum()))
+    if res_norm > RESIDUAL_TOL * weight:
+        swung = _swung_network(net, F, static, weight)
+        if swung is not None:
+            return swung
     return _margin_of(net.names, _net_solver(net).taut, tensions, static, F, residual, res_norm, weight,
                       res_norm if len(net.points) > 1 else None)
 
@@ -1253,12 +1260,43 @@ def body_margin_report(body: Any, geometry: Geometry, rest: BodyRest, support_st
     static = np.zeros(len(solver.net.names))
     tensions[list(solver.taut)] = T_taut
     static[list(solver.taut)] = static_taut
+    if res_norm > RESIDUAL_TOL * weight:
+        swung = _swung_body(solver, Q, static, weight)
+        if swung is not None:
+            return swung
     return _margin_of(solver.net.names, solver.taut, tensions, static, -Q, -residual, res_norm, weight, res_norm)
+
+
+def _swung_body(solver: _BodySolver, Q: FloatArray, static: FloatArray, weight: float) -> MarginReport | None:
+    """The body's margin at the equilibrium its rig swings to (turned about its anchor point or line): the
+    point blocks (CoG, free points) of the strings' columns turn with the rig, the rotation block (body axes)
+    does not (module docstring)."""
+    net = solver.net
+    anchors = [net.anchors_m[net.ends[s][0][1]] for s in solver.taut if net.ends[s][0][0] == 'anchor']
+    if not anchors:
+        return None
+    blocks = [slice(0, 3), *(slice(6 + 3 * p, 9 + 3 * p) for p in range(len(net.point_names)))]
+    force = -sum(Q[b] for b in blocks)
+    R = swing_rotation(np.array(anchors), np.array([0.0, 0.0, 1.0]), np.asarray(force, dtype=float))
+    if R is None:
+        return None
+    A = solver.A.copy()
+    for b in blocks:
+        A[b] = R @ A[b]
+    ev, vecs = np.linalg.eigh(solver.minv)
+    w = vecs @ np.diag(np.sqrt(ev)) @ vecs.T
+    t_taut = np.linalg.lstsq(w @ A, w @ Q, rcond=None)[0]
+    residual = Q - A @ t_taut
+    total = net.body.mass_kg + sum(net.point_masses_kg)
+    res_norm = math.sqrt(max(0.0, total * float(residual @ solver.minv @ residual)))
+    tensions = np.zeros(len(net.names))
+    tensions[list(solver.taut)] = t_taut
+    return _margin_of(net.names, solver.taut, tensions, static, -Q, -residual, res_norm, weight, res_norm, swung=True)
 
 
 def _margin_of(names: tuple[str, ...], taut: Sequence[int], tensions: FloatArray, static: FloatArray,
                F: FloatArray, residual: FloatArray, res_norm: float, weight: float,
-               residual_norm_n: float | None) -> MarginReport:
+               residual_norm_n: float | None, swung: bool = False) -> MarginReport:
     """The report of the module docstring's margin from the quasi-static and static tensions, the load's
     required force ``F[0:3]`` and residual ``residual[0:3]`` (N, the strings' side) and the residual's size."""
     tension_margin, limiting = math.inf, None
@@ -1283,4 +1321,89 @@ def _margin_of(names: tuple[str, ...], taut: Sequence[int], tensions: FloatArray
                         required_force_n=(float(F[0]), float(F[1]), float(F[2])),
                         residual_n=(float(residual[0]), float(residual[1]), float(residual[2])),
                         weight_n=weight, tension_margin=float(tension_margin), margin=float(margin),
-                        limiting_string=limiting, balanced=balanced, residual_norm_n=residual_norm_n)
+                        limiting_string=limiting, balanced=balanced, residual_norm_n=residual_norm_n, swung=swung)
+
+
+
+# ---------------------------------------------------------------------------- the swung equilibrium
+
+def _rotation_about(axis: FloatArray, angle: float) -> FloatArray:
+    return _expm(axis * angle)
+
+
+def _rotation_between(a: FloatArray, b: FloatArray) -> FloatArray:
+    """The least rotation taking the direction of a to that of b (both nonzero, not opposite)."""
+    ua, ub = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    c = float(ua @ ub)
+    axis = np.cross(ua, ub)
+    sn = float(np.linalg.norm(axis))
+    if sn < 1e-15:
+        return np.eye(3)
+    return _rotation_about(axis / sn, math.atan2(sn, c))
+
+
+def swing_rotation(anchors_m: FloatArray, force_static_n: FloatArray, force_n: FloatArray) -> FloatArray | None:
+    """The rotation of the rest configuration about its anchors that turns the strings' static resultant
+    ``force_static_n`` (level gravity) towards the required resultant ``force_n`` -- when the rig can turn
+    rigidly about them: one anchor point (any rotation: the least one, the resultants aligned) or anchors on
+    one line (about that line: the resultants' parts across it aligned).  None when the anchors span a plane
+    (the rig cannot turn), when the required resultant has nothing to turn to (across the line: zero), or
+    when the turn would exceed 90 deg (the apparent gravity above the horizontal of the rest's: the load goes
+    slack on the way, the unbalanced rest stands)."""
+    pts = np.asarray(anchors_m, dtype=float).reshape(-1, 3)
+    scale = max(1.0, float(np.abs(pts).max(initial=0.0)))
+    base = pts[0]
+    spread = pts - base
+    far = int(np.argmax(np.linalg.norm(spread, axis=1)))
+    if float(np.linalg.norm(spread[far])) <= 1e-9 * scale:  # one anchor point
+        if float(force_n @ force_static_n) <= 0.0:
+            return None
+        return _rotation_between(force_static_n, force_n)
+    e = spread[far] / float(np.linalg.norm(spread[far]))
+    off_line = spread - np.outer(spread @ e, e)
+    if float(np.linalg.norm(off_line, axis=1).max()) > 1e-9 * scale:
+        return None  # the anchors span a plane
+    s_perp = force_static_n - float(force_static_n @ e) * e
+    f_perp = force_n - float(force_n @ e) * e
+    if float(np.linalg.norm(f_perp)) <= 1e-12 * float(np.linalg.norm(force_n)) or float(f_perp @ s_perp) <= 0.0:
+        return None
+    angle = math.atan2(float(e @ np.cross(s_perp, f_perp)), float(s_perp @ f_perp))
+    return _rotation_about(e, angle)
+
+
+def _swung_network(net: Network, F: FloatArray, static: FloatArray, weight: float) -> MarginReport | None:
+    """The margin at the equilibrium the network swings to (module docstring), or None where it cannot."""
+    s = _net_solver(net)
+    n_p = len(net.points)
+    anchors = [net.end_position(i, 0) for i in s.taut if net.ends[i][0] < 0]
+    if not anchors:
+        return None
+    F_s = np.zeros(3 * n_p)
+    F_s[2::3] = np.asarray(net.masses_kg, dtype=float)  # level gravity's direction, per unit g
+    R = swing_rotation(np.array(anchors), F_s.reshape(-1, 3).sum(axis=0), F.reshape(-1, 3).sum(axis=0))
+    if R is None or not _swing_keeps_slack_strings(net, s.taut, R, np.array(anchors[0])):
+        return None
+    block = np.kron(np.eye(n_p), R)
+    A = block @ s.U  # every unit vector of the taut strings turned with the rig
+    w = np.repeat(1.0 / np.sqrt(np.asarray(net.masses_kg, dtype=float)), 3)
+    t_taut = np.linalg.lstsq(w[:, None] * A, w * F, rcond=None)[0]
+    residual = F - A @ t_taut
+    r2 = (residual.reshape(-1, 3) ** 2).sum(axis=1)
+    res_norm = math.sqrt(float(sum(net.masses_kg)) * float((r2 / np.asarray(net.masses_kg, dtype=float)).sum()))
+    tensions = np.zeros(len(net.names))
+    tensions[list(s.taut)] = t_taut
+    return _margin_of(net.names, s.taut, tensions, static, F, residual, res_norm, weight,
+                      res_norm if n_p > 1 else None, swung=True)
+
+
+def _swing_keeps_slack_strings(net: Network, taut: Sequence[int], R: FloatArray, pivot: FloatArray) -> bool:
+    """Whether every string slack at rest stays within its length with the rig turned by R about pivot."""
+    pos = [pivot + R @ (np.asarray(p, dtype=float) - pivot) for p in net.positions_m]
+    for i, (a, b) in enumerate(net.ends):
+        if i in taut:
+            continue
+        pa = net.anchors_m[-1 - a] if a < 0 else pos[a]
+        pb = net.anchors_m[-1 - b] if b < 0 else pos[b]
+        if float(np.linalg.norm(np.asarray(pb) - np.asarray(pa))) > net.rest_lengths_m[i] + REST_TAUT_TOL_M:
+            return False
+    return True
