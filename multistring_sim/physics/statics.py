@@ -99,17 +99,28 @@ With ``T_s`` the static tensions at rest, level, under the same gravity magnitud
 
 is 1 at rest and 0 when a string is about to go slack; for the V it is
 ``1 + Y''/g - |X''| / (g tan alpha)`` and it is negative exactly when eq. (2.63) holds.
-The residual enters as follows (the precise combination):
+Where the taut strings cannot balance the apparent weight at the rest point (its required force
+``F`` leaves a residual ``r = F - U T``: any horizontal acceleration of a single string or of a hook
+rig's fall, a V accelerated across its plane), the load does not stay there: it swings, every string
+taut, to the equilibrium under the apparent gravity.  That *swung equilibrium* is taken when the rig can
+turn rigidly about its anchors -- all taut strings from one anchor point (turned by the least rotation
+that brings the static resultant onto the required one) or from anchors on one line (turned about that
+line until the resultants' parts across it align) -- and the turn is at most 90 deg: the unit vectors
+of the taut strings turn with the rig (``swing_rotation``), the tensions are the minimum-norm solution
+there and ``margin_T`` is taken from them (``MarginReport.swung``).  So a single string or a hook rig
+has ``margin = |g_a| / g`` (every tension times ``|g_a| / g``, ``g_a = F / m`` the apparent gravity),
+and a V has ``g' / g - |X''| / (g tan alpha)`` with ``g' = sqrt(g^2 + Y''^2)`` (eq. 2.63 in the swung
+plane; ``Y''`` across it).  The field is taken as it is at the rest point (uniform over the swing: the
+Euler and centripetal terms at the rest point).  Elsewhere -- anchors spanning a plane (then the taut
+strings span space and balance any F unless too few are taut), a turn of more than 90 deg (the
+apparent gravity above the rest's horizontal: the strings go slack on the way), a swing that would
+overstretch a string slack at rest -- the residual enters as follows (the precise combination):
 
     margin = margin_T                            if |r| <= RESIDUAL_TOL * W
     margin = min(margin_T, -|r| / W)             otherwise,
 
-where ``W = m |g|`` is the load's weight (``|g|`` the magnitude of the support state's gravity).
-So wherever the taut strings cannot balance the apparent weight the margin is negative, and at
-least as negative as the unbalanced fraction of the weight: a V under a pure lateral
-acceleration ``ydd`` has ``margin_T = 1`` and ``margin = -|ydd| / g``.  The margin jumps from 1 to
-just below 0 as a lateral acceleration appears: that is the physics (across its plane a V is a
-plain pendulum, with no stiffness at rest), not a numerical artefact.
+where ``W = m |g|`` is the load's weight (``|g|`` the magnitude of the support state's gravity): the
+unbalanced fraction of the weight, negative.
 
 A string that is taut at rest but carries no static tension (``T_s,i <= STATIC_ZERO_TOL * W``,
 e.g. a horizontal string exactly reaching the rest point) has no ratio; it is left out of
