@@ -188,3 +188,20 @@ def test_point_accelerations_of_the_wrong_shape_or_not_finite_are_refused() -> N
         with pytest.raises(ConfigError) as err:
             network_margin_report(net, SupportState(), bad)
         assert err.value.key == 'point_accels_mps2'
+
+
+def test_a_swung_hook_rig_in_a_turning_frame_takes_the_resultant_apparent_gravity() -> None:
+    # The frame pitches (rate and acceleration): the Euler and centripetal terms differ at the hook and at
+    # the load; the swung rig carries the resultant of the required forces shared by mass (module doc):
+    # margin |sum_p m_p (-f_app(x_p))| / (M g), every tension times that.
+    m, mh = 1000.0, 50.0
+    net = hook_network((0.0, 0.0, 0.0), 2.0, mh, m, SYMMETRIC)
+    state = SupportState(linear_accel_mps2=(0.7, -0.3, 0.2), angular_velocity_rps=(0.05, 0.3, 0.0),
+                         angular_accel_rps2=(0.0, 0.2, 0.1))
+    F = sum(-mp * np.array(state.apparent_accel_mps2(x, (0.0, 0.0, 0.0)))
+            for mp, x in zip(net.masses_kg, net.positions_m, strict=True))
+    k = float(np.linalg.norm(F)) / ((m + mh) * G)
+    r = network_margin_report(net, state)
+    assert r.swung and r.balanced
+    assert r.margin == pytest.approx(k, rel=1e-12)
+    assert r.tensions_n == pytest.approx([t * k for t in network_static_tensions(net, G)], rel=1e-11)

@@ -110,11 +110,13 @@ of the taut strings turn with the rig (``swing_rotation``), the tensions are the
 there and ``margin_T`` is taken from them (``MarginReport.swung``).  So a single string or a hook rig
 has ``margin = |g_a| / g`` (every tension times ``|g_a| / g``, ``g_a = F / m`` the apparent gravity),
 and a V has ``g' / g - |X''| / (g tan alpha)`` with ``g' = sqrt(g^2 + Y''^2)`` (eq. 2.63 in the swung
-plane; ``Y''`` across it).  The field is taken as it is at the rest point (uniform over the swing: the
-Euler and centripetal terms at the rest point).  Elsewhere -- anchors spanning a plane (then the taut
-strings span space and balance any F unless too few are taut), a turn of more than 90 deg (the
-apparent gravity above the rest's horizontal: the strings go slack on the way), a swing that would
-overstretch a string slack at rest -- the residual enters as follows (the precise combination):
+plane; ``Y''`` across it).  The field is taken uniform over the swing: the resultant of the required
+forces at the rest configuration (with the Euler and centripetal terms there) shared by mass,
+``F_p = m_p sum_q F_q / M`` (a body's torque from the frame's rotation kept as it is).  Elsewhere --
+anchors spanning a plane (then the taut strings span space and balance any F unless too few are
+taut), a turn of more than 90 deg (the apparent gravity above the rest's horizontal: the strings go
+slack on the way), a swing that would overstretch a string slack at rest -- the residual enters as
+follows (the precise combination):
 
     margin = margin_T                            if |r| <= RESIDUAL_TOL * W
     margin = min(margin_T, -|r| / W)             otherwise,
@@ -1292,13 +1294,15 @@ def _swung_body(solver: _BodySolver, Q: FloatArray, static: FloatArray, weight: 
     if R is None:
         return None
     A = solver.A.copy()
-    for b in blocks:
+    Q_u = Q.copy()  # the apparent gravity taken uniform over the rig (its resultant shared by mass)
+    total = net.body.mass_kg + sum(net.point_masses_kg)
+    for b, m in zip(blocks, (net.body.mass_kg, *net.point_masses_kg), strict=True):
         A[b] = R @ A[b]
+        Q_u[b] = -force * (m / total)
     ev, vecs = np.linalg.eigh(solver.minv)
     w = vecs @ np.diag(np.sqrt(ev)) @ vecs.T
-    t_taut = np.linalg.lstsq(w @ A, w @ Q, rcond=None)[0]
-    residual = Q - A @ t_taut
-    total = net.body.mass_kg + sum(net.point_masses_kg)
+    t_taut = np.linalg.lstsq(w @ A, w @ Q_u, rcond=None)[0]
+    residual = Q_u - A @ t_taut
     res_norm = math.sqrt(max(0.0, total * float(residual @ solver.minv @ residual)))
     tensions = np.zeros(len(net.names))
     tensions[list(solver.taut)] = t_taut
@@ -1396,9 +1400,12 @@ def _swung_network(net: Network, F: FloatArray, static: FloatArray, weight: floa
         return None
     block = np.kron(np.eye(n_p), R)
     A = block @ s.U  # every unit vector of the taut strings turned with the rig
-    w = np.repeat(1.0 / np.sqrt(np.asarray(net.masses_kg, dtype=float)), 3)
-    t_taut = np.linalg.lstsq(w[:, None] * A, w * F, rcond=None)[0]
-    residual = F - A @ t_taut
+    m = np.asarray(net.masses_kg, dtype=float)
+    # the apparent gravity taken uniform over the rig: its resultant on the whole mass, shared by mass
+    F_u = np.repeat(m, 3) * np.tile(F.reshape(-1, 3).sum(axis=0) / float(m.sum()), n_p)
+    w = np.repeat(1.0 / np.sqrt(m), 3)
+    t_taut = np.linalg.lstsq(w[:, None] * A, w * F_u, rcond=None)[0]
+    residual = F_u - A @ t_taut
     r2 = (residual.reshape(-1, 3) ** 2).sum(axis=1)
     res_norm = math.sqrt(float(sum(net.masses_kg)) * float((r2 / np.asarray(net.masses_kg, dtype=float)).sum()))
     tensions = np.zeros(len(net.names))
