@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from multistring_sim.physics import geometry, kernel
+from multistring_sim.physics import geometry, point_call
 from multistring_sim.physics.kinematics import FixedSupport, SampledSupport, SupportState
 from multistring_sim.physics.model import ElasticStrings, RigidStrings, Scenario
 from multistring_sim.physics.simulation import IntegratorSettings, Simulation
@@ -40,16 +40,16 @@ def _sample(t_s: float) -> SupportState:
 
 
 _KERNEL_EVALS = [0]
-_run_segment = kernel.run_segment
+_run_packed = point_call.run_packed
 
 
 def _counted_segment(*args: object) -> tuple:
-    out = _run_segment(*args)
+    out = _run_packed(*args)
     _KERNEL_EVALS[0] += out[3]
     return out
 
 
-kernel.run_segment = _counted_segment  # the simulation calls kernel.run_segment: count its evaluations
+point_call.run_packed = _counted_segment  # the simulation calls point_call.run_packed: count its evaluations
 
 
 def _kernel_eval_cost(scen: Scenario) -> float:

@@ -13,13 +13,23 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 
 from multistring_sim.config import load_scenario
 from multistring_sim.physics import forces, geometry
 from multistring_sim.physics import simulation as simmod
 from multistring_sim.physics.kinematics import SampledSupport, SupportState
-from multistring_sim.physics.model import Event, EventKind, Mode, RigidStrings, Scenario, Snapshot, StringReading
+from multistring_sim.physics.model import (
+    ElasticStrings,
+    Event,
+    EventKind,
+    Mode,
+    RigidStrings,
+    Scenario,
+    Snapshot,
+    StringReading,
+)
 from multistring_sim.physics.simulation import IntegratorSettings, Simulation
 from tests.physics_helpers import G
 
@@ -96,3 +106,52 @@ def test_held_statics_refuse_coplanar_strings():
     class _Planar:
         _unit = staticmethod(lambda i, _x: ([(-1.0, 0.0, 1.0), (1.0, 0.0, 1.0), (0.0, 0.0, 1.0)][i], 1.0))
     assert flat(_Planar(), x, (0, 1, 2)) is None
+
+
+@pytest.mark.parametrize('n_strings', [1, 2, 4, 7])
+def test_packed_views_are_the_kernels_scratch(n_strings):
+    from multistring_sim.physics import kernel, point_call
+    from multistring_sim.physics.jit import plain
+    work = kernel.work_arrays(n_strings)
+    law = np.zeros(n_strings, dtype=np.int64)
+    scratch = kernel.model_args(np.zeros((n_strings, 8)), law, 1.0, 9.81, np.zeros(n_strings, dtype=np.int64), 0,
+                                np.zeros(n_strings, dtype=np.int64), 0, np.zeros(25))[9:]
+    fb, ib, bb = point_call.buffers(n_strings)
+    for views in (point_call.packed_views(n_strings, fb, ib, bb), plain(point_call.packed_views)(n_strings, fb, ib, bb)):
+        model, packed = views
+        assert len(model) == len(scratch) and len(packed) == len(work)
+        for got, want in zip((*model, *packed), (*scratch, *work), strict=True):
+            assert got.shape == want.shape and got.dtype == want.dtype and got.flags.c_contiguous
+        # disjoint views covering each buffer exactly once
+        for buf in (fb, ib, bb):
+            mine = [a for a in (*model, *packed) if np.shares_memory(a, buf)]
+            assert sum(a.size for a in mine) == buf.size
+            for a in mine:
+                a.fill(1)
+            assert np.all(buf == 1)
+            buf.fill(0)
+
+
+def test_the_packed_call_is_run_segment_to_the_bit():
+    from multistring_sim.physics import kernel, point_call
+    for scen in (Scenario(geometry.two_string(30.0, 1.0), 1.0, RigidStrings(0.0), initial_velocity_mps=(0.3, 0.0, 0.0)),
+                 Scenario(geometry.four_string(3.0, 2.2, 4.5), 1500.0, ElasticStrings(2e7, 0.05),
+                          initial_velocity_mps=(0.0, 0.1, 0.2))):
+        sim = Simulation(scen, SampledSupport(), IntegratorSettings(stepper='kernel'))
+        sim.advance_to(0.01)
+        ks = sim._kernel
+        args9 = ks.mode(sim._active, sim._form)
+        y0 = np.array(sim._x + sim._v)
+        outs = []
+        for packed in (True, False):
+            y, peaks = y0.copy(), np.full(len(sim._names), -math.inf)
+            if packed:
+                res = point_call.run_packed(*args9, *point_call.buffers(len(sim._names)), 0.01, y, 0.5, 0.0, 0.05,
+                                            1e-13, 1e-13, 10**6, peaks)
+            else:
+                full = kernel.model_args(*args9)
+                res = kernel.run_segment(full, 0.01, y, 0.5, 0.0, 0.05, 1e-13, 1e-13, 10**6,
+                                         kernel.work_arrays(len(sim._names)), peaks)
+            outs.append((res, y.tolist(), peaks.tolist()))
+        assert outs[0] == outs[1]
+        assert outs[0][0][1] > 0.01

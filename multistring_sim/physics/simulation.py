@@ -61,7 +61,7 @@ from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
 from ..errors import ConfigError, SimulationError
-from . import forces, jit, kernel, lcp
+from . import forces, jit, kernel, lcp, point_call
 from . import impacts as impulses
 from . import winch as winches
 from .events import CrossingDetector, Dense, first_event, located_maxima
@@ -325,8 +325,10 @@ class Simulation:
         st = self.settings
         # DOP853 takes 12 evaluations a step (more on rejected steps): count evaluations.
         self._evals_left = int(16 * (st.max_steps_base + st.max_steps_per_s * max(0.0, t_s - self._t)))
-        self._check_support(self._t)
+        checked = False
         if self._drives:
+            self._check_support(self._t)
+            checked = True
             self._winch_breakpoint()  # a command at the current time takes effect here
         while self._t < t_s:
             bps = [b for b in self.motion.breakpoints_s(self._t, t_s) if b > self._t]
@@ -335,6 +337,11 @@ class Simulation:
             if wbps:
                 t_stop = wbps[0]
             self._form = self._compiled_form(t_stop)
+            if self._form is None and not checked:
+                # A Python motion's kinematics, checked before any solve sees them (a compiled
+                # form's are checked by the kernel: a non-finite state stops it, named).
+                self._check_support(self._t)
+                checked = True
             self._advance_smooth(t_stop)
             if self._t >= t_stop:
                 if bps and t_stop == bps[0]:
@@ -1008,9 +1015,11 @@ class Simulation:
         y[3], y[4], y[5] = self._v
         peaks = ks.peaks
         peaks.fill(-math.inf)
-        status, t, h, nfev, k, retry, moved = kernel.run_segment(
-            args, self._t, y, t_seg_end, first, min(st.max_step_s, max_step or math.inf), st.rtol, st.atol,
-            self._evals_left, ks.work, peaks)
+        S, law, m, g, active, na, taut, kind, params = args
+        fb, ib, bb = ks.buffers
+        status, t, h, nfev, k, retry, moved = point_call.run_packed(
+            S, law, m, g, active, na, taut, kind, params, fb, ib, bb, self._t, y, t_seg_end, first,
+            min(st.max_step_s, max_step or math.inf), st.rtol, st.atol, self._evals_left, peaks)
         self._evals_left -= nfev
         ys = y.tolist()
         if status >= kernel.SEG_STEP_TOO_SMALL:
@@ -1512,7 +1521,8 @@ class _CompiledWatch:
 
 class _KernelState:
     """The compiled kernel's arrays of one simulation, packed once: the model (strings, taut set,
-    motion form; ``kernel.model_args``), the work arrays, the state and the segment's peaks."""
+    motion form; ``kernel.model_args`` without its scratch), the scratch buffers of
+    ``point_call.run_packed`` (the model's and the segment loop's), the state and the segment's peaks."""
 
     def __init__(self, strings: forces.Strings) -> None:
         n = strings.n
@@ -1521,7 +1531,8 @@ class _KernelState:
         self.taut = np.zeros(max(n, 1), dtype=np.int64)
         self.y = np.zeros(kernel.N_STATE)
         self.peaks = np.zeros(max(n, 1))
-        self.work = kernel.work_arrays(n)
+        #: The scratch of the model and of the segment loop, in three buffers (``point_call``).
+        self.buffers = point_call.buffers(n)
         #: Arguments of the compiled minimum-norm tension solve (``Simulation._min_norm_compiled``).
         self.fxv = np.zeros(9)
         self.min_norm_idx = np.zeros(max(n, 1), dtype=np.int64)
@@ -1534,11 +1545,11 @@ class _KernelState:
             S[n + p, forces.Q_STRING] = i
         self.rows = S
         self._n = n
-        base = kernel.model_args(S, law, strings.mass_kg, strings.gravity_mps2, self.active, 0, self.taut,
-                                 0, np.zeros(1))
-        self._head, self._tail = base[:5], base[9:]
+        #: ``point_call.run_packed``'s model arguments (``kernel.model_args`` without its scratch):
+        #: S, law, mass, gravity, active, na, taut, kind, params.
+        self._head = (S, law, strings.mass_kg, strings.gravity_mps2, self.active)
         self._key: tuple[tuple[int, ...], int, int] | None = None
-        self._args = base
+        self._args: tuple[Any, ...] = (*self._head, 0, self.taut, 0, np.zeros(1))
 
     def set_wound(self, quads: Sequence[Sequence[float]]) -> None:
         """The wound strings' rows of the stretch in progress (``forces.Q_*``)."""
@@ -1546,7 +1557,8 @@ class _KernelState:
             self.rows[self._n + p, :forces.N_QCOLS] = q
 
     def mode(self, active: tuple[int, ...], form: tuple[int, np.ndarray]) -> tuple[Any, ...]:
-        """The model tuple of taut set ``active`` under the motion's compiled form ``form``."""
+        """The model arguments of taut set ``active`` under the motion's compiled form ``form``
+        (``point_call.run_packed``'s first nine)."""
         kind, params = form
         if not params.flags.writeable:  # one compiled specialisation: writable arrays only
             params = params.copy()
@@ -1556,7 +1568,7 @@ class _KernelState:
             for k, i in enumerate(active):
                 self.active[k] = i
                 self.taut[i] = 1
-            self._args = (*self._head, len(active), self.taut, kind, params, *self._tail)
+            self._args = (*self._head, len(active), self.taut, kind, params)
             self._key = key
         return self._args
 
