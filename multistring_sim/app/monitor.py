@@ -11,6 +11,8 @@ the same call times:
   held at the rest point of the current paid-out lengths, moving with it
   (:func:`~multistring_sim.physics.statics.wound_margin_report`), and "rest" is relative to that
   moving rest point;
+* the water at the load (``Snapshot.water``, when the scenario has water): ``water_elevation_m``,
+  ``water_submergence_m``, ``submerged_fraction``, ``hydro_force_n.x|y|z`` (support frame);
 * per winch (``Snapshot.winches``): paid-out length, line speed, line tension and brake, in the
   ``/diagnostics`` key values ``winch_paid_out_m.<name>``, ``winch_speed_mps.<name>``,
   ``winch_tension_n.<name>``, ``winch_braked.<name>``;
@@ -41,12 +43,12 @@ import math
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from typing import Any, Protocol
 
 from ..errors import ConfigError
 from ..physics import body as rigid_body
 from ..physics.kinematics import SupportMotion, SupportState
 from ..physics.model import Event, Mode, Snapshot
-from ..physics.simulation import Simulation
 from ..physics.statics import (
     BodyRest,
     body_margin_report,
@@ -57,6 +59,29 @@ from ..physics.statics import (
 )
 
 OK, WARN, ERROR = 0, 1, 2
+
+
+class SimulationLike(Protocol):
+    """What the monitor asks of a simulation: the point load's ``Simulation`` and ``offline.NetworkRun``
+    (what ``offline.make_simulation`` returns) both are one."""
+
+    scenario: Any
+
+    @property
+    def t_s(self) -> float: ...
+
+    @property
+    def peak_tension_n(self) -> dict[str, float]: ...
+
+    @property
+    def events_total(self) -> int: ...
+
+    @property
+    def winch_drives(self) -> Any: ...
+
+    def advance_to(self, t_s: float) -> Snapshot: ...
+
+    def take_interval_peaks_n(self) -> dict[str, float]: ...
 
 
 @dataclass(frozen=True)
@@ -163,6 +188,14 @@ class Report:
                ('displacement_m', repr(float(self.displacement_m)))]
         if self.attitude is not None:
             out += self.attitude.values(self.tilt_warn_deg)
+        water = getattr(snap, 'water', None)  # the water at the load (motion/water.py's NodeWaterReading)
+        if water is not None:
+            f = water.force_n
+            out += [('water_elevation_m', repr(float(water.elevation_m))),
+                    ('water_submergence_m', repr(float(water.submergence_m))),
+                    ('submerged_fraction', repr(float(water.submerged_fraction))),
+                    ('hydro_force_n.x', repr(float(f[0]))), ('hydro_force_n.y', repr(float(f[1]))),
+                    ('hydro_force_n.z', repr(float(f[2])))]
         out += [(f'tension_n.{s.name}', repr(float(s.tension_n))) for s in snap.strings]
         for w in snap.winches:
             out += [(f'winch_paid_out_m.{w.name}', repr(float(w.paid_out_m))),
@@ -212,7 +245,7 @@ def assess(snap: Snapshot, margin: float, rest_point_m: Sequence[float], limits:
 class Monitor:
     """Advances one simulation tick by tick and reports (see the module docstring)."""
 
-    def __init__(self, simulation: Simulation, support: SupportMotion, limits: AlertLimits | None = None, *,
+    def __init__(self, simulation: SimulationLike, support: SupportMotion, limits: AlertLimits | None = None, *,
                  chunk_s: float = 0.1, budget_s: float = math.inf) -> None:
         if not (chunk_s > 0.0 and budget_s > 0.0):
             raise ConfigError('chunk_s / budget_s', (chunk_s, budget_s), 'both > 0 s')
@@ -223,7 +256,7 @@ class Monitor:
         self.last_event = 'none'
         self.sim = simulation
 
-    def restart(self, simulation: Simulation) -> None:
+    def restart(self, simulation: SimulationLike) -> None:
         """Carry on after a restart of the simulation (after a failure or a clock re-anchor); the
         interval's peak so far is kept (the core keeps it across restart_from / reset_to_rest)."""
         self.sim = simulation
