@@ -1320,10 +1320,8 @@ class Simulation:
             return
         impacted: set[int] = set()
         for _ in range(self.settings.max_events_per_instant):
-            cand = self._at_full_length()
+            cand = self._onto_full_length()
             speed = math.sqrt(_dot(self._v, self._v))
-            if cand:
-                self._x, _ = self._project(self._x, self._v, cand)
             outward = self._outward(cand)
             if any(u > SPEED_TOL_MPS for u in outward.values()):
                 impacted.add(self._impact(cand, new_string))
@@ -1339,6 +1337,21 @@ class Simulation:
             return
         raise SimulationError(f'more than {self.settings.max_events_per_instant} events at one instant',
                               self._t, self._state_repr())
+
+    def _onto_full_length(self) -> list[int]:
+        """:meth:`_at_full_length`, with x projected onto those strings' spheres.  On two or more
+        of them to 1e-15 already, the projection's Gauss-Newton would stop at once and return x
+        unchanged: skipped (one sphere's radial projection is not the identity: always taken)."""
+        cand: list[int] = []
+        worst = 0.0
+        for i in range(self._n):
+            gap = self._gap(i, self._x)
+            if gap >= -TAUT_TOL_M:
+                cand.append(i)
+                worst = max(worst, abs(gap))
+        if len(cand) == 1 or (cand and worst >= 1e-15):
+            self._x, _ = self._project(self._x, self._v, cand)
+        return cand
 
     def _at_full_length(self) -> list[int]:
         return [i for i in range(self._n) if self._gap(i, self._x) >= -TAUT_TOL_M]
