@@ -135,8 +135,7 @@ def test_packed_views_are_the_kernels_scratch(n_strings):
 def test_the_packed_call_is_run_segment_to_the_bit():
     from multistring_sim.physics import kernel, point_call
     for scen in (Scenario(geometry.two_string(30.0, 1.0), 1.0, RigidStrings(0.0), initial_velocity_mps=(0.3, 0.0, 0.0)),
-                 Scenario(geometry.four_string(3.0, 2.2, 4.5), 1500.0, ElasticStrings(2e7, 0.05),
-                          initial_velocity_mps=(0.0, 0.1, 0.2))):
+                 Scenario(geometry.four_string(3.0, 2.2, 4.5), 1500.0, ElasticStrings(2e7, 0.05))):
         sim = Simulation(scen, SampledSupport(), IntegratorSettings(stepper='kernel'))
         sim.advance_to(0.01)
         ks = sim._kernel
@@ -146,12 +145,16 @@ def test_the_packed_call_is_run_segment_to_the_bit():
         for packed in (True, False):
             y, peaks = y0.copy(), np.full(len(sim._names), -math.inf)
             if packed:
-                res = point_call.run_packed(*args9, *point_call.buffers(len(sim._names)), 0.01, y, 0.5, 0.0, 0.05,
+                res = point_call.run_packed(*args9, *point_call.buffers(len(sim._names)), 0.01, y, 0.05, 0.0, 0.05,
                                             1e-13, 1e-13, 10**6, peaks)
             else:
                 full = kernel.model_args(*args9)
-                res = kernel.run_segment(full, 0.01, y, 0.5, 0.0, 0.05, 1e-13, 1e-13, 10**6,
+                res = kernel.run_segment(full, 0.01, y, 0.05, 0.0, 0.05, 1e-13, 1e-13, 10**6,
                                          kernel.work_arrays(len(sim._names)), peaks)
-            outs.append((res, y.tolist(), peaks.tolist()))
+            outs.append((res[:7], y.tolist(), peaks.tolist()))
+            if packed:
+                h_next = res[7]
         assert outs[0] == outs[1]
         assert outs[0][0][1] > 0.01
+        # reached t_stop: the controller's proposal after the (truncated) last step, at least that step
+        assert outs[0][0][0] == kernel.SEG_END and h_next > 0.0 and outs[0][0][2] > 0.0

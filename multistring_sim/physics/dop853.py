@@ -220,6 +220,16 @@ def _accepted_factor(error_norm: float, rejected: bool) -> float:
     return factor
 
 
+@njit
+def dop853_proposed_step(K: Mat, h: float, y_new: Vec, rtol: float, atol: float) -> float:
+    """The controller's next step after an accepted, unrejected step of size h whose stages are K and
+    end state y_new: h times the growth :func:`dop853_step` returns (the error norm scaled by
+    atol + |y_new| rtol alone; the step's start is not kept).  For a caller that starts a new
+    segment where the last one was cut short by its end (a short call): its truncated length is
+    no measure of the step the error allows."""
+    return abs(h) * _accepted_factor(_error_norm(K, h, y_new, y_new, rtol, atol), False)
+
+
 @njit_inline
 def dop853_step(rhs: Rhs, args: tuple[Any, ...], t: float, y: Vec, f: Vec, h_abs: float, t_bound: float,
                 max_step: float, rtol: float, atol: float, K: Mat, y_new: Vec, f_new: Vec,

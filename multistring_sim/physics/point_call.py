@@ -19,9 +19,9 @@ from typing import Any
 
 import numpy as np
 
-from .dop853 import INTERPOLATOR_POWER, N_EXTRA, N_STAGES
+from .dop853 import INTERPOLATOR_POWER, N_EXTRA, N_STAGES, dop853_proposed_step
 from .jit import njit
-from .kernel import N_STATE, run_segment
+from .kernel import N_STATE, SEG_END, run_segment
 from .kinematics import STATE_SIZE
 
 #: float64 scratch: model (support state, apparent acceleration, acceleration) | work's three
@@ -73,10 +73,19 @@ def packed_views(n_strings: int, fb: Any, ib: Any, bb: Any) -> tuple[Any, Any]:
 @njit
 def run_packed(S: Any, law: Any, mass_kg: float, gravity_mps2: float, active: Any, na: int, taut: Any, kind: int,
                params: Any, fb: Any, ib: Any, bb: Any, t0: float, y: Any, t_stop: float, h0: float, max_step: float,
-               rtol: float, atol: float, evals_left: int, peaks: Any) -> tuple[int, float, float, int, int, float, bool]:
+               rtol: float, atol: float, evals_left: int, peaks: Any,
+               ) -> tuple[int, float, float, int, int, float, bool, float]:
     """``kernel.run_segment`` on the model (S, law, mass, gravity, taut set, motion form) of
-    ``kernel.model_args`` with the scratch in the buffers of :func:`buffers`; returns as it does."""
+    ``kernel.model_args`` with the scratch in the buffers of :func:`buffers`; returns as it does,
+    plus the step-size controller's proposal for the step after the last accepted one when the
+    segment reached t_stop (``dop853.dop853_proposed_step`` on its stages; else 0): the last step
+    was cut short to end at t_stop, so its own length is no measure for the next call's first."""
     model, work = packed_views(law.shape[0], fb, ib, bb)
     s12, f3, acc, tm, ridx, rtm = model
     args = (S, law, mass_kg, gravity_mps2, active, na, taut, kind, params, s12, f3, acc, tm, ridx, rtm)
-    return run_segment(args, t0, y, t_stop, h0, max_step, rtol, atol, evals_left, work, peaks)
+    status, t, h_last, nfev, k, retry, moved = run_segment(args, t0, y, t_stop, h0, max_step, rtol, atol, evals_left,
+                                                           work, peaks)
+    h_next = 0.0
+    if status == SEG_END and h_last > 0.0:
+        h_next = dop853_proposed_step(work[0], h_last, y, rtol, atol)
+    return status, t, h_last, nfev, k, retry, moved, h_next

@@ -1017,7 +1017,7 @@ class Simulation:
         peaks.fill(-math.inf)
         S, law, m, g, active, na, taut, kind, params = args
         fb, ib, bb = ks.buffers
-        status, t, h, nfev, k, retry, moved = point_call.run_packed(
+        status, t, h, nfev, k, retry, moved, h_next = point_call.run_packed(
             S, law, m, g, active, na, taut, kind, params, fb, ib, bb, self._t, y, t_seg_end, first,
             min(st.max_step_s, max_step or math.inf), st.rtol, st.atol, self._evals_left, peaks)
         self._evals_left -= nfev
@@ -1026,7 +1026,8 @@ class Simulation:
             raise self._kernel_failure(status, t, ys)
         self._take_kernel_peaks(peaks, moved)
         if h:
-            self._h = h
+            # at the segment's end: the controller's next step (the last one was cut to end there)
+            self._h = h_next if h_next > 0.0 else h
         self._t, self._x, self._v = t, ys[:3], ys[3:]
         if status == kernel.SEG_RETRY:
             return float(retry)
