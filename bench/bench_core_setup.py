@@ -35,6 +35,10 @@ CASES = {
 }
 
 
+#: Issue 11 item 7: the set-up of a short call (its cost beyond the integration it does).
+GOAL_SETUP_S = 30e-6
+
+
 def _sample(t_s: float) -> SupportState:
     return SupportState(linear_accel_mps2=(0.3 * math.sin(t_s), 0.1 * math.cos(2.0 * t_s), 0.0))
 
@@ -105,13 +109,29 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--calls', type=int, default=3000, help='advances of 1 ms per case (default 3000)')
     args = ap.parse_args()
+    print(f'load average before: {_loadavg()}; goal: set-up <= {1e6 * GOAL_SETUP_S:.0f} us on the kernel '
+          '(issue 11 item 7)')
     for name, scen in CASES.items():
+        calls = {}
         for stepper in ('kernel', 'scipy'):
             per_call, n_evals, per_eval = measure(scen, args.calls, stepper)
             setup = per_call - n_evals * per_eval
+            calls[stepper] = per_call
+            verdict = ('' if stepper != 'kernel' else
+                       ' (goal met)' if setup <= GOAL_SETUP_S else ' (goal NOT met)')
             print(f'{name:38s} {stepper:6s}: {1e6 * per_call:7.1f} us per 1 ms advance; {n_evals:5.1f} rhs '
                   f'evaluations x {1e6 * per_eval:5.2f} us = {1e6 * n_evals * per_eval:6.1f} us; '
-                  f'set-up {1e6 * setup:6.1f} us')
+                  f'set-up {1e6 * setup:6.1f} us{verdict}')
+        print(f'{name:38s} scipy / kernel per call: {calls["scipy"] / calls["kernel"]:.2f}x')
+    print(f'load average after: {_loadavg()}')
+
+
+def _loadavg() -> str:
+    try:
+        with open('/proc/loadavg', encoding='ascii') as f:
+            return ' '.join(f.read().split()[:3])
+    except OSError:
+        return 'n/a'
 
 
 if __name__ == '__main__':

@@ -158,3 +158,20 @@ def test_the_packed_call_is_run_segment_to_the_bit():
         assert outs[0][0][1] > 0.01
         # reached t_stop: the controller's proposal after the (truncated) last step, at least that step
         assert outs[0][0][0] == kernel.SEG_END and h_next > 0.0 and outs[0][0][2] > 0.0
+
+
+def test_sampled_support_state_at_its_last_sample_is_the_forms_to_the_bit():
+    from multistring_sim.physics.kinematics import MOTION_LINEAR, evaluate_state
+    sup = SampledSupport()
+    for k in range(6):
+        t = 1e-3 * k
+        sup.append(t, SupportState(linear_accel_mps2=(0.3 * math.sin(k), -0.0, 0.1 * k),
+                                   angular_velocity_rps=(-0.0, 0.0, 0.01 * k), gravity_mps2=(0.0, -0.1, -9.8)))
+        for tq in (t, t - 0.5e-3):  # the last sample (kept state) and inside the last interval
+            got = sup.state(tq)
+            want = evaluate_state(MOTION_LINEAR, sup._params_at(tq), tq)
+            assert got == want
+            for a, b in zip((*got.linear_accel_mps2, *got.angular_velocity_rps),
+                            (*want.linear_accel_mps2, *want.angular_velocity_rps), strict=True):
+                assert math.copysign(1.0, a) == math.copysign(1.0, b)  # signed zeros too
+        assert sup.state(t) is sup.state(t)  # kept until the next sample

@@ -622,6 +622,8 @@ class SampledSupport:
     #: The interpolation interval last used: [t0, t1) (-inf / inf for the holds) and its
     #: MOTION_LINEAR parameters (t0, row at t0, slope per s).
     _segment: tuple[float, float, np.ndarray] | None = None
+    #: The state at the last sample's time (the hold's start: the row exactly), made on first use.
+    _last_state: SupportState | None = field(default=None, repr=False, compare=False)
 
     def append(self, t_s: float, state: SupportState) -> None:
         row = (*state.linear_accel_mps2, *state.angular_velocity_rps, *state.angular_accel_rps2,
@@ -632,6 +634,7 @@ class SampledSupport:
             raise ConfigError('support sample t_s', t_s, f'a time after the last sample {self._t[-1]}')
         self._t.append(float(t_s))
         self._rows.append(np.array(row, dtype=np.float64))
+        self._last_state = None
         seg = self._segment
         if seg is not None and seg[1] == math.inf:  # the hold after the last sample ends here now
             self._segment = None
@@ -673,6 +676,16 @@ class SampledSupport:
         return p
 
     def state(self, t_s: float) -> SupportState:
+        ts = self._t
+        if ts and t_s == ts[-1]:
+            # At the last sample (where a node advances to): the hold's MOTION_LINEAR form there is
+            # row + 0 * 0, i.e. row + 0.0 to the bit; kept until the next sample, and the interval
+            # cached for the compiled form stays.
+            st = self._last_state
+            if st is None:
+                st = state_from_row([c + 0.0 for c in self._rows[-1].tolist()])
+                self._last_state = st
+            return st
         return evaluate_state(MOTION_LINEAR, self._params_at(t_s), t_s)
 
     def compiled(self, t0_s: float, t1_s: float) -> tuple[int, np.ndarray]:
