@@ -57,3 +57,21 @@ def test_advance_is_bounded_by_chunks_and_budget():
 def test_level_and_message_join_errors_first():
     assert level_and_message(['e1'], ['w1']) == (ERROR, 'e1; w1')
     assert level_and_message([], []) == (OK, 'ok')
+
+
+def test_a_swing_with_every_string_taut_warns_and_a_slack_string_taut_at_rest_is_an_error():
+    # One elastic string swung 10 deg: off its rest point, the string taut: WARN (no loss of support).
+    one = {'geometry': {'preset': 'custom', 'strings': [{'name': 's1', 'anchor_m': [0.0, 0.0, 0.0],
+                                                         'rest_length_m': 1.0}]},
+           'mass_kg': 2.0, 'strings': {'model': 'elastic', 'axial_stiffness_n': 1e5},
+           'initial': {'swing_angle_deg': 10.0}, 'support': {'profile': 'fixed'}}
+    mon, _ = _monitor(one)
+    r = mon.tick(0.3)
+    assert r.errors == () and r.level == WARN and r.mode == 'swing'
+    assert r.warnings[0].startswith('load left its rest point (')
+    # The rigid V released from 18 deg swings on one string: the other, taut at rest, is slack: ERROR.
+    mon, _ = _monitor({**V30, 'initial': {'swing_angle_deg': 18.0}})
+    r = mon.tick(0.05)
+    slack = [s.name for s in r.snapshot.strings if not s.taut]
+    assert len(slack) == 1 and r.level == ERROR
+    assert f'string {slack[0]} slack (taut at rest)' in r.errors

@@ -23,12 +23,13 @@ the same call times:
   tilt (``body.tilt_rad``: the angle of the body's z axis from its rest direction, roll and pitch together),
   in the key values ``tilt_deg``, ``roll_deg``, ``pitch_deg``, ``yaw_deg``, ``tilt_warn_deg``;
 * the peak tension of each string in the interval since the previous report, and the largest so far;
-* the alert assessment (DESIGN.md "Stability margin and alerts"): ERROR when the margin is
-  negative, the load is in free flight or has left its rest point (more than ``rest_tolerance_m``
-  from it, or faster than ``rest_speed_mps``), or a string carried more than ``swl_n`` at any
-  instant of the interval (so every interval whose peak exceeds the safe working load raises
-  ERROR, not only the first); WARN when ``0 <= margin < margin_warn``, and when a body's tilt exceeds
-  ``tilt_warn_deg``.  ``mode`` is ``rest``
+* the alert assessment (DESIGN.md "Stability margin and alerts"): ERROR -- a loss of support -- when
+  the margin is negative, the load is in free flight, a string taut at rest is slack now ("string s2
+  slack (taut at rest)"), or a string carried more than ``swl_n`` at any instant of the interval (so
+  every interval whose peak exceeds the safe working load raises ERROR, not only the first); WARN
+  when ``0 <= margin < margin_warn``, when the load has left its rest point (more than
+  ``rest_tolerance_m`` from it, or faster than ``rest_speed_mps``: a swing with its strings taut), and
+  when a body's tilt exceeds ``tilt_warn_deg``.  ``mode`` is ``rest``
   while the load is within the rest limits, else the core's mode.
 
 The work per tick is bounded: the core is advanced in chunks of at most ``chunk_s`` of simulated
@@ -54,6 +55,7 @@ from ..physics.statics import (
     body_margin_report,
     body_rest,
     stability_margin,
+    taut_at_rest,
     wound_margin_report,
     wound_rest_state,
 )
@@ -211,10 +213,14 @@ class Report:
 
 def assess(snap: Snapshot, margin: float, rest_point_m: Sequence[float], limits: AlertLimits,
            interval_peak_n: Mapping[str, float], rest_velocity_mps: Sequence[float] = (0.0, 0.0, 0.0),
-           attitude: Attitude | None = None) -> tuple[tuple[str, ...], tuple[str, ...], str, float]:
+           attitude: Attitude | None = None, taut_at_rest: Sequence[str] | None = None,
+           ) -> tuple[tuple[str, ...], tuple[str, ...], str, float]:
     """``(errors, warnings, mode, displacement_m)`` of a state (the alert policy, one place); the rest
     point moves at ``rest_velocity_mps`` while winches change the strings' lengths; a body's ``attitude``
-    (from its rest attitude) warns above ``limits.tilt_warn_deg``."""
+    (from its rest attitude) warns above ``limits.tilt_warn_deg``.  ERROR means a loss of support: a
+    string of ``taut_at_rest`` slack now, free flight, a negative margin, a tension above swl_n; a load
+    off its rest point with every string taut at rest still taut (a swing) is a WARN.  ``taut_at_rest``
+    None: every string of the snapshot counts as taut at rest (a slack one is then an ERROR)."""
     disp = math.sqrt(sum((p - r) ** 2 for p, r in zip(snap.position_m, rest_point_m, strict=True)))
     speed = math.sqrt(sum((v - r) ** 2 for v, r in zip(snap.velocity_mps, rest_velocity_mps, strict=True)))
     left_rest = disp > limits.rest_tolerance_m or speed > limits.rest_speed_mps
@@ -223,10 +229,14 @@ def assess(snap: Snapshot, margin: float, rest_point_m: Sequence[float], limits:
     warns: list[str] = []
     if margin < 0.0:
         errors.append(f'margin {margin:.3f} < 0')
+    held = set(s.name for s in snap.strings) if taut_at_rest is None else set(taut_at_rest)
+    slack = [s.name for s in snap.strings if s.name in held and not s.taut]
     if snap.mode == Mode.FREE_FLIGHT:
         errors.append('load in free flight')
-    elif left_rest:
-        errors.append(f'load left its rest point ({disp:.4f} m, {speed:.4f} m/s)')
+    elif slack:
+        errors.append(f'string{"s" if len(slack) > 1 else ""} {", ".join(slack)} slack (taut at rest)')
+    if left_rest and snap.mode != Mode.FREE_FLIGHT:
+        warns.append(f'load left its rest point ({disp:.4f} m, {speed:.4f} m/s)')
     over = [s.name for s in snap.strings
             if max(s.tension_n, interval_peak_n.get(s.name, 0.0)) > limits.swl_n]
     if over:
@@ -305,25 +315,26 @@ class Monitor:
         rest_v: tuple[float, float, float] = (0.0, 0.0, 0.0)
         attitude = None
         if getattr(scen, 'body', None) is not None:
-            margin, rest_point, rest_v, attitude = self._body(snap, support)
+            margin, rest_point, rest_v, attitude, held = self._body(snap, support)
         elif scen.winches:
             lengths, rates, accels = self.wound_lengths(snap.t_s)
             r, geometry, rest_v = wound_margin_report(scen.geometry, scen.mass_kg, support, lengths, rates, accels)
-            margin, rest_point = r.margin, geometry.rest_point_m
+            margin, rest_point, held = r.margin, geometry.rest_point_m, taut_at_rest(geometry)
         else:
             margin, rest_point = stability_margin(scen.geometry, scen.mass_kg, support), scen.geometry.rest_point_m
+            held = taut_at_rest(scen.geometry)
         for e in snap.events:
             self.last_event = event_text(e)
         interval = self.sim.take_interval_peaks_n()  # since the previous report, every jump and maximum
-        errors, warns, mode, disp = assess(snap, margin, rest_point, self.limits, interval, rest_v, attitude)
+        errors, warns, mode, disp = assess(snap, margin, rest_point, self.limits, interval, rest_v, attitude, held)
         return Report(snap.t_s, snap, support, float(margin), self.limits.margin_warn, interval,
                       sim.peak_tension_n, mode, disp, errors, warns, self.last_event, sim.events_total, behind_s,
                       attitude=attitude, tilt_warn_deg=self.limits.tilt_warn_deg)
 
     def _body(self, snap: Snapshot, support: SupportState) -> tuple[float, Sequence[float], tuple[float, float, float],
-                                                                     Attitude | None]:
-        """A body load's margin at its rest pose, its rest CoG and that point's velocity, and its attitude
-        from the rest attitude (None while the snapshot carries no body)."""
+                                                                     Attitude | None, tuple[str, ...]]:
+        """A body load's margin at its rest pose, its rest CoG and that point's velocity, its attitude
+        from the rest attitude (None while the snapshot carries no body) and the strings taut at rest."""
         scen = self.sim.scenario
         rest: BodyRest = body_rest(scen)
         accel: tuple[float, float, float] | None = None
@@ -341,4 +352,4 @@ class Monitor:
         report = body_margin_report(body, scen.geometry, rest, support, None, accel)
         bodies = getattr(snap, 'bodies', ())
         attitude = Attitude.of(rest.orientation_wxyz, bodies[0].orientation_wxyz) if bodies else None
-        return report.margin, rest.position_m, rest_v, attitude
+        return report.margin, rest.position_m, rest_v, attitude, rest.taut
