@@ -175,3 +175,22 @@ def test_sampled_support_state_at_its_last_sample_is_the_forms_to_the_bit():
                             (*want.linear_accel_mps2, *want.angular_velocity_rps), strict=True):
                 assert math.copysign(1.0, a) == math.copysign(1.0, b)  # signed zeros too
         assert sup.state(t) is sup.state(t)  # kept until the next sample
+
+
+def test_the_pair_tensions_are_accel_intos_closed_form_to_the_bit():
+    from multistring_sim.physics.kinematics import FunctionSupport
+    rng = np.random.default_rng(5)
+    motion = FunctionSupport(lambda t: (0.7 * math.sin(3 * t), -0.4, 0.2 * t), lambda t: (0.0, 0.1 * t, 0.05))
+    sim = Simulation(Scenario(geometry.two_string(30.0, 1.0), 2.0, RigidStrings(0.0)), motion)
+    assert sim._active == (0, 1)
+    checked = 0
+    for _ in range(300):
+        x = (np.array(sim._x) + rng.normal(scale=1e-3, size=3)).tolist()
+        v = rng.normal(size=3).tolist()
+        t = float(rng.uniform(0.0, 5.0))
+        f = motion.state(t).apparent_accel_mps2(x, v)
+        _, tm = forces.accel_tensions(sim._strings, f, x, v, (0, 1))
+        pair = sim._pair_tensions(t, x, v)
+        assert pair == (tm[0] * 2.0, tm[1] * 2.0)
+        checked += 1
+    assert checked == 300

@@ -823,10 +823,12 @@ class Simulation:
             for i in self._active:
                 out[i] = max(0.0, self._elastic_tension(t, i, x, v))
             return out
-        if (len(self._active) == 1 or (len(self._active) == 2 and self._pair_conditioned(x))) and not self._fixed:
-            # one string: T = m (n . f + v_t^2 / r); two well apart: the 2 x 2 solve in closed form
-            for i, tm in zip(self._active, self._accel_tensions(t, x, v)[1], strict=True):
-                out[i] = max(0.0, tm * self._m)
+        if len(self._active) == 1 and not self._fixed:  # one string: T = m (n . f + v_t^2 / r)
+            out[self._active[0]] = max(0.0, self._accel_tensions(t, x, v)[1][0] * self._m)
+            return out
+        pair = self._pair_tensions(t, x, v) if len(self._active) == 2 and not self._fixed else None
+        if pair is not None:
+            out[self._active[0]], out[self._active[1]] = max(0.0, pair[0]), max(0.0, pair[1])
             return out
         # The reported tensions: the LCP when held, else the least-squares solve of the taut set
         # (better conditioned than the integrator's closed form for nearly parallel strings).
@@ -834,15 +836,30 @@ class Simulation:
             out[i] = max(0.0, T)
         return out
 
-    def _pair_conditioned(self, x: Sequence[float]) -> bool:
-        """Whether the two taut strings are far from parallel (1 - (n1 . n2)^2 >= 1e-6, G's
-        condition number below 4e6): their tensions' closed form (Cramer's rule on the 2 x 2
-        normal equations, ``forces.accel_into``) is then as accurate as the least-squares solve,
-        which nearly parallel strings keep."""
-        n1 = _unit_to(self._anchors[self._active[0]], x)
-        n2 = _unit_to(self._anchors[self._active[1]], x)
-        c = n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2]
-        return 1.0 - c * c >= 1e-6
+    def _pair_tensions(self, t: float, x: Sequence[float], v: Sequence[float]) -> tuple[float, float] | None:
+        """The tensions (N) of two taut rigid strings far from parallel (1 - (n1 . n2)^2 >= 1e-6, G's
+        condition number below 4e6), by ``forces.accel_into``'s two-string closed form (Cramer's
+        rule on the 2 x 2 normal equations; the same floats, tests/test_physics_setup_paths.py),
+        as accurate there as the least-squares solve, which nearly parallel strings keep (None);
+        None also for wound strings (their L'' term: the general path)."""
+        if self._wound:
+            return None
+        i, j = self._active
+        n1x, n1y, n1z, r1 = _unit_to(self._anchors[i], x)
+        n2x, n2y, n2z, r2 = _unit_to(self._anchors[j], x)
+        c = n1x * n2x + n1y * n2y + n1z * n2z
+        det = 1.0 - c * c
+        if not det >= 1e-6:
+            return None
+        f0, f1, f2 = self._support(t).apparent_accel_mps2(x, v)
+        v0, v1, v2 = v
+        vv = v0 * v0 + v1 * v1 + v2 * v2
+        nv1 = n1x * v0 + n1y * v1 + n1z * v2
+        nv2 = n2x * v0 + n2y * v1 + n2z * v2
+        b1 = n1x * f0 + n1y * f1 + n1z * f2 + (vv - nv1 * nv1) / r1
+        b2 = n2x * f0 + n2y * f1 + n2z * f2 + (vv - nv2 * nv2) / r2
+        m = self._m
+        return (b1 - c * b2) / det * m, (b2 - c * b1) / det * m
 
     def _mode(self, tensions: Sequence[float]) -> Mode:
         if not self._active:
