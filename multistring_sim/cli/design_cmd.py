@@ -1,7 +1,8 @@
 """``multistring-sim design alpha|four-string|check|periods ...``: the thesis's design tools.
 
 Accelerations in m/s^2.  ``alpha`` and ``four-string`` use the thesis's axes (X'' forward,
-Y'' vertical up, Z'' lateral); ``check`` takes the support frame's (x forward, y left, z up).
+Y'' vertical up, Z'' lateral); ``check`` takes the support frame's (x forward, y left, z up); for a rigid-body load (``load.body``) it checks
+the body's margin at its rest pose (``statics.body_margin_report``) without the core's simulation.
 """
 
 from __future__ import annotations
@@ -184,15 +185,65 @@ def four_string_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def body_design_check(load: Any, mass_kg: float, g: float, env: ds.Envelope, warn_margin: float,
+                      swl_n: float | None) -> ds.DesignCheck:
+    """``design_check`` for a rigid-body load (``app.scenario.BodyLoad``): the body's margin at its rest
+    pose (``statics.body_margin_report``, swung where its rig turns) over the envelope's points; the
+    largest tensions are the quasi-static ones (pulling only: a string that would push counts 0)."""
+    from ..physics.kinematics import SupportState
+    from ..physics.statics import body_margin_report
+    points = env.corners() + env.ellipsoid_points()
+    names = tuple(load.geometry.names)
+    t_max = {n: -math.inf for n in names}
+    t_at = {n: points[0] for n in names}
+    t_min = {n: math.inf for n in names}
+    ratio = {n: math.inf for n in names}
+    worst, worst_at, limiting, balanced = math.inf, points[0], None, True
+    static: tuple[float, ...] = ()
+    for p in points:
+        state = SupportState(linear_accel_mps2=p, gravity_mps2=(0.0, 0.0, -g))
+        rep = body_margin_report(load.spec, load.geometry, load.rest, state, dict(load.lifting_points))
+        static = rep.static_tensions_n
+        for n, t, ts in zip(names, rep.tensions_n, static, strict=True):
+            if max(t, 0.0) > t_max[n]:
+                t_max[n], t_at[n] = max(t, 0.0), p
+            t_min[n] = min(t_min[n], t)
+            if ts > 0.0:
+                ratio[n] = min(ratio[n], t / ts)
+        balanced = balanced and rep.balanced
+        if rep.margin < worst:
+            worst, worst_at, limiting = rep.margin, p, rep.limiting_string
+    strings = tuple(ds.StringCheck(name=n, static_tension_n=float(ts), max_tension_n=float(t_max[n]),
+                                   max_tension_at_mps2=t_at[n], min_quasi_static_tension_n=float(t_min[n]),
+                                   min_ratio=float(ratio[n]) if math.isfinite(ratio[n]) else None,
+                                   swl_ok=None if swl_n is None else bool(t_max[n] <= swl_n))
+                    for n, ts in zip(names, static, strict=True))
+    return ds.DesignCheck(worst_margin=float(worst), worst_margin_at_mps2=worst_at, limiting_string=limiting,
+                          balanced_everywhere=balanced, warn_margin=warn_margin,
+                          slack_criterion_ok=bool(worst >= warn_margin), safe_working_load_n=swl_n,
+                          swl_ok=None if swl_n is None else all(x.swl_ok for x in strings),
+                          points_checked=len(points), strings=strings)
+
+
 def check_command(args: argparse.Namespace) -> int:
-    from ..app.scenario import load_scenario
-    cfg = load_scenario(args.config, args.set)
-    sc = cfg.scenario
+    from ..app.scenario import apply_overrides, body_load_from_mapping, load_scenario, load_scenario_mapping
     if args.samples < 0:
         raise ConfigError('--samples', args.samples, 'an integer >= 0')
     env = ds.parse_envelope(args.envelope, args.samples)
-    res = ds.design_check(sc.geometry, sc.mass_kg, env, gravity_mps2=sc.gravity_mps2,
-                          warn_margin=args.warn_margin, safe_working_load_n=args.swl_n)
+    raw = apply_overrides(load_scenario_mapping(args.config), args.set)
+    load = body_load_from_mapping(raw)
+    if load is not None:  # a rigid-body load: its statics (the core's simulation is not needed)
+        from ..app import schema
+        mass, g = schema.KEYS['mass_kg'].check(raw.get('mass_kg', 1.0)), schema.KEYS['gravity_mps2'].check(
+            raw.get('gravity_mps2', schema.KEYS['gravity_mps2'].default))
+        res = body_design_check(load, mass, g, env, ds._num('warn_margin', args.warn_margin),
+                                None if args.swl_n is None else ds._num('--swl-n', args.swl_n, positive=True))
+        n_strings = len(load.geometry.strings)
+    else:
+        sc = load_scenario(args.config, args.set).scenario
+        res = ds.design_check(sc.geometry, sc.mass_kg, env, gravity_mps2=sc.gravity_mps2,
+                              warn_margin=args.warn_margin, safe_working_load_n=args.swl_n)
+        mass, n_strings = sc.mass_kg, len(sc.geometry.strings)
     if args.json:
         out = res.as_dict()
         out['config'] = str(args.config)
@@ -200,8 +251,8 @@ def check_command(args: argparse.Namespace) -> int:
                            'ellipsoid_samples': env.ellipsoid_samples}
         _print_json(out)
         return 0 if res.ok else 1
-    print(f'{args.config}: {len(sc.geometry.strings)} strings, {sc.mass_kg:g} kg, '
-          f'{res.points_checked} points')
+    body = '' if load is None else ' (a rigid body: its margin at the rest pose)'
+    print(f'{args.config}: {n_strings} strings, {mass:g} kg{body}, {res.points_checked} points')
     where = ', '.join(f'{v:.3g}' for v in res.worst_margin_at_mps2)
     lim = res.limiting_string if res.limiting_string is not None else 'unbalanced (load cannot stay at rest)'
     print(f'worst margin: {res.worst_margin:.4g} at a = ({where}) m/s^2, limited by {lim}')
