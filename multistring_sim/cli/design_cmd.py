@@ -1,8 +1,9 @@
 """``multistring-sim design alpha|four-string|check|periods ...``: the thesis's design tools.
 
 Accelerations in m/s^2.  ``alpha`` and ``four-string`` use the thesis's axes (X'' forward,
-Y'' vertical up, Z'' lateral); ``check`` takes the support frame's (x forward, y left, z up); for a rigid-body load (``load.body``) it checks
-the body's margin at its rest pose (``statics.body_margin_report``) without the core's simulation.
+Y'' vertical up, Z'' lateral); ``check`` takes the support frame's (x forward, y left, z up);
+for a rigid-body load (``load.body``) it checks the body's margin at its rest pose
+(``statics.body_margin_report``) without the core's simulation.
 """
 
 from __future__ import annotations
