@@ -7,9 +7,16 @@ plugged in), called from Python (one boxed call), and the same code as plain Pyt
 run again under ``NUMBA_DISABLE_JIT=1`` in a child process); the ratio plain / compiled.  The
 vessel's own support state (``support_state`` of MOTION_VESSEL, the cost a sea already adds per
 right-hand side) is timed beside it as the baseline of the same run.  Best of 5 repeats: the
-machine may be shared.  Run:
+machine may be shared.
 
-    python bench/bench_hydro.py
+Then the time domain (issue 15 item 7): the davit rescue boat lowered through the splash zone in an
+irregular sea (config/davit_rescue_boat_splash.yaml: the hook network, rigid slings, the vessel and the
+water from one JONSWAP realisation of 128 components), simulated seconds per CPU second with the water
+at the boat and, in the same run, the same scenario dry (the baseline): each the best of 3 runs of
+``--duration`` s (30 by default) through ``app.offline.make_simulation``, advanced at 10 Hz as the
+offline tools do.  Run:
+
+    python bench/bench_hydro.py [--duration 30] [--no-plain]
 """
 
 from __future__ import annotations
@@ -103,12 +110,47 @@ def measure() -> dict[str, dict[str, float]]:
     return res
 
 
+SPLASH = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'config', 'davit_rescue_boat_splash.yaml')
+
+
+def lowering(duration_s: float, with_water: bool) -> tuple[float, dict[str, int]]:
+    """(sim-s per CPU-s, event counts) of the boat lowered through the splash zone, best of 3."""
+    from multistring_sim.app.offline import make_simulation
+    from multistring_sim.app.scenario import load_scenario
+    cfg = load_scenario(SPLASH)
+    best = 0.0
+    counts: dict[str, int] = {}
+    for _ in range(3):
+        sim = make_simulation(cfg.scenario, cfg.motion, cfg.settings, cfg.water if with_water else None)
+        counts = {}
+        t0 = time.process_time()
+        for k in range(1, int(round(duration_s * 10)) + 1):
+            snap = sim.advance_to(k / 10.0)
+            for e in snap.events:
+                counts[e.kind.value] = counts.get(e.kind.value, 0) + 1
+        best = max(best, duration_s / (time.process_time() - t0))
+    return best, counts
+
+
 def main() -> None:
     if '--child' in sys.argv:
         print(json.dumps(measure()))
         return
     print(f'physics: {jit.status()}')
+    duration = float(sys.argv[sys.argv.index('--duration') + 1]) if '--duration' in sys.argv else 30.0
     compiled = measure()
+    if '--no-plain' not in sys.argv:
+        _plain_table(compiled)
+    dry, dry_events = lowering(duration, False)
+    wet, wet_events = lowering(duration, True)
+    print()
+    print(f'davit boat through the splash zone (config/davit_rescue_boat_splash.yaml), {duration:g} s, best of 3:')
+    print(f'  with water {wet:8.2f} sim-s/CPU-s   events {wet_events}')
+    print(f'  dry        {dry:8.2f} sim-s/CPU-s   events {dry_events}')
+    print(f'  water / dry {wet / dry:.3f}')
+
+
+def _plain_table(compiled: dict[str, dict[str, float]]) -> None:
     env = dict(os.environ, NUMBA_DISABLE_JIT='1')
     child = subprocess.run([sys.executable, __file__, '--child'], env=env, capture_output=True, text=True, check=True)
     plain = json.loads(child.stdout.strip().splitlines()[-1])

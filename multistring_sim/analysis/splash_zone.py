@@ -325,3 +325,144 @@ def allowed_hs_figure(case: SplashCase, rows: Sequence[AllowedHs], out_dir: Path
     fig.savefig(png, dpi=110, bbox_inches='tight')
     plt.close(fig)
     return [png, csv_path]
+
+
+# ---------------------------------------------------------------------------------------------
+# the same case in the time domain
+
+@dataclass(frozen=True)
+class TimeDomainStage:
+    """The time-domain dynamic force around one stage: T - F_static(h) while the bottom is within
+    a quarter height of the stage (N), over every seed."""
+
+    submergence_m: float
+    max_dynamic_n: float           # max (T - F_static)
+    min_dynamic_n: float           # min (T - F_static) (-F_static: slack)
+    simplified_hydrodynamic_n: float  # the simplified method's F_hyd at the stage
+
+    @property
+    def ratio(self) -> float:
+        """max |T - F_static| / F_hyd: below 1 where the simplified method is conservative."""
+        top = max(self.max_dynamic_n, -self.min_dynamic_n)
+        return top / self.simplified_hydrodynamic_n if self.simplified_hydrodynamic_n > 0.0 else math.inf
+
+
+@dataclass(frozen=True)
+class TimeDomainLowering:
+    """The case lowered through the splash zone in the time domain (:func:`time_domain_lowering`)."""
+
+    hs_m: float
+    tp_s: float
+    seeds: tuple[int, ...]
+    duration_s: float
+    stiffness_n_per_m: float
+    max_tension_n: float           # over the seeds (located maxima)
+    min_tension_n: float           # sampled
+    slack_events: int              # slings going slack, summed over the seeds
+    simplified_max_total_n: float  # max over the stages of F_static + F_hyd
+    simplified_snap_n: float | None
+    stages: tuple[TimeDomainStage, ...]
+    cpu_s: float
+
+    def as_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        for s, row in zip(self.stages, d['stages'], strict=True):
+            row['ratio'] = s.ratio
+        return d
+
+
+def _network_with_water() -> Any:
+    """The network core's simulation class, ConfigError when it has no water slot (kernel_api.md 1)."""
+    import inspect
+
+    from ..physics.network import NetworkSimulation
+    if 'water' not in inspect.signature(NetworkSimulation).parameters:
+        raise ConfigError('time_domain', True, 'a build whose network core takes the water at the load '
+                          '(NetworkSimulation(..., water=); kernel_api.md section 1)')
+    return NetworkSimulation
+
+
+def _lowering_run(case: SplashCase, hs: float, tp: float, seed: int, L0: float, n_frequencies: int,
+                  sample_dt_s: float, rtol: float, atol: float, hi: list[float], lo: list[float],
+                  ) -> tuple[float, float, int]:
+    """One realisation of :func:`time_domain_lowering`: (its largest tension, smallest sampled tension,
+    slack events); the stages' extremes of T - F_static into hi, lo."""
+    import numpy as np
+
+    from ..motion import water
+    from ..motion.spectrum import Jonswap, WaveRealisation
+    from ..physics import geometry
+    from ..physics.kinematics import FixedSupport
+    from ..physics.model import ElasticStrings, Scenario
+    from ..physics.winch import WinchCommand, WinchSpec
+
+    shape, M, K = case.shape, case.mass_kg, float(case.stiffness_n_per_m or 0.0)
+    rho, g = float(shape.params[S_RHO]), float(shape.params[S_G])
+    H, bottom, vc = case.height_m, float(shape.params[4]), case.lowering_speed_mps  # params[4]: S_BOTTOM
+    z0 = -(L0 + M * g / K)          # the reference point at rest on the stretched sling
+    swl = z0 - bottom - H           # the bottom one height above still water
+    sea = water.sea_from_realisation(WaveRealisation(Jonswap(hs, tp, case.gamma), int(seed), int(n_frequencies)),
+                                     mrp_above_swl_m=-swl, gravity_mps2=g)
+    support = FixedSupport(g)
+    winch = WinchSpec('hoist', L0, speed_limit_mps=vc, accel_limit_mps2=math.inf, min_paid_out_m=0.1 * L0,
+                      max_paid_out_m=L0 + 10.0 * H)
+    geo = geometry.custom(['sling'], [(0.0, 0.0, 0.0)], [L0]).with_winches({'sling': 'hoist'})
+    sc = Scenario(geo, M, ElasticStrings(K * L0, 0.0), initial_position_m=(0.0, 0.0, z0),
+                  initial_velocity_mps=(0.0, 0.0, -vc), gravity_mps2=g, winches=(winch,),
+                  winch_commands=(('hoist', WinchCommand(0.0, vc)),))
+    sim = _network_with_water()(sc, support, rtol=rtol, atol=atol, water=water.node_water(sea, shape, support))
+    t_min, slack = math.inf, 0
+    s = None
+    for t in np.arange(sample_dt_s, 3.0 * H / vc + 0.5 * sample_dt_s, sample_dt_s):
+        s = sim.advance_to(float(t))
+        tension = s.strings[0].tension_n
+        slack += sum(1 for e in s.events if e.kind.value == 'slack')
+        h = swl - (s.position_m[2] - bottom)  # the bottom's depth under still water
+        dyn = tension - (M * g - rho * g * shape.submerged_volume_m3(h))
+        t_min = min(t_min, tension)
+        for k, hk in enumerate(case.stages):
+            if abs(h - hk) <= 0.25 * H:
+                hi[k] = max(hi[k], dyn)
+                lo[k] = min(lo[k], dyn)
+    assert s is not None
+    return s.strings[0].peak_tension_n, t_min, slack
+
+
+def time_domain_lowering(case: SplashCase, hs_m: float, tp_s: float, *, seeds: Sequence[int] = (0, 1, 2),
+                         sling_length_m: float = 20.0, n_frequencies: int = 128, sample_dt_s: float = 0.02,
+                         rtol: float = 1e-9, atol: float = 1e-9) -> TimeDomainLowering:
+    """The case of the simplified method simulated: the load (its shape, mass, C_D, added-mass law)
+    on one elastic sling of stiffness K (``case.stiffness_n_per_m`` at the start: EA = K L) from a
+    fixed crane tip, paid out at v_c by a winch, from its bottom one height above still water to
+    two heights below, in a long-crested JONSWAP sea (Hs, Tp, the case's gamma; ``n_frequencies``
+    components, each seed a realisation), deep water, the rigging network's simulation with the
+    load node's water (physics/hydro.py).  The crane tip does not move: the case's crane-tip
+    motions are the simplified method's only (a vessel needs its RAOs: the scenario files).
+    Per stage of the case, the largest and smallest T - F_static(h) while the bottom is within a
+    quarter height of it, F_static(h) = M g - rho g V(h) at still water -- what the simplified
+    method's F_hyd stands for."""
+    import time
+
+    _network_with_water()
+    if case.stiffness_n_per_m is None:
+        raise ConfigError('stiffness_n_per_m', None, 'the hoisting system\'s stiffness K (N/m) for the time domain')
+    hs = _check('hs_m', hs_m, positive=True)
+    tp = _check('tp_s', tp_s, positive=True)
+    L0 = _check('sling_length_m', sling_length_m, positive=True)
+    if not case.lowering_speed_mps > 0.0:
+        raise ConfigError('lowering_speed_mps', case.lowering_speed_mps, 'a lowering speed > 0 for the time domain')
+    t0_cpu = time.process_time()
+    stages = case.stages
+    hi = [-math.inf] * len(stages)
+    lo = [math.inf] * len(stages)
+    t_max, t_min, slack = 0.0, math.inf, 0
+    for seed in seeds:
+        peak, low, n_slack = _lowering_run(case, hs, tp, int(seed), L0, n_frequencies, sample_dt_s, rtol, atol, hi, lo)
+        t_max, t_min, slack = max(t_max, peak), min(t_min, low), slack + n_slack
+    check = splash_check(case, hs, tp)
+    rows = tuple(TimeDomainStage(hk, hi[k], lo[k], check.stages[k].hydrodynamic_n) for k, hk in enumerate(stages))
+    snaps = [st.snap_n for st in check.stages if st.snap_n is not None]
+    return TimeDomainLowering(hs, tp, tuple(int(s) for s in seeds), 3.0 * case.height_m / case.lowering_speed_mps,
+                              float(case.stiffness_n_per_m), t_max, t_min, slack,
+                              max(st.total_n for st in check.stages), max(snaps) if snaps else None, rows,
+                              time.process_time() - t0_cpu)

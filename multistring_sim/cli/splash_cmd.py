@@ -56,6 +56,12 @@ def register_action(sub: argparse._SubParsersAction) -> None:  # type: ignore[ty
                    help='peak periods for the table, s: START:STOP:STEP (STOP excluded) or one value '
                         '(default 5:16:1)')
     s.add_argument('--hs', type=float, help='also check this Hs at each --tp (stage table)')
+    s.add_argument('--time-domain', action='store_true',
+                   help='also simulate the case at --hs and each --tp (needs --stiffness-n-per-m): the load on an '
+                        'elastic sling from a fixed crane tip lowered at v_c through a JONSWAP sea, the largest '
+                        'T - F_static per stage beside the simplified F_hyd')
+    s.add_argument('--seeds', type=int, default=3, metavar='N', help='sea realisations for --time-domain (3)')
+    s.add_argument('--sling-length-m', type=float, default=20.0, help='sling length for --time-domain, m (20)')
     s.add_argument('--json', action='store_true', help='print one JSON object')
     s.add_argument('--plots', type=Path, metavar='DIR', help='write splash_allowed_hs.png/.csv')
     s.set_defaults(func=splash_command)
@@ -101,6 +107,7 @@ def splash_command(args: argparse.Namespace) -> int:
     tps = _periods(args.tp)
     rows = sz.allowed_hs_table(case, tps)
     checks = [sz.splash_check(case, args.hs, tp) for tp in tps] if args.hs is not None else []
+    sims = _time_domain(args, case, tps)
     files = [str(p) for p in sz.allowed_hs_figure(case, rows, args.plots)] if args.plots is not None else []
     ok = all(c.ok for c in checks)
     if args.json:
@@ -110,6 +117,8 @@ def splash_command(args: argparse.Namespace) -> int:
             'allowed': [r.as_dict() for r in rows], 'checks': [c.as_dict() for c in checks], 'files': files}
         if checks:
             out['ok'] = ok
+        if sims:
+            out['time_domain'] = [r.as_dict() for r in sims]
         print(json.dumps(out, indent=2, allow_nan=False, default=_json_default))
         return 0 if ok else 1
     sh = case.shape
@@ -133,6 +142,35 @@ def splash_command(args: argparse.Namespace) -> int:
             print(f'{s.submergence_m:6.3g} {s.slamming_n:9.4g} {s.varying_buoyancy_n:9.4g} {s.mass_force_n:9.4g} '
                   f'{s.drag_n:9.4g} {s.hydrodynamic_n:9.4g} {s.static_n:9.4g} {s.slack_ratio:6.3f} {snap}'
                   f'{"" if s.slack_ok else "  SLACK"}')
+    for sim in sims:
+        _print_time_domain(sim)
     for f in files:
         print(f'wrote {f}')
     return 0 if ok else 1
+
+
+def _time_domain(args: argparse.Namespace, case: sz.SplashCase, tps: list[float]) -> list[sz.TimeDomainLowering]:
+    if not args.time_domain:
+        return []
+    if args.hs is None:
+        raise ConfigError('--time-domain', True, 'an --hs to simulate')
+    if case.stiffness_n_per_m is None:
+        raise ConfigError('--stiffness-n-per-m', None, 'the sling stiffness K (N/m) for --time-domain')
+    if not 1 <= args.seeds <= 100:
+        raise ConfigError('--seeds', args.seeds, 'from 1 to 100 realisations')
+    return [sz.time_domain_lowering(case, args.hs, tp, seeds=range(args.seeds), sling_length_m=args.sling_length_m)
+            for tp in tps]
+
+
+def _print_time_domain(r: sz.TimeDomainLowering) -> None:
+    print()
+    print(f'time domain, Hs {r.hs_m:g} m, Tp {r.tp_s:g} s: {len(r.seeds)} realisations of {r.duration_s:g} s '
+          f'(fixed crane tip, elastic sling K {r.stiffness_n_per_m:g} N/m), {r.cpu_s:.1f} CPU s')
+    snap = f', snap {r.simplified_snap_n:.4g}' if r.simplified_snap_n is not None else ''
+    print(f'  tension max {r.max_tension_n:.4g} N (simplified F_static + F_hyd max {r.simplified_max_total_n:.4g}'
+          f'{snap}), min {r.min_tension_n:.4g} N, slack events {r.slack_events}')
+    print(f'{"h m":>6} {"T-Fst max":>10} {"T-Fst min":>10} {"F_hyd":>10} {"ratio":>6}   (N; ratio = max |T - F_static| '
+          '/ F_hyd, < 1: the simplified method is conservative)')
+    for s in r.stages:
+        print(f'{s.submergence_m:6.3g} {s.max_dynamic_n:10.4g} {s.min_dynamic_n:10.4g} '
+              f'{s.simplified_hydrodynamic_n:10.4g} {s.ratio:6.3f}')
