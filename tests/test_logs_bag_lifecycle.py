@@ -129,7 +129,7 @@ FULL_DISK = textwrap.dedent("""
     mkdir -p "$1"
     mount -t tmpfs -o size=256k none "$1"
     set +e
-    python -c "$WRITER" "$1/bag"
+    "$PYTHON" -c "$WRITER" "$1/bag"
     echo "EXIT $?"
     cp -r "$1/bag" "$2"
 """)
@@ -139,7 +139,7 @@ FULL_DISK = textwrap.dedent("""
                     reason='needs unprivileged user+mount namespaces (unshare -Urm) for a small tmpfs')
 def test_full_disk_gives_a_clear_error_and_keeps_what_was_written(tmp_path):
     mount, saved = tmp_path / 'small_disk', tmp_path / 'saved'
-    env = dict(os.environ, PYTHONPATH=str(REPO), WRITER=WRITER)
+    env = dict(os.environ, PYTHONPATH=str(REPO), WRITER=WRITER, PYTHON=sys.executable)
     proc = subprocess.run(['unshare', '-Urm', 'sh', '-c', FULL_DISK, 'sh', str(mount), str(saved)],
                           capture_output=True, text=True, env=env, timeout=120)
     out = proc.stdout
