@@ -246,6 +246,61 @@ def main() -> None:
     print(f'  |q| - 1 at the end: {abs(np.linalg.norm(yb[6:10]) - 1):.1e} (boat), '
           f'{abs(np.linalg.norm(yc[6:10]) - 1):.1e} (body at CoG); '
           f'body at CoG - point at the end: {np.abs(yc[0:6] - yp).max():.1e} (position, velocity)')
+    _network_segments(a.seconds, a.rtol, a.atol, spec, body_args, y_body, point_args, y_point)
+
+
+def _segments(run: object, args: tuple, y: np.ndarray, seconds: float, rtol: float, atol: float, n: int,
+              ) -> tuple[float, int, float, int]:
+    """The whole sea through a compiled segment loop (kernel.segment_loop's wrappers), segment after
+    segment: (time reached, rhs evaluations, CPU s, events met -- none expected: the slings stay taut)."""
+    work = kernel.work_arrays(n, y.size)
+    peaks = np.full(n, -math.inf)
+    t = 0.0
+    nfev = 0
+    events = 0
+    t0 = time.process_time()
+    while t < seconds:
+        status, t, _, nf, _, _, _ = run(args, t, y, seconds, 0.0, math.inf, rtol, atol, 2 ** 62, work, peaks)  # type: ignore[operator]
+        nfev += nf
+        if status != kernel.SEG_END:
+            events += 1
+            break
+    return t, nfev, time.process_time() - t0, events
+
+
+def _network_segments(seconds: float, rtol: float, atol: float, spec: body.BodySpec, body_args: tuple,
+                      y_body: np.ndarray, point_args: tuple, y_point: np.ndarray) -> None:
+    """The boat as a body node of the rigging network's compiled model (net_model.py: node table, string
+    rows on lifting points, the kernel's segment loop with its guards, peaks and quaternion projection)
+    beside the point load on the same model and on the point-load kernel, in the same run."""
+    from multistring_sim.physics import net_model
+    _, _, S, law, _, kind, params, _, _, _ = body_args
+    k, m = EA_N / SLING_M, MASS_KG
+    c = 2.0 * ZETA * math.sqrt(k * m)
+    ends = np.array([[-1, -1, 0, j] for j in range(4)], dtype=float)
+    floors = np.array([[64 * 2.2e-16 * (SLING_M + 4.0), 1e-9 * k * 1e-6]] * 4)
+    boat = net_model.NetworkKernel([net_model.NODE_BODY], [spec.packed], spec.arms_m, ends, S[:, 0:3], S[:, 3],
+                                   np.full(4, k), np.full(4, c), np.full(4, forces.LAW_ELASTIC), (), [], floors)
+    PS = point_args[0]
+    pends = np.array([[-1, -1, 0, -1]] * 4, dtype=float)
+    pk = EA_N / PS[0, 3]
+    point = net_model.NetworkKernel([net_model.NODE_POINT], [np.array([m])], np.zeros((0, 3)), pends, PS[:4, 0:3],
+                                    PS[:4, 3], np.full(4, pk), np.full(4, 2.0 * ZETA * math.sqrt(pk * m)),
+                                    np.full(4, forces.LAW_ELASTIC), (), [], floors)
+    form = (kind, params)
+    rows = []
+    for name, run, args, y in (
+            ('boat, body node of the network', net_model.run_network_segment, boat.mode((0, 1, 2, 3), form), y_body),
+            ('point load, point node         ', net_model.run_network_segment, point.mode((0, 1, 2, 3), form),
+             y_point),
+            ('point load, kernel.run_segment ', kernel.run_segment, point_args, y_point)):
+        _segments(run, args, y.copy(), 1.0, rtol, atol, 4)  # compile / load
+        rows.append((name, *_segments(run, args, y.copy(), seconds, rtol, atol, 4)))
+    print(f'the compiled segment loop over {seconds:g} s of the sea (guards, peaks; rtol {rtol:g}):')
+    for name, t, nfev, cpu, ev in rows:
+        print(f'  {name}: reached {t:8.1f} s, {nfev:9d} rhs, {ev} events, {t / cpu:9.0f} simulated s per CPU s')
+    print(f'  boat (body node) / point load (kernel.run_segment): {rows[0][3] / rows[2][3]:5.2f}x CPU per '
+          f'simulated second')
 
 
 if __name__ == '__main__':

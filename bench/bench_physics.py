@@ -20,7 +20,8 @@
     elastic (EA 1e8 N, zeta 0.02: every brake a snatch), kernel and scipy path;
 (e) the hook preset (fall 6 m, hook 50 kg, four slings 2 m, 2 t) on elastic wires (EA 1e8 N, zeta
     0.02) from a davit head 12 m aft and 8 m up in an irregular sea (Hs 2.5 m, Tp 9 s), on
-    physics/network.py (plain numpy, scipy's DOP853): sim s per CPU s (the first 60 s at most).
+    physics/network.py on the compiled kernel (net_model.py) and on its scipy path (plain numpy, the first
+    60 s at most), their ratio printed.
 Goals: (a) >= 2000; (b), (c) at rtol 1e-9 >= 1500 on the kernel (issue 11), event times <= 1e-9 s.
 """
 
@@ -198,13 +199,19 @@ def case_e(duration_s: float) -> None:
     from multistring_sim.physics.network import NetworkSimulation
     sea = irregular_sea(2.5, 9.0, lever_arm_m=(-12.0, 0.0, 8.0))
     geo = geometry.hook(6.0, 50.0, [2.0, 2.0, 2.0, 2.0])
-    sim = NetworkSimulation(Scenario(geo, 2000.0, ElasticStrings(1e8, 0.02)), sea, rtol=1e-9, atol=1e-9)
-    seconds = min(duration_s, 60.0)  # plain numpy: a minute of sea is enough for the rate
-    snaps, cpu = _cpu(lambda: [sim.advance_to(seconds * k / 50) for k in range(1, 51)])
-    peak = float(sim.peak.max())
-    print(f'(e) hook network, four elastic slings, irregular sea Hs 2.5 m Tp 9 s, {seconds:.0f} s, network.py: '
-          f'{seconds / cpu:8.1f} sim s / CPU s (cpu {cpu:.2f} s); {sim.events_total} events; peak tension {peak:.0f} N '
-          f'(static fall {(2050.0 * G):.0f} N)')
+    rates: dict[str, float] = {}
+    for stepper in ('scipy', 'kernel'):
+        sim = NetworkSimulation(Scenario(geo, 2000.0, ElasticStrings(1e8, 0.02)), sea, rtol=1e-9, atol=1e-9,
+                                stepper=stepper)
+        sim.advance_to(1e-3)  # (compiles or loads the kernel outside the timing)
+        seconds = min(duration_s, 60.0) if stepper == 'scipy' else duration_s  # plain numpy: a minute is enough
+        snaps, cpu = _cpu(lambda sim=sim, seconds=seconds: [sim.advance_to(seconds * k / 50) for k in range(1, 51)])
+        rates[stepper] = seconds / cpu
+        peak = float(sim.peak.max())
+        print(f'(e) hook network, four elastic slings, irregular sea Hs 2.5 m Tp 9 s, {seconds:.0f} s, '
+              f'{stepper:6s}: {rates[stepper]:8.1f} sim s / CPU s (cpu {cpu:.2f} s); {sim.events_total} events; '
+              f'peak tension {peak:.0f} N (static fall {(2050.0 * G):.0f} N)')
+    print(f'    kernel / scipy path: x{rates["kernel"] / rates["scipy"]:.1f}')
 
 
 def main() -> None:

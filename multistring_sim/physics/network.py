@@ -31,12 +31,16 @@ the strings then at full length ``P >= 0, u = G P - c - r c^+ >= 0, P . u = 0``,
 Elastic strings ``T = max(0, k e + c de/dt)``, ``e = r - L``, ``k = EA / L``, ``c = 2 zeta sqrt(k m_b)``
 (m_b: the lower end's mass).
 
-Integration.  scipy's DOP853 with dense output, the guards of each mode (gap of a slack string,
-tension of a taut one) through the one crossing detector and locator of ``events.py``; events
-handled at the instant (impacts, then the force LCP for the taut set).  Plain numpy: the compiled
-kernel of the point load (``kernel.py``) does not take networks yet.  Not here yet either: the Zeno
-limits of ``impacts.py`` other than chatter (a plastic chain of impacts summed to its accumulation
-point, the crease limit of two strings catching in turn), the held mode.
+Integration.  The compiled segment loop of ``kernel.py`` over the network's model
+(``net_model.py``: the packed node table and string rows, the compiled right-hand side, guards,
+tensions and peaks -- the same DOP853, crossing detector and locator as the point load's), when
+numba compiles and the support motion has a compiled form (``stepper='auto'``; ``'kernel'``
+insists on it where the motion has one, ``'scipy'`` takes the plain-numpy path below); else
+scipy's DOP853 with dense output and the guards of each mode (gap of a slack string, tension of a
+taut one) through the one crossing detector and locator of ``events.py``.  Events are handled at
+the instant in Python on either path (impacts, then the force LCP for the taut set).  Not here
+yet: the Zeno limits of ``impacts.py`` other than chatter (a plastic chain of impacts summed to
+its accumulation point, the crease limit of two strings catching in turn), the held mode.
 
 The packing (docs/DESIGN.md, "Rigging network"): each free node owns a block of generalised
 velocities (3 for a point); a string's end is (node, lifting point) and contributes its Jacobian
@@ -54,11 +58,12 @@ import numpy as np
 from scipy.integrate import DOP853
 
 from ..errors import ConfigError, SimulationError
+from . import jit, kernel, net_model
 from . import winch as winches
 from .events import CrossingDetector, first_event
-from .forces import Guard, GuardFn
+from .forces import LAW_ELASTIC, LAW_ELASTIC_WOUND, LAW_RIGID, Guard, GuardFn
 from .geometry import LOAD, Geometry, Vec3
-from .kinematics import SupportMotion
+from .kinematics import SupportMotion, compiled_motion
 from .lcp import solve_lcp_min_norm
 from .model import (
     ElasticStrings,
@@ -73,6 +78,11 @@ from .model import (
     WinchReading,
 )
 from .simulation import SPEED_TOL_MPS, TAUT_TOL_M  # the point-load core's tolerances, one definition
+
+#: Who steps a smooth segment (``NetworkSimulation(stepper=...)``), as ``IntegratorSettings.stepper``.
+STEPPERS = ('auto', 'kernel', 'scipy')
+#: The gravity scale of the rigid taut guards' floor (m/s^2).
+_G_FLOOR_MPS2 = 9.81
 
 
 @dataclass(frozen=True)
@@ -139,7 +149,10 @@ class NetworkSimulation:
 
     def __init__(self, scenario: Scenario, motion: SupportMotion, rtol: float = 1e-12, atol: float = 1e-12,
                  max_step_s: float = 0.05, chatter_speed_mps: float = 1e-5, max_events_per_instant: int = 64,
-                 t0_s: float = 0.0) -> None:
+                 t0_s: float = 0.0, stepper: str = 'auto') -> None:
+        if stepper not in STEPPERS:
+            raise ConfigError('integrator.stepper', stepper, 'one of ' + ', '.join(repr(s) for s in STEPPERS))
+        self.stepper = stepper
         self.scenario = scenario
         self.motion = motion
         self.net = Network(scenario)
@@ -165,6 +178,10 @@ class NetworkSimulation:
         self._winch_emitted: dict[str, float] = {w: -math.inf for w in self.drives}
         self._laws_memo: tuple[float, tuple[np.ndarray, ...]] | None = None
         self._quads = self._stretch_quads(self.t)
+        #: The compiled model's arrays (net_model.NetworkKernel), made on first use.
+        self._kernel: net_model.NetworkKernel | None = None
+        #: Whether the last segment ran on the compiled kernel.
+        self.on_kernel = False
         self._resolve(initial=True)
 
     # ------------------------------------------------------------------ state
@@ -310,15 +327,11 @@ class NetworkSimulation:
 
     def _detector(self, y: list[float]) -> CrossingDetector:
         net = self.net
-        gmag = 9.81
+        floors = self._floors()
         guards = []
         for i in range(net.n):
             taut = i in self.active
-            if taut:
-                eps = (1e-9 * float(net.k[i]) * 1e-6) if net.elastic else 1e-12 * gmag
-            else:
-                eps = 64 * 2.2e-16 * (float(net.lengths[i]) + float(np.abs(net.anchors[i]).max()) + 1.0)
-            guards.append(Guard(i, -1 if taut else +1, self._guard_fn(i, taut), eps))
+            guards.append(Guard(i, -1 if taut else +1, self._guard_fn(i, taut), float(floors[i, 1 if taut else 0])))
         return CrossingDetector(guards, [], self.t, y[:3], y[3:])
 
     # ------------------------------------------------------------------ public API
@@ -403,6 +416,13 @@ class NetworkSimulation:
     def _segment(self, t_end: float, max_step: float | None = None) -> None:
         if not self.net.elastic:
             self._project(self.active)  # rigid: on the taut strings exactly
+        form = None
+        if self.stepper == 'kernel' or (self.stepper == 'auto' and jit.ENABLED):
+            form = compiled_motion(self.motion, self.t, t_end)
+        self.on_kernel = form is not None
+        if form is not None:
+            self._segment_kernel(t_end, form, max_step)
+            return
         y0 = [*self.X.ravel().tolist(), *self.V.ravel().tolist()]
         solver = DOP853(self._rhs, self.t, np.array(y0), t_end, rtol=self.rtol, atol=self.atol,
                         max_step=min(self.max_step_s, max_step or math.inf))
@@ -435,6 +455,61 @@ class NetworkSimulation:
             self.X, self.V = self._split(solver.y)
             self._note_peaks()
         self.t = t_end
+
+    def _segment_kernel(self, t_end: float, form: tuple[int, np.ndarray], max_step: float | None) -> None:
+        """One smooth segment on the compiled kernel (net_model.run_network_segment): to t_end or
+        the first event, handled here as on the scipy path."""
+        ks = self._kernel if self._kernel is not None else self._make_kernel()
+        ks.set_wound([self._quads[i] for i in self.net.wound])
+        args = ks.mode(self.active, form)
+        y = ks.y
+        P = self.net.nodes
+        for p in range(P):
+            y[6 * p:6 * p + 3] = self.X[p]
+            y[6 * p + 3:6 * p + 6] = self.V[p]
+        peaks = ks.peaks
+        peaks.fill(-math.inf)
+        status, t, _, _, k, retry, _ = net_model.run_network_segment(
+            args, self.t, y, t_end, 0.0, min(self.max_step_s, max_step or math.inf), self.rtol, self.atol,
+            2 ** 62, ks.work, peaks)
+        if status >= kernel.SEG_STEP_TOO_SMALL:
+            what = 'non-finite state' if status == kernel.SEG_NONFINITE else \
+                'integrator failed: Required step size is less than spacing between numbers.'
+            raise SimulationError(what, t, tuple(y.tolist()))
+        Y = y.reshape(P, 6)
+        self.t, self.X, self.V = float(t), Y[:, :3].copy(), Y[:, 3:].copy()
+        np.maximum(self.peak, peaks[:self.net.n], out=self.peak)
+        if status == kernel.SEG_RETRY:
+            self._segment(min(t_end, self.t + 16 * retry), max_step=retry)
+            return
+        if status == kernel.SEG_EVENT:
+            self._note_peaks()
+            self._handle(int(k), -1 if k in self.active else +1)
+            return
+        self.t = t_end
+
+    def _make_kernel(self) -> net_model.NetworkKernel:
+        net = self.net
+        ends = np.array([[net.a[i], -1, net.b[i], -1] for i in range(net.n)], dtype=float).reshape(net.n, 4)
+        if net.elastic:
+            law = np.array([LAW_ELASTIC_WOUND if i in net.wound else LAW_ELASTIC for i in range(net.n)])
+        else:
+            law = np.full(net.n, LAW_RIGID)
+        self._kernel = net_model.NetworkKernel(
+            [net_model.NODE_POINT] * net.nodes, [np.array([m]) for m in net.masses], np.zeros((0, 3)), ends,
+            net.anchors, net.lengths, net.k if net.elastic else np.zeros(net.n),
+            net.c if net.elastic else np.zeros(net.n), law, net.wound,
+            [(net.ea, 2.0 * net.zeta * math.sqrt(float(net.masses[net.b[i]]))) for i in net.wound], self._floors())
+        return self._kernel
+
+    def _floors(self) -> np.ndarray:
+        """Each string's guard floor (slack, taut): the scipy path's detector's, one definition."""
+        net = self.net
+        out = np.zeros((net.n, 2))
+        for i in range(net.n):
+            out[i, 0] = 64 * 2.2e-16 * (float(net.lengths[i]) + float(np.abs(net.anchors[i]).max()) + 1.0)
+            out[i, 1] = (1e-9 * float(net.k[i]) * 1e-6) if net.elastic else 1e-12 * _G_FLOOR_MPS2
+        return out
 
     def _note_peaks(self) -> None:
         T = self._tensions()
