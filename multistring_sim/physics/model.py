@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import Any
 
 from ..errors import ConfigError
 from .geometry import Geometry, Vec3
@@ -31,6 +32,10 @@ class EventKind(str, Enum):
     REST = 'rest'                # the load came to rest relative to the support
     WINCH_STOP = STOP            # a winch's drum stopped (a brake, a zero speed command): ``Event.winch``
     WINCH_LIMIT = LIMIT          # a winch's line speed reached its limit, or the drum an end stop
+    WATER_ENTRY = 'water_entry'  # the load's bottom went under the local water surface
+    WATER_EXIT = 'water_exit'    # the load's bottom came out of the water
+    SUBMERGED = 'submerged'      # the load's top went under the local water surface
+    EMERGED = 'emerged'          # the load's top came out of the water
 
 
 @dataclass(frozen=True)
@@ -179,6 +184,8 @@ class Snapshot:
     events: tuple[Event, ...] = ()
     winches: tuple[WinchReading, ...] = ()
     points: tuple[PointReading, ...] = ()
+    #: The water at the load (``motion.water.NodeWaterReading``) when the simulation has water.
+    water: Any = None
 
     @property
     def tensions_n(self) -> dict[str, float]:

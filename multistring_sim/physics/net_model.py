@@ -44,6 +44,7 @@ import numpy as np
 from . import body as bodies
 from .body import _rot, _rot_t, _sym, rotation
 from .forces import LAW_ELASTIC_WOUND, LAW_RIGID, wound_values
+from .hydro import node_free, node_guards
 from .jit import njit, njit_inline, on_warm_up
 from .kernel import (
     REST_SPEED2,
@@ -57,11 +58,15 @@ from .kinematics import STATE_SIZE, apparent_accel, support_state
 #: Node kinds of the node table.
 NODE_POINT = 0
 NODE_BODY = 1
+#: A point with the water of physics/hydro.py (the load node): its mass row is ``[m, (m I + A)^-1 (9)]``,
+#: the inverse block written by each evaluation (:func:`_water_free`), which replaces 1 / m in the
+#: strings' pull, G and the impulses.
+NODE_POINT_WATER = 2
 #: Columns of the node table.
 NT_KIND, NT_STATE, NT_VEL, NT_MASS = range(4)
 #: State size and generalised velocities of each kind.
-STATE_OF = {NODE_POINT: 6, NODE_BODY: bodies.N_BODY_STATE}
-VELOCITIES_OF = {NODE_POINT: 3, NODE_BODY: 6}
+STATE_OF = {NODE_POINT: 6, NODE_BODY: bodies.N_BODY_STATE, NODE_POINT_WATER: 6}
+VELOCITIES_OF = {NODE_POINT: 3, NODE_BODY: 6, NODE_POINT_WATER: 3}
 #: Columns of a string row.
 C_UP, C_UP_LP, C_LO, C_LO_LP, C_AX, C_AY, C_AZ, C_L, C_K, C_C, C_RATE, C_ACCEL = range(12)
 N_SCOLS = 12
@@ -70,21 +75,24 @@ N_SCOLS = 12
 N_GEO = 7
 #: The model tuple's entries (:func:`network_args`).
 (A_NT, A_MS, A_ARMS, A_SR, A_LAW, A_ACTIVE, A_NA, A_TAUT, A_KIND, A_PARAMS, A_S12, A_T, A_DY, A_GEO, A_G, A_B,
- A_RIDX, A_CU, A_FLOOR, A_APP) = range(20)
+ A_RIDX, A_CU, A_FLOOR, A_APP, A_HP, A_WSIDE, A_WFLOOR) = range(23)
 
 
 def network_args(NT: np.ndarray, MS: np.ndarray, ARMS: np.ndarray, SR: np.ndarray, law: np.ndarray,
                  active: np.ndarray, na: int, taut: np.ndarray, kind: int, params: np.ndarray,
-                 floors: np.ndarray, n_state: int) -> tuple[Any, ...]:
+                 floors: np.ndarray, n_state: int, hp: np.ndarray | None = None, water_guards: int = 0,
+                 ) -> tuple[Any, ...]:
     """The model tuple: node table, mass rows, lever arms, string rows (wound rows below), law
     codes, the taut set active[:na] (ascending) and its flags, the support motion's compiled form,
     then scratch (support state, tensions, derivative, string geometry, the rigid solve's G, b and
-    indices, the body rows' c vectors), the guard floors float64[N, 2] (slack, taut), and a 3-vector
-    of scratch."""
+    indices, the body rows' c vectors), the guard floors float64[N, 2] (slack, taut), a 3-vector
+    of scratch, then the load node's water (``hp`` of physics/hydro.py, empty without water) and its
+    guards' event sides (int64) and floors, set by the caller before each segment."""
     n = max(len(law), 1)
     return (NT, MS, ARMS, SR, law, active, int(na), taut, int(kind), params, np.empty(STATE_SIZE), np.zeros(n),
             np.zeros(n_state), np.zeros((n, N_GEO)), np.zeros((n, n)), np.zeros(n), np.zeros(n, dtype=np.int64),
-            np.zeros((n, 6)), floors, np.zeros(3))
+            np.zeros((n, 6)), floors, np.zeros(3), np.zeros(0) if hp is None else hp,
+            np.zeros(max(water_guards, 1), dtype=np.int64), np.zeros(max(water_guards, 1)))
 
 
 # ---------------------------------------------------------------------------- ends of a string
@@ -94,7 +102,7 @@ def _end_state(NT: Any, ARMS: Any, y: Any, node: int, lp: int) -> tuple[float, f
     """Position and velocity (support frame) of a string's end on node ``node`` (lifting point
     ``lp`` of a body: ``x + R r``, ``v + R (omega x r)``, body._point_state's formula)."""
     so = NT[node, NT_STATE]
-    if NT[node, NT_KIND] == NODE_POINT:
+    if NT[node, NT_KIND] != NODE_BODY:
         return y[so], y[so + 1], y[so + 2], y[so + 3], y[so + 4], y[so + 5]
     R = rotation(y[so + 6], y[so + 7], y[so + 8], y[so + 9])
     rx, ry, rz = ARMS[lp, 0], ARMS[lp, 1], ARMS[lp, 2]
@@ -109,7 +117,7 @@ def _end_accel(NT: Any, ARMS: Any, y: Any, dy: Any, node: int, lp: int) -> tuple
     """Acceleration (support frame) of a string's end under the derivative dy (body._point_accel's
     formula for a lifting point)."""
     so = NT[node, NT_STATE]
-    if NT[node, NT_KIND] == NODE_POINT:
+    if NT[node, NT_KIND] != NODE_BODY:
         return dy[so + 3], dy[so + 4], dy[so + 5]
     R = rotation(y[so + 6], y[so + 7], y[so + 8], y[so + 9])
     rx, ry, rz = ARMS[lp, 0], ARMS[lp, 1], ARMS[lp, 2]
@@ -127,7 +135,7 @@ def _end_accel(NT: Any, ARMS: Any, y: Any, dy: Any, node: int, lp: int) -> tuple
 def _lever_row(NT: Any, ARMS: Any, y: Any, node: int, lp: int, nx: float, ny: float, nz: float,
                ) -> tuple[float, float, float]:
     """c = r x R^T n: the rotational part of a body end's Jacobian row (body.string_row); 0 for a point."""
-    if NT[node, NT_KIND] == NODE_POINT:
+    if NT[node, NT_KIND] != NODE_BODY:
         return 0.0, 0.0, 0.0
     so = NT[node, NT_STATE]
     R = rotation(y[so + 6], y[so + 7], y[so + 8], y[so + 9])
@@ -143,6 +151,10 @@ def _push(NT: Any, MS: Any, ARMS: Any, y: Any, node: int, lp: int, fx: float, fy
     rows, and I^-1 (r x R^T F) on a body's angular ones (body.add_point_force)."""
     so = NT[node, NT_STATE]
     row = MS[NT[node, NT_MASS]]
+    if NT[node, NT_KIND] == NODE_POINT_WATER:
+        for i in range(3):
+            out[so + 3 + i] += row[1 + 3 * i] * fx + row[2 + 3 * i] * fy + row[3 + 3 * i] * fz
+        return
     m = row[0]
     out[so + 3] += fx / m
     out[so + 4] += fy / m
@@ -159,7 +171,7 @@ def _push(NT: Any, MS: Any, ARMS: Any, y: Any, node: int, lp: int, fx: float, fy
 def _end_inertia(NT: Any, MS: Any, node: int, ax: float, ay: float, az: float, bx: float, by: float, bz: float,
                  ) -> float:
     """(c_a . I^-1 c_b) of a body node (the rotational part of a G entry); 0 for a point."""
-    if NT[node, NT_KIND] == NODE_POINT:
+    if NT[node, NT_KIND] != NODE_BODY:
         return 0.0
     jx, jy, jz = _sym(MS[NT[node, NT_MASS]], 10, ax, ay, az)
     return float(jx * bx + jy * by + jz * bz)
@@ -233,7 +245,7 @@ def _free_motion(NT: Any, MS: Any, ARMS: Any, s12: Any, y: Any, out: Any, fa: An
     """Every node's derivative without the strings into out."""
     for p in range(NT.shape[0]):
         so = NT[p, NT_STATE]
-        if NT[p, NT_KIND] == NODE_POINT:
+        if NT[p, NT_KIND] != NODE_BODY:
             apparent_accel(s12, y[so:so + 3], y[so + 3:so + 6], fa)
             out[so] = y[so + 3]
             out[so + 1] = y[so + 4]
@@ -243,6 +255,33 @@ def _free_motion(NT: Any, MS: Any, ARMS: Any, s12: Any, y: Any, out: Any, fa: An
             out[so + 5] = fa[2]
         else:
             bodies.body_rhs(MS[NT[p, NT_MASS]], ARMS[0:0], s12, y[so:so + 13], ARMS[0:0], out[so:so + 13])
+
+
+@njit_inline
+def _point_g(NT: Any, MS: Any, node: int, gp: Any, gq: Any, nn: float) -> float:
+    """n_p . M^-1 n_q of the translational block of ``node``: (n_p . n_q) / m, or with the water
+    n_p^T (m I + A)^-1 n_q."""
+    row = MS[NT[node, NT_MASS]]
+    if NT[node, NT_KIND] != NODE_POINT_WATER:
+        return float(nn / row[0])
+    s = 0.0
+    for i in range(3):
+        s += gp[i] * (row[1 + 3 * i] * gq[0] + row[2 + 3 * i] * gq[1] + row[3 + 3 * i] * gq[2])
+    return s
+
+
+@njit_inline
+def _water_free(t: float, kind: int, params: Any, NT: Any, MS: Any, hp: Any, y: Any, out: Any, fa: Any) -> None:
+    """The water point's free acceleration (hydro.node_free: buoyancy, added mass, slamming, drag, the
+    frame's terms on the added mass) into out and its inverse mass block into its mass row."""
+    for p in range(NT.shape[0]):
+        if NT[p, NT_KIND] != NODE_POINT_WATER:
+            continue
+        so = NT[p, NT_STATE]
+        row = MS[NT[p, NT_MASS]]
+        for i in range(3):
+            fa[i] = out[so + 3 + i]  # the apparent acceleration _free_motion wrote
+        node_free(hp, kind, params, t, y[so:so + 3], y[so + 3:so + 6], row[0], fa, out[so + 3:so + 6], row[1:10])
 
 
 @njit_inline
@@ -297,9 +336,9 @@ def _rigid_forces(NT: Any, MS: Any, ARMS: Any, SR: Any, law: Any, active: Any, n
                         continue
                     sb = 1.0 if eb == 0 else -1.0
                     ob = 3 if eb == 0 else 0
-                    m = MS[NT[na_, NT_MASS], 0]
-                    s += sa * sb * (nn / m + _end_inertia(NT, MS, na_, CU[p, oa], CU[p, oa + 1], CU[p, oa + 2],
-                                                          CU[q, ob], CU[q, ob + 1], CU[q, ob + 2]))
+                    s += sa * sb * (_point_g(NT, MS, na_, gp, gq, nn)
+                                    + _end_inertia(NT, MS, na_, CU[p, oa], CU[p, oa + 1], CU[p, oa + 2],
+                                                   CU[q, ob], CU[q, ob + 1], CU[q, ob + 2]))
             Gm[p, q] = s
             Gm[q, p] = s
     sol = np.linalg.lstsq(Gm[:nr, :nr], bv[:nr], rcond=1e-12)[0]
@@ -313,12 +352,15 @@ def _rigid_forces(NT: Any, MS: Any, ARMS: Any, SR: Any, law: Any, active: Any, n
 def net_rhs(t: float, y: Any, args: Any, out: Any) -> None:
     """dy/dt of the network in the mode of ``args`` (:func:`network_args`); the tensions (N:
     clipped for a force law, the solve's for a rigid string) and the derivative stay in args."""
-    (NT, MS, ARMS, SR, law, active, na, _, kind, params, s12, T, dyb, GEO, Gm, bv, ridx, CU, _, fa) = args
+    (NT, MS, ARMS, SR, law, active, na, _, kind, params, s12, T, dyb, GEO, Gm, bv, ridx, CU, _, fa) = args[:20]
     n = law.shape[0]
     if SR.shape[0] > n:
         net_wound_rows(SR, n, t)
     support_state(kind, params, t, s12)
     _free_motion(NT, MS, ARMS, s12, y, out, fa)
+    hp = args[A_HP]
+    if hp.size > 0:
+        _water_free(t, kind, params, NT, MS, hp, y, out, fa)
     _geometry(NT, ARMS, SR, y, GEO, n)
     for i in range(n):
         T[i] = 0.0
@@ -336,8 +378,15 @@ def net_rhs(t: float, y: Any, args: Any, out: Any) -> None:
 
 @njit
 def net_guards_given(args: Any, t: float, y: Any, out: Any) -> None:
-    """Every string's guard at the state of the last evaluation (module doc)."""
-    NT, MS, _, SR, law, _, _, taut, _, _, _, T, _, GEO = args[:14]
+    """Every string's guard at the state of the last evaluation (module doc), then the water's
+    (hydro.node_guards of the water point: its bottom's and top's clearance, the table rows)."""
+    NT, MS, _, SR, law, _, _, taut, kind, params, _, T, _, GEO = args[:14]
+    hp = args[A_HP]
+    if hp.size > 0:
+        for p in range(NT.shape[0]):
+            if NT[p, NT_KIND] == NODE_POINT_WATER:
+                so = NT[p, NT_STATE]
+                node_guards(hp, kind, params, t, y[so:so + 3], out[law.shape[0]:])
     for i in range(law.shape[0]):
         if taut[i]:
             if law[i] == LAW_RIGID:
@@ -367,7 +416,15 @@ def net_guard_setup(args: Any, sides: Any, floor: Any) -> int:
     for j in range(n):
         sides[j] = -1 if taut[j] else 1
         floor[j] = FL[j, 1] if taut[j] else FL[j, 0]
-    return n
+    hp = args[A_HP]
+    if hp.size == 0:
+        return n
+    nw = int(hp[1])
+    WS, WF = args[A_WSIDE], args[A_WFLOOR]
+    for j in range(nw):
+        sides[n + j] = WS[j]
+        floor[n + j] = WF[j]
+    return n + nw
 
 
 @njit_inline
@@ -476,7 +533,8 @@ class NetworkKernel:
 
     def __init__(self, kinds: list[int], mass_rows: list[np.ndarray], arms: np.ndarray, ends: np.ndarray,
                  anchors: np.ndarray, lengths: np.ndarray, k: np.ndarray, c: np.ndarray, law: np.ndarray,
-                 wound: tuple[int, ...], wound_ea_cz: list[tuple[float, float]], floors: np.ndarray) -> None:
+                 wound: tuple[int, ...], wound_ea_cz: list[tuple[float, float]], floors: np.ndarray,
+                 hp: np.ndarray | None = None) -> None:
         P = len(kinds)
         NT = np.zeros((P, 4), dtype=np.int64)
         so = uo = 0
@@ -508,13 +566,23 @@ class NetworkKernel:
         self.active = np.zeros(max(n, 1), dtype=np.int64)
         self.taut = np.zeros(max(n, 1), dtype=np.int64)
         self.floors = np.ascontiguousarray(floors, dtype=np.float64)
-        self.work = work_arrays(n, self.n_state)
+        #: The load node's water (hydro's node parameters) and its guards' count (after the strings').
+        self.hp = hp
+        self.water_guards = 0 if hp is None else int(hp[1])
+        self.work = work_arrays(n + self.water_guards, self.n_state)
         self.peaks = np.zeros(max(n, 1))
         self.y = np.zeros(self.n_state)
         self._base = network_args(NT, MS, self.ARMS, SR, self.law, self.active, 0, self.taut, 0, np.zeros(1),
-                                  self.floors, self.n_state)
+                                  self.floors, self.n_state, hp, self.water_guards)
         self._key: tuple[tuple[int, ...], int, int] | None = None
         self._args = self._base
+
+    def set_water_sides(self, sides: list[int], floors: list[float]) -> None:
+        """The water guards' event sides (+1: rises through 0, -1: falls) and floors for the next segment."""
+        b = self._base
+        for j, (s, f) in enumerate(zip(sides, floors, strict=True)):
+            b[A_WSIDE][j] = s
+            b[A_WFLOOR][j] = f
 
     def set_wound(self, quads: list[tuple[float, float, float, float]]) -> None:
         """The wound strings' stretch (t0, L0, v0, a) of each, in ``wound`` order."""

@@ -53,6 +53,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.integrate import DOP853
@@ -63,6 +64,7 @@ from . import winch as winches
 from .events import CrossingDetector, first_event
 from .forces import LAW_ELASTIC, LAW_ELASTIC_WOUND, LAW_RIGID, Guard, GuardFn
 from .geometry import LOAD, Geometry, Vec3
+from .hydro import node_free, node_guards
 from .kinematics import SupportMotion, compiled_motion
 from .lcp import solve_lcp_min_norm
 from .model import (
@@ -149,13 +151,19 @@ class NetworkSimulation:
 
     def __init__(self, scenario: Scenario, motion: SupportMotion, rtol: float = 1e-12, atol: float = 1e-12,
                  max_step_s: float = 0.05, chatter_speed_mps: float = 1e-5, max_events_per_instant: int = 64,
-                 t0_s: float = 0.0, stepper: str = 'auto') -> None:
+                 t0_s: float = 0.0, stepper: str = 'auto', water: Any = None) -> None:
         if stepper not in STEPPERS:
             raise ConfigError('integrator.stepper', stepper, 'one of ' + ', '.join(repr(s) for s in STEPPERS))
         self.stepper = stepper
         self.scenario = scenario
         self.motion = motion
         self.net = Network(scenario)
+        #: The load node's water (motion/water.py's NodeWater; physics/hydro.py's node force), or None.
+        self.water = water
+        #: (motion/water.py's ``node_water`` checked that the motion has a place above the water.)
+        self._wform = compiled_motion(motion, float(t0_s), float(t0_s)) if water is not None else None
+        #: Each water guard's side after its last event (its next event crosses back).
+        self._wside: dict[int, int] = {}
         rigid = scenario.strings if isinstance(scenario.strings, RigidStrings) else RigidStrings()
         self.restitution = float(rigid.restitution)
         self.rtol, self.atol, self.max_step_s = rtol, atol, max_step_s
@@ -220,8 +228,29 @@ class NetworkSimulation:
         self._quads, self._laws_memo = self._stretch_quads(self.t), None
 
     def _free_accel(self, t: float, X: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """Every node's acceleration without the strings; the nodes' inverse mass blocks into
+        ``self._Mi`` (1/m I, the load's (m I + A)^-1 with the water: hydro.node_free)."""
         st = self.motion.state(t)
-        return np.array([st.apparent_accel_mps2(X[p].tolist(), V[p].tolist()) for p in range(self.net.nodes)])
+        A = np.array([st.apparent_accel_mps2(X[p].tolist(), V[p].tolist()) for p in range(self.net.nodes)])
+        Mi = np.zeros((self.net.nodes, 3, 3))
+        Mi[:, [0, 1, 2], [0, 1, 2]] = (1.0 / self.net.masses)[:, None]
+        if self.water is not None and self._wform is not None:
+            kind, mp = self._wform
+            acc, minv = np.empty(3), np.empty(9)
+            node_free(self.water.params, kind, mp, t, np.array(X[0], dtype=float), np.array(V[0], dtype=float),
+                      float(self.net.masses[0]), np.array(A[0], dtype=float), acc, minv)
+            A[0] = acc
+            Mi[0] = minv.reshape(3, 3)
+        self._Mi = Mi
+        return A
+
+    def _minv_matrix(self) -> np.ndarray:
+        """The block-diagonal M^-1 (dof x dof) of the last ``_free_accel``."""
+        k = self.net.dof
+        M = np.zeros((k, k))
+        for p in range(self.net.nodes):
+            M[3 * p:3 * p + 3, 3 * p:3 * p + 3] = self._Mi[p]
+        return M
 
     def _laws(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Every string's rest length, its rate and acceleration, k and c at t: a wound string's
@@ -272,7 +301,7 @@ class NetworkSimulation:
         if not idx:
             return A, T
         J = net.jacobian(n, idx)
-        G = (J * net.minv) @ J.T
+        G = J @ self._minv_matrix() @ J.T
         dA = np.array([A[net.b[i]] - (A[net.a[i]] if net.a[i] >= 0 else 0.0) for i in idx])
         ww = np.einsum('ij,ij->i', w[idx], w[idx])
         nw = np.einsum('ij,ij->i', n[idx], w[idx])
@@ -291,9 +320,9 @@ class NetworkSimulation:
 
     def _apply(self, A: np.ndarray, i: int, n: np.ndarray, T: float) -> None:
         net = self.net
-        A[net.b[i]] -= T * n / net.masses[net.b[i]]
+        A[net.b[i]] -= self._Mi[net.b[i]] @ (T * n)
         if net.a[i] >= 0:
-            A[net.a[i]] += T * n / net.masses[net.a[i]]
+            A[net.a[i]] += self._Mi[net.a[i]] @ (T * n)
 
     def _split(self, y: Sequence[float] | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         y = np.asarray(y, dtype=float)
@@ -332,7 +361,48 @@ class NetworkSimulation:
         for i in range(net.n):
             taut = i in self.active
             guards.append(Guard(i, -1 if taut else +1, self._guard_fn(i, taut), float(floors[i, 1 if taut else 0])))
+        for j, (side, eps) in enumerate(self._water_sides()):
+            guards.append(Guard(net.n + j, side, self._water_guard_fn(j), eps))
         return CrossingDetector(guards, [], self.t, y[:3], y[3:])
+
+    # ------------------------------------------------------------------ water
+
+    def _water_guards(self, t: float, x0: Sequence[float]) -> np.ndarray:
+        """hydro.node_guards of the load node at x0 (support frame): the bottom's and top's clearance
+        above the local surface, h - h_i per added-mass table row."""
+        assert self.water is not None and self._wform is not None
+        kind, mp = self._wform
+        out = np.empty(self.water.guard_count)
+        node_guards(self.water.params, kind, mp, t, np.array(x0[:3], dtype=float), out)
+        return out
+
+    def _water_guard_fn(self, j: int) -> GuardFn:
+        def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
+            return float(self._water_guards(t, x)[j])
+        return g
+
+    def _water_sides(self) -> list[tuple[int, float]]:
+        """Each water guard's event side (-1: falls through 0) and floor now: from its sign, or, on
+        its surface (an event just handled there, or a rigid projection moved it back by round-off),
+        the side it was crossed to (``_wside``): its next event is the crossing back."""
+        if self.water is None:
+            return []
+        g = self._water_guards(self.t, self.X[0])
+        eps = 64 * 2.2e-16 * (float(np.abs(self.X[0]).max()) + 1.0)
+        out = []
+        for j, v in enumerate(g):
+            side = (-1 if v > 0.0 else 1) if abs(v) > eps else self._wside.get(j, -1 if v >= 0.0 else 1)
+            out.append((side, eps))
+        return out
+
+    def _water_event(self, j: int, direction: int) -> None:
+        """Water guard j crossed in ``direction``: no mode changes (the segment restarts here, where the
+        force is not smooth); entry, exit, submersion and emergence are events."""
+        self._wside[j] = -direction
+        kinds = {(0, -1): EventKind.WATER_ENTRY, (0, 1): EventKind.WATER_EXIT, (1, -1): EventKind.SUBMERGED,
+                 (1, 1): EventKind.EMERGED}
+        if (j, direction) in kinds:
+            self._emit(kinds[(j, direction)], None)
 
     # ------------------------------------------------------------------ public API
 
@@ -462,6 +532,9 @@ class NetworkSimulation:
         ks = self._kernel if self._kernel is not None else self._make_kernel()
         ks.set_wound([self._quads[i] for i in self.net.wound])
         args = ks.mode(self.active, form)
+        wsides = self._water_sides()
+        if wsides:
+            ks.set_water_sides([s for s, _ in wsides], [e for _, e in wsides])
         y = ks.y
         P = self.net.nodes
         for p in range(P):
@@ -484,6 +557,9 @@ class NetworkSimulation:
             return
         if status == kernel.SEG_EVENT:
             self._note_peaks()
+            if k >= self.net.n:
+                self._water_event(int(k) - self.net.n, wsides[int(k) - self.net.n][0])
+                return
             self._handle(int(k), -1 if k in self.active else +1)
             return
         self.t = t_end
@@ -496,10 +572,12 @@ class NetworkSimulation:
         else:
             law = np.full(net.n, LAW_RIGID)
         self._kernel = net_model.NetworkKernel(
-            [net_model.NODE_POINT] * net.nodes, [np.array([m]) for m in net.masses], np.zeros((0, 3)), ends,
+            [net_model.NODE_POINT_WATER if (p == 0 and self.water is not None) else net_model.NODE_POINT
+             for p in range(net.nodes)], [np.array([m]) for m in net.masses], np.zeros((0, 3)), ends,
             net.anchors, net.lengths, net.k if net.elastic else np.zeros(net.n),
             net.c if net.elastic else np.zeros(net.n), law, net.wound,
-            [(net.ea, 2.0 * net.zeta * math.sqrt(float(net.masses[net.b[i]]))) for i in net.wound], self._floors())
+            [(net.ea, 2.0 * net.zeta * math.sqrt(float(net.masses[net.b[i]]))) for i in net.wound], self._floors(),
+            hp=None if self.water is None else self.water.params)
         return self._kernel
 
     def _floors(self) -> np.ndarray:
@@ -537,8 +615,11 @@ class NetworkSimulation:
             L, Ld, _ = drive.state(self.t)
             tension = sum(float(T[i]) for i in self.net.wound if self.net.winch_of[i] == name)
             wr.append(WinchReading(name, L, Ld, tension, drive.braked(self.t)))
+        wat = None
+        if self.water is not None and self._wform is not None:
+            wat = self.water.reading(self.t, self._wform[0], self._wform[1], self.X[0], self.V[0])
         return Snapshot(self.t, _v3(self.X[0]), _v3(self.V[0]), readings, mode, events, winches=tuple(wr),
-                        points=points)
+                        points=points, water=wat)
 
     def energy_j(self) -> float:
         """Kinetic + gravitational (level gravity of the support's state now) + elastic energy (J)."""
@@ -560,6 +641,9 @@ class NetworkSimulation:
         self.events_total += 1
 
     def _handle(self, i: int, direction: int) -> None:
+        if i >= self.net.n:  # a water guard (scipy path)
+            self._water_event(i - self.net.n, direction)
+            return
         if self.net.elastic:
             before = self.active
             if direction > 0:
@@ -665,11 +749,13 @@ class NetworkSimulation:
         if r * max(c.values()) < self.chatter_speed_mps:
             r = 0.0
         J = net.jacobian(n, cand)
-        G = (J * net.minv) @ J.T
+        self._free_accel(self.t, self.X, self.V)
+        Minv = self._minv_matrix()
+        G = J @ Minv @ J.T
         q = np.array([-c[i] - r * max(c[i], 0.0) for i in cand])
         mref = float(net.masses[0])  # impulses per unit of the load's mass (m/s), as impacts.py
         P = mref * solve_lcp_min_norm(G * mref, q, 1e-12 * (1.0 + max(abs(v) for v in c.values())))
-        du = -(net.minv * (J.T @ P))
+        du = -(Minv @ (J.T @ P))
         before = float(np.linalg.norm(self.V[0]))
         self.V = self.V + du.reshape(-1, 3)
         hit = max(cand, key=lambda i: c[i])
@@ -699,7 +785,8 @@ class NetworkSimulation:
         if velocities:
             n, _, _ = net.geometry(X, self.V)
             J = net.jacobian(n, idx)
-            JM = J * net.minv
+            self._free_accel(self.t, X, self.V)
+            JM = J @ self._minv_matrix()  # the velocities in the metric of the impulses (the added mass too)
             u = self.V.ravel()
             self.V = (u - JM.T @ np.linalg.lstsq(JM @ J.T, J @ u - Ld[idx], rcond=1e-12)[0]).reshape(-1, 3)
 
