@@ -117,7 +117,8 @@ def test_packed_views_are_the_kernels_scratch(n_strings):
     scratch = kernel.model_args(np.zeros((n_strings, 8)), law, 1.0, 9.81, np.zeros(n_strings, dtype=np.int64), 0,
                                 np.zeros(n_strings, dtype=np.int64), 0, np.zeros(25))[9:]
     fb, ib, bb = point_call.buffers(n_strings)
-    for views in (point_call.packed_views(n_strings, fb, ib, bb), plain(point_call.packed_views)(n_strings, fb, ib, bb)):
+    for views in (point_call.packed_views(n_strings, fb, ib, bb),
+                  plain(point_call.packed_views)(n_strings, fb, ib, bb)):
         model, packed = views
         assert len(model) == len(scratch) and len(packed) == len(work)
         for got, want in zip((*model, *packed), (*scratch, *work), strict=True):

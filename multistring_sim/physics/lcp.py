@@ -335,8 +335,9 @@ def _check_problem(G: FloatArray, q: FloatArray, tol: float) -> None:
 
 
 #: The closed forms for one and two strings (and the simulation's held-load statics) are used only
-#: when every sign they decide is clear by more than 2 tol plus this fraction of the terms involved (and two strings are well
-#: conditioned: det G >= _SMALL_DET_RTOL g11 g22); otherwise the general method decides.
+#: when every sign they decide is clear by more than 2 tol plus this fraction of the terms involved
+#: (and two strings are well conditioned: det G >= _SMALL_DET_RTOL g11 g22); otherwise the general
+#: method decides.
 MARGIN_RTOL = 1e-8
 _SMALL_MARGIN_RTOL = MARGIN_RTOL
 _SMALL_DET_RTOL = 1e-6

@@ -468,7 +468,7 @@ class Simulation:
             rate = (d0 * v0 + d1 * v1 + d2 * v2) / r if r > 0 else 0.0
             T = float(tensions[i])
             p = snap_peak[i]
-            readings.append(_string_reading(names[i], r, rate, T, i in active, float(T if T > p else p)))
+            readings.append(_string_reading(names[i], r, rate, T, i in active, float(T if p < T else p)))
         self._snap_peak = list(tensions)
         winch_readings = self._winch_readings(tensions) if self._drives else ()
         return _snapshot(self._t, (x0, x1, x2), (v0, v1, v2), tuple(readings), self._mode(tensions), events,
