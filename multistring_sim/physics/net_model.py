@@ -285,18 +285,10 @@ def _water_free(t: float, kind: int, params: Any, NT: Any, MS: Any, hp: Any, y: 
 
 
 @njit_inline
-def _rigid_forces(NT: Any, MS: Any, ARMS: Any, SR: Any, law: Any, active: Any, na: int, y: Any, GEO: Any,
-                  Gm: Any, bv: Any, ridx: Any, CU: Any, T: Any, out: Any) -> None:
-    """The rigid taut strings' tensions, the minimum-norm solve of G T = b (module doc), into T and
-    their forces into out (which holds the derivative under every other force)."""
-    nr = 0
-    for k in range(na):
-        i = active[k]
-        if law[i] == LAW_RIGID:
-            ridx[nr] = i
-            nr += 1
-    if nr == 0:
-        return
+def _rigid_rows(NT: Any, ARMS: Any, SR: Any, y: Any, GEO: Any, ridx: Any, nr: int, out: Any, CU: Any,
+                bv: Any) -> None:
+    """The rigid taut strings' right-hand sides b (module doc) and their ends' lever rows into CU
+    (upper end in CU[., 0:3], lower in CU[., 3:6])."""
     for p in range(nr):
         i = ridx[p]
         row = SR[i]
@@ -315,6 +307,11 @@ def _rigid_forces(NT: Any, MS: Any, ARMS: Any, SR: Any, law: Any, active: Any, n
         nw = nx * g[4] + ny * g[5] + nz * g[6]
         ww = g[4] * g[4] + g[5] * g[5] + g[6] * g[6]
         bv[p] = nx * ax + ny * ay + nz * az + (ww - nw * nw) / g[3] - row[C_ACCEL]
+
+
+@njit_inline
+def _rigid_g(NT: Any, MS: Any, SR: Any, GEO: Any, ridx: Any, nr: int, CU: Any, Gm: Any) -> None:
+    """G = J M^-1 J^T of the rigid taut strings over the node blocks into Gm[:nr, :nr]."""
     for p in range(nr):
         rp = SR[ridx[p]]
         gp = GEO[ridx[p]]
@@ -341,6 +338,23 @@ def _rigid_forces(NT: Any, MS: Any, ARMS: Any, SR: Any, law: Any, active: Any, n
                                                    CU[q, ob], CU[q, ob + 1], CU[q, ob + 2]))
             Gm[p, q] = s
             Gm[q, p] = s
+
+
+@njit_inline
+def _rigid_forces(NT: Any, MS: Any, ARMS: Any, SR: Any, law: Any, active: Any, na: int, y: Any, GEO: Any,
+                  Gm: Any, bv: Any, ridx: Any, CU: Any, T: Any, out: Any) -> None:
+    """The rigid taut strings' tensions, the minimum-norm solve of G T = b (module doc), into T and
+    their forces into out (which holds the derivative under every other force)."""
+    nr = 0
+    for k in range(na):
+        i = active[k]
+        if law[i] == LAW_RIGID:
+            ridx[nr] = i
+            nr += 1
+    if nr == 0:
+        return
+    _rigid_rows(NT, ARMS, SR, y, GEO, ridx, nr, out, CU, bv)
+    _rigid_g(NT, MS, SR, GEO, ridx, nr, CU, Gm)
     sol = np.linalg.lstsq(Gm[:nr, :nr], bv[:nr], rcond=1e-12)[0]
     for p in range(nr):
         i = ridx[p]
