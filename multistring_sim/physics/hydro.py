@@ -607,6 +607,13 @@ def support_to_earth(vessel_params: np.ndarray, t: float, xs: np.ndarray, vs: np
     (vessel -> level axes, for :func:`earth_to_support`)."""
     f = np.empty(VESSEL_FRAME_SIZE)
     vessel_frame(vessel_params, t, f)
+    _frame_to_earth(vessel_params, f, xs, vs, out)
+
+
+@njit
+def _frame_to_earth(vessel_params: np.ndarray, f: np.ndarray, xs: np.ndarray, vs: np.ndarray,
+                    out: np.ndarray) -> None:
+    """:func:`support_to_earth` given the vessel's frame ``f`` at that time (``vessel_frame``)."""
     px = vessel_params[1] + xs[0]
     py = vessel_params[2] + xs[1]
     pz = vessel_params[3] + xs[2]
@@ -694,23 +701,7 @@ def node_frame(kind: int, mparams: np.ndarray, t: float, x_s: np.ndarray, v_s: n
     if kind == MOTION_VESSEL:
         f = np.empty(VESSEL_FRAME_SIZE)
         vessel_frame(mparams, t, f)
-        px = mparams[1] + x_s[0]
-        py = mparams[2] + x_s[1]
-        pz = mparams[3] + x_s[2]
-        w0 = f[3]
-        w1 = f[4]
-        w2 = f[5]
-        rv0 = w1 * pz - w2 * py + v_s[0]
-        rv1 = w2 * px - w0 * pz + v_s[1]
-        rv2 = w0 * py - w1 * px + v_s[2]
-        for i in range(3):
-            r0 = f[30 + 3 * i]
-            r1 = f[31 + 3 * i]
-            r2 = f[32 + 3 * i]
-            out[i] = f[12 + i] + r0 * px + r1 * py + r2 * pz
-            out[3 + i] = f[18 + i] + r0 * rv0 + r1 * rv1 + r2 * rv2
-        for i in range(9):
-            out[6 + i] = f[30 + i]
+        _frame_to_earth(mparams, f, x_s, v_s, out)
         fa = np.empty(3)
         apparent_accel(f[0:12], x_s, v_s, fa)
         out[15] = f[9] - fa[0]
