@@ -81,9 +81,7 @@ def test_the_water_at_the_load_reaches_the_diagnostics_key_values():
     from multistring_sim.motion.water import NodeWaterReading
     water = NodeWaterReading(0.25, 0.4, 0.3, (10.0, -2.0, 5000.0), (0.0, 0.0, 800.0), 120.0, 4800.0, (1.0, 0.0, 0.0),
                              (0.0, 0.0, -1.75), (0.0, 0.0, 1.0))
-    wet = dataclasses.make_dataclass('WetSnapshot', [('water', object, None)], bases=(Snapshot,), frozen=True)
-    base = _snap()
-    snap = wet(**{f.name: getattr(base, f.name) for f in dataclasses.fields(base)}, water=water)  # core's field
+    snap = dataclasses.replace(_snap(), water=water)
     r = Report(1.0, snap, SupportState(), 1.0, 0.1, {'s1': 100.0}, {'s1': 100.0}, 'rest', 0.0, (), (), 'none', 0)
     values = dict(r.values())
     assert values['water_elevation_m'] == '0.25' and values['water_submergence_m'] == '0.4'

@@ -1499,6 +1499,7 @@ def _snapshot(t_s: float, position_m: tuple[float, float, float], velocity_mps: 
     d['events'] = events
     d['winches'] = winches
     d['points'] = ()
+    d['water'] = None
     return rec
 
 
