@@ -158,6 +158,34 @@ from the support motion's compiled form (``kind``, ``mparams``) as the kernel ha
 
 The node's parameters ``hp`` (:func:`node_params`): ``[NODE_HEADER, guard count, water offset,
 length, shape, water]``, built by :func:`multistring_sim.motion.water.node_water`.
+
+Energy
+------
+
+In the inertial seakeeping frame the load's equation is ``(m I + A) a = m g + T + F_e`` with A =
+diag(A11, A22, A33)(h).  Its energy with the water is
+
+    E = 1/2 v^T (m I + A(h)) v + m g z + U_b(h),   U_b(h) = rho g int_0^h V(s) ds
+
+(:func:`buoyancy_potential_j`: -int B dz under a frozen surface; :func:`node_energy_j` gives the
+water's part 1/2 v^T A v + U_b).  Along the motion, with ``dh/dt = deta/dt + v_h . grad eta - zdot``,
+
+    dE/dt = v . T + P_drag + P_slam + P_wave
+    P_drag = v . F_drag
+    P_slam = v . F_slam + 1/2 (dh/dt) v^T (dA/dh) v
+    P_wave = v . F_inertia + B (deta/dt + v_h . grad eta)
+
+(:func:`node_power_w`; F_slam = (dA/dh)(dh/dt)(u - v) by axis, F_inertia = (rho V + A) du/dt, B the
+buoyancy).  The buoyancy is conservative only under a frozen surface: its work against the moving
+surface is in P_wave.  In calm water P_wave = 0, P_drag = -1/2 rho C_D A |v|^3 per axis and P_slam
+= -1/2 (dh/dt) v^T (dA/dh) v: entering (dh/dt > 0) the momentum term takes energy (half the product
+of the added mass's rate and v^2 -- the momentum form d/dt[A (u - v)] puts twice the Lagrangian
+1/2 A' v^2 into the force, so it is dissipative, not conservative); leaving it returns that energy
+with ``slam_on_exit`` and takes it again without (the force drops the term, the added mass's
+kinetic energy still falls).  So with a fixed support in calm water the energy never grows with
+``slam_on_exit`` off; with it on it grows only while the body leaves the water, by the momentum
+returned.  While A does not change (fully submerged, or floating beyond an added-mass table's last
+row) a body without drag conserves E exactly.
 """
 
 from __future__ import annotations
@@ -898,6 +926,94 @@ def node_reading(hp: np.ndarray, kind: int, mparams: np.ndarray, t: float, x_s: 
     out[21] = vt
 
 
+@njit
+def buoyancy_potential_j(shape: np.ndarray, h: float) -> float:
+    """The buoyancy's potential U_b(h) = rho g int_0^h V(s) ds (J) at submergence h (0 in the air):
+    -int B dz along the body's descent under a frozen surface (dU_b/dh = rho g V(h) = B, dh = -dz).
+    Box and cylinder: rho g A_p h^2 / 2 up to H, then + rho g A_p H (h - H); sphere: rho g pi (R h^3 / 3
+    - h^4 / 12) up to 2 R, then + rho g V (h - 2 R)."""
+    if h <= 0.0:
+        return 0.0
+    kind = int(shape[S_KIND])
+    a = shape[S_A]
+    if kind == SHAPE_SPHERE:
+        top = 2.0 * a
+        s = h if h < top else top
+        u = math.pi * (a * s * s * s / 3.0 - s * s * s * s / 12.0)
+        if h > top:
+            u += 4.0 / 3.0 * math.pi * a * a * a * (h - top)
+    else:
+        ap = math.pi * a * a if kind == SHAPE_VERTICAL_CYLINDER else a * shape[S_B]
+        top = shape[S_H]
+        s = h if h < top else top
+        u = 0.5 * ap * s * s
+        if h > top:
+            u += ap * top * (h - top)
+    return shape[S_RHO] * shape[S_G] * u
+
+
+@njit
+def node_energy_j(hp: np.ndarray, kind: int, mparams: np.ndarray, t: float, x_s: np.ndarray,
+                  v_s: np.ndarray) -> float:
+    """The water's part of the load node's energy (J) at ``x_s``, ``v_s`` (support frame), to add to
+    the load's 1/2 m v^2 + m g z (+ elastic): the added mass's kinetic energy 1/2 v_s^T A v_s (A =
+    R^T diag(A11, A22, A33) R of :func:`node_force`) and the buoyancy's potential
+    :func:`buoyancy_potential_j` at the node's submergence.  With a fixed support (the support frame
+    is the inertial seakeeping frame) the total's rate is the strings' power plus
+    :func:`node_power_w`'s total (the module doc, "Energy"); NaN for a support form without a place."""
+    fr = np.empty(NODE_FRAME_SIZE)
+    wat = np.empty(WATER_STATE_SIZE)
+    ho = np.empty(HYDRO_OUT_SIZE)
+    _node_eval(hp, kind, mparams, t, x_s, v_s, fr, wat, ho)
+    kin = 0.0
+    for k in range(3):  # (R v_s)_k: the velocity along level axis k
+        rv = fr[6 + 3 * k] * v_s[0] + fr[7 + 3 * k] * v_s[1] + fr[8 + 3 * k] * v_s[2]
+        kin += ho[3 + k] * rv * rv
+    return 0.5 * kin + buoyancy_potential_j(hp[NODE_HEADER:int(hp[2])], ho[7])
+
+
+@njit
+def _slam_power_w(shape: np.ndarray, ho: np.ndarray, wat: np.ndarray, v: np.ndarray, hdot: float) -> float:
+    """v . F_slam + 1/2 (dA/dt) v^T v by axis (dA/dt = (dA/dh) hdot with the law's own derivative,
+    also where the force drops the term on exit)."""
+    vt = total_volume_m3(shape)
+    da11 = shape[S_A11] * ho[13] / vt  # the lateral added mass grows with the volume
+    da33 = added_mass(shape, ho[7])[1]
+    used = 0.0 if (hdot < 0.0 and shape[S_EXIT] == 0.0) else 1.0
+    fx = used * da11 * hdot * (wat[4] - v[0])
+    fy = used * da11 * hdot * (wat[5] - v[1])
+    return (v[0] * fx + v[1] * fy + v[2] * ho[9]
+            + 0.5 * hdot * (da11 * (v[0] * v[0] + v[1] * v[1]) + da33 * v[2] * v[2]))
+
+
+@njit
+def node_power_w(hp: np.ndarray, kind: int, mparams: np.ndarray, t: float, x_s: np.ndarray, v_s: np.ndarray,
+                 out: np.ndarray) -> None:
+    """The water's power on the load node (W) in the seakeeping frame, split (module doc, "Energy"):
+    out[0] the total = out[1] + out[2] + out[3]; out[1] the drag's v . F_drag; out[2] the momentum
+    (slamming) term's v . F_slam + 1/2 (dA/dt) v^T v; out[3] the waves' v . F_inertia (Froude-Krylov
+    and added mass on the water's acceleration) + B (deta/dt + v_h . grad eta).  In calm water out[3]
+    = 0, out[1] = -1/2 rho C_D A_p |v|^3 <= 0 (per axis), out[2] = -1/2 hdot v^T (dA/dh) v: <= 0 while
+    the body enters, and while it leaves with ``slam_on_exit`` off (>= 0 with it on: the added mass's
+    momentum returned).  In the air all 0; NaN for a support form without a place."""
+    fr = np.empty(NODE_FRAME_SIZE)
+    wat = np.empty(WATER_STATE_SIZE)
+    ho = np.empty(HYDRO_OUT_SIZE)
+    _node_eval(hp, kind, mparams, t, x_s, v_s, fr, wat, ho)
+    for i in range(4):
+        out[i] = 0.0 * ho[7]  # 0, or NaN where the frame is
+    if not ho[7] > 0.0:
+        return
+    shape = hp[NODE_HEADER:int(hp[2])]
+    v = fr[3:6]
+    hdot = wat[1] + v[0] * wat[2] + v[1] * wat[3] - v[2]
+    out[1] = v[0] * ho[14] + v[1] * ho[15] + v[2] * ho[11]
+    out[2] = _slam_power_w(shape, ho, wat, v, hdot)
+    mh = shape[S_RHO] * ho[6] + ho[3]
+    out[3] = mh * (v[0] * wat[7] + v[1] * wat[8]) + v[2] * ho[12] + ho[10] * (wat[1] + v[0] * wat[2] + v[1] * wat[3])
+    out[0] = out[1] + out[2] + out[3]
+
+
 def equivalent_slamming_coefficient(shape: np.ndarray, h_m: float) -> float:
     """DNV-RP-H103 section 3.2's C_s = 2 (dA33/dh) / (rho A_p) of the added-mass law at submergence h:
     the slamming force of the law at entry speed v is 1/2 rho C_s A_p v^2."""
@@ -1107,6 +1223,8 @@ def _warm_up() -> None:
         node_free(hp, kind, mp, 0.5, x, x, 1.0, x, np.empty(3), np.empty(9))
         node_guards(hp, kind, mp, 0.5, x, np.empty(2))
         node_reading(hp, kind, mp, 0.5, x, x, np.empty(NODE_READING_SIZE))
+        node_energy_j(hp, kind, mp, 0.5, x, x)
+        node_power_w(hp, kind, mp, 0.5, x, x, np.empty(4))
     mass_inverse_3x3(1.0, np.zeros(9), np.empty(9))
 
 
