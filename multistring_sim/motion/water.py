@@ -43,7 +43,7 @@ of :class:`~multistring_sim.physics.hydro.LoadShape`.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -52,6 +52,9 @@ from ..errors import ConfigError
 from ..physics.hydro import (
     HYDRO_OUT_SIZE,
     NODE_READING_SIZE,
+    S_BOTTOM,
+    S_G,
+    S_RHO,
     STRETCH_NONE,
     STRETCH_WHEELER,
     WATER_HEADER,
@@ -67,6 +70,7 @@ from ..physics.hydro import (
 )
 from ..physics.jit import plain
 from ..physics.kinematics import MOTION_LINEAR, MOTION_VESSEL, Steadiness, compiled_motion, steadiness_of
+from ..physics.statics import WaterLoad
 from ._spec import Spec
 from .irregular import IrregularSea, irregular_sea_from_spec
 from .spectrum import WaveRealisation
@@ -346,6 +350,23 @@ class NodeWater:
         """:meth:`reading` with the compiled form ``motion`` gives at ``t_s``."""
         kind, mparams = _node_motion(motion, t_s)
         return self.reading(t_s, kind, mparams, position_m, velocity_mps)
+
+    def still_buoyancy_n(self, motion: object, position_m: Vec3 | Sequence[float]) -> float:
+        """The buoyancy (N) of the load with its reference point at ``position_m`` (support frame) in still
+        water, the support at rest: a vessel at its mean position (the support's origin at its lever arm
+        from the MRP, level), a fixed support where it is -- the static reference of the margin
+        (:class:`~multistring_sim.physics.statics.WaterLoad`)."""
+        kind, mparams = _node_motion(motion, 0.0)
+        z = float(position_m[2]) + (float(mparams[3]) if kind == MOTION_VESSEL else 0.0)
+        p = self.shape.params
+        h = self.sea.swl_z_m - (z - float(p[S_BOTTOM]))
+        return float(p[S_RHO] * p[S_G]) * self.shape.submerged_volume_m3(h)
+
+    def water_load(self, motion: object, reading: NodeWaterReading,
+                   rest_point_m: Vec3 | Sequence[float]) -> WaterLoad:
+        """The margin's water (:class:`~multistring_sim.physics.statics.WaterLoad`): a snapshot's water
+        ``reading`` and the still-water buoyancy at the rest point (:meth:`still_buoyancy_n`)."""
+        return WaterLoad.of_reading(reading, self.still_buoyancy_n(motion, rest_point_m))
 
 
 def _node_motion(motion: object, t_s: float) -> tuple[int, np.ndarray]:

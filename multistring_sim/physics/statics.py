@@ -128,12 +128,32 @@ A string that is taut at rest but carries no static tension (``T_s,i <= STATIC_Z
 e.g. a horizontal string exactly reaching the rest point) has no ratio; it is left out of
 ``margin_T`` while its quasi-static tension is >= 0 and contributes ``T_i / W`` (< 0) when it
 would have to push.  Strings slack at rest carry nothing and never enter the margin.
+
+Water
+-----
+A load in the water (the load node's water, physics/hydro.py) moves by ``(m I + A) a = m f_app + T + F``
+in the support frame, ``F = force - A a_frame`` (``force`` the explicit hydrodynamic force: buoyancy under
+the instantaneous surface, Froude-Krylov, added mass on the water's acceleration, slamming, drag; ``A`` the
+added mass; ``a_frame = gravity - f_app(x, 0)`` the frame's acceleration at the load).  Held at its rest
+point, moving with the rest configuration at ``a``, the strings must exert on it
+
+    F_load = m (a - f_app(x0, 0)) + A (a + a_frame) - force          (:class:`WaterLoad`)
+
+-- its weight in water, and the frame's acceleration acting on the added mass too -- with the water's
+force as it is now (the snapshot's ``water.force_n`` and ``added_mass_kg``).  The static reference is the
+load at rest in still water, the support at rest: its weight in water ``m g - B_static``
+(``WaterLoad.static_buoyancy_n``), in the static tensions and in ``W = M |g| - B_static`` (a load that floats
+at rest, ``B_static >= M |g|``, hangs on no string: refused).  So a fully submerged load on a V under a
+level support acceleration (X'', Z'') in calm water has ``margin = 1 + (m + A33) Z'' / W' - (m + A11) |X''|
+/ (W' tan alpha)``, ``W' = m g - rho g V`` (eq. 2.63 with the weight in water and the added masses on the
+accelerations).  The swung equilibrium's static resultant is the weight in water; over a rig with other
+free points the apparent gravity is still shared by mass.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from functools import lru_cache
 from itertools import combinations
@@ -153,7 +173,7 @@ __all__ = ['MAX_HOLDING_STRINGS', 'BodyRest', 'body_rest', 'body_rest_of',
            'quasi_static_solution', 'quasi_static_tensions', 'required_string_force_n', 'stability_margin',
            'body_apparent_force', 'body_margin_report',
            'network_fall', 'network_rest_positions', 'static_tensions', 'taut_at_rest', 'wound_margin_report',
-           'wound_rest_state']
+           'wound_rest_state', 'WaterLoad']
 
 FloatArray = NDArray[np.float64]
 
@@ -199,6 +219,60 @@ class MarginReport:
 
     def tension(self, name: str) -> float:
         return self.tensions_n[self.names.index(name)]
+
+
+@dataclass(frozen=True)
+class WaterLoad:
+    """The water on the load, for the margin (module docstring, "Water"): ``force_n`` the explicit
+    hydrodynamic force on the load (N, support frame: buoyancy, Froude-Krylov, added mass on the water's
+    acceleration, slamming, drag -- ``Snapshot.water.force_n``), ``added_mass_kg`` (A11, A22, A33, kg,
+    level axes, A11 = A22 as the water's laws have them -- ``Snapshot.water.added_mass_kg``) and
+    ``static_buoyancy_n`` the buoyancy of the load at its rest point in still water, the support at rest
+    (N, the static reference's; :meth:`multistring_sim.motion.water.NodeWater.still_buoyancy_n`)."""
+
+    force_n: Vec3
+    added_mass_kg: Vec3 = (0.0, 0.0, 0.0)
+    static_buoyancy_n: float = 0.0
+
+    def __post_init__(self) -> None:
+        vals = [*self.force_n, *self.added_mass_kg, self.static_buoyancy_n]
+        if len(self.force_n) != 3 or len(self.added_mass_kg) != 3 or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in vals):
+            raise ConfigError('water', self, 'a finite force (3), added masses (3) and static buoyancy')
+        a11, a22, a33 = self.added_mass_kg
+        if min(a11, a22, a33) < 0.0 or abs(a11 - a22) > 1e-12 * max(a11, a22, 1.0):
+            raise ConfigError('water.added_mass_kg', self.added_mass_kg, 'A11 = A22 >= 0 and A33 >= 0 (kg)')
+        if self.static_buoyancy_n < 0.0:
+            raise ConfigError('water.static_buoyancy_n', self.static_buoyancy_n, 'a buoyancy >= 0 (N)')
+
+    @classmethod
+    def of_reading(cls, reading: Any, static_buoyancy_n: float) -> WaterLoad:
+        """From a snapshot's water (motion/water.py's NodeWaterReading) and the static buoyancy."""
+        f, a = reading.force_n, reading.added_mass_kg
+        return cls((float(f[0]), float(f[1]), float(f[2])), (float(a[0]), float(a[1]), float(a[2])),
+                   float(static_buoyancy_n))
+
+    def added_mass_matrix(self, gravity_mps2: Sequence[float]) -> FloatArray:
+        """A = R^T diag(A11, A11, A33) R in the support frame: A11 I + (A33 - A11) n n^T, n the level
+        vertical in support axes (-gravity / |gravity|)."""
+        g = np.asarray(gravity_mps2, dtype=float)
+        n = -g / float(np.linalg.norm(g))
+        a11, _, a33 = self.added_mass_kg
+        out: FloatArray = a11 * np.eye(3) + (a33 - a11) * np.outer(n, n)
+        return out
+
+    def required_force_n(self, support_state: SupportState, position_m: Vec3,
+                         accel_mps2: FloatArray | None = None) -> FloatArray:
+        """The water's part of the force the strings must exert on the load held at ``position_m`` (moving
+        with the rest configuration at ``accel_mps2``): A (a + a_frame) - force_n, a_frame = gravity -
+        f_app(x, 0) the frame's acceleration there (the load's equation (m I + A) a = m f_app + T + F with
+        F = force - A a_frame, physics/hydro.py)."""
+        f = np.asarray(support_state.apparent_accel_mps2(position_m, (0.0, 0.0, 0.0)), dtype=float)
+        a = np.asarray(support_state.gravity_mps2, dtype=float) - f
+        if accel_mps2 is not None:
+            a = a + np.asarray(accel_mps2, dtype=float)
+        out: FloatArray = self.added_mass_matrix(support_state.gravity_mps2) @ a - np.asarray(self.force_n, dtype=float)
+        return out
 
 
 @dataclass(frozen=True)
@@ -343,8 +417,9 @@ def taut_at_rest(geometry: Geometry) -> tuple[str, ...]:
 
 
 def network_required_force_n(net: Network, support_state: SupportState,
-                             point_accels_mps2: FloatArray | None = None) -> FloatArray:
-    """F_p = m_p (a_p - f_app(x_p, 0)) stacked over the free points (N, 3P): what the strings must exert."""
+                             point_accels_mps2: FloatArray | None = None, water: WaterLoad | None = None) -> FloatArray:
+    """F_p = m_p (a_p - f_app(x_p, 0)) stacked over the free points (N, 3P): what the strings must exert;
+    with ``water``, + its :meth:`WaterLoad.required_force_n` on the load (module docstring, "Water")."""
     n_p = len(net.points)
     F = np.empty(3 * n_p)
     for p in range(n_p):
@@ -355,6 +430,9 @@ def network_required_force_n(net: Network, support_state: SupportState,
         if acc.shape != (3 * n_p,) or not np.all(np.isfinite(acc)):
             raise ConfigError('point_accels_mps2', point_accels_mps2, f'{3 * n_p} finite accelerations (3 per point)')
         F += np.repeat(np.asarray(net.masses_kg, dtype=float), 3) * acc
+    if water is not None:
+        F[0:3] += water.required_force_n(support_state, net.positions_m[0],
+                                         None if point_accels_mps2 is None else acc[0:3])
     if not np.all(np.isfinite(F)):
         raise ConfigError('support_state', support_state, 'finite accelerations and gravity')
     return F
@@ -375,9 +453,10 @@ def _net_solve(net: Network, F: FloatArray) -> tuple[FloatArray, FloatArray]:
 
 
 def network_quasi_static(net: Network, support_state: SupportState,
-                         point_accels_mps2: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
+                         point_accels_mps2: FloatArray | None = None,
+                         water: WaterLoad | None = None) -> tuple[FloatArray, FloatArray]:
     """(tensions N per string, residual N over the points, 3P): minimum-norm statics ``A T = F``."""
-    return _net_solve(net, network_required_force_n(net, support_state, point_accels_mps2))
+    return _net_solve(net, network_required_force_n(net, support_state, point_accels_mps2, water))
 
 
 def quasi_static_solution(geometry: Geometry, mass_kg: float,
@@ -403,18 +482,22 @@ def _check_g(gravity_mps2: float) -> float:
     return float(gravity_mps2)
 
 
-def network_static_tensions(net: Network, gravity_mps2: float) -> FloatArray:
-    """Tensions (N, per string) of the network at rest, level support, gravity ``g`` along -z."""
+def network_static_tensions(net: Network, gravity_mps2: float, static_buoyancy_n: float = 0.0) -> FloatArray:
+    """Tensions (N, per string) of the network at rest, level support, gravity ``g`` along -z; the load
+    buoyed by ``static_buoyancy_n`` (N, still water: its weight in water m g - B)."""
     g = _check_g(gravity_mps2)
     F = np.zeros(3 * len(net.points))
     F[2::3] = np.asarray(net.masses_kg, dtype=float) * g
+    F[2] -= static_buoyancy_n
     return _net_solve(net, F)[0]
 
 
-def static_tensions(geometry: Geometry, mass_kg: float, gravity_mps2: float) -> FloatArray:
-    """Tensions (N, per string) at rest, level support, gravity ``g`` along -z (eq. 2.42, 2.45)."""
+def static_tensions(geometry: Geometry, mass_kg: float, gravity_mps2: float,
+                    static_buoyancy_n: float = 0.0) -> FloatArray:
+    """Tensions (N, per string) at rest, level support, gravity ``g`` along -z (eq. 2.42, 2.45); the load
+    buoyed by ``static_buoyancy_n`` (N)."""
     _check_g(gravity_mps2)
-    return network_static_tensions(network_of(geometry, _check_mass(mass_kg)), gravity_mps2)
+    return network_static_tensions(network_of(geometry, _check_mass(mass_kg)), gravity_mps2, static_buoyancy_n)
 
 
 #: Largest number of strings taut at rest for which ``holding_tensions`` enumerates supports.
@@ -445,44 +528,60 @@ def holding_tensions(geometry: Geometry, mass_kg: float,
     return full, F - s.U @ best
 
 
-def network_margin_report(net: Network, support_state: SupportState,
-                          point_accels_mps2: FloatArray | None = None) -> MarginReport:
-    """The quasi-static tensions, residual and stability margin of a network (module docstring);
-    ``point_accels_mps2`` (3 per free point, the load first): the rest configuration's own
-    acceleration (winches), zero when None."""
+def _weight_in_water(net: Network, support_state: SupportState, water: WaterLoad | None) -> tuple[float, float]:
+    """(|g|, W = M |g| - B_static): the weight the margin is referred to (in water with ``water``)."""
     g_vec = support_state.gravity_mps2
     g = math.sqrt(g_vec[0] ** 2 + g_vec[1] ** 2 + g_vec[2] ** 2)
     if not (math.isfinite(g) and g > 0.0):
         raise ConfigError('support_state.gravity_mps2', g_vec, 'a finite nonzero gravity vector')
-    F = network_required_force_n(net, support_state, point_accels_mps2)
-    tensions, residual = _net_solve(net, F)
-    static = network_static_tensions(net, g)
     weight = float(sum(net.masses_kg)) * g
+    if water is not None:
+        if not water.static_buoyancy_n < weight:
+            raise ConfigError('water.static_buoyancy_n', water.static_buoyancy_n,
+                              f'less than the weight {weight:g} N (a load that floats at rest hangs on no string)')
+        weight -= water.static_buoyancy_n
+    return g, weight
+
+
+def network_margin_report(net: Network, support_state: SupportState,
+                          point_accels_mps2: FloatArray | None = None, water: WaterLoad | None = None) -> MarginReport:
+    """The quasi-static tensions, residual and stability margin of a network (module docstring);
+    ``point_accels_mps2`` (3 per free point, the load first): the rest configuration's own
+    acceleration (winches), zero when None; ``water``: the water on the load (module docstring, "Water")."""
+    g, weight = _weight_in_water(net, support_state, water)
+    buoy = 0.0 if water is None else water.static_buoyancy_n
+    F = network_required_force_n(net, support_state, point_accels_mps2, water)
+    tensions, residual = _net_solve(net, F)
+    static = network_static_tensions(net, g, buoy)
     if len(net.points) == 1:
         res_norm = float(np.linalg.norm(residual))
     else:  # the unbalanced acceleration's force on the whole mass: sqrt(M sum_p |r_p|^2 / m_p)
         r2 = (residual.reshape(-1, 3) ** 2).sum(axis=1)
         res_norm = math.sqrt(float(sum(net.masses_kg)) * float((r2 / np.asarray(net.masses_kg, dtype=float)).sum()))
     if res_norm > RESIDUAL_TOL * weight:
-        swung = _swung_network(net, F, static, weight)
+        swung = _swung_network(net, F, static, weight, buoy / g)
         if swung is not None:
             return swung
     return _margin_of(net.names, _net_solver(net).taut, tensions, static, F, residual, res_norm, weight,
                       res_norm if len(net.points) > 1 else None)
 
 
-def margin_report(geometry: Geometry, mass_kg: float, support_state: SupportState) -> MarginReport:
-    """The quasi-static tensions, residual and stability margin (see the module docstring)."""
-    return network_margin_report(network_of(geometry, _check_mass(mass_kg)), support_state)
+def margin_report(geometry: Geometry, mass_kg: float, support_state: SupportState,
+                  water: WaterLoad | None = None) -> MarginReport:
+    """The quasi-static tensions, residual and stability margin (see the module docstring); ``water``:
+    the water on the load ("Water")."""
+    return network_margin_report(network_of(geometry, _check_mass(mass_kg)), support_state, water=water)
 
 
-def stability_margin(geometry: Geometry, mass_kg: float, support_state: SupportState) -> float:
+def stability_margin(geometry: Geometry, mass_kg: float, support_state: SupportState,
+                     water: WaterLoad | None = None) -> float:
     """min_i T_i(quasi-static) / T_i(static) over the strings taut at rest; negative when unbalanced.
 
     1 at rest, 0 when a string is about to go slack, < 0 past it; minus the unbalanced fraction
     of the weight where the taut strings cannot balance the apparent weight (module docstring).
+    With ``water`` both loads are the weight in water ("Water").
     """
-    return margin_report(geometry, mass_kg, support_state).margin
+    return margin_report(geometry, mass_kg, support_state, water).margin
 
 
 #: Newton on the rest point's KKT system stops below this residual (m, and 1 of the gradient).
@@ -616,13 +715,18 @@ def _wound_network(geometry: Geometry, lengths: tuple[float, ...], rates: tuple[
 
 def wound_margin_report(geometry: Geometry, mass_kg: float, support_state: SupportState,
                         lengths_m: Sequence[float], rates_mps: Sequence[float],
-                        accels_mps2: Sequence[float]) -> tuple[MarginReport, Geometry, Vec3]:
+                        accels_mps2: Sequence[float],
+                        water: WaterLoad | Callable[[Vec3], WaterLoad] | None = None,
+                        ) -> tuple[MarginReport, Geometry, Vec3]:
     """The margin with strings on winches: the load held at the rest point of the current lengths,
-    moving with it (module docstring).  Also returns that geometry and the rest point's velocity."""
+    moving with it (module docstring).  Also returns that geometry and the rest point's velocity.
+    ``water``: the water on the load ("Water"), or a function of the moved rest point giving it (its
+    static buoyancy is that rest point's: ``lambda p: node_water.water_load(motion, snapshot.water, p)``)."""
     g, v, a = wound_rest_state(geometry, lengths_m, rates_mps, accels_mps2)
     net = network_of(g, _check_mass(mass_kg))
     acc = np.tile(np.asarray(a, dtype=float), len(net.points)) if any(a) else None  # every point moves with it
-    return network_margin_report(net, support_state, acc), g, v
+    wl = water(g.rest_point_m) if callable(water) else water
+    return network_margin_report(net, support_state, acc, wl), g, v
 
 
 def _polish_network(x: FloatArray, grad: FloatArray, ends: Sequence[tuple[int, int]], L: FloatArray,
@@ -1386,8 +1490,10 @@ def swing_rotation(anchors_m: FloatArray, force_static_n: FloatArray, force_n: F
     return _rotation_about(e, angle)
 
 
-def _swung_network(net: Network, F: FloatArray, static: FloatArray, weight: float) -> MarginReport | None:
-    """The margin at the equilibrium the network swings to (module docstring), or None where it cannot."""
+def _swung_network(net: Network, F: FloatArray, static: FloatArray, weight: float,
+                   buoyancy_per_g_kg: float = 0.0) -> MarginReport | None:
+    """The margin at the equilibrium the network swings to (module docstring), or None where it cannot;
+    ``buoyancy_per_g_kg``: the load's static buoyancy over g (its static resultant is the weight in water)."""
     s = _net_solver(net)
     n_p = len(net.points)
     anchors = [net.end_position(i, 0) for i in s.taut if net.ends[i][0] < 0]
@@ -1395,6 +1501,7 @@ def _swung_network(net: Network, F: FloatArray, static: FloatArray, weight: floa
         return None
     F_s = np.zeros(3 * n_p)
     F_s[2::3] = np.asarray(net.masses_kg, dtype=float)  # level gravity's direction, per unit g
+    F_s[2] -= buoyancy_per_g_kg
     R = swing_rotation(np.array(anchors), F_s.reshape(-1, 3).sum(axis=0), F.reshape(-1, 3).sum(axis=0))
     if R is None or not _swing_keeps_slack_strings(net, s.taut, R, np.array(anchors[0])):
         return None
