@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from multistring_sim.config import load_scenario
+from multistring_sim.errors import ConfigError
 from multistring_sim.physics import forces, geometry
 from multistring_sim.physics import simulation as simmod
 from multistring_sim.physics.kinematics import SampledSupport, SupportState
@@ -119,13 +120,15 @@ def test_packed_views_are_the_kernels_scratch(n_strings):
     fb, ib, bb = point_call.buffers(n_strings)
     for views in (point_call.packed_views(n_strings, fb, ib, bb),
                   plain(point_call.packed_views)(n_strings, fb, ib, bb)):
-        model, packed = views
+        model, packed, end = views
         assert len(model) == len(scratch) and len(packed) == len(work)
         for got, want in zip((*model, *packed), (*scratch, *work), strict=True):
             assert got.shape == want.shape and got.dtype == want.dtype and got.flags.c_contiguous
+        assert end.shape == (n_strings,) and np.shares_memory(end, point_call.end_view(fb, n_strings))
+        assert point_call.end_view(fb, n_strings).shape == (n_strings,)
         # disjoint views covering each buffer exactly once
         for buf in (fb, ib, bb):
-            mine = [a for a in (*model, *packed) if np.shares_memory(a, buf)]
+            mine = [a for a in (*model, *packed, end) if np.shares_memory(a, buf)]
             assert sum(a.size for a in mine) == buf.size
             for a in mine:
                 a.fill(1)
@@ -147,7 +150,7 @@ def test_the_packed_call_is_run_segment_to_the_bit():
             y, peaks = y0.copy(), np.full(len(sim._names), -math.inf)
             if packed:
                 res = point_call.run_packed(*args9, *point_call.buffers(len(sim._names)), 0.01, y, 0.05, 0.0, 0.05,
-                                            1e-13, 1e-13, 10**6, peaks)
+                                            1e-13, 1e-13, 10**6, peaks, 0, np.zeros(0))
             else:
                 full = kernel.model_args(*args9)
                 res = kernel.run_segment(full, 0.01, y, 0.05, 0.0, 0.05, 1e-13, 1e-13, 10**6,
@@ -195,3 +198,140 @@ def test_the_pair_tensions_are_accel_intos_closed_form_to_the_bit():
         assert pair == (tm[0] * 2.0, tm[1] * 2.0)
         checked += 1
     assert checked == 300
+
+
+def test_quiet_floats_is_errstate_and_restores_the_state_around_it():
+    import warnings
+    quiet = simmod._QuietFloats()
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        for _ in range(2):  # reusable, unlike np.errstate
+            with quiet:
+                assert np.geterr() == {**np.geterr(), 'over': 'ignore', 'invalid': 'ignore', 'divide': 'ignore'}
+                _ = np.float64(1e308) * 10.0
+                _ = np.array([1.0]) / 0.0
+        with pytest.raises(RuntimeWarning):
+            _ = np.float64(1e308) * 10.0
+        with np.errstate(under='raise'):  # the state around it is kept for what it does not set
+            with quiet:
+                assert np.geterr()['under'] == 'raise' and np.geterr()['over'] == 'ignore'
+            assert np.geterr()['over'] == 'warn'
+
+
+def test_all_finite_is_all_isfinite():
+    big = 1.7e308
+    for values in ((0.0, 1.0, -2.0), (big, big, big), (-big, -big), (big, math.inf), (math.nan, 1.0),
+                   (math.inf, -math.inf), (big, -big, math.nan), ()):
+        assert simmod._all_finite(values) == all(map(math.isfinite, values))
+
+
+def test_a_body_load_is_refused():
+    scen = Scenario(geometry.two_string(30.0, 1.0), 1.0, RigidStrings(0.0))
+    if not hasattr(scen, 'body'):
+        pytest.skip('Scenario.body not there yet')
+    with pytest.raises(ConfigError, match='load.body'):
+        Simulation(dataclasses.replace(scen, body=object()), SampledSupport())
+
+
+@pytest.mark.parametrize('strings', [RigidStrings(0.0), ElasticStrings(2e7, 0.05)])
+def test_interval_peaks_take_the_snapshots_tensions_only_while_they_hold(strings):
+    """take_interval_peaks_n right after a snapshot gives the tensions computed afresh (the kept
+    ones only while state, taut set and the support's state object are those they came from)."""
+    sims = [Simulation(Scenario(geometry.two_string(30.0, 1.0), 1.0, strings, initial_velocity_mps=(0.3, 0.0, 0.0)),
+                       SampledSupport(), IntegratorSettings(stepper='auto')) for _ in range(2)]
+    for k in range(60):
+        t = 1e-3 * k
+        for sim in sims:
+            sim.motion.append(t, _sample(t))
+        snaps = [sim.advance_to(t) for sim in sims]
+        assert snaps[0] == snaps[1]
+        sims[1]._now_memo = None  # computed afresh
+        assert sims[0].take_interval_peaks_n() == sims[1].take_interval_peaks_n()
+        sims[0].motion.append(t + 0.5e-3, _sample(t + 0.5e-3))  # the state at t is the interval's now
+        sims[1].motion.append(t + 0.5e-3, _sample(t + 0.5e-3))
+        sims[1]._now_memo = None
+        assert sims[0]._current_tensions() == sims[1]._current_tensions()
+        for sim in sims:
+            sim.motion.discard_before(t)
+            sim.advance_to(t + 0.5e-3)
+
+
+def _projection_cases(rng, sim, n):
+    """States near the taut strings' spheres (and some on them at rest, and nearly parallel pairs)."""
+    for k in range(n):
+        x = (np.array(sim._x) + rng.normal(scale=10.0 ** rng.uniform(-16, -3), size=3)).tolist()
+        v = [0.0, 0.0, 0.0] if k % 5 == 0 else rng.normal(size=3).tolist()
+        if k % 5 == 0 and k % 2 == 0:
+            x = list(sim._x)
+        yield x, v
+
+
+@pytest.mark.parametrize('plain_python', [False, True])
+def test_the_compiled_projection_is_projects_to_the_bit(plain_python):
+    from multistring_sim.physics import point_call
+    from multistring_sim.physics.jit import plain
+    project = plain(point_call.project_taut) if plain_python else point_call.project_taut
+    rng = np.random.default_rng(11)
+    for geo, active in ((geometry.custom(['s1'], [[0.2, -0.1, 0.3]], [1.3]), (0,)),
+                        (geometry.two_string(30.0, 1.0), (0, 1)), (geometry.two_string(0.01, 1.0), (0, 1)),
+                        (geometry.four_string(3.0, 2.2, 4.5), (1, 3))):
+        sim = Simulation(Scenario(geo, 1.0, RigidStrings(0.0)), SampledSupport())
+        S, _ = sim._strings.packed
+        act = np.array(active, dtype=np.int64)
+        refused = 0
+        for x, v in _projection_cases(rng, sim, 300):
+            y = np.array(x + v)
+            ok = project(S, act, len(active), y)
+            if not ok:  # nearly parallel: the least-squares path, and y is untouched
+                assert y.tolist() == x + v and len(active) == 2
+                assert sim._project_two(x, v, *active) is None
+                refused += 1
+                continue
+            want = sim._project(x, v, active)
+            assert y.tolist() == want[0] + want[1]
+        assert refused == 0 or geo.preset == 'two_string'
+
+
+def _row_state(rng):
+    row = np.concatenate([rng.normal(size=3), rng.normal(scale=0.1, size=6) * (rng.uniform() < 0.5),
+                          [0.0, 0.0, -9.81] + rng.normal(scale=0.1, size=3)])
+    return row, SupportState(tuple(row[0:3]), tuple(row[3:6]), tuple(row[6:9]), tuple(row[9:12]))
+
+
+@pytest.mark.parametrize('plain_python', [False, True])
+def test_the_end_tensions_are_the_snapshots_to_the_bit(plain_python):
+    """point_call.end_tensions against Simulation._tensions (the snapshot's) at random states:
+    elastic four strings, one and two rigid strings (near parallel: refused), three: refused."""
+    from multistring_sim.physics import point_call
+    from multistring_sim.physics.jit import plain
+    from multistring_sim.physics.kinematics import FunctionSupport
+    end = plain(point_call.end_tensions) if plain_python else point_call.end_tensions
+    rng = np.random.default_rng(3)
+    cases = ((geometry.four_string(3.0, 2.2, 4.5), ElasticStrings(2e7, 0.05), [(0, 1, 2, 3), (1, 2), ()]),
+             (geometry.custom(['s1'], [[0.2, -0.1, 0.3]], [1.3]), RigidStrings(0.0), [(0,)]),
+             (geometry.two_string(30.0, 1.0), RigidStrings(0.0), [(0, 1), (1,)]),
+             (geometry.two_string(0.02, 1.0), RigidStrings(0.0), [(0, 1)]),
+             (geometry.four_string(3.0, 2.2, 4.5), RigidStrings(0.0), [(0, 1, 2)]))
+    taken = refused = 0
+    for geo, strings, sets in cases:
+        for active in sets:
+            row, state = _row_state(rng)
+            sim = Simulation(Scenario(geo, 2.5, strings), FunctionSupport(lambda t, s=state: s.linear_accel_mps2,
+                                                                          lambda t, s=state: s.angular_velocity_rps,
+                                                                          lambda t, s=state: s.angular_accel_rps2,
+                                                                          lambda t, s=state: s.gravity_mps2))
+            S, law = sim._strings.packed
+            model = point_call.packed_views(len(law), *point_call.buffers(len(law)))[0]
+            out = np.empty(len(law))
+            for _ in range(60):
+                x = (np.array(geo.rest_point_m) + rng.normal(scale=1e-2, size=3)).tolist()
+                v = rng.normal(size=3).tolist()
+                sim._active, sim._fixed = active, False
+                ok = end(S, law, 2.5, np.array(active, dtype=np.int64), len(active), row, np.array(x + v), model, out)
+                if not ok:
+                    refused += 1
+                    assert len(active) >= 2 and not sim._elastic
+                    continue
+                taken += 1
+                assert out.tolist() == sim._tensions(0.0, x, v)
+    assert taken >= 300 and refused >= 60

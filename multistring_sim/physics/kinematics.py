@@ -459,6 +459,8 @@ def compiled_motion(motion: object, t0_s: float, t1_s: float) -> tuple[int, np.n
     Raises ConfigError when a motion's ``compiled`` gives something else than a known kind and a
     C-contiguous 1-D float64 array of that kind's length (compiled code does not check bounds).
     """
+    if type(motion) in _OWN_FORMS:  # this module's motions: their forms are valid by construction
+        return motion.compiled(t0_s, t1_s)  # type: ignore[attr-defined, no-any-return]
     fn = getattr(motion, 'compiled', None)
     if fn is None:
         return None
@@ -624,17 +626,20 @@ class SampledSupport:
     _segment: tuple[float, float, np.ndarray] | None = None
     #: The state at the last sample's time (the hold's start: the row exactly), made on first use.
     _last_state: SupportState | None = field(default=None, repr=False, compare=False)
+    #: That state's row as an array (``state_row``), made on first use.
+    _last_row: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     def append(self, t_s: float, state: SupportState) -> None:
         row = (*state.linear_accel_mps2, *state.angular_velocity_rps, *state.angular_accel_rps2,
                *state.gravity_mps2)
-        if not (math.isfinite(t_s) and all(math.isfinite(c) for c in row)):
+        if not (math.isfinite(t_s + sum(row)) or (math.isfinite(t_s) and all(map(math.isfinite, row)))):
+            # (a finite sum: every component finite; else the components one by one, the sum may overflow)
             raise ConfigError('support sample', (t_s, row), 'finite time and components')
         if self._t and t_s <= self._t[-1]:
             raise ConfigError('support sample t_s', t_s, f'a time after the last sample {self._t[-1]}')
         self._t.append(float(t_s))
         self._rows.append(np.array(row, dtype=np.float64))
-        self._last_state = None
+        self._last_state = self._last_row = None
         seg = self._segment
         if seg is not None and seg[1] == math.inf:  # the hold after the last sample ends here now
             self._segment = None
@@ -683,10 +688,26 @@ class SampledSupport:
             # cached for the compiled form stays.
             st = self._last_state
             if st is None:
-                st = state_from_row([c + 0.0 for c in self._rows[-1].tolist()])
+                st = state_from_row(self._last_sample_row().tolist())
                 self._last_state = st
             return st
         return evaluate_state(MOTION_LINEAR, self._params_at(t_s), t_s)
+
+    def state_row(self, t_s: float) -> np.ndarray | None:
+        """``state(t_s)`` as the 12 floats a0 | w | dw | gravity of an array (do not modify it) at
+        the last sample's time -- the same object until the next sample -- else None."""
+        ts = self._t
+        if ts and t_s == ts[-1]:
+            return self._last_sample_row()
+        return None
+
+    def _last_sample_row(self) -> np.ndarray:
+        """The hold's MOTION_LINEAR state at the last sample (row + 0 * 0: row + 0.0), kept."""
+        row = self._last_row
+        if row is None:
+            row = self._rows[-1] + 0.0
+            self._last_row = row
+        return row
 
     def compiled(self, t0_s: float, t1_s: float) -> tuple[int, np.ndarray]:
         """The interval (or hold) holding (t0_s, t1_s): row + slope (no sample time inside)."""
@@ -696,6 +717,11 @@ class SampledSupport:
         lo = bisect.bisect_right(self._t, t0_s)
         hi = bisect.bisect_left(self._t, t1_s)
         return self._t[lo:hi]
+
+
+#: The motions whose ``compiled`` forms :func:`compiled_motion` takes unchecked (exactly these
+#: classes, not subclasses): a known kind and a fresh C-contiguous float64 array of its length.
+_OWN_FORMS: frozenset[type] = frozenset({FixedSupport, SampledSupport})
 
 
 def gravity_in_frame(roll_rad: float, pitch_rad: float, g_mps2: float = STANDARD_GRAVITY_MPS2) -> Vec3:

@@ -11,23 +11,45 @@ cross the boundary instead of thirty-three.  The steps, events and states are ``
 to the bit (the same function on the same values).  ``tests/test_physics_setup_paths.py`` checks
 the views against ``model_args`` and ``work_arrays`` (a layout change there fails it) and both
 calls' results.  With numba disabled the same code runs as plain Python.
+
+Two more things of a short call are done in the same compiled call, on the same floats as the
+Python they replace (``tests/test_physics_setup_paths.py`` checks both to the bit):
+
+* ``PROJECT``: before the segment, the state is put on one or two taut rigid strings exactly
+  (:func:`project_taut`: ``Simulation._project``'s radial projection and two-sphere Gauss-Newton);
+  when two strings are too near parallel for its closed form the call returns ``UNPROJECTED``
+  at once (nothing done) and the simulation projects in Python;
+* ``END_TENSIONS``: where the segment reaches ``t_stop`` (the end of an ``advance_to``), the
+  string tensions the snapshot reports there (:func:`end_tensions`: ``Simulation._tensions`` for
+  the elastic laws, and for one or two taut rigid strings -- far from parallel -- under the
+  support state ``end_row`` the simulation's motion has at t_stop), into the buffer's last
+  ``n`` floats (``end_view``); the call's last result says whether they were taken.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
 from .dop853 import INTERPOLATOR_POWER, N_EXTRA, N_STAGES, dop853_proposed_step
+from .forces import LAW_RIGID, accel_into, law_tension
 from .jit import njit
 from .kernel import N_STATE, SEG_END, run_segment
-from .kinematics import STATE_SIZE
+from .kinematics import STATE_SIZE, apparent_accel
+
+#: ``run_packed``'s flags: project onto the taut rigid strings first; take the end's tensions.
+PROJECT = 1
+END_TENSIONS = 2
+#: ``run_packed``'s status when PROJECT could not be done in closed form (nothing was run).
+UNPROJECTED = -1
 
 #: float64 scratch: model (support state, apparent acceleration, acceleration) | work's three
-#: stage tables and five state vectors; per string: model (tm, rtm) and work's seven vectors.
+#: stage tables and five state vectors; per string: model (tm, rtm), work's seven vectors and,
+#: last, the end's tensions (``end_view``).
 _F_FIXED = STATE_SIZE + 3 + 3 + (N_STAGES + 1 + N_EXTRA + INTERPOLATOR_POWER + 5) * N_STATE
-_F_PER_STRING = 2 + 7
+_F_PER_STRING = 2 + 7 + 1
 
 
 def buffers(n_strings: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -36,11 +58,17 @@ def buffers(n_strings: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return (np.zeros(_F_FIXED + _F_PER_STRING * n), np.zeros(3 * n, dtype=np.int64), np.zeros(n, dtype=np.bool_))
 
 
+def end_view(fb: np.ndarray, n_strings: int) -> np.ndarray:
+    """The end's tensions in the float64 buffer of :func:`buffers` (its last ``n`` floats)."""
+    n = max(n_strings, 1)
+    return fb[fb.size - n:]
+
+
 @njit
-def packed_views(n_strings: int, fb: Any, ib: Any, bb: Any) -> tuple[Any, Any]:
-    """(model scratch, work): ``kernel.model_args``' last six items (support state, f, acc, tm,
-    ridx, rtm) and the eighteen arrays of ``kernel.work_arrays(n_strings)``, as views of the
-    buffers of :func:`buffers`."""
+def packed_views(n_strings: int, fb: Any, ib: Any, bb: Any) -> tuple[Any, Any, Any]:
+    """(model scratch, work, end tensions): ``kernel.model_args``' last six items (support state,
+    f, acc, tm, ridx, rtm), the eighteen arrays of ``kernel.work_arrays(n_strings)`` and the
+    end's tensions (n), as views of the buffers of :func:`buffers`."""
     n = max(n_strings, 1)
     o = 0
     s12 = fb[o:o + STATE_SIZE]
@@ -67,25 +95,140 @@ def packed_views(n_strings: int, fb: Any, ib: Any, bb: Any) -> tuple[Any, Any]:
     w0, w1, w2, w3 = fb[o:o + n], fb[o + n:o + 2 * n], fb[o + 2 * n:o + 3 * n], fb[o + 3 * n:o + 4 * n]
     w4, w5, w6 = fb[o + 4 * n:o + 5 * n], fb[o + 5 * n:o + 6 * n], fb[o + 6 * n:o + 7 * n]
     work = (K, Kx, Q, v0, v1, v2, v3, v4, w0, w1, w2, w3, w4, w5, w6, bb[0:n], ib[n:2 * n], ib[2 * n:3 * n])
-    return model, work
+    o += 7 * n
+    return model, work, fb[o:o + n]
+
+
+@njit
+def _unit_of(S: Any, i: int, x0: float, x1: float, x2: float) -> tuple[float, float, float, float]:
+    """(n_x, n_y, n_z, r) of string i at (x0, x1, x2): ``forces.string_unit``'s arithmetic."""
+    dx, dy, dz = x0 - S[i, 0], x1 - S[i, 1], x2 - S[i, 2]
+    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+    return dx / r, dy / r, dz / r, r
+
+
+@njit
+def _project_two(S: Any, i: int, j: int, y: Any) -> bool:
+    """``Simulation._project_two`` on y (written only when it succeeds): three Gauss-Newton steps
+    onto both spheres with the 2 x 2 normal equations in closed form, then the velocity's
+    minimum-norm correction; False (y untouched) when the strings are nearly parallel."""
+    Li, Lj = S[i, 3], S[j, 3]
+    x0, x1, x2 = y[0], y[1], y[2]
+    for _ in range(3):
+        n1x, n1y, n1z, r1 = _unit_of(S, i, x0, x1, x2)
+        n2x, n2y, n2z, r2 = _unit_of(S, j, x0, x1, x2)
+        e1, e2 = r1 - Li, r2 - Lj
+        a1, a2 = abs(e1), abs(e2)
+        if (a2 if a2 > a1 else a1) < 1e-15:  # Python's max(|e1|, |e2|), nan included
+            break
+        c = n1x * n2x + n1y * n2y + n1z * n2z
+        det = 1.0 - c * c
+        if det < 1e-12:
+            return False
+        a1, a2 = (e1 - c * e2) / det, (e2 - c * e1) / det
+        x0, x1, x2 = x0 - a1 * n1x - a2 * n2x, x1 - a1 * n1y - a2 * n2y, x2 - a1 * n1z - a2 * n2z
+    n1x, n1y, n1z, _ = _unit_of(S, i, x0, x1, x2)
+    n2x, n2y, n2z, _ = _unit_of(S, j, x0, x1, x2)
+    c = n1x * n2x + n1y * n2y + n1z * n2z
+    det = 1.0 - c * c
+    if det < 1e-12:
+        return False
+    v0, v1, v2 = y[3], y[4], y[5]
+    w1 = n1x * v0 + n1y * v1 + n1z * v2
+    w2 = n2x * v0 + n2y * v1 + n2z * v2
+    b1, b2 = (w1 - c * w2) / det, (w2 - c * w1) / det
+    y[0], y[1], y[2] = x0, x1, x2
+    y[3], y[4], y[5] = v0 - b1 * n1x - b2 * n2x, v1 - b1 * n1y - b2 * n2y, v2 - b1 * n1z - b2 * n2z
+    return True
+
+
+@njit
+def project_taut(S: Any, active: Any, na: int, y: Any) -> bool:
+    """``Simulation._project`` of y onto the na (1 or 2) taut rigid strings of constant length
+    active[:na], on the same floats: one string radially (x = a + L n, v less its n component);
+    two by :func:`_project_two`, except a load on both spheres to 1e-15 already and not moving
+    (taken as it is).  False (y untouched) where the closed form refuses (the caller projects)."""
+    if na == 1:
+        i = active[0]
+        n0, n1, n2, _ = _unit_of(S, i, y[0], y[1], y[2])
+        L = S[i, 3]
+        nv = n0 * y[3] + n1 * y[4] + n2 * y[5]
+        y[0], y[1], y[2] = S[i, 0] + L * n0, S[i, 1] + L * n1, S[i, 2] + L * n2
+        y[3], y[4], y[5] = y[3] - nv * n0, y[4] - nv * n1, y[5] - nv * n2
+        return True
+    i, j = active[0], active[1]
+    if y[3] == 0.0 and y[4] == 0.0 and y[5] == 0.0:
+        on = True
+        for p in (i, j):
+            dx, dy, dz = y[0] - S[p, 0], y[1] - S[p, 1], y[2] - S[p, 2]
+            if not abs(math.sqrt(dx * dx + dy * dy + dz * dz) - S[p, 3]) < 1e-15:
+                on = False
+        if on:
+            return True
+    return _project_two(S, i, j, y)
+
+
+@njit
+def end_tensions(S: Any, law: Any, mass_kg: float, active: Any, na: int, end_row: Any, y: Any, model: Any,
+                 out: Any) -> bool:
+    """The tensions (N, per string, 0 when slack) ``Simulation._tensions`` reports at the state y
+    into out: max(0, T) of each taut string with a force law; for one taut rigid string, or two
+    far from parallel (1 - (n1 . n2)^2 >= 1e-6, ``Simulation._pair_tensions``' condition), m tm
+    of ``forces.accel_into`` under the apparent acceleration of the support state ``end_row``.
+    False where the simulation's own solve is needed (more rigid strings, a parallel pair)."""
+    s12, f3, acc, tm, ridx, rtm = model
+    for i in range(out.size):
+        out[i] = 0.0
+    if na == 0:
+        return True
+    x = y[0:3]
+    v = y[3:6]
+    if law[active[0]] != LAW_RIGID:
+        for k in range(na):
+            i = active[k]
+            T = law_tension(law, S, i, x, v)
+            out[i] = T if T > 0.0 else 0.0
+        return True
+    if na > 2 or end_row.size < STATE_SIZE:
+        return False
+    if na == 2:
+        n1x, n1y, n1z, _ = _unit_of(S, active[0], y[0], y[1], y[2])
+        n2x, n2y, n2z, _ = _unit_of(S, active[1], y[0], y[1], y[2])
+        c = n1x * n2x + n1y * n2y + n1z * n2z
+        if not 1.0 - c * c >= 1e-6:
+            return False
+    apparent_accel(end_row, x, v, f3)
+    accel_into(S, law, mass_kg, active, na, f3, x, v, acc, tm, ridx, rtm)
+    for k in range(na):
+        T = tm[k] * mass_kg
+        out[active[k]] = T if T > 0.0 else 0.0
+    return True
 
 
 @njit
 def run_packed(S: Any, law: Any, mass_kg: float, gravity_mps2: float, active: Any, na: int, taut: Any, kind: int,
                params: Any, fb: Any, ib: Any, bb: Any, t0: float, y: Any, t_stop: float, h0: float, max_step: float,
-               rtol: float, atol: float, evals_left: int, peaks: Any,
-               ) -> tuple[int, float, float, int, int, float, bool, float]:
+               rtol: float, atol: float, evals_left: int, peaks: Any, flags: int, end_row: Any,
+               ) -> tuple[int, float, float, int, int, float, bool, float, bool]:
     """``kernel.run_segment`` on the model (S, law, mass, gravity, taut set, motion form) of
     ``kernel.model_args`` with the scratch in the buffers of :func:`buffers`; returns as it does,
     plus the step-size controller's proposal for the step after the last accepted one when the
     segment reached t_stop (``dop853.dop853_proposed_step`` on its stages; else 0): the last step
-    was cut short to end at t_stop, so its own length is no measure for the next call's first."""
-    model, work = packed_views(law.shape[0], fb, ib, bb)
+    was cut short to end at t_stop, so its own length is no measure for the next call's first;
+    and whether the end's tensions were taken (``flags``: see the module doc; ``end_row``: the
+    support state at t_stop, 12 floats, for rigid strings).  ``UNPROJECTED``: nothing was run."""
+    model, work, end_T = packed_views(law.shape[0], fb, ib, bb)
+    if flags & PROJECT and not project_taut(S, active, na, y):
+        return UNPROJECTED, t0, 0.0, 0, -1, 0.0, False, 0.0, False
     s12, f3, acc, tm, ridx, rtm = model
     args = (S, law, mass_kg, gravity_mps2, active, na, taut, kind, params, s12, f3, acc, tm, ridx, rtm)
     status, t, h_last, nfev, k, retry, moved = run_segment(args, t0, y, t_stop, h0, max_step, rtol, atol, evals_left,
                                                            work, peaks)
     h_next = 0.0
-    if status == SEG_END and h_last > 0.0:
-        h_next = dop853_proposed_step(work[0], h_last, y, rtol, atol)
-    return status, t, h_last, nfev, k, retry, moved, h_next
+    ended = False
+    if status == SEG_END:
+        if h_last > 0.0:
+            h_next = dop853_proposed_step(work[0], h_last, y, rtol, atol)
+        if flags & END_TENSIONS and t == t_stop:
+            ended = end_tensions(S, law, mass_kg, active, na, end_row, y, model, end_T)
+    return status, t, h_last, nfev, k, retry, moved, h_next, ended

@@ -51,6 +51,7 @@ the call.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -65,7 +66,7 @@ from . import forces, jit, kernel, lcp, point_call
 from . import impacts as impulses
 from . import winch as winches
 from .events import CrossingDetector, Dense, first_event, located_maxima
-from .geometry import LOAD, Geometry
+from .geometry import LOAD
 from .kinematics import Steadiness, SupportMotion, SupportState, compiled_motion, steadiness_of
 from .model import (
     Event,
@@ -168,7 +169,7 @@ class Simulation:
         self.motion = motion
         self.settings = settings or IntegratorSettings()
         geo = scenario.geometry
-        _check_point_load(geo)
+        _check_point_load(scenario)
         self._names = geo.names
         self._anchors: list[tuple[float, float, float]] = [s.anchor_m for s in geo.strings]
         self._lengths: list[float] = [s.rest_length_m for s in geo.strings]
@@ -218,6 +219,9 @@ class Simulation:
         self._last_event_t_s: float | None = None
         self._last_impact_string: int | None = None
         self._last_event_gap_s: float | None = None
+        self._quiet = _QuietFloats()
+        #: The tensions of the current state and what they depend on (``_current_tensions``).
+        self._now_memo: tuple[Any, ...] | None = None
         if self._elastic and scenario.initial_position_m in (None, geo.rest_point_m) and not any(self._v):
             self._x = self._elastic_equilibrium(self._x)
         self._start()
@@ -276,7 +280,7 @@ class Simulation:
     def take_interval_peaks_n(self) -> dict[str, float]:
         """Largest tension of each string since the previous call (or the start), N, including
         the current instant; the next interval starts from the current tensions."""
-        now = self._tensions(self._t, self._x, self._v)
+        now = self._current_tensions()
         out = {name: max(p, T) for name, p, T in zip(self._names, self._report_peak, now, strict=True)}
         self._report_peak = list(now)
         return out
@@ -304,7 +308,7 @@ class Simulation:
         self._in_call = True  # the motion cannot change until the call returns: its states may be kept
         try:
             try:
-                with np.errstate(over='ignore', invalid='ignore', divide='ignore'):  # non-finite: checked
+                with self._quiet:  # numpy's over/invalid/divide ignored: non-finite numbers are checked
                     self._advance(t_s)
             except SimulationError:
                 self._restore(saved)
@@ -443,7 +447,7 @@ class Simulation:
         self._support(t)  # raises SimulationError on non-finite kinematics
 
     def _check_state(self) -> None:
-        if not all(map(math.isfinite, (self._t, *self._x, *self._v))):
+        if not _all_finite((self._t, *self._x, *self._v)):
             raise SimulationError('non-finite state', self._t, self._state_repr())
 
     def _over_budget(self, t: float, y: Sequence[float] | np.ndarray) -> SimulationError:
@@ -456,7 +460,7 @@ class Simulation:
         """The current state, taking the events accumulated since the last snapshot."""
         events = tuple(self._pending)
         self._pending = []
-        tensions = self._tensions(self._t, self._x, self._v)
+        tensions = self._current_tensions()
         snap_peak = self._snap_peak
         x0, x1, x2 = self._x
         v0, v1, v2 = self._v
@@ -473,6 +477,24 @@ class Simulation:
         winch_readings = self._winch_readings(tensions) if self._drives else ()
         return _snapshot(self._t, (x0, x1, x2), (v0, v1, v2), tuple(readings), self._mode(tensions), events,
                          winch_readings)
+
+    def _current_tensions(self) -> list[float]:
+        """:meth:`_tensions` of the current state (do not modify the list), kept for the next
+        asker (the snapshot's are take_interval_peaks_n's) while the state, the taut set, the
+        wound strings' stretch and -- for rigid strings, whose tensions depend on it -- the
+        support's state object at that time (``motion.state(t)`` returning the very object the
+        tensions were computed with: a SampledSupport at its last sample) stay the same."""
+        memo = self._now_memo
+        t = self._t
+        if (memo is not None and memo[1] is self._x and memo[2] is self._v and memo[0] == t
+                and memo[3] == self._active and memo[4] == self._fixed and memo[5] is self._wq
+                and memo[8] is self.motion and (memo[6] is None or memo[6][0](t) is memo[6][1])):
+            tensions: list[float] = memo[7]
+            return tensions
+        token = None if self._elastic or not self._active else (self.motion.state, self._support(t))
+        tensions = self._tensions(t, self._x, self._v)
+        self._now_memo = (t, self._x, self._v, self._active, self._fixed, self._wq, token, tensions, self.motion)
+        return tensions
 
     def state_vector(self) -> np.ndarray:
         """``[x, y, z, vx, vy, vz]`` now (a copy)."""
@@ -728,8 +750,8 @@ class Simulation:
         if memo is not None and memo[0] == t:
             return memo[1]
         st = self.motion.state(t)
-        if not all(map(math.isfinite, (*st.linear_accel_mps2, *st.angular_velocity_rps, *st.angular_accel_rps2,
-                                       *st.gravity_mps2))):  # a Python motion gone wrong: never integrated
+        if not _all_finite((*st.linear_accel_mps2, *st.angular_velocity_rps, *st.angular_accel_rps2,
+                            *st.gravity_mps2)):  # a Python motion gone wrong: never integrated
             raise SimulationError(f'non-finite support kinematics {st}', t, self._state_repr())
         if self._in_call:
             self._state_memo = (t, st)
@@ -1018,34 +1040,25 @@ class Simulation:
         event (handled here, in Python, as on the scipy path); returns as
         :meth:`_integrate_segment_dense` does."""
         st = self.settings
-        if self._active and not self._elastic:  # on the taut strings exactly (the kernel takes the peaks)
-            self._x, self._v = self._project(self._x, self._v, self._active)
         t_seg_end = min(t_end, self._t + st.reproject_interval_s)
         if max_step is not None:
             t_seg_end = min(t_seg_end, self._t + 16.0 * max_step)  # a retry covers the step that needed it
         first = self._first_step(t_seg_end, max_step)
         ks = self._kernel if self._kernel is not None else self._make_kernel()
-        assert self._form is not None
-        args = ks.mode(self._active, self._form)
-        y = ks.y
-        y[0], y[1], y[2] = self._x
-        y[3], y[4], y[5] = self._v
-        peaks = ks.peaks
-        peaks.fill(-math.inf)
-        S, law, m, g, active, na, taut, kind, params = args
-        fb, ib, bb = ks.buffers
-        status, t, h, nfev, k, retry, moved, h_next = point_call.run_packed(
-            S, law, m, g, active, na, taut, kind, params, fb, ib, bb, self._t, y, t_seg_end, first,
-            min(st.max_step_s, max_step or math.inf), st.rtol, st.atol, self._evals_left, peaks)
+        status, t, h, nfev, k, retry, moved, h_next, ended = self._run_kernel(
+            ks, t_seg_end, t_end, first, min(st.max_step_s, max_step or math.inf))
         self._evals_left -= nfev
-        ys = y.tolist()
+        ys = ks.y.tolist()
         if status >= kernel.SEG_STEP_TOO_SMALL:
             raise self._kernel_failure(status, t, ys)
-        self._take_kernel_peaks(peaks, moved)
+        self._take_kernel_peaks(ks.peaks, moved)
         if h:
             # at the segment's end: the controller's next step (the last one was cut to end there)
             self._h = h_next if h_next > 0.0 else h
         self._t, self._x, self._v = t, ys[:3], ys[3:]
+        if ended:  # the snapshot's tensions there, taken by the kernel (``_current_tensions``)
+            self._now_memo = (t, self._x, self._v, self._active, self._fixed, self._wq, ks.end_token,
+                              ks.end_tensions.tolist(), self.motion)
         if status == kernel.SEG_RETRY:
             return float(retry)
         if status == kernel.SEG_EVENT:
@@ -1055,6 +1068,54 @@ class Simulation:
         if t_seg_end >= t_end:
             self._t = t_end
         return None
+
+    def _run_kernel(self, ks: _KernelState, t_seg_end: float, t_end: float, first: float, max_step: float,
+                    ) -> tuple[int, float, float, int, int, float, bool, float, bool]:
+        """``point_call.run_packed`` from the current state in the current mode: on one or two taut
+        rigid strings it projects the state onto them first (else :meth:`_project` has); at t_end
+        it takes the snapshot's tensions where it can (:meth:`_end_request`)."""
+        st = self.settings
+        na = len(self._active)
+        small_rigid = not self._elastic and not self._wound and 0 < na <= 2
+        if na and not self._elastic and not small_rigid:  # on the taut strings exactly (the kernel takes the peaks)
+            self._x, self._v = self._project(self._x, self._v, self._active)
+        assert self._form is not None
+        S, law, m, g, active, na, taut, kind, params = ks.mode(self._active, self._form)
+        flags, end_row = self._end_request(ks, t_seg_end, t_end)
+        if small_rigid:
+            flags |= point_call.PROJECT
+        y = ks.y
+        for _ in range(2):
+            y[0], y[1], y[2] = self._x
+            y[3], y[4], y[5] = self._v
+            ks.peaks.fill(-math.inf)
+            fb, ib, bb = ks.buffers
+            out = point_call.run_packed(S, law, m, g, active, na, taut, kind, params, fb, ib, bb, self._t, y, t_seg_end,
+                                        first, max_step, st.rtol, st.atol, self._evals_left, ks.peaks, flags, end_row)
+            if out[0] != point_call.UNPROJECTED:
+                break
+            # two strings too near parallel for the closed form: the least-squares projection
+            self._x, self._v = self._project(self._x, self._v, self._active)
+            flags &= ~point_call.PROJECT
+        return out
+
+    def _end_request(self, ks: _KernelState, t_seg_end: float, t_end: float) -> tuple[int, np.ndarray]:
+        """``run_packed``'s END_TENSIONS flag and support row for a segment to t_end: wherever
+        ``point_call.end_tensions`` gives ``_tensions``' answer (not for strings on winches, whose
+        rows change with time; rigid strings under a motion that gives its state there as a row,
+        ``SampledSupport.state_row``); ``ks.end_token``: what the tensions depend on (see
+        :meth:`_current_tensions`)."""
+        ks.end_token = None
+        if t_seg_end != t_end or self._wound:
+            return 0, ks.no_row
+        if self._elastic or not self._active:
+            return point_call.END_TENSIONS, ks.no_row
+        fn = getattr(self.motion, 'state_row', None)
+        row = fn(t_end) if fn is not None and len(self._active) <= 2 else None
+        if row is None:
+            return 0, ks.no_row
+        ks.end_token = (fn, row)
+        return point_call.END_TENSIONS, row
 
     def _take_kernel_peaks(self, peaks: np.ndarray, moved: bool) -> None:
         """The tensions the kernel took on its way (the start, step ends, located maxima)."""
@@ -1458,6 +1519,58 @@ class Simulation:
         self._last_impact = None
 
 
+def _fp_state() -> tuple[Any, Any]:
+    """numpy's floating-point error state (a context variable on numpy >= 2) and the function
+    np.errstate makes a state with; (None, None) where numpy has neither (1.x: ROS Jazzy's 1.26)."""
+    try:
+        cfg = importlib.import_module('numpy._core._ufunc_config')
+        return cfg._extobj_contextvar, cfg._make_extobj
+    except (ImportError, AttributeError):  # pragma: no cover - numpy 1.x
+        return None, None
+
+
+_FP_STATE, _make_extobj = _fp_state()
+
+
+class _QuietFloats:
+    """``np.errstate(over='ignore', invalid='ignore', divide='ignore')`` as one reusable context
+    manager (np.errstate cannot be entered twice, and making one costs ~1 us a call): on numpy >=
+    2 it sets numpy's error-state context variable to the quiet state made -- as np.errstate
+    makes it, from the state around it -- once for each state around it; on numpy 1.x it is
+    np.errstate.  Not reentrant (``advance_to`` is not)."""
+
+    __slots__ = ('_around', '_quiet', '_token', '_errstate')
+
+    def __init__(self) -> None:
+        self._around: Any = None
+        self._quiet: Any = None
+        self._token: Any = None
+        self._errstate: Any = None
+
+    def __enter__(self) -> None:
+        if _FP_STATE is None:  # pragma: no cover - numpy 1.x
+            self._errstate = np.errstate(over='ignore', invalid='ignore', divide='ignore')
+            self._errstate.__enter__()
+            return
+        around = _FP_STATE.get()
+        if around is not self._around:
+            self._quiet = _make_extobj(over='ignore', invalid='ignore', divide='ignore')
+            self._around = around
+        self._token = _FP_STATE.set(self._quiet)
+
+    def __exit__(self, *exc: object) -> None:
+        if _FP_STATE is None:  # pragma: no cover - numpy 1.x
+            self._errstate.__exit__(*exc)
+            return
+        _FP_STATE.reset(self._token)
+
+
+def _all_finite(values: tuple[float, ...]) -> bool:
+    """Whether every value is finite: their sum is (a nan or an infinity never sums to a finite
+    number), else, when the sum only overflowed, each of them is."""
+    return math.isfinite(sum(values)) or all(map(math.isfinite, values))
+
+
 def _unit_to(a: Sequence[float], x: Sequence[float]) -> tuple[float, float, float, float]:
     """(n_x, n_y, n_z, r): the outward unit vector from anchor ``a`` to ``x`` and the distance, with
     ``forces.string_unit``'s arithmetic (the same floats) as a tuple."""
@@ -1485,12 +1598,20 @@ def _string_reading(name: str, length_m: float, rate_mps: float, tension_n: floa
     return rec
 
 
+#: Every field of :class:`Snapshot` in its order, with its default (None for the fields without one):
+#: :func:`_snapshot` starts from it, so a field added to Snapshot with a default is filled too.
+_SNAPSHOT_TEMPLATE: dict[str, Any] = {
+    f.name: (f.default if f.default is not dataclasses.MISSING else None) for f in dataclasses.fields(Snapshot)}
+
+
 def _snapshot(t_s: float, position_m: tuple[float, float, float], velocity_mps: tuple[float, float, float],
               strings: tuple[StringReading, ...], mode: Mode, events: tuple[Event, ...],
               winches: tuple[WinchReading, ...]) -> Snapshot:
-    """``Snapshot(...)`` filled directly, as :func:`_string_reading`."""
+    """``Snapshot(...)`` filled directly, as :func:`_string_reading`; the point load's other
+    fields (``points``, ``water``, ``bodies``, ...) take their defaults."""
     rec: Snapshot = _new_object(Snapshot)
     d = rec.__dict__
+    d.update(_SNAPSHOT_TEMPLATE)
     d['t_s'] = t_s
     d['position_m'] = position_m
     d['velocity_mps'] = velocity_mps
@@ -1498,8 +1619,6 @@ def _snapshot(t_s: float, position_m: tuple[float, float, float], velocity_mps: 
     d['mode'] = mode
     d['events'] = events
     d['winches'] = winches
-    d['points'] = ()
-    d['water'] = None
     return rec
 
 
@@ -1516,7 +1635,11 @@ def _event(t_s: float, kind: EventKind, string: str | None, before: float, after
     return rec
 
 
-def _check_point_load(geo: Geometry) -> None:
+def _check_point_load(scenario: Scenario) -> None:
+    body = getattr(scenario, 'body', None)
+    if body is not None:
+        raise ConfigError('load.body', body, 'a point load: a rigid body runs on network.NetworkSimulation')
+    geo = scenario.geometry
     if geo.points or any(st.from_point is not None or st.to_point != LOAD for st in geo.strings):
         raise ConfigError('geometry.preset', geo.preset, 'a suspension whose strings all run from an anchor to '
                           'the load (a rigging network with intermediate points: physics.network)')
@@ -1565,6 +1688,11 @@ class _KernelState:
         self.peaks = np.zeros(max(n, 1))
         #: The scratch of the model and of the segment loop, in three buffers (``point_call``).
         self.buffers = point_call.buffers(n)
+        #: The end's tensions (``point_call.end_view``), what they depend on (``Simulation._end_request``),
+        #: and the support row of a request without one.
+        self.end_tensions = point_call.end_view(self.buffers[0], n)
+        self.end_token: tuple[Any, Any] | None = None
+        self.no_row = np.zeros(0)
         #: Arguments of the compiled minimum-norm tension solve (``Simulation._min_norm_compiled``).
         self.fxv = np.zeros(9)
         self.min_norm_idx = np.zeros(max(n, 1), dtype=np.int64)
@@ -1580,7 +1708,7 @@ class _KernelState:
         #: ``point_call.run_packed``'s model arguments (``kernel.model_args`` without its scratch):
         #: S, law, mass, gravity, active, na, taut, kind, params.
         self._head = (S, law, strings.mass_kg, strings.gravity_mps2, self.active)
-        self._key: tuple[tuple[int, ...], int, int] | None = None
+        self._key: tuple[int, ...] | None = None  # the taut set in active/taut
         self._args: tuple[Any, ...] = (*self._head, 0, self.taut, 0, np.zeros(1))
 
     def set_wound(self, quads: Sequence[Sequence[float]]) -> None:
@@ -1592,16 +1720,18 @@ class _KernelState:
         """The model arguments of taut set ``active`` under the motion's compiled form ``form``
         (``point_call.run_packed``'s first nine)."""
         kind, params = form
+        args = self._args
+        if params is args[8] and kind == args[7] and active == self._key:
+            return args
         if not params.flags.writeable:  # one compiled specialisation: writable arrays only
             params = params.copy()
-        key = (active, kind, id(params))
-        if key != self._key:
+        if active != self._key:
             self.taut.fill(0)
             for k, i in enumerate(active):
                 self.active[k] = i
                 self.taut[i] = 1
-            self._args = (*self._head, len(active), self.taut, kind, params)
-            self._key = key
+            self._key = active
+        self._args = (*self._head, len(active), self.taut, kind, params)
         return self._args
 
 
