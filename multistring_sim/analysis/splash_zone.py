@@ -348,6 +348,42 @@ class TimeDomainStage:
 
 
 @dataclass(frozen=True)
+class CraneTip:
+    """A crane tip moving with the vessel (DNV-RP-H103 4.3.3: the crane tip's motion from the vessel's
+    RAOs): at ``lever_arm_m`` from the vessel's motion reference point (vessel axes: x forward, y left,
+    z up), the vessel responding through the RAO table ``rao_table`` (motion/rao.py's tables) to the
+    long-crested sea from ``heading_deg`` (the waves' direction of travel, motion/irregular.py's: 180
+    head seas)."""
+
+    lever_arm_m: tuple[float, float, float]
+    rao_table: str = 'davit_vessel'
+    heading_deg: float = 180.0
+
+    def __post_init__(self) -> None:
+        arm = tuple(self.lever_arm_m)
+        if len(arm) != 3 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                                    for v in arm):
+            raise ConfigError('crane_tip_m', self.lever_arm_m, 'three finite coordinates (m) from the MRP')
+        object.__setattr__(self, 'lever_arm_m', (float(arm[0]), float(arm[1]), float(arm[2])))
+        _check('heading_deg', self.heading_deg)
+
+
+def crane_tip_vertical_sigma(motion: Any) -> tuple[float, float, float]:
+    """Standard deviations (m, m/s, m/s^2) of the crane tip's vertical motion for a vessel motion
+    (motion/vessel.py's HarmonicVesselMotion, its ``lever_arm_m`` the tip) to first order in the angles:
+    z = heave - pitch r_x + roll r_y (R r's vertical part for R = Rz Ry Rx), so with the complex
+    amplitudes c_j of that sum, sigma^2 = sum |c_j|^2 / 2, and w_j^2, w_j^4 times that for the velocity
+    and the acceleration."""
+    import numpy as np
+    rx, ry, _ = motion.lever_arm_m
+    c = np.asarray(motion.coeff)
+    cz = c[2] - c[4] * rx + c[3] * ry
+    w2 = np.asarray(motion.omega_rps, dtype=float) ** 2
+    p = np.abs(cz) ** 2 / 2.0
+    return float(np.sqrt(p.sum())), float(np.sqrt((w2 * p).sum())), float(np.sqrt((w2 * w2 * p).sum()))
+
+
+@dataclass(frozen=True)
 class TimeDomainLowering:
     """The case lowered through the splash zone in the time domain (:func:`time_domain_lowering`)."""
 
@@ -363,6 +399,10 @@ class TimeDomainLowering:
     simplified_snap_n: float | None
     stages: tuple[TimeDomainStage, ...]
     cpu_s: float
+    #: The crane tip moving with the vessel (None: fixed) and its vertical motion's standard deviations
+    #: (m, m/s, m/s^2; :func:`crane_tip_vertical_sigma`, the first realisation's).
+    crane_tip: CraneTip | None = None
+    crane_tip_sigma: tuple[float, float, float] | None = None
 
     def as_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -382,17 +422,48 @@ def _network_with_water() -> Any:
     return NetworkSimulation
 
 
+def _lowering_sea(case: SplashCase, hs: float, tp: float, seed: int, n_frequencies: int, swl: float, g: float,
+                  tip: CraneTip | None) -> tuple[Any, Any]:
+    """(the support motion, the sea): a fixed crane tip over the realisation's sea, its still water ``swl``
+    below the tip; or the tip on a vessel moving in that sea through its RAOs, the still water ``swl`` below
+    the tip at the vessel's mean position (the MRP ``-(r_z + swl)`` above it)."""
+    from ..motion import water
+    from ..motion.irregular import irregular_sea
+    from ..motion.rao import RaoTable
+    from ..motion.spectrum import Jonswap, WaveRealisation
+    from ..physics.kinematics import FixedSupport
+
+    if tip is None:
+        real = WaveRealisation(Jonswap(hs, tp, case.gamma), int(seed), int(n_frequencies))
+        return FixedSupport(g), water.sea_from_realisation(real, mrp_above_swl_m=-swl, gravity_mps2=g)
+    vessel = irregular_sea(hs, tp, gamma=case.gamma, heading_deg=tip.heading_deg, seed=int(seed),
+                           n_frequencies=int(n_frequencies), table=RaoTable.load(tip.rao_table, key='rao_table'),
+                           lever_arm_m=tip.lever_arm_m, gravity_mps2=g)
+    return vessel, water.sea_from_irregular(vessel, mrp_above_swl_m=-(tip.lever_arm_m[2] + swl))
+
+
+def _earth_z(support: Any, t: float, x_s: Any) -> float:
+    """The seakeeping frame's z of a point of the support frame (a fixed tip's frame is that frame)."""
+    import numpy as np
+
+    from ..physics.hydro import support_to_earth
+    from ..physics.kinematics import FixedSupport
+    if isinstance(support, FixedSupport):
+        return float(x_s[2])
+    out = np.empty(15)
+    support_to_earth(support.compiled(t, t)[1], t, np.asarray(x_s, dtype=float), np.zeros(3), out)
+    return float(out[2])
+
+
 def _lowering_run(case: SplashCase, hs: float, tp: float, seed: int, L0: float, n_frequencies: int,
                   sample_dt_s: float, rtol: float, atol: float, hi: list[float], lo: list[float],
-                  ) -> tuple[float, float, int]:
+                  tip: CraneTip | None = None) -> tuple[float, float, int, Any]:
     """One realisation of :func:`time_domain_lowering`: (its largest tension, smallest sampled tension,
-    slack events); the stages' extremes of T - F_static into hi, lo."""
+    slack events, the support motion); the stages' extremes of T - F_static into hi, lo."""
     import numpy as np
 
     from ..motion import water
-    from ..motion.spectrum import Jonswap, WaveRealisation
     from ..physics import geometry
-    from ..physics.kinematics import FixedSupport
     from ..physics.model import ElasticStrings, Scenario
     from ..physics.winch import WinchCommand, WinchSpec
 
@@ -401,9 +472,7 @@ def _lowering_run(case: SplashCase, hs: float, tp: float, seed: int, L0: float, 
     H, bottom, vc = case.height_m, float(shape.params[4]), case.lowering_speed_mps  # params[4]: S_BOTTOM
     z0 = -(L0 + M * g / K)          # the reference point at rest on the stretched sling
     swl = z0 - bottom - H           # the bottom one height above still water
-    sea = water.sea_from_realisation(WaveRealisation(Jonswap(hs, tp, case.gamma), int(seed), int(n_frequencies)),
-                                     mrp_above_swl_m=-swl, gravity_mps2=g)
-    support = FixedSupport(g)
+    support, sea = _lowering_sea(case, hs, tp, seed, n_frequencies, swl, g, tip)
     winch = WinchSpec('hoist', L0, speed_limit_mps=vc, accel_limit_mps2=math.inf, min_paid_out_m=0.1 * L0,
                       max_paid_out_m=L0 + 10.0 * H)
     geo = geometry.custom(['sling'], [(0.0, 0.0, 0.0)], [L0]).with_winches({'sling': 'hoist'})
@@ -417,7 +486,7 @@ def _lowering_run(case: SplashCase, hs: float, tp: float, seed: int, L0: float, 
         s = sim.advance_to(float(t))
         tension = s.strings[0].tension_n
         slack += sum(1 for e in s.events if e.kind.value == 'slack')
-        h = swl - (s.position_m[2] - bottom)  # the bottom's depth under still water
+        h = sea.swl_z_m - (_earth_z(support, float(t), s.position_m) - bottom)  # the bottom under still water
         dyn = tension - (M * g - rho * g * shape.submerged_volume_m3(h))
         t_min = min(t_min, tension)
         for k, hk in enumerate(case.stages):
@@ -425,19 +494,23 @@ def _lowering_run(case: SplashCase, hs: float, tp: float, seed: int, L0: float, 
                 hi[k] = max(hi[k], dyn)
                 lo[k] = min(lo[k], dyn)
     assert s is not None
-    return s.strings[0].peak_tension_n, t_min, slack
+    return s.strings[0].peak_tension_n, t_min, slack, support
 
 
 def time_domain_lowering(case: SplashCase, hs_m: float, tp_s: float, *, seeds: Sequence[int] = (0, 1, 2),
                          sling_length_m: float = 20.0, n_frequencies: int = 128, sample_dt_s: float = 0.02,
-                         rtol: float = 1e-9, atol: float = 1e-9) -> TimeDomainLowering:
+                         rtol: float = 1e-9, atol: float = 1e-9,
+                         crane_tip: CraneTip | None = None) -> TimeDomainLowering:
     """The case of the simplified method simulated: the load (its shape, mass, C_D, added-mass law)
     on one elastic sling of stiffness K (``case.stiffness_n_per_m`` at the start: EA = K L) from a
     fixed crane tip, paid out at v_c by a winch, from its bottom one height above still water to
     two heights below, in a long-crested JONSWAP sea (Hs, Tp, the case's gamma; ``n_frequencies``
     components, each seed a realisation), deep water, the rigging network's simulation with the
-    load node's water (physics/hydro.py).  The crane tip does not move: the case's crane-tip
-    motions are the simplified method's only (a vessel needs its RAOs: the scenario files).
+    load node's water (physics/hydro.py).  The crane tip does not move -- or, with ``crane_tip``, moves
+    with the vessel responding to the same realisation through its RAOs (the sea that meets the load is
+    the one that moves the vessel; the still water one height below the bottom at the start, with the
+    vessel at its mean position); the stages are then binned by the bottom's depth under still water in
+    the earth frame.  The case's crane-tip motions are the simplified method's only.
     Per stage of the case, the largest and smallest T - F_static(h) while the bottom is within a
     quarter height of it, F_static(h) = M g - rho g V(h) at still water -- what the simplified
     method's F_hyd stands for."""
@@ -456,13 +529,17 @@ def time_domain_lowering(case: SplashCase, hs_m: float, tp_s: float, *, seeds: S
     hi = [-math.inf] * len(stages)
     lo = [math.inf] * len(stages)
     t_max, t_min, slack = 0.0, math.inf, 0
+    sigma = None
     for seed in seeds:
-        peak, low, n_slack = _lowering_run(case, hs, tp, int(seed), L0, n_frequencies, sample_dt_s, rtol, atol, hi, lo)
+        peak, low, n_slack, support = _lowering_run(case, hs, tp, int(seed), L0, n_frequencies, sample_dt_s, rtol,
+                                                    atol, hi, lo, crane_tip)
         t_max, t_min, slack = max(t_max, peak), min(t_min, low), slack + n_slack
+        if crane_tip is not None and sigma is None:
+            sigma = crane_tip_vertical_sigma(support.motion)
     check = splash_check(case, hs, tp)
     rows = tuple(TimeDomainStage(hk, hi[k], lo[k], check.stages[k].hydrodynamic_n) for k, hk in enumerate(stages))
     snaps = [st.snap_n for st in check.stages if st.snap_n is not None]
     return TimeDomainLowering(hs, tp, tuple(int(s) for s in seeds), 3.0 * case.height_m / case.lowering_speed_mps,
                               float(case.stiffness_n_per_m), t_max, t_min, slack,
                               max(st.total_n for st in check.stages), max(snaps) if snaps else None, rows,
-                              time.process_time() - t0_cpu)
+                              time.process_time() - t0_cpu, crane_tip, sigma)

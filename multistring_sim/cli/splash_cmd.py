@@ -62,6 +62,14 @@ def register_action(sub: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         'T - F_static per stage beside the simplified F_hyd')
     s.add_argument('--seeds', type=int, default=3, metavar='N', help='sea realisations for --time-domain (3)')
     s.add_argument('--sling-length-m', type=float, default=20.0, help='sling length for --time-domain, m (20)')
+    s.add_argument('--crane-tip-m', type=float, nargs=3, metavar=('X', 'Y', 'Z'),
+                   help='for --time-domain: the crane tip moves with the vessel, at this lever arm from its MRP, m '
+                        '(vessel axes: x forward, y left, z up), the vessel responding to the same sea through '
+                        '--rao-table (default: a fixed crane tip)')
+    s.add_argument('--rao-table', default='davit_vessel', help='the vessel\'s RAO table (name or CSV path; '
+                                                                'davit_vessel)')
+    s.add_argument('--heading-deg', type=float, default=180.0,
+                   help='the waves\' direction of travel in vessel axes, deg (180: head seas)')
     s.add_argument('--json', action='store_true', help='print one JSON object')
     s.add_argument('--plots', type=Path, metavar='DIR', help='write splash_allowed_hs.png/.csv')
     s.set_defaults(func=splash_command)
@@ -158,14 +166,23 @@ def _time_domain(args: argparse.Namespace, case: sz.SplashCase, tps: list[float]
         raise ConfigError('--stiffness-n-per-m', None, 'the sling stiffness K (N/m) for --time-domain')
     if not 1 <= args.seeds <= 100:
         raise ConfigError('--seeds', args.seeds, 'from 1 to 100 realisations')
-    return [sz.time_domain_lowering(case, args.hs, tp, seeds=range(args.seeds), sling_length_m=args.sling_length_m)
-            for tp in tps]
+    tip = None if args.crane_tip_m is None else sz.CraneTip(tuple(args.crane_tip_m), args.rao_table, args.heading_deg)
+    return [sz.time_domain_lowering(case, args.hs, tp, seeds=range(args.seeds), sling_length_m=args.sling_length_m,
+                                    crane_tip=tip) for tp in tps]
 
 
 def _print_time_domain(r: sz.TimeDomainLowering) -> None:
     print()
+    tip = 'fixed crane tip' if r.crane_tip is None else (
+        f'crane tip at {tuple(r.crane_tip.lever_arm_m)} m from the MRP of {r.crane_tip.rao_table}, '
+        f'heading {r.crane_tip.heading_deg:g} deg')
     print(f'time domain, Hs {r.hs_m:g} m, Tp {r.tp_s:g} s: {len(r.seeds)} realisations of {r.duration_s:g} s '
-          f'(fixed crane tip, elastic sling K {r.stiffness_n_per_m:g} N/m), {r.cpu_s:.1f} CPU s')
+          f'({tip}, elastic sling K {r.stiffness_n_per_m:g} N/m), {r.cpu_s:.1f} CPU s')
+    if r.crane_tip_sigma is not None:
+        sz_, sv, sa = r.crane_tip_sigma
+        print(f'  crane tip vertical motion (linear RAO, first realisation): std {sz_:.3g} m, {sv:.3g} m/s, '
+              f'{sa:.3g} m/s^2 (per m of Hs {sz_ / r.hs_m:.3g}, {sv / r.hs_m:.3g}, {sa / r.hs_m:.3g}: the '
+              '--crane-tip-* inputs of the simplified method are single amplitudes, a multiple of these)')
     snap = f', snap {r.simplified_snap_n:.4g}' if r.simplified_snap_n is not None else ''
     print(f'  tension max {r.max_tension_n:.4g} N (simplified F_static + F_hyd max {r.simplified_max_total_n:.4g}'
           f'{snap}), min {r.min_tension_n:.4g} N, slack events {r.slack_events}')
