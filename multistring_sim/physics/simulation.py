@@ -222,6 +222,7 @@ class Simulation:
         self._quiet = _QuietFloats()
         #: The tensions of the current state and what they depend on (``_current_tensions``).
         self._now_memo: tuple[Any, ...] | None = None
+        self._full_memo: tuple[Vec, tuple[int, ...]] | None = None  # (x, strings at full length there)
         if self._elastic and scenario.initial_position_m in (None, geo.rest_point_m) and not any(self._v):
             self._x = self._elastic_equilibrium(self._x)
         self._start()
@@ -1281,6 +1282,8 @@ class Simulation:
             for i, T in T1.items():
                 self._note_peak(i, T)
             self._t = t1
+            if len(cand) == len(new_set):  # T1 is the LCP of the taut set itself: the snapshot's tensions
+                self._hold_tensions(t1, T1)
             return
         old = self._active
         self._t = self._set_change_time(old, new_set, t0, t1)
@@ -1296,6 +1299,15 @@ class Simulation:
                     self._emit(EventKind.TAUT, i, 0.0, 0.0)
             self._active = new_set
             self._fixed = self._rank(new_set, self._x) >= 3
+
+    def _hold_tensions(self, t: float, T: dict[int, float]) -> None:
+        """The held load's tensions ``T`` (the LCP over the taut set at t, at the current state) as
+        :meth:`_current_tensions`' (what ``_tensions`` gives: each clipped at zero)."""
+        out = [0.0] * self._n
+        for i, Ti in T.items():
+            out[i] = max(0.0, Ti)
+        self._now_memo = (t, self._x, self._v, self._active, self._fixed, self._wq,
+                          (self.motion.state, self._support(t)), out, self.motion)
 
     def _set_change_time(self, old: tuple[int, ...], new_set: tuple[int, ...], t0: float, t1: float) -> float:
         """When the held load's taut set changes from ``old`` (at t0) to ``new_set`` (at t1): the
@@ -1433,7 +1445,14 @@ class Simulation:
         return cand
 
     def _at_full_length(self) -> list[int]:
-        return [i for i in range(self._n) if self._gap(i, self._x) >= -TAUT_TOL_M]
+        """The strings at full length (to TAUT_TOL_M) at x; kept while x is the same object (a
+        held load's), unless the strings are wound (their lengths change)."""
+        memo = self._full_memo
+        if memo is not None and memo[0] is self._x and not self._wound:
+            return list(memo[1])
+        cand = [i for i in range(self._n) if self._gap(i, self._x) >= -TAUT_TOL_M]
+        self._full_memo = (self._x, tuple(cand))
+        return cand
 
     def _outward(self, cand: Sequence[int]) -> dict[int, float]:
         """Speed of the load outward along each string in ``cand`` (m/s), relative to the rate of
