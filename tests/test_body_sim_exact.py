@@ -13,6 +13,7 @@ physics/body.py and physics/statics.py (inertias, statics, impulses written out 
     hook rig (the 1-hour run on four elastic slings is tests/test_physics_body_network*.py's).
 The pendulums (double pendulum, bifilar, trifilar) are in tests/test_body_sim_pendulums.py.
 
+(a), (d), (e) run on both of NetworkSimulation's steppers (the compiled kernel, the scipy path).
 Tolerances: the network integrates at rtol = atol = 1e-12 (its default), the point-load core likewise,
 so states and event times agree to ~1e-9 and tensions to ~1e-7 of their scale over a few seconds
 (the point-load test of tests/test_physics_network.py, same reasoning); statics are exact to the
@@ -44,6 +45,8 @@ G = 9.81
 BODY_LOAD = pytest.mark.skipif('bodies' not in {f.name for f in dataclasses.fields(Snapshot)},
                                reason='the network core has no body load yet: Snapshot.bodies missing')
 pytestmark = BODY_LOAD
+#: Both ways NetworkSimulation steps a smooth segment: the compiled kernel and the scipy path.
+STEPPERS = ['kernel', 'scipy']
 
 
 # ------------------------------------------------------------------------------ helpers (shared)
@@ -91,9 +94,10 @@ def _run(sim, times):
     return [sim.advance_to(t) for t in times]
 
 
-def _compare_with_point_load(body_scen: Scenario, point_scen: Scenario, t_end: float, spin_rps: float) -> None:
+def _compare_with_point_load(body_scen: Scenario, point_scen: Scenario, t_end: float, spin_rps: float,
+                             stepper: str) -> None:
     times = np.linspace(0.0, t_end, 61)
-    body = NetworkSimulation(body_scen, FixedSupport(G))
+    body = NetworkSimulation(body_scen, FixedSupport(G), stepper=stepper)
     ref = Simulation(point_scen, FixedSupport(G))
     first = [body.snapshot()]
     a, b = first + _run(body, times[1:]), _run(ref, times)
@@ -116,7 +120,8 @@ def _compare_with_point_load(body_scen: Scenario, point_scen: Scenario, t_end: f
     assert len(ev_b) >= 3
 
 
-def test_a_body_on_one_string_through_its_cog_is_the_point_load():
+@pytest.mark.parametrize('stepper', STEPPERS)
+def test_a_body_on_one_string_through_its_cog_is_the_point_load(stepper):
     # the load starts inside the string's reach moving sideways: free flight, a plastic catch, a swing
     # above the horizontal, slack, free flight, a second catch (Simulation's events, located to 1e-9 s)
     m = 3.0
@@ -126,11 +131,12 @@ def test_a_body_on_one_string_through_its_cog_is_the_point_load():
     scen = body_scenario(spec, [('s1', (0.0, 0.0, 0.0), 1.0, 'c')], x0, v_mps=v0, w_rps=(0.0, 0.0, 0.7))
     point = Scenario(geometry.custom(['s1'], [(0.0, 0.0, 0.0)], [1.0]), m, RigidStrings(0.0), initial_position_m=x0,
                      initial_velocity_mps=v0, gravity_mps2=G)
-    _compare_with_point_load(scen, point, 2.5, 0.7)
+    _compare_with_point_load(scen, point, 2.5, 0.7, stepper)
 
 
+@pytest.mark.parametrize('stepper', STEPPERS)
 @pytest.mark.parametrize('r', [0.0, 0.5])
-def test_a_body_on_a_v_with_its_strings_at_the_cog_is_the_point_load(r):
+def test_a_body_on_a_v_with_its_strings_at_the_cog_is_the_point_load(r, stepper):
     # the V of tests/test_physics_network.py swinging with impacts at every switch, the load a body of
     # finite size whose lifting point (both strings') is its CoG: its inertia never enters
     geo = geometry.two_string(30.0, 1.0)
@@ -140,7 +146,7 @@ def test_a_body_on_a_v_with_its_strings_at_the_cog_is_the_point_load(r):
     strings = [(s.name, s.anchor_m, s.rest_length_m, 'c') for s in geo.strings]
     scen = body_scenario(spec, strings, geo.rest_point_m, v_mps=v0, law=RigidStrings(r))
     point = Scenario(geo, m, RigidStrings(r), initial_velocity_mps=v0, gravity_mps2=G)
-    _compare_with_point_load(scen, point, 0.6, 0.0)
+    _compare_with_point_load(scen, point, 0.6, 0.0, stepper)
 
 
 # ------------------------------------------------------------------------------ (d) static tilt
@@ -195,8 +201,9 @@ def _box_statics(ea_n: float | None) -> tuple[np.ndarray, Rotation, np.ndarray]:
     return x, R, T
 
 
+@pytest.mark.parametrize('stepper', STEPPERS)
 @pytest.mark.parametrize('law', ['rigid', 'elastic'])
-def test_a_box_with_its_cog_offset_rests_tilted_with_the_tensions_of_its_statics(law):
+def test_a_box_with_its_cog_offset_rests_tilted_with_the_tensions_of_its_statics(law, stepper):
     ea = 2.0e5 if law == 'elastic' else None
     x, R, T = _box_statics(ea)
     tilt = math.degrees(math.acos(R.apply([0.0, 0.0, 1.0])[2]))
@@ -205,7 +212,8 @@ def test_a_box_with_its_cog_offset_rests_tilted_with_the_tensions_of_its_statics
     xyzw = R.as_quat()
     strings = [(k, BOX_ANCHORS[k], SLING_M, k) for k in BOX_POINTS]
     strength = RigidStrings(0.0) if ea is None else ElasticStrings(ea, 0.3)
-    sim = NetworkSimulation(body_scenario(spec, strings, x, (xyzw[3], *xyzw[:3]), law=strength), FixedSupport(G))
+    sim = NetworkSimulation(body_scenario(spec, strings, x, (xyzw[3], *xyzw[:3]), law=strength), FixedSupport(G),
+                            stepper=stepper)
     w = BOX_M * G
     for t in (0.0, 2.0, 10.0):
         snap = sim.advance_to(t)
@@ -259,14 +267,15 @@ def _bar(sling_m: float, r: float) -> tuple[Scenario, float, float]:
     return scen, m_eff, -OM * BAR_H
 
 
+@pytest.mark.parametrize('stepper', STEPPERS)
 @pytest.mark.parametrize('r', [0.0, 0.3, 1.0])
-def test_a_sling_snatch_on_a_hanging_bar_takes_the_effective_mass_impulse(r):
+def test_a_sling_snatch_on_a_hanging_bar_takes_the_effective_mass_impulse(r, stepper):
     # the sling at full length at t = 0 with its end separating at u: the impulse P = (1 + r) m_eff u
     # along it, m_eff = 1 / (1/m + r_arm^2 / I_yy) (r_arm = 1 m, perpendicular to the sling); the top
     # string's row is orthogonal to the sling's in M^-1 (it takes nothing): the CoG's velocity jumps by
     # -P/m along x, the spin by +P r_arm / I_yy about y; the bottom end leaves at -r u
     scen, m_eff, u = _bar(1.0, r)
-    sim = NetworkSimulation(scen, FixedSupport(G))
+    sim = NetworkSimulation(scen, FixedSupport(G), stepper=stepper)
     snap = sim.snapshot()
     assert [(e.kind, e.string) for e in snap.events if e.kind is EventKind.IMPACT] == [(EventKind.IMPACT, 'bottom')]
     (b,) = snap.bodies
@@ -281,18 +290,19 @@ def test_a_sling_snatch_on_a_hanging_bar_takes_the_effective_mass_impulse(r):
     assert e0 - e1 == pytest.approx(0.5 * (1.0 - r * r) * m_eff * u * u, rel=1e-12, abs=1e-12 * e0)
 
 
-def test_a_located_sling_snatch_takes_the_effective_mass_impulse_of_its_approach_speed():
+@pytest.mark.parametrize('stepper', STEPPERS)
+def test_a_located_sling_snatch_takes_the_effective_mass_impulse_of_its_approach_speed(stepper):
     # the sling 5 mm slack at t = 0: it snatches at a located instant t_e; the state just before it
     # (a second run stopped at t_e - eps) gives the approach speed, the state at t_e + 1e-9 s the jump.
     # Over eps = 1e-7 s the smooth forces change the velocities by ~g eps = 1e-6 m/s: the tolerance 1e-5.
     r = 0.4
     scen, m_eff, _ = _bar(1.005, r)
-    first = NetworkSimulation(scen, FixedSupport(G))
+    first = NetworkSimulation(scen, FixedSupport(G), stepper=stepper)
     hits = [e for e in first.advance_to(0.05).events if e.kind is EventKind.IMPACT and e.string == 'bottom']
     assert len(hits) == 1
     t_e = hits[0].t_s
     assert 0.001 < t_e < 0.003
-    sim = NetworkSimulation(scen, FixedSupport(G))
+    sim = NetworkSimulation(scen, FixedSupport(G), stepper=stepper)
     (pre,) = sim.advance_to(t_e - 1e-7).bodies
     snap = sim.advance_to(t_e + 1e-9)   # (this run locates its event to round-off of t_e too)
     # the one impulse at t_e is the sling's (the bar's rebound then lets the top string go slack: r > 0)
