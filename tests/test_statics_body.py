@@ -234,22 +234,34 @@ def test_the_margin_at_rest_is_one_and_a_heave_scales_every_tension() -> None:
         assert np.allclose(r.tensions_n, np.array([rest.tensions_n[n] for n in CORNERS]) * (G + a) / G, rtol=1e-10)
 
 
-def test_a_roll_acceleration_loads_the_strings_by_the_euler_torque_and_leaves_the_sway_unbalanced() -> None:
+def test_a_roll_acceleration_sways_the_body_to_the_pose_that_balances_the_euler_force_and_torque() -> None:
     # Two vertical strings at y = +-a; the support's angular acceleration alpha about x: the body held at rest
-    # needs the torque I_x alpha (T2 - T1 = I_x alpha / a... with the sign below) and the lateral force
-    # m alpha L on its CoG L below the axis, which vertical strings cannot give: residual m alpha L, margin
-    # -alpha L / g.  Closed form: T1,2 = m g / 2 -+ ... from the balance written here.
+    # needs the torque I_x alpha and the lateral force m alpha L on its CoG L below the axis, which vertical
+    # strings cannot give at the rest pose (residual m alpha L there).  The body sways to the quasi-static pose
+    # next to its rest (statics' "free modes": Newton over the stiff modes; the load held fixed in the support
+    # frame): independently here, the force and moment balance of the body under that load and the strings at
+    # full length (pose and tensions unknown, scipy's least_squares); the margin is min T / (m g / 2).
     m, a, L, alpha = 80.0, 0.5, 2.0, 0.3
     spec, g, pts, rest = _two_strings(1, a, L, m=m)
-    Ix = spec.inertia_kgm2[0][0]
+    I = np.asarray(spec.inertia_kgm2)
     r = statics.body_margin_report(spec, g, rest, statics.SupportState(angular_accel_rps2=(alpha, 0.0, 0.0),
                                                                        gravity_mps2=(0.0, 0.0, -G)), pts)
-    # torque about x of the strings (up at +-a along y): a T1 - a T2 = I_x alpha
-    assert r.tension('t1') == pytest.approx(m * G / 2 + Ix * alpha / (2 * a), rel=1e-12)
-    assert r.tension('t2') == pytest.approx(m * G / 2 - Ix * alpha / (2 * a), rel=1e-12)
-    assert not r.balanced
-    assert r.residual_norm_n == pytest.approx(m * alpha * L, rel=1e-12)
-    assert r.margin == pytest.approx(-alpha * L / G, rel=1e-12)
+    anchors = [(0.0, a, 0.0), (0.0, -a, 0.0)]
+    f_load = m * np.array([0.0, -alpha * L, -G])      # m f_app at the rest CoG (0, 0, -L): g - alpha x x
+    torque = -I @ np.array([alpha, 0.0, 0.0])          # held turning with the frame (rest attitude level)
+
+    def equations(z):
+        F, P, x, dist = _balance(spec, anchors, z)
+        return np.concatenate([(F.sum(axis=0) + f_load) / (m * G),
+                               (np.cross(P - x, F).sum(axis=0) + torque) / (m * G), dist - L])
+    sol = least_squares(equations, np.r_[0.0, 0.0, -L, 0.0, 0.0, 0.0, m * G / 2, m * G / 2], xtol=1e-15,
+                        ftol=1e-15, gtol=1e-15)
+    assert np.abs(equations(sol.x)).max() < 1e-13
+    assert 0.05 < abs(sol.x[1]) < 0.5  # it did sway (y of the CoG)
+    assert r.balanced and r.swung
+    assert r.tension('t1') == pytest.approx(sol.x[6], rel=1e-9)
+    assert r.tension('t2') == pytest.approx(sol.x[7], rel=1e-9)
+    assert r.margin == pytest.approx(min(sol.x[6:]) / (m * G / 2), rel=1e-9)
 
 
 def test_a_body_spinning_with_the_support_needs_the_gyroscopic_torque() -> None:

@@ -91,6 +91,19 @@ the quasi-static tensions are the minimum-norm solution of ``sum_s T_s d|d_s|/dq
 taut at rest (least squares in the norm ``r^T M^-1 r``, ``M = diag(m, I, m_p)``), the static ones that of
 level gravity, and ``margin_T``, the residual ``sqrt(M_total r^T M^-1 r)`` and the margin follow as below.
 
+Free modes (a body that turns).  Where the rest pose cannot balance Q (the torque of the frame's rotation on
+a body hung from one hook: the slings' torque about the CoG is (hook - CoG) x their resultant, zero while it is
+vertical) and the swung equilibrium does not either, the body is taken at the quasi-static pose next to its rest
+under Q held fixed in the support frame: Newton on the KKT system of the strings taut at rest
+(``-Q + sum mu_s grad c_s = 0``, ``c_s = 0``) over the *stiff* modes.  The *free modes* of the taut set -- pose
+directions that change no taut string's length and have no stiffness (the rest's reduced Hessian below 1e-5 of
+its largest: a hook rig's yaw about the vertical through the hook, a spin on one string about it) -- take no
+step: the load along them is taken by the body's acceleration along them, which is motion, not a loss of
+support, and no residual.  The strings keep their lengths while it accelerates, so their tensions are
+``mu L + dT``, ``(A^T M^-1 A) dT = A^T M^-1 r_free``.  So a body on a hook rig pitches by ~ I dw / (m g h) and
+its margin is continuous in dw (1 at dw = 0); a pure yaw acceleration about the vertical through the hook and
+the CoG of a body whose vertical is a principal axis leaves the margin at 1.
+
 Stability margin
 ----------------
 With ``T_s`` the static tensions at rest, level, under the same gravity magnitude,
@@ -1379,9 +1392,104 @@ def body_margin_report(body: Any, geometry: Geometry, rest: BodyRest, support_st
     static[list(solver.taut)] = static_taut
     if res_norm > RESIDUAL_TOL * weight:
         swung = _swung_body(solver, Q, static, weight)
+        if swung is not None and swung.balanced:
+            return swung
+        turned = _turned_body(solver, Q, static, weight)
+        if turned is not None:
+            return turned
         if swung is not None:
             return swung
     return _margin_of(solver.net.names, solver.taut, tensions, static, -Q, -residual, res_norm, weight, res_norm)
+
+
+def _null_space(J: FloatArray) -> FloatArray:
+    """An orthonormal basis (n x m) of the pose directions that keep every taut string's length (J's null space)."""
+    _, sv, vt = np.linalg.svd(J)
+    rank = int((sv > 1e-12 * max(1.0, float(sv.max(initial=0.0)))).sum())
+    out: FloatArray = vt[rank:].T
+    return out
+
+
+def _free_modes(J: FloatArray, H: FloatArray) -> FloatArray:
+    """The free modes of a taut set (J = grad c, H the Lagrangian's Hessian at its rest): an orthonormal basis
+    (n x f) of the pose directions that neither change a taut string's length nor have stiffness (the reduced
+    Hessian's eigenvalues below 1e-5 of the largest) -- a hook rig's yaw about the vertical through the hook."""
+    N = _null_space(J)
+    if not N.size:
+        return np.zeros((J.shape[1], 0))
+    w, V = np.linalg.eigh(N.T @ H @ N)
+    out: FloatArray = N @ V[:, np.abs(w) <= 1e-5 * max(float(np.abs(w).max()), 1e-300)]
+    return out
+
+
+def _stiff_step(F: FloatArray, J: FloatArray, H: FloatArray, free: FloatArray) -> FloatArray:
+    """One Newton step of the KKT system (F = [grad V + J^T mu; c]) by the null-space method: the constraints'
+    step from J^+, the pose's within J's null space less the free modes ``free`` (no step along them)."""
+    n = J.shape[1]
+    dq: FloatArray = -np.linalg.pinv(J) @ F[n:]
+    N = _null_space(J)
+    if free.size and N.size:
+        N = N - free @ (free.T @ N)
+        u, sv, _ = np.linalg.svd(N, full_matrices=False)
+        N = u[:, sv > 1e-6]
+    if not N.size:
+        return dq
+    g = N.T @ (F[:n] + H @ dq)
+    dq = dq - N @ np.linalg.lstsq(N.T @ H @ N, g, rcond=1e-12)[0]
+    return dq
+
+
+def _turned_body(solver: _BodySolver, Q: FloatArray, static: FloatArray, weight: float) -> MarginReport | None:
+    """The body's quasi-static pose next to its rest under the apparent load Q held fixed in the support frame
+    (module docstring, "free modes"): Newton on the KKT system of the strings taut at rest, ``-Q + sum mu_s
+    grad c_s = 0``, ``c_s = 0`` (as :func:`_polish_rigid` with ``grad V = -Q``, the rotation block's torque
+    turned into the present body axes) over the stiff modes (:func:`_stiff_step`) -- a body on a hook rig
+    pitches by ~ I dw / (m g h) -- while the load left along the free modes is taken by the body's acceleration
+    along them: the strings keep their lengths, so their tensions are T = mu L + dT with (A^T M^-1 A) dT =
+    A^T M^-1 r (r the load along the free modes, A the strings' columns d|d|/dq), and r is motion, not a loss
+    of support (no residual).  None when Newton does not settle within a turn of 0.5 rad or leaves a load
+    along a stiff mode (the load is not held next to its rest pose)."""
+    net, taut = solver.net, solver.taut
+    n, k = net.n_coords, len(taut)
+    pose = solver.pose
+    torque_s = pose.R @ np.asarray(Q[3:6], dtype=float)  # support axes
+    grad_v = -np.asarray(Q, dtype=float)
+    _, J, _ = _rigid_kkt(net, pose, taut, np.zeros(k), grad_v)
+    mu: FloatArray = np.asarray(np.linalg.lstsq(J.T, -grad_v, rcond=None)[0], dtype=float)
+    # the free modes of the rest configuration (its static multipliers under level gravity)
+    g_rest = _gravity_gradient(net, weight / (net.body.mass_kg + sum(net.point_masses_kg)))
+    _, J0, _ = _rigid_kkt(net, pose, taut, np.zeros(k), g_rest)
+    _, J0, H0 = _rigid_kkt(net, pose, taut, np.linalg.lstsq(J0.T, -g_rest, rcond=None)[0], g_rest)
+    free = _free_modes(J0, H0)
+    turn = np.zeros(n)
+    scale = max(1.0, float(net.lengths_m.max()))
+    for _ in range(_BODY_NEWTON_ITERATIONS):
+        grad_v[3:6] = -(pose.R.T @ torque_s)
+        F, J, H = _rigid_kkt(net, pose, taut, mu, grad_v)
+        dq = _stiff_step(F, J, H, free)
+        turn += dq
+        if float(np.abs(turn[3:6]).max()) > 0.5:
+            return None
+        pose = pose.moved(dq)
+        # the multipliers balance what the pose leaves, beside the free modes
+        F, J, H = _rigid_kkt(net, pose, taut, mu, grad_v)
+        mu = mu + np.linalg.lstsq(J.T, -F[:n], rcond=None)[0]
+        if float(np.abs(dq).max()) <= _BODY_STEP_TOL * scale:
+            break
+    grad_v[3:6] = -(pose.R.T @ torque_s)
+    F, J, H = _rigid_kkt(net, pose, taut, mu, grad_v)
+    r_free = free @ (free.T @ F[:n])  # the load along the free modes
+    r_stiff = F[:n] - r_free
+    total = net.body.mass_kg + sum(net.point_masses_kg)
+    lengths = np.asarray(net.lengths_m, dtype=float)[list(taut)]
+    if math.sqrt(max(0.0, total * float(r_stiff @ solver.minv @ r_stiff))) > RESIDUAL_TOL * weight \
+            or float(np.abs(F[n:] / lengths).max()) > REST_TAUT_TOL_M:
+        return None
+    A = J.T / lengths  # columns d|d_s|/dq = grad c_s / L_s
+    dT = np.linalg.lstsq(A.T @ solver.minv @ A, A.T @ solver.minv @ r_free, rcond=None)[0]
+    tensions = np.zeros(len(net.names))
+    tensions[list(taut)] = mu * lengths + dT
+    return _margin_of(net.names, taut, tensions, static, -Q, np.zeros(3), 0.0, weight, 0.0, swung=True)
 
 
 def _swung_body(solver: _BodySolver, Q: FloatArray, static: FloatArray, weight: float) -> MarginReport | None:
