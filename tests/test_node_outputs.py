@@ -76,3 +76,32 @@ def test_pose_goes_out_before_the_other_outputs_of_a_tick():
     rig.run_accel(PERIOD_NS, 2)
     tick = order[order.index('/mass/pose', 3):]
     assert tick[0] == '/mass/pose' and tick[-1] == '/diagnostics'
+
+
+def test_the_margin_goes_out_on_the_diagnostics_grid_and_a_loss_of_support_at_once():
+    """The margin off the input -> pose path (issue 12): ``stability/margin`` on the /diagnostics grid, the
+    margin in between carried (``margin_sim_time_s``); a string taut at rest going slack is an ERROR on
+    /diagnostics at the very tick, with the margin at 1 Hz as with it at every tick."""
+    a = 2.0 * G * math.tan(math.radians(30.0))
+    every = Rig()
+    sparse = Rig({'diagnostics_rate_hz': 1.0})
+    for rig in (every, sparse):
+        for k in range(1, 301):
+            rig.accel(k * PERIOD_NS, (a * math.sin(2.0 * math.pi * k * 0.01), 0.0, 0.0))
+            rig.clock(k * PERIOD_NS)
+    margins = sparse.bus.messages('/stability/margin')
+    assert len(margins) == 4 and len(every.bus.messages('/stability/margin')) == 300  # 0.01, 1, 2, 3 s
+    every_margin = [m.data for m in every.bus.messages('/stability/margin')]
+    assert [m.data for m in margins] == [every_margin[0], every_margin[99], every_margin[199], every_margin[299]]
+
+    def slack_stamps(rig):
+        return [_stamp_ns(d) for d in rig.diagnostics() if 'slack' in d.status[0].message]
+    slack = slack_stamps(every)
+    onsets = [slack[0], *(s for s, prev in zip(slack[1:], slack[:-1], strict=True) if s - prev > PERIOD_NS)]
+    assert len(onsets) >= 2  # the sway slackens a string again and again
+    sparse_slack = set(slack_stamps(sparse))
+    assert all(s in sparse_slack for s in onsets)  # each onset at its own tick, not on the 1 s grid
+    for d in sparse.diagnostics():
+        values = {kv.key: kv.value for kv in d.status[0].values}
+        t = float(values['margin_sim_time_s'])
+        assert 0.0 <= float(values['sim_time_s']) - t < 1.0  # at most one period of the 1 s grid old

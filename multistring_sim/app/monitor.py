@@ -11,6 +11,9 @@ the same call times:
   held at the rest point of the current paid-out lengths, moving with it
   (:func:`~multistring_sim.physics.statics.wound_margin_report`), and "rest" is relative to that
   moving rest point;
+* with water at the load, the margin with the water (``statics.WaterLoad`` from the snapshot's reading,
+  ``NodeWater.water_load``: the hydrodynamic force and added mass, the still-water buoyancy at the rest point
+  as the static reference; a body's margin is still the dry one);
 * the water at the load (``Snapshot.water``, when the scenario has water): ``water_elevation_m``,
   ``water_submergence_m``, ``submerged_fraction``, ``hydro_force_n.x|y|z`` (support frame);
 * per winch (``Snapshot.winches``): paid-out length, line speed, line tension and brake, in the
@@ -31,6 +34,13 @@ the same call times:
   ``rest_tolerance_m`` from it, or faster than ``rest_speed_mps``: a swing with its strings taut), and
   when a body's tilt exceeds ``tilt_warn_deg``.  ``mode`` is ``rest``
   while the load is within the rest limits, else the core's mode.
+
+The margin is the costly part of a report (a rig's swung equilibrium: up to ~0.5 ms); with a
+``margin_rate_hz`` (the node: its ``diagnostics_rate_hz``) it is computed on that grid of simulated time
+(or where the caller says, ``report(..., fresh_margin=)``) and carried in between (``Report.margin_t_s``),
+and a margin whose inputs -- the support state, the winches' lengths, rates and accelerations -- equal the
+latest computed one's is that one, exact.  What comes from the snapshot (the state, the mode, the losses of
+support: ERROR; ``Report.support_lost``) is assessed at every report whatever the margin's rate.
 
 The work per tick is bounded: the core is advanced in chunks of at most ``chunk_s`` of simulated
 time and the tick stops after the chunk that exhausts ``budget_s`` of wall time (``Report.t_s``
@@ -166,6 +176,17 @@ class Report:
     #: A body load's attitude from its rest attitude (None for a point load).
     attitude: Attitude | None = None
     tilt_warn_deg: float = 10.0
+    #: The losses of support of the snapshot (``free flight``, ``slack <string>``, ``above swl_n <string>``;
+    #: :func:`support_losses`): each an ERROR, and a change of them goes out on /diagnostics at once.
+    support_lost: tuple[str, ...] = ()
+    #: The latest simulated time the margin is exact for (``t_s`` unless the monitor has a ``margin_rate_hz`` and
+    #: carries a margin computed earlier under other support inputs).
+    margin_t_s: float = math.nan
+
+    @property
+    def margin_fresh(self) -> bool:
+        """Whether the margin is this report's instant's (computed for it, or its inputs equal the cached one's)."""
+        return self.margin_t_s == self.t_s
 
     @property
     def level(self) -> int:
@@ -186,6 +207,7 @@ class Report:
         snap = self.snapshot
         taut = [s.name for s in snap.strings if s.taut]
         out = [('margin', repr(float(self.margin))), ('margin_warn', repr(float(self.margin_warn))),
+               ('margin_sim_time_s', repr(float(self.margin_t_s))),
                ('mode', self.mode), ('core_mode', snap.mode.value), ('taut_strings', ','.join(taut)),
                ('displacement_m', repr(float(self.displacement_m)))]
         if self.attitude is not None:
@@ -211,16 +233,30 @@ class Report:
         return out + list(self.extra_values)
 
 
+def support_losses(snap: Snapshot, limits: AlertLimits, interval_peak_n: Mapping[str, float],
+                   taut_at_rest: Sequence[str] | None = None) -> tuple[bool, list[str], list[str]]:
+    """The losses of support a snapshot shows (each an ERROR of :func:`assess`, from the snapshot alone,
+    never from the margin): ``(free flight, the strings taut at rest slack now, the strings above swl_n at
+    any instant of the interval)``; ``taut_at_rest`` None: every string of the snapshot."""
+    held = set(s.name for s in snap.strings) if taut_at_rest is None else set(taut_at_rest)
+    free = snap.mode == Mode.FREE_FLIGHT
+    slack = [s.name for s in snap.strings if s.name in held and not s.taut]
+    over = [s.name for s in snap.strings if max(s.tension_n, interval_peak_n.get(s.name, 0.0)) > limits.swl_n]
+    return free, slack, over
+
+
 def assess(snap: Snapshot, margin: float, rest_point_m: Sequence[float], limits: AlertLimits,
            interval_peak_n: Mapping[str, float], rest_velocity_mps: Sequence[float] = (0.0, 0.0, 0.0),
            attitude: Attitude | None = None, taut_at_rest: Sequence[str] | None = None,
+           losses: tuple[bool, list[str], list[str]] | None = None,
            ) -> tuple[tuple[str, ...], tuple[str, ...], str, float]:
     """``(errors, warnings, mode, displacement_m)`` of a state (the alert policy, one place); the rest
     point moves at ``rest_velocity_mps`` while winches change the strings' lengths; a body's ``attitude``
     (from its rest attitude) warns above ``limits.tilt_warn_deg``.  ERROR means a loss of support: a
     string of ``taut_at_rest`` slack now, free flight, a negative margin, a tension above swl_n; a load
     off its rest point with every string taut at rest still taut (a swing) is a WARN.  ``taut_at_rest``
-    None: every string of the snapshot counts as taut at rest (a slack one is then an ERROR)."""
+    None: every string of the snapshot counts as taut at rest (a slack one is then an ERROR); ``losses``: the
+    snapshot's :func:`support_losses` when the caller has them."""
     disp = math.sqrt(sum((p - r) ** 2 for p, r in zip(snap.position_m, rest_point_m, strict=True)))
     speed = math.sqrt(sum((v - r) ** 2 for v, r in zip(snap.velocity_mps, rest_velocity_mps, strict=True)))
     left_rest = disp > limits.rest_tolerance_m or speed > limits.rest_speed_mps
@@ -229,16 +265,13 @@ def assess(snap: Snapshot, margin: float, rest_point_m: Sequence[float], limits:
     warns: list[str] = []
     if margin < 0.0:
         errors.append(f'margin {margin:.3f} < 0')
-    held = set(s.name for s in snap.strings) if taut_at_rest is None else set(taut_at_rest)
-    slack = [s.name for s in snap.strings if s.name in held and not s.taut]
-    if snap.mode == Mode.FREE_FLIGHT:
+    free, slack, over = support_losses(snap, limits, interval_peak_n, taut_at_rest) if losses is None else losses
+    if free:
         errors.append('load in free flight')
     elif slack:
         errors.append(f'string{"s" if len(slack) > 1 else ""} {", ".join(slack)} slack (taut at rest)')
     if left_rest and snap.mode != Mode.FREE_FLIGHT:
         warns.append(f'load left its rest point ({disp:.4f} m, {speed:.4f} m/s)')
-    over = [s.name for s in snap.strings
-            if max(s.tension_n, interval_peak_n.get(s.name, 0.0)) > limits.swl_n]
     if over:
         peak = max(max(interval_peak_n.get(n, 0.0), snap.tensions_n[n]) for n in over)
         errors.append(f'tension above swl_n {limits.swl_n:g} N on {", ".join(over)} (peak {peak:.1f} N)')
@@ -256,15 +289,25 @@ class Monitor:
     """Advances one simulation tick by tick and reports (see the module docstring)."""
 
     def __init__(self, simulation: SimulationLike, support: SupportMotion, limits: AlertLimits | None = None, *,
-                 chunk_s: float = 0.1, budget_s: float = math.inf) -> None:
+                 chunk_s: float = 0.1, budget_s: float = math.inf, margin_rate_hz: float | None = None) -> None:
         if not (chunk_s > 0.0 and budget_s > 0.0):
             raise ConfigError('chunk_s / budget_s', (chunk_s, budget_s), 'both > 0 s')
+        if margin_rate_hz is not None and not (isinstance(margin_rate_hz, (int, float)) and
+                                               math.isfinite(margin_rate_hz) and margin_rate_hz > 0.0):
+            raise ConfigError('margin_rate_hz', margin_rate_hz, 'a finite rate > 0 Hz, or None (every report)')
         self.limits = limits or AlertLimits()
         self.support = support
         self.chunk_s = float(chunk_s)
         self.budget_s = float(budget_s)
         self.last_event = 'none'
         self.sim = simulation
+        #: The margin's period of simulated time (None: computed at every report); see :meth:`report`.
+        self.margin_period_s = None if margin_rate_hz is None else 1.0 / float(margin_rate_hz)
+        self._margin_slot: int | None = None
+        #: (the margin's inputs, the margin, the simulated time it was computed at) of the latest computation.
+        self._margin_cache: tuple[tuple[Any, ...], float, float] | None = None
+        #: How many margins were computed (:meth:`report`; the node's benchmark and tests read it).
+        self.margins_computed = 0
 
     def restart(self, simulation: SimulationLike) -> None:
         """Carry on after a restart of the simulation (after a failure or a clock re-anchor); the
@@ -308,39 +351,89 @@ class Monitor:
             accels.append(Ldd)
         return lengths, rates, accels
 
-    def report(self, snap: Snapshot, behind_s: float = 0.0) -> Report:
+    def margin_due(self, t_s: float) -> bool:
+        """Whether the margin is recomputed for a report at ``t_s``: always without a ``margin_rate_hz``,
+        else at the first report of each period of the simulated-time grid (``t_ns // period_ns``).  The node
+        decides itself (``report(..., fresh_margin=)``: its ``/diagnostics`` grid on the output stamps)."""
+        if self.margin_period_s is None:
+            return True
+        slot = round(t_s * 1e9) // max(1, round(self.margin_period_s * 1e9))  # whole ns, as the node's gates
+        if slot == self._margin_slot:
+            return False
+        self._margin_slot = slot
+        return True
+
+    def report(self, snap: Snapshot, behind_s: float = 0.0, fresh_margin: bool | None = None) -> Report:
+        """The report of ``snap``.  What comes from the snapshot -- the state, the mode, the rest point and
+        the ERRORs of a loss of support (a string taut at rest slack, free flight, a tension above ``swl_n``),
+        the tilt -- is assessed at every report.  The margin (the quasi-static balance, the costly part: up
+        to ~0.5 ms for a rig with its swung equilibrium) is computed when ``fresh_margin`` is True (None: when
+        :meth:`margin_due` says so), and otherwise the latest one is carried (``Report.margin_t_s`` says
+        when it was computed), except that a margin whose inputs (the support state, a winch's length, rate
+        and acceleration) equal those of the cached one is the cached one: no computation, the same value.
+        Without ``margin_rate_hz`` every report computes it (the offline tools)."""
         sim = self.sim
         support = self.support.state(snap.t_s)
         scen = sim.scenario
         rest_v: tuple[float, float, float] = (0.0, 0.0, 0.0)
         attitude = None
+        due = self.margin_due(snap.t_s) if fresh_margin is None else fresh_margin
+        wound = self.wound_lengths(snap.t_s) if scen.winches else None
+        nw = getattr(getattr(sim, 'sim', sim), 'water', None)  # NetworkRun.sim: the NetworkSimulation's NodeWater
+        wr = getattr(snap, 'water', None)  # the snapshot's water at the load (NodeWaterReading)
+        wet = nw is not None and wr is not None
+        key = (support, None if wound is None else tuple(tuple(x) for x in wound), wr if wet else None)
+        cache = self._margin_cache
+
+        def margin_of(compute: Any) -> tuple[float, float]:
+            if cache is not None and cache[0] == key:  # the same inputs: the same margin, exact at t_s too
+                self._margin_cache = (key, cache[1], snap.t_s)
+                return cache[1], snap.t_s
+            if cache is not None and not due:  # carried until the next margin instant
+                return cache[1], cache[2]
+            m = float(compute())
+            self._margin_cache = (key, m, snap.t_s)
+            self.margins_computed += 1
+            return m, snap.t_s
+
         if getattr(scen, 'body', None) is not None:
-            margin, rest_point, rest_v, attitude, held = self._body(snap, support)
-        elif scen.winches:
-            lengths, rates, accels = self.wound_lengths(snap.t_s)
-            r, geometry, rest_v = wound_margin_report(scen.geometry, scen.mass_kg, support, lengths, rates, accels)
-            margin, rest_point, held = r.margin, geometry.rest_point_m, taut_at_rest(geometry)
+            (margin, margin_t), rest_point, rest_v, attitude, held = self._body(snap, support, wound, margin_of)
+        elif wound is not None:
+            lengths, rates, accels = wound
+            geometry, rest_v, _ = wound_rest_state(scen.geometry, lengths, rates, accels)
+            water_at = (lambda p: nw.water_load(self.support, wr, p)) if wet else None  # the moved rest point's
+            margin, margin_t = margin_of(lambda: wound_margin_report(scen.geometry, scen.mass_kg, support, lengths,
+                                                                     rates, accels, water=water_at)[0].margin)
+            rest_point, held = geometry.rest_point_m, taut_at_rest(geometry)
         else:
-            margin, rest_point = stability_margin(scen.geometry, scen.mass_kg, support), scen.geometry.rest_point_m
-            held = taut_at_rest(scen.geometry)
+            water = nw.water_load(self.support, wr, scen.geometry.rest_point_m) if wet else None
+            margin, margin_t = margin_of(lambda: stability_margin(scen.geometry, scen.mass_kg, support, water))
+            rest_point, held = scen.geometry.rest_point_m, taut_at_rest(scen.geometry)
         for e in snap.events:
             self.last_event = event_text(e)
         interval = self.sim.take_interval_peaks_n()  # since the previous report, every jump and maximum
-        errors, warns, mode, disp = assess(snap, margin, rest_point, self.limits, interval, rest_v, attitude, held)
+        free, slack, over = losses = support_losses(snap, self.limits, interval, held)
+        errors, warns, mode, disp = assess(snap, margin, rest_point, self.limits, interval, rest_v, attitude, held,
+                                           losses)
+        lost = ('free flight',) if free else tuple(f'slack {n}' for n in slack)
         return Report(snap.t_s, snap, support, float(margin), self.limits.margin_warn, interval,
                       sim.peak_tension_n, mode, disp, errors, warns, self.last_event, sim.events_total, behind_s,
-                      attitude=attitude, tilt_warn_deg=self.limits.tilt_warn_deg)
+                      attitude=attitude, tilt_warn_deg=self.limits.tilt_warn_deg, margin_t_s=margin_t,
+                      support_lost=lost + tuple(f'above swl_n {n}' for n in over))
 
-    def _body(self, snap: Snapshot, support: SupportState) -> tuple[float, Sequence[float], tuple[float, float, float],
-                                                                     Attitude | None, tuple[str, ...]]:
-        """A body load's margin at its rest pose, its rest CoG and that point's velocity, its attitude
-        from the rest attitude (None while the snapshot carries no body) and the strings taut at rest."""
+    def _body(self, snap: Snapshot, support: SupportState,
+              wound: tuple[list[float], list[float], list[float]] | None, margin_of: Any,
+              ) -> tuple[tuple[float, float], Sequence[float], tuple[float, float, float], Attitude | None,
+                         tuple[str, ...]]:
+        """A body load's (margin, its time) at its rest pose (through ``margin_of``, the cache), its rest
+        CoG and that point's velocity, its attitude from the rest attitude (None while the snapshot carries
+        no body) and the strings taut at rest."""
         scen = self.sim.scenario
         rest: BodyRest = body_rest(scen)
         accel: tuple[float, float, float] | None = None
         rest_v: tuple[float, float, float] = (0.0, 0.0, 0.0)
-        if scen.winches:  # a winch on the network's fall translates the whole rest configuration
-            lengths, rates, accels = self.wound_lengths(snap.t_s)
+        if wound is not None:  # a winch on the network's fall translates the whole rest configuration
+            lengths, rates, accels = wound
             g, rest_v, accel = wound_rest_state(scen.geometry, lengths, rates, accels)
             s = [g.rest_point_m[i] - scen.geometry.rest_point_m[i] for i in range(3)]
 
@@ -349,7 +442,7 @@ class Monitor:
             rest = replace(rest, position_m=moved(rest.position_m),
                            points_m={n: moved(p) for n, p in rest.points_m.items()})
         body = getattr(scen, 'body', None)  # core's Scenario.body (kernel_api.md section 1)
-        report = body_margin_report(body, scen.geometry, rest, support, None, accel)
+        margin = margin_of(lambda: body_margin_report(body, scen.geometry, rest, support, None, accel).margin)
         bodies = getattr(snap, 'bodies', ())
         attitude = Attitude.of(rest.orientation_wxyz, bodies[0].orientation_wxyz) if bodies else None
-        return report.margin, rest.position_m, rest_v, attitude, rest.taut
+        return margin, rest.position_m, rest_v, attitude, rest.taut

@@ -178,7 +178,9 @@ def every_tick_or(rate_hz: float, publish_rate_hz: float) -> float | None:
 
 
 class DiagnosticsGate:
-    """When ``/diagnostics`` goes out: on the ``rate_hz`` grid (None: every tick) and at once when the level changes.
+    """When ``/diagnostics`` goes out: on the ``rate_hz`` grid (None: every tick) and at once when the level
+    changes or the losses of support change (``Report.support_lost``: a string taut at rest going slack while
+    the level is already ERROR still goes out at once).
 
     ``offer(t_ns, report)`` returns the report to publish (its snapshot carrying every event since
     the previous published one) or None; the events of the reports held back are kept.
@@ -187,20 +189,22 @@ class DiagnosticsGate:
     def __init__(self, rate_hz: float | None) -> None:
         self._grid = RateGate(rate_hz)
         self._level: int | None = None
+        self._lost: tuple[str, ...] = ()
         self._events: list[Event] = []
 
-    def due(self, t_ns: int, level: int) -> bool:
-        """Whether a status of ``level`` at ``t_ns`` goes out (the grid's next period, or a new level)."""
+    def due(self, t_ns: int, level: int, lost: tuple[str, ...] = ()) -> bool:
+        """Whether a status of ``level`` (with the losses of support ``lost``) at ``t_ns`` goes out (the
+        grid's next period, a new level, other losses of support)."""
         grid = self._grid.due(t_ns)
-        if not grid and level == self._level:
+        if not grid and level == self._level and lost == self._lost:
             return False
-        self._level = level
+        self._level, self._lost = level, lost
         return True
 
     def offer(self, t_ns: int, report: Report) -> Report | None:
         """The report to publish now, carrying every event since the last one published, or None."""
         self._events += report.snapshot.events
-        if not self.due(t_ns, report.level):
+        if not self.due(t_ns, report.level, report.support_lost):
             return None
         if self._events != list(report.snapshot.events):
             report = replace(report, snapshot=replace(report.snapshot, events=tuple(self._events)))

@@ -73,7 +73,11 @@ Each tick's :class:`~multistring_sim.app.monitor.Report` (the one monitor: state
 per-interval peaks, alert) goes out through the one message builder
 (:mod:`multistring_sim.ros.messages`): pose, twist, strings/state and wrenches first, every tick,
 from the snapshot as soon as the core has advanced (the rest of the report -- margin, alerts --
-is computed after them, for the input -> pose latency); then margin and ``/tf``; markers at
+is computed after them, for the input -> pose latency); then ``/tf``; the report: the snapshot's
+alerts every tick (a loss of support -- a string taut at rest slack, free flight, a tension above
+``swl_n`` -- is never delayed), the margin (the quasi-static balance, the costly part) and
+``stability/margin`` on the ``/diagnostics`` grid (``diagnostics_rate_hz``; between its instants the
+latest margin is carried, ``margin_sim_time_s`` says when it was computed); markers at
 ``markers_rate_hz``; ``/diagnostics`` last, at ``diagnostics_rate_hz`` and at once when the level
 changes, its ``events`` key carrying every event since the previous ``/diagnostics``;
 ``/tf_static`` (latched) once at the first sample.
@@ -498,6 +502,8 @@ class SimulatorNode:
         self.pub_diag = node.create_publisher('diagnostic_msgs/msg/DiagnosticArray', '/diagnostics', q)
         self._markers_gate = RateGate(every_tick_or(c.markers_rate_hz, c.publish_rate_hz))
         self._diag_gate = DiagnosticsGate(every_tick_or(rt.diagnostics_rate_hz, c.publish_rate_hz))
+        #: The margin's instants: the same grid as /diagnostics' (the margin is off the input -> pose path).
+        self._margin_gate = RateGate(every_tick_or(rt.diagnostics_rate_hz, c.publish_rate_hz))
         qin = QoS(INPUT_QUEUE_DEPTH, c.input_reliability == 'reliable', False)
         node.create_subscription('geometry_msgs/msg/AccelStamped', 'support/accel', self.on_accel, qin)
         node.create_subscription('sensor_msgs/msg/Imu', 'support/imu', self.on_imu, qin)
@@ -623,7 +629,8 @@ class SimulatorNode:
             self.support.append(0.0, out.state)
             self.sim = make_simulation(self.config.scenario, self.support, self.config.settings)
             self.monitor = Monitor(self.sim, self.support, self._alert_limits(),
-                                   chunk_s=2.0 / self.config.publish_rate_hz, budget_s=self.runtime.tick_budget_s)
+                                   chunk_s=2.0 / self.config.publish_rate_hz, budget_s=self.runtime.tick_budget_s,
+                                   margin_rate_hz=self.runtime.diagnostics_rate_hz)
             self.pub_tf_static.publish(self.messages.tf_static(out.stamp_ns))
             self.node.logger.info(f'first input sample at {out.stamp_ns} ns: simulation started')
         else:
@@ -775,13 +782,15 @@ class SimulatorNode:
             self.pub_winch.publish(b.winch_state(stamp, snap))
         for pub, msg in zip(self.pub_wrench, b.wrenches(stamp, snap), strict=True):
             pub.publish(msg)
-        try:
-            report = self.monitor.report(snap, behind_s)
+        self.pub_tf.publish(b.tf(stamp, snap))
+        margin_due = self._margin_gate.due(stamp)
+        try:  # the snapshot's alerts (a loss of support) every tick; the margin on the diagnostics grid
+            report = self.monitor.report(snap, behind_s, fresh_margin=margin_due)
         except Exception as exc:
             self._physics_failed(now, exc)
             return
-        self.pub_margin.publish(b.margin(report))
-        self.pub_tf.publish(b.tf(stamp, snap))
+        if margin_due:
+            self.pub_margin.publish(b.margin(report))
         if self._markers_gate.due(stamp):
             self.pub_markers.publish(b.markers(stamp, report, c.swl_n))
         shown = self._diag_gate.offer(stamp, self._node_alerts(report, stale))
