@@ -364,8 +364,15 @@ def linear_interval(t0: float, t1: float, r0: np.ndarray, r1: np.ndarray, out: n
 
 
 def state_from_row(o: Sequence[float]) -> SupportState:
-    """The :class:`SupportState` of 12 floats a0 | w | dw | gravity."""
-    return SupportState((o[0], o[1], o[2]), (o[3], o[4], o[5]), (o[6], o[7], o[8]), (o[9], o[10], o[11]))
+    """The :class:`SupportState` of 12 floats a0 | w | dw | gravity (filled directly, as
+    :func:`evaluate_state` does: the same record as the constructor's)."""
+    st: SupportState = _new_object(SupportState)
+    fields = st.__dict__
+    fields['linear_accel_mps2'] = (o[0], o[1], o[2])
+    fields['angular_velocity_rps'] = (o[3], o[4], o[5])
+    fields['angular_accel_rps2'] = (o[6], o[7], o[8])
+    fields['gravity_mps2'] = (o[9], o[10], o[11])
+    return st
 
 
 @njit

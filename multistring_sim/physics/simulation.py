@@ -803,7 +803,7 @@ class Simulation:
         f0, f1, f2 = f
         T = [m * (p0 * f0 + p1 * f1 + p2 * f2) for p0, p1, p2 in P]
         # the LCP's tolerance (forces.rigid_tensions): 1e-10 m (|g| + max_i |b_i| / m + 1), b_i = m n_i . f
-        nf = max(abs(n0 * f0 + n1 * f1 + n2 * f2) for n0, n1, n2 in N)
+        nf = max([abs(n0 * f0 + n1 * f1 + n2 * f2) for n0, n1, n2 in N])
         tol = 1e-10 * m * (abs(self.scenario.gravity_mps2) + nf + 1.0)
         if min(T) <= 2.0 * tol + lcp.MARGIN_RTOL * max(T):
             return None
@@ -1276,7 +1276,7 @@ class Simulation:
         t1 = t_end if steady else min(t_end, t0 + self.settings.rest_scan_s)
         cand = self._at_full_length()
         T1 = self._rigid_tensions(t1, self._x, [0.0, 0.0, 0.0], cand, lcp=True)
-        new_set = tuple(i for i in cand if T1[i] > 0.0)
+        new_set = tuple([i for i in cand if T1[i] > 0.0])
         self._v = [0.0, 0.0, 0.0]
         if new_set == self._active:
             for i, T in T1.items():
