@@ -70,7 +70,8 @@ def test_a_body_on_three_elastic_strings_has_the_law_forces_of_body_py():
     k = np.array([2e6, 3e6, 1e6])
     c = np.array([4e3, 1e3, 2e3])
     ks = _kernel(LAW_ELASTIC, L, k, c)
-    args = ks.mode((0, 1, 2), (MOTION_LINEAR, linear_params(body.support_row(SUPPORT))))
+    # the taut set holds the two stretched strings (a mode applies its strings' laws as they are: net_model)
+    args = ks.mode((0, 1), (MOTION_LINEAR, linear_params(body.support_row(SUPPORT))))
     dy, T = ks.evaluate(0.0, y, args)
     S = np.zeros((3, N_COLS))
     S[:, 0:3] = ANCHORS

@@ -663,7 +663,7 @@ def derivative(spec: BodySpec, support: kinematics.SupportState, y: Sequence[flo
     return out
 
 
-def rotation_matrix(q: Sequence[float]) -> np.ndarray:
+def rotation_matrix(q: Sequence[float] | np.ndarray) -> np.ndarray:
     """R(q / |q|) as a 3x3 array (body axes -> support axes)."""
     return np.array(plain_fns['rotation'](float(q[0]), float(q[1]), float(q[2]), float(q[3]))).reshape(3, 3)
 

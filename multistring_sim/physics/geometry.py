@@ -47,6 +47,9 @@ class StringSpec:
     #: of ``anchor_m`` (None: the anchor), its lower end the point ``to_point`` ('load': the load).
     from_point: str | None = None
     to_point: str = LOAD
+    #: A rigid-body load (``Scenario.body``): the body's lifting point (``body.LiftingPoint.name``)
+    #: where the string's end on the load is tied; None for a point load.
+    lifting_point: str | None = None
 
 
 @dataclass(frozen=True)
@@ -93,7 +96,7 @@ class Geometry:
             if not isinstance(w, str) or not w:
                 raise ConfigError(f'geometry.strings.{name}.winch', w, 'a winch name')
         specs = tuple(StringSpec(s.name, s.anchor_m, s.rest_length_m, winches.get(s.name, s.winch), s.from_point,
-                                 s.to_point) for s in self.strings)
+                                 s.to_point, s.lifting_point) for s in self.strings)
         return Geometry(self.preset, specs, self.rest_point_m, self.points)
 
 

@@ -8,12 +8,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import ConfigError
 from .geometry import Geometry, Vec3
 from .kinematics import STANDARD_GRAVITY_MPS2
 from .winch import LIMIT, STOP, WinchCommand, WinchSpec
+
+if TYPE_CHECKING:  # body.py imports forces.py, which imports this module
+    from .body import BodySpec
+
+#: A unit quaternion, scalar first (w, x, y, z).
+Quat = tuple[float, float, float, float]
 
 
 class Mode(str, Enum):
@@ -101,6 +107,15 @@ class Scenario:
     winches: tuple[WinchSpec, ...] = ()
     #: The winches' commands offline, (winch name, ``winch.WinchCommand``) in time order per winch.
     winch_commands: tuple[tuple[str, WinchCommand], ...] = ()
+    #: A rigid-body load (``body.BodySpec``): the load is that body, its strings end on its lifting
+    #: points (``StringSpec.lifting_point``); ``initial_position_m`` is then its CoG and ``mass_kg``
+    #: its mass.  None: a point load.
+    body: BodySpec | None = None
+    #: The body's initial attitude, body axes -> support axes (w, x, y, z; normalised); None: the rest
+    #: attitude of ``statics.body_rest``.
+    initial_orientation_wxyz: Quat | None = None
+    #: The body's initial angular velocity relative to the support frame, support axes (rad/s).
+    initial_angular_velocity_rps: Vec3 = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         m = self.mass_kg
@@ -114,6 +129,50 @@ class Scenario:
             if vec is not None and (len(vec) != 3 or not all(math.isfinite(c) for c in vec)):
                 raise ConfigError(key, vec, 'three finite components')
         self._check_winches()
+        self._check_body()
+
+    def _check_body(self) -> None:
+        """A body load: the body's mass, every string's end on the load at a lifting point of the
+        body, a finite attitude and spin; a point load: no lifting point, attitude or spin."""
+        from .body import BodySpec
+        body = self.body
+        w = self.initial_angular_velocity_rps
+        if len(w) != 3 or not all(isinstance(c, (int, float)) and math.isfinite(c) for c in w):
+            raise ConfigError('initial.angular_velocity_rps', w, 'three finite components in rad/s')
+        if body is None:
+            self._check_point_load()
+            return
+        if not isinstance(body, BodySpec):
+            raise ConfigError('load.body', body, 'a body.BodySpec')
+        if abs(self.mass_kg - body.mass_kg) > 1e-12 * body.mass_kg:
+            raise ConfigError('mass_kg', self.mass_kg, f"the body's mass {body.mass_kg} kg")
+        self._check_lifting_points(body.names)
+        q = self.initial_orientation_wxyz
+        if q is not None and (len(q) != 4 or not all(isinstance(c, (int, float)) and math.isfinite(c) for c in q)
+                              or not sum(c * c for c in q) > 0.0):
+            raise ConfigError('initial.orientation_wxyz', q, 'four finite components (w, x, y, z), not all zero')
+
+    def _check_point_load(self) -> None:
+        for s in self.geometry.strings:
+            if s.lifting_point is not None:
+                raise ConfigError(f'geometry.strings.{s.name}.lifting_point', s.lifting_point,
+                                  'no lifting point (the load is a point; lifting points need load.body)')
+        if self.initial_orientation_wxyz is not None or any(c != 0.0 for c in self.initial_angular_velocity_rps):
+            raise ConfigError('initial.orientation_wxyz', self.initial_orientation_wxyz,
+                              'no attitude or angular velocity for a point load (they need load.body)')
+
+    def _check_lifting_points(self, names: tuple[str, ...]) -> None:
+        from .geometry import LOAD
+        known = ', '.join(names) or '(the body has none)'
+        for s in self.geometry.strings:
+            lp = s.lifting_point
+            on_load = LOAD in (s.from_point, s.to_point)
+            if on_load and lp not in names:
+                raise ConfigError(f'geometry.strings.{s.name}.lifting_point', lp,
+                                  f"one of the body's lifting points {known}")
+            if not on_load and lp is not None:
+                raise ConfigError(f'geometry.strings.{s.name}.lifting_point', lp,
+                                  'no lifting point (the string does not end on the load)')
 
     def _check_winches(self) -> None:
         specs = {w.name: w for w in self.winches}
@@ -172,6 +231,19 @@ class PointReading:
 
 
 @dataclass(frozen=True)
+class BodyReading:
+    """A rigid-body load at one instant (support frame, SI): its CoG's position and velocity
+    (relative to the support frame), its attitude (body axes -> support axes, unit quaternion w, x,
+    y, z) and its angular velocity relative to the support frame in support axes (rad/s)."""
+
+    name: str
+    position_m: Vec3
+    orientation_wxyz: Quat
+    velocity_mps: Vec3
+    angular_velocity_rps: Vec3
+
+
+@dataclass(frozen=True)
 class Snapshot:
     """The load and its strings at ``t_s``, and the events since the previous snapshot; for a
     rigging network (``physics/network.py``) also every free point, the load first."""
@@ -186,6 +258,8 @@ class Snapshot:
     points: tuple[PointReading, ...] = ()
     #: The water at the load (``motion.water.NodeWaterReading``) when the simulation has water.
     water: Any = None
+    #: The rigid-body loads (``Scenario.body``): the load's body; position_m / velocity_mps are its CoG's.
+    bodies: tuple[BodyReading, ...] = ()
 
     @property
     def tensions_n(self) -> dict[str, float]:

@@ -381,10 +381,11 @@ def net_rhs(t: float, y: Any, args: Any, out: Any) -> None:
     for k in range(na):
         i = active[k]
         if law[i] != LAW_RIGID:
+            # the mode's smooth field: unclipped, so that a step across the slack event (where the law
+            # falls through 0 and the segment ends) stays smooth and its dense output exact; T >= 0 reported
             Tk = _law_tension(law, SR, GEO, i)
-            if Tk > 0.0:
-                T[i] = Tk
-                _apply_string(NT, MS, ARMS, SR, GEO, y, i, Tk, out)
+            T[i] = max(Tk, 0.0)
+            _apply_string(NT, MS, ARMS, SR, GEO, y, i, Tk, out)
     _rigid_forces(NT, MS, ARMS, SR, law, active, na, y, GEO, Gm, bv, ridx, CU, T, out)
     for i in range(y.size):
         dyb[i] = out[i]

@@ -59,15 +59,17 @@ import numpy as np
 from scipy.integrate import DOP853
 
 from ..errors import ConfigError, SimulationError
-from . import jit, kernel, net_model
+from . import jit, kernel, net_model, statics
 from . import winch as winches
+from .body import body_rhs, kinetic_energy, rotation_matrix, support_row
 from .events import CrossingDetector, first_event
 from .forces import LAW_ELASTIC, LAW_ELASTIC_WOUND, LAW_RIGID, Guard, GuardFn
 from .geometry import LOAD, Geometry, Vec3
-from .hydro import node_free, node_guards
+from .hydro import node_energy_j, node_free, node_guards
 from .kinematics import SupportMotion, compiled_motion
 from .lcp import solve_lcp_min_norm
 from .model import (
+    BodyReading,
     ElasticStrings,
     Event,
     EventKind,
@@ -96,6 +98,9 @@ class NetworkState:
     velocities_mps: tuple[Vec3, ...]
     taut: tuple[int, ...]
     winch_drives: tuple[tuple[str, winches.DriveState], ...] = ()
+    #: A body load's attitude and spin: q (w, x, y, z) then omega (body axes, relative to the support
+    #: frame, rad/s) -- the state as integrated, for an exact restart; () for a point load.
+    body_q_omega: tuple[float, ...] = ()
 
 
 class Network:
@@ -123,27 +128,84 @@ class Network:
         self.winch_of = {i: str(geo.strings[i].winch) for i in self.wound}
         self.n = len(self.lengths)
         self.nodes = len(self.node_names)
-        self.dof = 3 * self.nodes
-        self.minv = np.repeat(1.0 / self.masses, 3)
+        #: A rigid-body load (the load node is then the body: its CoG, and 3 angular velocities, body
+        #: axes, after the nodes' 3 (P + 1) translational ones in u); each string's lifting point at
+        #: its upper / lower end (-1: none).
+        self._body_rows(scenario)
 
-    def geometry(self, X: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Unit vectors n (N, 3), lengths r (N) and relative velocities w (N, 3) of every string."""
+    def _body_rows(self, scenario: Scenario) -> None:
+        """The body's lever arms, each string end's lifting point, the dof count and M^-1."""
+        geo = scenario.geometry
+        self.body = scenario.body
+        lp = [-1 if s.lifting_point is None or self.body is None else self.body.point_index(s.lifting_point)
+              for s in geo.strings]
+        self.lp_a = np.array([lp[i] if s.from_point == LOAD else -1 for i, s in enumerate(geo.strings)], dtype=int)
+        self.lp_b = np.array([lp[i] if s.to_point == LOAD else -1 for i, s in enumerate(geo.strings)], dtype=int)
+        self.arms = np.zeros((0, 3)) if self.body is None else np.array(self.body.arms_m, dtype=float)
+        self.p3 = 3 * self.nodes
+        self.dof = self.p3 + (0 if self.body is None else 3)
+        #: M^-1 without water (dof x dof): 1/m_p I3 per node, the body's I^-1 (body axes).
+        self.minv = np.diag(np.concatenate([np.repeat(1.0 / self.masses, 3), np.zeros(self.dof - self.p3)]))
+        if self.body is not None:
+            self.minv[self.p3:, self.p3:] = np.array(self.body.packed[10:19]).reshape(3, 3)
+
+    def ends(self, X: np.ndarray, V: np.ndarray, B: np.ndarray | None,
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Every string's upper and lower end: positions and velocities (N, 3 each; support frame).
+        B: the body's q | omega (None: a point load); an end on lifting point k is at x + R r_k,
+        moving at v + R (omega x r_k)."""
         top = np.where(self.a[:, None] >= 0, X[np.maximum(self.a, 0)], self.anchors)
         vtop = np.where(self.a[:, None] >= 0, V[np.maximum(self.a, 0)], 0.0)
-        d = X[self.b] - top
-        r = np.sqrt(np.einsum('ij,ij->i', d, d))
-        return d / r[:, None], r, V[self.b] - vtop
+        bot, vbot = X[self.b], V[self.b]
+        if B is not None:
+            R = rotation_matrix(B[:4])
+            for lp, p, v in ((self.lp_a, top, vtop), (self.lp_b, bot, vbot)):
+                sel = lp >= 0
+                if sel.any():
+                    r = self.arms[lp[sel]]
+                    p[sel] += r @ R.T
+                    v[sel] += np.cross(B[4:7], r) @ R.T
+        return top, vtop, bot, vbot
 
-    def jacobian(self, n: np.ndarray, idx: Sequence[int]) -> np.ndarray:
-        """The rows J_i (len(idx) x dof) of the strings idx."""
+    def geometry(self, X: np.ndarray, V: np.ndarray, B: np.ndarray | None = None,
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Unit vectors n (N, 3), lengths r (N) and relative velocities w (N, 3) of every string."""
+        top, vtop, bot, vbot = self.ends(X, V, B)
+        d = bot - top
+        r = np.sqrt(np.einsum('ij,ij->i', d, d))
+        return d / r[:, None], r, vbot - vtop
+
+    def jacobian(self, n: np.ndarray, idx: Sequence[int], B: np.ndarray | None = None) -> np.ndarray:
+        """The rows J_i (len(idx) x dof) of the strings idx: +-n_i in its ends' blocks, and at an end
+        on lifting point k of the body +-c, c = r_k x R^T n_i in the angular block (body.string_row)."""
         J = np.zeros((len(idx), self.dof))
+        R = rotation_matrix(B[:4]) if B is not None else None
         for row, i in enumerate(idx):
-            b = self.b[i]
-            J[row, 3 * b:3 * b + 3] = n[i]
-            if self.a[i] >= 0:
-                a = self.a[i]
-                J[row, 3 * a:3 * a + 3] = -n[i]
+            for node, lp, sign in ((self.b[i], self.lp_b[i], 1.0), (self.a[i], self.lp_a[i], -1.0)):
+                if node < 0:
+                    continue
+                J[row, 3 * node:3 * node + 3] += sign * n[i]
+                if lp >= 0 and R is not None:
+                    J[row, self.p3:] += sign * np.cross(self.arms[lp], R.T @ n[i])
         return J
+
+    def relative_accel(self, idx: Sequence[int], B: np.ndarray | None, A: np.ndarray) -> np.ndarray:
+        """a_b - a_a (len(idx), 3) of the strings idx under the generalised accelerations A (the
+        nodes' 3 (P + 1), then the body's domega/dt): a lifting point's a + R (domega/dt x r + omega x
+        (omega x r)) (body.point_accel)."""
+        At = A[:self.p3].reshape(-1, 3)
+        R = rotation_matrix(B[:4]) if B is not None else None
+        out = np.zeros((len(idx), 3))
+        for row, i in enumerate(idx):
+            for node, lp, sign in ((self.b[i], self.lp_b[i], 1.0), (self.a[i], self.lp_a[i], -1.0)):
+                if node < 0:
+                    continue
+                e = At[node].copy()
+                if lp >= 0 and R is not None and B is not None:
+                    r, om = self.arms[lp], B[4:7]
+                    e += R @ (np.cross(A[self.p3:], r) + np.cross(om, np.cross(om, r)))
+                out[row] += sign * e
+        return out
 
 
 class NetworkSimulation:
@@ -158,6 +220,8 @@ class NetworkSimulation:
         self.scenario = scenario
         self.motion = motion
         self.net = Network(scenario)
+        if water is not None and scenario.body is not None:
+            raise ConfigError('water', 'water', 'a point load (the water of a rigid-body load is not modelled yet)')
         #: The load node's water (motion/water.py's NodeWater; physics/hydro.py's node force), or None.
         self.water = water
         #: (motion/water.py's ``node_water`` checked that the motion has a place above the water.)
@@ -177,6 +241,12 @@ class NetworkSimulation:
         V = np.zeros_like(X)
         V[0] = scenario.initial_velocity_mps
         self.X, self.V = X, V
+        #: A body load's q | omega (omega: body axes, relative to the support frame); None: a point load.
+        self.B: np.ndarray | None = None
+        self._packed = np.zeros(0) if scenario.body is None else np.array(scenario.body.packed)
+        self._dq = np.zeros(4)
+        if scenario.body is not None:
+            self._initial_body(scenario)
         self.active: tuple[int, ...] = ()
         self.pending: list[Event] = []
         self.events_total = 0
@@ -194,13 +264,49 @@ class NetworkSimulation:
 
     # ------------------------------------------------------------------ state
 
-    def set_points_state(self, states: dict[str, tuple[Sequence[float], Sequence[float]]]) -> None:
+    def _initial_body(self, scenario: Scenario) -> None:
+        """The body's initial pose: the scenario's, or where it is not given (CoG, attitude) the rest
+        of ``statics.body_rest`` (the free points then at their rest with the body)."""
+        q0 = scenario.initial_orientation_wxyz
+        if scenario.initial_position_m is None or q0 is None:
+            rest = statics.body_rest(scenario)
+            if scenario.initial_position_m is None:
+                self.X[0] = rest.position_m
+                for p, name in enumerate(self.net.node_names[1:], start=1):
+                    if name in rest.points_m:
+                        self.X[p] = rest.points_m[name]
+            if q0 is None:
+                q0 = rest.orientation_wxyz
+        q = np.array(q0, dtype=float)
+        q /= math.sqrt(float(q @ q))
+        om = rotation_matrix(q).T @ np.array(scenario.initial_angular_velocity_rps, dtype=float)
+        self.B = np.concatenate([q, om])
+
+    def _set_body(self, name: str, vals: Sequence[float]) -> None:
+        """A body's attitude (w, x, y, z) and angular velocity (support axes, rad/s), ``set_points_state``'s."""
+        if self.B is None or name != LOAD:
+            raise ConfigError(f'point.{name}', list(vals), 'a position and velocity (3 + 3): only the body has more')
+        q = np.array(vals[:4], dtype=float)
+        if len(vals) != 7 or not all(map(math.isfinite, vals)) or not float(q @ q) > 0.0:
+            raise ConfigError(f'point.{name}', list(vals), 'a finite attitude (w, x, y, z) and angular velocity (3)')
+        q /= math.sqrt(float(q @ q))
+        self.B = np.concatenate([q, rotation_matrix(q).T @ np.array(vals[4:7], dtype=float)])
+
+    def set_points_state(self, states: dict[str, tuple[Sequence[float], ...]]) -> None:
         """Put free nodes (the load, points) at positions and velocities ({name: (position_m,
-        velocity_mps)}, the others unchanged); the taut set is derived afresh there (impacts if a
-        string at full length is extending)."""
-        for name, (position_m, velocity_mps) in states.items():
+        velocity_mps)}, the others unchanged; a body load also ``(position_m, velocity_mps,
+        orientation_wxyz, angular_velocity_rps)``: CoG, attitude body -> support, angular velocity
+        relative to the support frame in support axes; without the last two its attitude and spin
+        stay); the taut set is derived afresh there (impacts if a string at full length is extending)."""
+        for name, entry in states.items():
             if name not in self.net.node_names:
                 raise ConfigError('point', name, 'one of ' + ', '.join(self.net.node_names))
+            if len(entry) == 4:
+                self._set_body(name, [float(c) for c in (*entry[2], *entry[3])])
+            elif len(entry) != 2:
+                raise ConfigError(f'point.{name}', entry, '(position_m, velocity_mps) or, for a body, with '
+                                  '(orientation_wxyz, angular_velocity_rps)')
+            position_m, velocity_mps = entry[0], entry[1]
             vals = [float(c) for c in (*position_m, *velocity_mps)]
             if len(vals) != 6 or not all(map(math.isfinite, vals)):
                 raise ConfigError(f'point.{name}', vals, 'a finite position and velocity (3 + 3)')
@@ -212,24 +318,28 @@ class NetworkSimulation:
     def checkpoint(self) -> NetworkState:
         """The current hybrid state, frozen (``restart_from`` goes on from it exactly)."""
         return NetworkState(self.t, tuple(_v3(x) for x in self.X), tuple(_v3(v) for v in self.V), self.active,
-                            tuple((name, d.checkpoint()) for name, d in self.drives.items()))
+                            tuple((name, d.checkpoint()) for name, d in self.drives.items()),
+                            () if self.B is None else tuple(float(c) for c in self.B))
 
     def restart_from(self, state: NetworkState) -> None:
         """Carry on from a checkpoint exactly (its winch commands replace the drives'); the pending
         events, the event count and the peak tensions are kept."""
-        if len(state.positions_m) != self.net.nodes or not all(0 <= i < self.net.n for i in state.taut):
+        if len(state.positions_m) != self.net.nodes or not all(0 <= i < self.net.n for i in state.taut) or \
+                len(state.body_q_omega) != (0 if self.B is None else 7):
             raise ConfigError('state', state, f'a checkpoint of this network ({self.net.nodes} nodes)')
         self.t = state.t_s
         self.X = np.array(state.positions_m, dtype=float)
         self.V = np.array(state.velocities_mps, dtype=float)
+        self.B = None if self.B is None else np.array(state.body_q_omega, dtype=float)
         self.active = tuple(state.taut)
         self.drives = winches.restored_drives(tuple(self.scenario.winches), state.winch_drives)
         self._winch_emitted = {w: state.t_s for w in self.drives}
         self._quads, self._laws_memo = self._stretch_quads(self.t), None
 
-    def _free_accel(self, t: float, X: np.ndarray, V: np.ndarray) -> np.ndarray:
-        """Every node's acceleration without the strings; the nodes' inverse mass blocks into
-        ``self._Mi`` (1/m I, the load's (m I + A)^-1 with the water: hydro.node_free)."""
+    def _free_accel(self, t: float, X: np.ndarray, V: np.ndarray, B: np.ndarray | None = None) -> np.ndarray:
+        """Every node's acceleration without the strings, generalised (dof: the nodes' 3 (P + 1),
+        then a body's domega/dt from body.body_rhs, its dq/dt into ``self._dq``); the nodes' inverse
+        mass blocks into ``self._Mi`` (1/m I, the load's (m I + A)^-1 with the water: hydro.node_free)."""
         st = self.motion.state(t)
         A = np.array([st.apparent_accel_mps2(X[p].tolist(), V[p].tolist()) for p in range(self.net.nodes)])
         Mi = np.zeros((self.net.nodes, 3, 3))
@@ -242,10 +352,20 @@ class NetworkSimulation:
             A[0] = acc
             Mi[0] = minv.reshape(3, 3)
         self._Mi = Mi
-        return A
+        body = self.net.body
+        if body is None or B is None:
+            return A.ravel()
+        out = np.empty(13)
+        body_rhs(self._packed, self.net.arms[:0], support_row(st), np.concatenate([X[0], V[0], B]), self.net.arms[:0],
+                 out)
+        A[0] = out[3:6]
+        self._dq = out[6:10]
+        return np.concatenate([A.ravel(), out[10:13]])
 
     def _minv_matrix(self) -> np.ndarray:
         """The block-diagonal M^-1 (dof x dof) of the last ``_free_accel``."""
+        if self.water is None:
+            return self.net.minv
         k = self.net.dof
         M = np.zeros((k, k))
         for p in range(self.net.nodes):
@@ -285,54 +405,66 @@ class NetworkSimulation:
         return out
 
     def _accel(self, t: float, X: np.ndarray, V: np.ndarray, active: Sequence[int], lcp: bool = False,
-               ) -> tuple[np.ndarray, np.ndarray]:
-        """The free nodes' accelerations (nodes x 3) and every string's tension (N; unclipped for
-        the taut rigid strings: the minimum-norm solve, or the LCP if ``lcp``)."""
+               B: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The free nodes' generalised accelerations (dof: nodes x 3, then a body's domega/dt) and
+        every string's tension (N; unclipped for the taut rigid strings: the minimum-norm solve, or
+        the LCP if ``lcp``); B the body's q | omega (None: the simulation's)."""
         net = self.net
-        A = self._free_accel(t, X, V)
-        n, r, w = net.geometry(X, V)
+        B = self.B if B is None else B
+        A = self._free_accel(t, X, V, B)
+        n, r, w = net.geometry(X, V, B)
         T = np.zeros(net.n)
-        if net.elastic:
-            for i in active:
-                T[i] = max(0.0, float(self._elastic_tensions(n, r, w, t)[i]))
-                self._apply(A, i, n[i], T[i])
-            return A, T
         idx = list(active)
         if not idx:
             return A, T
-        J = net.jacobian(n, idx)
-        G = J @ self._minv_matrix() @ J.T
-        dA = np.array([A[net.b[i]] - (A[net.a[i]] if net.a[i] >= 0 else 0.0) for i in idx])
+        J = net.jacobian(n, idx, B)
+        Minv = self._minv_matrix()
+        if net.elastic:
+            Te = self._elastic_tensions(n, r, w, t)[idx]  # unclipped in the mode (net_model.net_rhs's note)
+            T[idx] = np.maximum(0.0, Te)
+            return _pulled(A, Minv, J, Te), T
+        G = J @ Minv @ J.T
+        dA = net.relative_accel(idx, B, A)
         ww = np.einsum('ij,ij->i', w[idx], w[idx])
         nw = np.einsum('ij,ij->i', n[idx], w[idx])
         bvec = np.einsum('ij,ij->i', n[idx], dA) + (ww - nw * nw) / r[idx] - self._laws(t)[2][idx]
         if lcp:
             # per unit of the load's mass (tensions and residuals both in m/s^2), as forces.py scales it
             mref = float(net.masses[0])
-            scale = float(np.linalg.norm(A[0])) + float(np.abs(bvec).max()) + 1.0
+            scale = float(np.linalg.norm(A[:3])) + float(np.abs(bvec).max()) + 1.0
             Tr = mref * solve_lcp_min_norm(G * mref, -bvec, 1e-10 * scale)
         else:
             Tr = np.linalg.lstsq(G, bvec, rcond=1e-12)[0]
-        for k, i in enumerate(idx):
-            T[i] = Tr[k]
-            self._apply(A, i, n[i], float(Tr[k]))
-        return A, T
+        T[idx] = Tr
+        return _pulled(A, Minv, J, Tr), T
 
-    def _apply(self, A: np.ndarray, i: int, n: np.ndarray, T: float) -> None:
-        net = self.net
-        A[net.b[i]] -= self._Mi[net.b[i]] @ (T * n)
-        if net.a[i] >= 0:
-            A[net.a[i]] += self._Mi[net.a[i]] @ (T * n)
-
-    def _split(self, y: Sequence[float] | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _split(self, y: Sequence[float] | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """The scipy path's state [X | V | q | omega] as the nodes' positions, velocities and the body's
+        q | omega (None: a point load)."""
         y = np.asarray(y, dtype=float)
-        k = 3 * self.net.nodes
-        return y[:k].reshape(-1, 3), y[k:].reshape(-1, 3)
+        k = self.net.p3
+        return y[:k].reshape(-1, 3), y[k:2 * k].reshape(-1, 3), (None if self.B is None else y[2 * k:2 * k + 7])
+
+    def _state_vector(self) -> list[float]:
+        return [*self.X.ravel().tolist(), *self.V.ravel().tolist(), *([] if self.B is None else self.B.tolist())]
+
+    def _take(self, y: Sequence[float] | np.ndarray) -> None:
+        """The state from the scipy path's vector, the quaternion normalised (R is homogeneous in q:
+        nothing but the representation changes, body.py's module doc)."""
+        X, V, B = self._split(y)
+        self.X, self.V = X.copy(), V.copy()
+        if B is not None:
+            B = B.copy()
+            B[:4] /= math.sqrt(float(B[:4] @ B[:4]))
+            self.B = B
 
     def _rhs(self, t: float, y: np.ndarray) -> np.ndarray:
-        X, V = self._split(y)
-        A, _ = self._accel(t, X, V, self.active)
-        return np.concatenate([V.ravel(), A.ravel()])
+        X, V, B = self._split(y)
+        A, _ = self._accel(t, X, V, self.active, B=B)
+        if B is None:
+            return np.concatenate([V.ravel(), A])
+        k = self.net.p3
+        return np.concatenate([V.ravel(), A[:k], self._dq, A[k:]])
 
     # ------------------------------------------------------------------ guards
 
@@ -341,14 +473,14 @@ class NetworkSimulation:
         mref = float(net.masses[net.b[i]])
 
         def g(t: float, x: Sequence[float], v: Sequence[float]) -> float:
-            X, V = self._split([*x, *v])
-            n, r, w = net.geometry(X, V)
+            X, V, B = self._split([*x, *v])
+            n, r, w = net.geometry(X, V, B)
             L, _, _, k, _ = self._laws(t)
             gap = float(r[i] - L[i])
             if taut:
                 if net.elastic:
                     return float(self._elastic_tensions(n, r, w, t)[i])
-                return float(self._accel(t, X, V, self.active)[1][i]) / mref  # per unit mass (m/s^2)
+                return float(self._accel(t, X, V, self.active, B=B)[1][i]) / mref  # per unit mass (m/s^2)
             if net.elastic and gap > 0.0:
                 return min(gap, float(self._elastic_tensions(n, r, w, t)[i]) / float(k[i]))
             return gap
@@ -493,7 +625,7 @@ class NetworkSimulation:
         if form is not None:
             self._segment_kernel(t_end, form, max_step)
             return
-        y0 = [*self.X.ravel().tolist(), *self.V.ravel().tolist()]
+        y0 = self._state_vector()
         solver = DOP853(self._rhs, self.t, np.array(y0), t_end, rtol=self.rtol, atol=self.atol,
                         max_step=min(self.max_step_s, max_step or math.inf))
         det = self._detector(y0)
@@ -509,20 +641,21 @@ class NetworkSimulation:
                 dense = solver.dense_output()
                 found = first_event(det, scan, dense, solver.t_old, solver.t)
                 if isinstance(found, float):
-                    self.t, self.X, self.V = (float(solver.t_old), *self._split(dense(solver.t_old)))
+                    self.t = float(solver.t_old)
+                    self._take(dense(solver.t_old))
                     self._segment(min(t_end, self.t + 16 * found), max_step=found)
                     return
                 if found is not None:
                     t_hit, k = found
                     self.t = float(t_hit)
-                    self.X, self.V = self._split(dense(t_hit))
+                    self._take(dense(t_hit))
                     self._note_peaks()
                     gd = det.guards[k]
                     self._handle(gd.string, gd.direction)
                     return
             det.accept(scan)
             self.t = float(solver.t)
-            self.X, self.V = self._split(solver.y)
+            self._take(solver.y)
             self._note_peaks()
         self.t = t_end
 
@@ -536,10 +669,7 @@ class NetworkSimulation:
         if wsides:
             ks.set_water_sides([s for s, _ in wsides], [e for _, e in wsides])
         y = ks.y
-        P = self.net.nodes
-        for p in range(P):
-            y[6 * p:6 * p + 3] = self.X[p]
-            y[6 * p + 3:6 * p + 6] = self.V[p]
+        self._pack(ks, y)
         peaks = ks.peaks
         peaks.fill(-math.inf)
         status, t, _, _, k, retry, _ = net_model.run_network_segment(
@@ -549,8 +679,8 @@ class NetworkSimulation:
             what = 'non-finite state' if status == kernel.SEG_NONFINITE else \
                 'integrator failed: Required step size is less than spacing between numbers.'
             raise SimulationError(what, t, tuple(y.tolist()))
-        Y = y.reshape(P, 6)
-        self.t, self.X, self.V = float(t), Y[:, :3].copy(), Y[:, 3:].copy()
+        self.t = float(t)
+        self._unpack(ks, y)
         np.maximum(self.peak, peaks[:self.net.n], out=self.peak)
         if status == kernel.SEG_RETRY:
             self._segment(min(t_end, self.t + 16 * retry), max_step=retry)
@@ -564,16 +694,39 @@ class NetworkSimulation:
             return
         self.t = t_end
 
+    def _pack(self, ks: net_model.NetworkKernel, y: np.ndarray) -> None:
+        """The state into the kernel's vector (each node at its offset; a body x | v | q | omega)."""
+        for p in range(self.net.nodes):
+            so = int(ks.NT[p, net_model.NT_STATE])
+            y[so:so + 3] = self.X[p]
+            y[so + 3:so + 6] = self.V[p]
+            if p == 0 and self.B is not None:
+                y[so + 6:so + 13] = self.B
+
+    def _unpack(self, ks: net_model.NetworkKernel, y: np.ndarray) -> None:
+        X, V = np.empty_like(self.X), np.empty_like(self.V)
+        for p in range(self.net.nodes):
+            so = int(ks.NT[p, net_model.NT_STATE])
+            X[p], V[p] = y[so:so + 3], y[so + 3:so + 6]
+            if p == 0 and self.B is not None:
+                self.B = y[so + 6:so + 13].copy()
+        self.X, self.V = X, V
+
     def _make_kernel(self) -> net_model.NetworkKernel:
         net = self.net
-        ends = np.array([[net.a[i], -1, net.b[i], -1] for i in range(net.n)], dtype=float).reshape(net.n, 4)
+        ends = np.array([[net.a[i], net.lp_a[i], net.b[i], net.lp_b[i]] for i in range(net.n)],
+                        dtype=float).reshape(net.n, 4)
         if net.elastic:
             law = np.array([LAW_ELASTIC_WOUND if i in net.wound else LAW_ELASTIC for i in range(net.n)])
         else:
             law = np.full(net.n, LAW_RIGID)
+        kinds = [net_model.NODE_POINT_WATER if (p == 0 and self.water is not None) else net_model.NODE_POINT
+                 for p in range(net.nodes)]
+        rows = [np.array([m]) for m in net.masses]
+        if net.body is not None:
+            kinds[0], rows[0] = net_model.NODE_BODY, self._packed
         self._kernel = net_model.NetworkKernel(
-            [net_model.NODE_POINT_WATER if (p == 0 and self.water is not None) else net_model.NODE_POINT
-             for p in range(net.nodes)], [np.array([m]) for m in net.masses], np.zeros((0, 3)), ends,
+            kinds, rows, net.arms, ends,
             net.anchors, net.lengths, net.k if net.elastic else np.zeros(net.n),
             net.c if net.elastic else np.zeros(net.n), law, net.wound,
             [(net.ea, 2.0 * net.zeta * math.sqrt(float(net.masses[net.b[i]]))) for i in net.wound], self._floors(),
@@ -602,13 +755,13 @@ class NetworkSimulation:
         events = tuple(self.pending)
         self.pending = []
         T = self._tensions()
-        n, r, w = self.net.geometry(self.X, self.V)
+        n, r, w = self.net.geometry(self.X, self.V, self.B)
         rate = np.einsum('ij,ij->i', n, w)
         readings = tuple(StringReading(name, float(r[i]), float(rate[i]), float(T[i]), i in self.active,
                                        float(self.peak[i])) for i, name in enumerate(self.net.names))
         points = tuple(PointReading(name, _v3(self.X[p]), _v3(self.V[p])) for p, name in enumerate(self.net.node_names))
         on_load = [i for i in self.active if self.net.b[i] == 0 or self.net.a[i] == 0]
-        speed = float(np.abs(self.V).max())
+        speed = max(float(np.abs(self.V).max()), 0.0 if self.B is None else float(np.abs(self.B[4:]).max()))
         mode = Mode.FREE_FLIGHT if not on_load else (Mode.REST if speed < 1e-6 else Mode.SWING)
         wr = []
         for name, drive in self.drives.items():
@@ -619,18 +772,35 @@ class NetworkSimulation:
         if self.water is not None and self._wform is not None:
             wat = self.water.reading(self.t, self._wform[0], self._wform[1], self.X[0], self.V[0])
         return Snapshot(self.t, _v3(self.X[0]), _v3(self.V[0]), readings, mode, events, winches=tuple(wr),
-                        points=points, water=wat)
+                        points=points, water=wat, bodies=self._body_readings())
+
+    def _body_readings(self) -> tuple[BodyReading, ...]:
+        """The body load's reading (CoG, attitude body -> support, velocity, angular velocity R omega)."""
+        if self.B is None:
+            return ()
+        q = self.B[:4] / math.sqrt(float(self.B[:4] @ self.B[:4]))
+        w = rotation_matrix(q) @ self.B[4:7]
+        return (BodyReading(LOAD, _v3(self.X[0]), (float(q[0]), float(q[1]), float(q[2]), float(q[3])),
+                            _v3(self.V[0]), _v3(w)),)
 
     def energy_j(self) -> float:
-        """Kinetic + gravitational (level gravity of the support's state now) + elastic energy (J)."""
+        """Kinetic (a body's rotation too) + gravitational (level gravity of the support's state now) +
+        elastic energy (J); with water, + the added mass's 1/2 v^T A v and the buoyancy's potential
+        (hydro.node_energy_j)."""
         g = np.array(self.motion.state(self.t).gravity_mps2)
         net = self.net
         e = 0.5 * float(np.sum(net.masses[:, None] * self.V * self.V)) - float(np.sum(net.masses * (self.X @ g)))
+        if self.B is not None:  # the rotation's m |v|^2 / 2 + omega . I omega / 2 less the translation's, counted above
+            y = np.concatenate([self.X[0], self.V[0], self.B])
+            e += float(kinetic_energy(self._packed, y)) - 0.5 * float(net.masses[0] * (self.V[0] @ self.V[0]))
         if net.elastic:
-            _, r, _ = net.geometry(self.X, self.V)
+            _, r, _ = net.geometry(self.X, self.V, self.B)
             L, _, _, k, _ = self._laws(self.t)
             ext = np.maximum(r - L, 0.0)
             e += 0.5 * float(np.sum(k * ext * ext))
+        if self.water is not None and self._wform is not None:
+            e += float(node_energy_j(self.water.params, self._wform[0], self._wform[1], self.t,
+                                     np.array(self.X[0], dtype=float), np.array(self.V[0], dtype=float)))
         return e
 
     # ------------------------------------------------------------------ events
@@ -648,7 +818,7 @@ class NetworkSimulation:
             before = self.active
             if direction > 0:
                 self.active = tuple(sorted((*self.active, i)))
-                n, _, w = self.net.geometry(self.X, self.V)
+                n, _, w = self.net.geometry(self.X, self.V, self.B)
                 rel = float(n[i] @ w[i]) - float(self._laws(self.t)[1][i])
                 self._emit(EventKind.IMPACT if rel > SPEED_TOL_MPS else EventKind.TAUT, i)
             else:
@@ -692,7 +862,7 @@ class NetworkSimulation:
         round-off with their ends separating, or not moving apart yet but pulled apart (the free
         relative acceleration of the ends, under the other strings, outward: a string at its
         length would otherwise stay on its guard's surface for ever)."""
-        n, r, w = self.net.geometry(self.X, self.V)
+        n, r, w = self.net.geometry(self.X, self.V, self.B)
         T = self._elastic_tensions(n, r, w)
         L, Ld, _, _, _ = self._laws(self.t)
         gap = r - L
@@ -709,8 +879,7 @@ class NetworkSimulation:
         return tuple(sorted(out))
 
     def _pulled_apart(self, i: int, A: np.ndarray, n: np.ndarray, r: np.ndarray, w: np.ndarray) -> bool:
-        net = self.net
-        da = A[net.b[i]] - (A[net.a[i]] if net.a[i] >= 0 else 0.0)
+        da = self.net.relative_accel([i], self.B, A)[0]
         nw = float(n[i] @ w[i])
         Ldd = float(self._laws(self.t)[2][i])
         return float(n[i] @ da) + (float(w[i] @ w[i]) - nw * nw) / float(r[i]) - Ldd > 0.0
@@ -719,12 +888,12 @@ class NetworkSimulation:
         """The strings at full length (the nodes put exactly on them), their unit vectors and
         their ends' separation speeds."""
         net = self.net
-        n, r, w = net.geometry(self.X, self.V)
+        n, r, w = net.geometry(self.X, self.V, self.B)
         L, Ld, _, _, _ = self._laws(self.t)
         cand = [i for i in range(net.n) if r[i] - L[i] >= -TAUT_TOL_M]
         if cand:
             self._project(cand, velocities=False)
-            n, r, w = net.geometry(self.X, self.V)
+            n, r, w = net.geometry(self.X, self.V, self.B)
         return cand, n, {i: float(n[i] @ w[i]) - float(Ld[i]) for i in cand}
 
     def _settle(self, active: tuple[int, ...], before: tuple[int, ...], impacted: set[int], released: Sequence[int],
@@ -748,8 +917,8 @@ class NetworkSimulation:
         r = self.restitution
         if r * max(c.values()) < self.chatter_speed_mps:
             r = 0.0
-        J = net.jacobian(n, cand)
-        self._free_accel(self.t, self.X, self.V)
+        J = net.jacobian(n, cand, self.B)
+        self._free_accel(self.t, self.X, self.V, self.B)
         Minv = self._minv_matrix()
         G = J @ Minv @ J.T
         q = np.array([-c[i] - r * max(c[i], 0.0) for i in cand])
@@ -757,7 +926,7 @@ class NetworkSimulation:
         P = mref * solve_lcp_min_norm(G * mref, q, 1e-12 * (1.0 + max(abs(v) for v in c.values())))
         du = -(Minv @ (J.T @ P))
         before = float(np.linalg.norm(self.V[0]))
-        self.V = self.V + du.reshape(-1, 3)
+        self._add_u(du)
         hit = max(cand, key=lambda i: c[i])
         speed = float(np.linalg.norm(self.V[0]))
         self.pending.append(Event(self.t, EventKind.IMPACT, net.names[hit], before, speed))
@@ -772,23 +941,60 @@ class NetworkSimulation:
         if not idx:
             return
         X = self.X.copy()
+        B = None if self.B is None else self.B.copy()
         L, Ld, _, _, _ = self._laws(self.t)
         for _ in range(4):
-            n, r, _ = net.geometry(X, self.V)
+            n, r, _ = net.geometry(X, self.V, B)
             res = r[idx] - L[idx]
             if float(np.abs(res).max()) < 1e-15:
                 break
-            J = net.jacobian(n, idx)
-            JM = J * net.minv
-            X = X - (JM.T @ np.linalg.lstsq(JM @ J.T, res, rcond=1e-12)[0]).reshape(-1, 3)
-        self.X = X
+            J = net.jacobian(n, idx, B)
+            JM = J @ net.minv
+            dz = JM.T @ np.linalg.lstsq(JM @ J.T, res, rcond=1e-12)[0]
+            X = X - dz[:net.p3].reshape(-1, 3)
+            if B is not None:
+                B[:4] = _turned(B[:4], -dz[net.p3:])
+        self.X, self.B = X, B
         if velocities:
-            n, _, _ = net.geometry(X, self.V)
-            J = net.jacobian(n, idx)
-            self._free_accel(self.t, X, self.V)
+            n, _, _ = net.geometry(X, self.V, B)
+            J = net.jacobian(n, idx, B)
+            self._free_accel(self.t, X, self.V, B)
             JM = J @ self._minv_matrix()  # the velocities in the metric of the impulses (the added mass too)
-            u = self.V.ravel()
-            self.V = (u - JM.T @ np.linalg.lstsq(JM @ J.T, J @ u - Ld[idx], rcond=1e-12)[0]).reshape(-1, 3)
+            u = self._u()
+            self._add_u(-JM.T @ np.linalg.lstsq(JM @ J.T, J @ u - Ld[idx], rcond=1e-12)[0])
+
+    def _u(self) -> np.ndarray:
+        """The generalised velocities: the nodes' v, then a body's omega (body axes)."""
+        return self.V.ravel() if self.B is None else np.concatenate([self.V.ravel(), self.B[4:7]])
+
+    def _add_u(self, du: np.ndarray) -> None:
+        k = self.net.p3
+        self.V = self.V + du[:k].reshape(-1, 3)
+        if self.B is not None:
+            self.B = np.concatenate([self.B[:4], self.B[4:7] + du[k:]])
+
+
+def _pulled(A: np.ndarray, Minv: np.ndarray, J: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """A - M^-1 J^T T, string by string in the order given (each string's pull on its ends as the
+    point network has always added them: the same rounding)."""
+    for k in range(len(T)):
+        A = A - Minv @ (J[k] * float(T[k]))
+    return A
+
+
+def _turned(q: np.ndarray, dtheta: np.ndarray) -> np.ndarray:
+    """q (x) exp(dtheta / 2), normalised: q turned by the rotation vector dtheta (body axes), so that
+    R(q') = R(q) Rot(dtheta) and a lifting point moves by R (dtheta x r) to first order."""
+    a = math.sqrt(float(dtheta @ dtheta))
+    if a == 0.0:
+        return q
+    s = math.sin(0.5 * a) / a
+    p0, p1, p2, p3 = math.cos(0.5 * a), s * dtheta[0], s * dtheta[1], s * dtheta[2]
+    q0, q1, q2, q3 = q
+    out = np.array([q0 * p0 - q1 * p1 - q2 * p2 - q3 * p3, q0 * p1 + q1 * p0 + q2 * p3 - q3 * p2,
+                    q0 * p2 - q1 * p3 + q2 * p0 + q3 * p1, q0 * p3 + q1 * p2 - q2 * p1 + q3 * p0])
+    out /= math.sqrt(float(out @ out))
+    return out
 
 
 def _v3(a: np.ndarray) -> Vec3:
