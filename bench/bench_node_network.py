@@ -9,10 +9,12 @@ than real time), each beside the point-load fall of bench_node_winch.py in the s
 ``--soak S``: the node in process (memory transport, ``use_sim_time``, as fast as it goes) for S simulated
 seconds: support/accel at 100 Hz (a 1 m / 8 s heave), one sample in sixteen hostile (NaN, 100 g, a stamp
 in the future, a duplicate stamp, a wrong frame), winch/command at 50 Hz with one in eight hostile (NaN,
-1e300, an unknown winch, ragged), a winch/brake every 20 s, a 1 s command silence every 30 s (the stale
+1e300, an unknown winch, ragged: ``bench_node_winch.hostile_winch_command``, that bench's soak's stream),
+a winch/brake every 20 s, a 1 s command silence every 30 s (the stale
 brake) and a 3 s clock jump every 40 s (a re-anchor).  Printed: wall time per simulated second, the
 memory in use (VmRSS + VmSwap) and its least-squares slope after the first 10 % (bench_soak.py's measure;
-goal <= 5 MB over 1 h), the rejection counters, re-anchors and physics restarts.
+goal <= 5 MB over 1 h) with the slope's standard error and the slopes of the two halves (the memory grows in
+steps, so the halves' spread is the uncertainty to read), the rejection counters, re-anchors and physics restarts.
 
 ``--live S``: the simulator process over DDS loopback on the system clock for S s, support/accel at
 100 Hz stamped with the wall clock and winch/command at 50 Hz: node CPU (% of one core), pose rate,
@@ -33,6 +35,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from bench.bench_node_winch import SCENARIO as FALL_SCENARIO  # noqa: E402
+from bench.bench_node_winch import hostile_winch_command  # noqa: E402
 from bench.bench_soak import rss_mb, slope_mb_per_h  # noqa: E402
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -51,6 +54,30 @@ def _fall_file() -> str:
     with tempfile.NamedTemporaryFile('w', suffix='.yaml', delete=False) as f:
         f.write(FALL_SCENARIO)
         return f.name
+
+
+def slope_uncertainty_mb_per_h(samples: list[tuple[float, float]]) -> tuple[float, float, float]:
+    """Over the samples bench_soak.slope_mb_per_h uses (after the first 10 %): the standard error of the
+    least-squares slope (MB/h; the residuals taken as independent, which RSS steps are not: a lower bound)
+    and the slopes of the first and second halves (MB/h; their spread is the honest uncertainty)."""
+    keep = samples[len(samples) // 10:]
+    if len(keep) < 8:
+        return math.nan, math.nan, math.nan
+    half = len(keep) // 2
+    return _ols(keep)[1], _ols(keep[:half])[0], _ols(keep[half:])[0]
+
+
+def _ols(samples: list[tuple[float, float]]) -> tuple[float, float]:
+    """(slope MB/h, its standard error MB/h) of a least-squares line through (t_s, MB) samples."""
+    n = len(samples)
+    tm = sum(t for t, _ in samples) / n
+    mm = sum(m for _, m in samples) / n
+    den = sum((t - tm) ** 2 for t, _ in samples)
+    if n < 3 or den == 0.0:
+        return math.nan, math.nan
+    b = sum((t - tm) * (m - mm) for t, m in samples) / den
+    res = sum((m - mm - b * (t - tm)) ** 2 for t, m in samples)
+    return b * 3600.0, math.sqrt(res / (n - 2) / den) * 3600.0
 
 
 def soak(path: str, winch: str, seconds: float, every_s: float) -> dict[str, float]:
@@ -88,17 +115,8 @@ def soak(path: str, winch: str, seconds: float, every_s: float) -> dict[str, flo
             m.header.frame_id = 'elsewhere'
         last_stamp = stamp
         node.deliver('support/accel', m)
-        if k % 2 == 0 and (t % 30.0) < 29.0:
-            c = JS(name=[winch], velocity=[0.2 * v])
-            bad = rng.randrange(8)
-            if bad == 0:
-                c.velocity = [math.nan]
-            elif bad == 1:
-                c.velocity = [1e300]
-            elif bad == 2:
-                c.name = ['w9']
-            elif bad == 3:
-                c.velocity = [v, v]
+        c = hostile_winch_command(JS, rng, k, winch, 0.2 * v, 8)
+        if c is not None:
             node.deliver('winch/command', c)
         if k % 2000 == 1000:
             node.deliver('winch/brake', JS(name=[winch]))
@@ -108,9 +126,11 @@ def soak(path: str, winch: str, seconds: float, every_s: float) -> dict[str, flo
             next_sample += every_s
     wall = time.monotonic() - wall0
     slope, growth = slope_mb_per_h(samples)
+    se, first, second = slope_uncertainty_mb_per_h(samples)
     counts = app.counts
     return {'wall_per_sim_s': wall / seconds, 'rss0_mb': samples[0][1], 'rss1_mb': samples[-1][1],
-            'growth_mb': growth, 'slope_mb_per_h': slope, 'rejected': float(counts.rejected),
+            'growth_mb': growth, 'slope_mb_per_h': slope, 'slope_se_mb_per_h': se, 'slope_first_half': first,
+            'slope_second_half': second, 'rejected': float(counts.rejected),
             'accepted': float(counts.accepted), 'winch_rejected': float(app.winches.counts.rejected) if app.winches
             else math.nan, 'reanchors': float(app.reanchors), 'restarts': float(app.restarts),
             'failed': float(bool(app._failure))}
@@ -178,8 +198,10 @@ def main() -> int:
                 r = soak(path, winch, a.soak, a.every)
                 print(f'  {label:18}: {r["wall_per_sim_s"]:.3f} wall s per simulated s; memory {r["rss0_mb"]:.1f} -> '
                       f'{r["rss1_mb"]:.1f} MB, after warm-up {r["growth_mb"]:+.2f} MB, slope '
-                      f'{r["slope_mb_per_h"]:+.2f} MB/h; inputs accepted {r["accepted"]:.0f} rejected '
-                      f'{r["rejected"]:.0f}, winch rejected {r["winch_rejected"]:.0f}, re-anchors '
+                      f'{r["slope_mb_per_h"]:+.2f} MB/h (standard error {r["slope_se_mb_per_h"]:.2f}; halves '
+                      f'{r["slope_first_half"]:+.2f} / {r["slope_second_half"]:+.2f} MB/h); inputs accepted '
+                      f'{r["accepted"]:.0f} rejected {r["rejected"]:.0f}, winch rejected {r["winch_rejected"]:.0f}, '
+                      f're-anchors '
                       f'{r["reanchors"]:.0f}, physics restarts {r["restarts"]:.0f}, failed at the end '
                       f'{bool(r["failed"])}', flush=True)
         if a.live is not None:

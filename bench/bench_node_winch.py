@@ -31,6 +31,7 @@ import statistics
 import sys
 import tempfile
 import time
+from typing import Any
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -98,6 +99,26 @@ def run_case(scenario_file: str, commands: bool, seconds: float, domain: int | N
     return out
 
 
+def hostile_winch_command(JS: Any, rng: Any, k: int, winch: str, speed_mps: float, hostile_one_in: int) -> Any:
+    """The soaks' winch/command stream (this bench's and bench_node_network.py's): at the 100 Hz sample ``k``
+    a command every second sample (50 Hz) except in the last second of every 30 s (a 1 s silence: the stale
+    brake), None otherwise; one command in ``hostile_one_in`` hostile -- NaN, 1e300, an unknown winch 'w9',
+    ragged (two speeds for one name) -- drawn from ``rng``."""
+    if k % 2 or (k * 0.01) % 30.0 >= 29.0:
+        return None
+    c = JS(name=[winch], velocity=[speed_mps])
+    bad = rng.randrange(hostile_one_in)
+    if bad == 0:
+        c.velocity = [math.nan]
+    elif bad == 1:
+        c.velocity = [1e300]
+    elif bad == 2:
+        c.name = ['w9']
+    elif bad == 3:
+        c.velocity = [speed_mps, speed_mps]
+    return c
+
+
 def soak(seconds: float, every_s: float) -> int:
     import random
 
@@ -124,17 +145,8 @@ def soak(seconds: float, every_s: float) -> int:
         m.header.stamp = node.time_msg(k * 10_000_000)
         m.accel.linear.z = a
         node.deliver('support/accel', m)
-        if k % 2 == 0 and (t % 30.0) < 29.0:
-            c = JS(name=['w1'], velocity=[v])
-            bad = rng.randrange(32)
-            if bad == 0:
-                c.velocity = [math.nan]
-            elif bad == 1:
-                c.velocity = [1e300]
-            elif bad == 2:
-                c.name = ['w9']
-            elif bad == 3:
-                c.velocity = [v, v]
+        c = hostile_winch_command(JS, rng, k, 'w1', v, 32)
+        if c is not None:
             node.deliver('winch/command', c)
         node.advance_clock_to(k * 10_000_000)
         if t >= next_sample:

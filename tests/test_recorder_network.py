@@ -56,7 +56,7 @@ def test_a_network_run_is_recorded_with_every_string_tf_and_the_latched_tf_stati
         sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.05)  # /tf_static went out at the first sample
         env = sim.env()
         cmd = [sys.executable, '-m', 'multistring_sim.ros.recorder_node', '--transport', sim.transport, '--ros-args',
-               '-p', f'bag_path:={bag}', '-p', f'string_names:=[{", ".join(STRINGS)}]']
+               '-p', f'bag_path:={bag}', '-p', f'scenario_file:={DAVIT}']  # its strings: the fall and slings
         rec = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             head = _wait_for_line(rec, 'recording 21 topics')  # contract 8, wrenches 5, winch 3, water 3, TF 2

@@ -1,11 +1,12 @@
 """The recorder node: the simulator's topics into a rosbag2 bag with MCAP storage.
 
     recorder [--transport dds|rclpy] --ros-args -r __ns:=/lars -p bag_path:=/data/run1 \\
-             -p string_names:="[s1, s2, s3, s4]"
+             -p string_names:="[s1, s2, s3, s4]"      # or -p scenario_file:=config/davit_rescue_boat_lowering.yaml
 
 Records, by default, every input and output of the simulator in the node's namespace
 (``support/accel``, ``support/imu``, ``mass/pose``, ``mass/twist``, ``strings/state``,
-``strings/<name>/wrench`` for each of ``string_names`` -- a rigging network's fall and slings too,
+``strings/<name>/wrench`` for each of ``string_names``, or of the strings of ``scenario_file`` (the
+simulator's scenario: a rigging network's fall and slings too),
 ``stability/margin``, ``markers``), the winch topics (``winch/command``, ``winch/brake``,
 ``winch/state``: a topic nobody publishes stays an empty channel), the water topics (``water/surface``,
 ``water/submerged_fraction``, ``water/wrench``: a bag of a scenario with water played back), ``/diagnostics``,
@@ -145,6 +146,16 @@ def cdr_bytes(msg: Any) -> bytes:
     return bytes(serialize_message(msg))
 
 
+def scenario_string_names(path: str, given: Sequence[str] | None = None) -> list[str]:
+    """The string names of a scenario file (every string of a network: the fall, the slings), in its order;
+    ``given`` (string_names set too) must be among them (ConfigError naming the others)."""
+    from ..app.scenario import load_scenario_mapping, scenario_from_mapping
+    names = list(scenario_from_mapping(load_scenario_mapping(path)).scenario.geometry.names)
+    if given is not None and not set(given) <= set(names):
+        raise ConfigError('string_names', list(given), f'strings of scenario_file {path} ({", ".join(names)})')
+    return names if given is None else list(given)
+
+
 def declare_parameters(node: Any) -> dict[str, Any]:
     """Declare the recorder's parameters on ``node``; their values by name (also builds --help)."""
     p = node.declare_parameter
@@ -152,7 +163,10 @@ def declare_parameters(node: Any) -> dict[str, Any]:
         'bag_path': p('bag_path', '', 'Bag directory to create (must not exist); empty: '
                       'rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory.', read_only=True),
         'string_names': p('string_names', ['s1', 's2'], 'Strings whose strings/<name>/wrench topics are '
-                          'recorded (the simulator config\'s string names).', read_only=True),
+                          'recorded (the simulator config\'s string names); with scenario_file: its strings.',
+                          read_only=True),
+        'scenario_file': p('scenario_file', '', 'The simulator\'s scenario YAML: the wrenches recorded are its '
+                           'strings\' (a network\'s fall and slings); "" = string_names.', read_only=True),
         'topics': p('topics', [''], 'Replace the default topic list: "topic:pkg/msg/Type" entries '
                     '(relative names are put in the namespace); [""]: the simulator contract.', read_only=True),
         'extra_topics': p('extra_topics', [''], 'More "topic:pkg/msg/Type" entries to record.', read_only=True),
@@ -187,6 +201,9 @@ class Recorder:
         v = declare_parameters(node)
         refuse_undeclared_parameters(node, 'the recorder')  # before the bag folder exists
         bag_path, names, topics, extra = v['bag_path'], v['string_names'], v['topics'], v['extra_topics']
+        if v['scenario_file']:
+            names = scenario_string_names(v['scenario_file'], names if 'string_names' in node.overridden_names()
+                                          else None)
         depth, size, duration_s = v['qos_depth'], v['max_bag_size_bytes'], v['max_bag_duration_s']
         chunk_s, compression, raw = v['chunk_interval_s'], v['compression'], v['raw_samples']
         if size and size < 1024:
