@@ -949,7 +949,7 @@ def buoyancy_potential_j(shape: np.ndarray, h: float) -> float:
         u = 0.5 * ap * s * s
         if h > top:
             u += ap * top * (h - top)
-    return shape[S_RHO] * shape[S_G] * u
+    return float(shape[S_RHO] * shape[S_G] * u)
 
 
 @njit
@@ -982,8 +982,8 @@ def _slam_power_w(shape: np.ndarray, ho: np.ndarray, wat: np.ndarray, v: np.ndar
     used = 0.0 if (hdot < 0.0 and shape[S_EXIT] == 0.0) else 1.0
     fx = used * da11 * hdot * (wat[4] - v[0])
     fy = used * da11 * hdot * (wat[5] - v[1])
-    return (v[0] * fx + v[1] * fy + v[2] * ho[9]
-            + 0.5 * hdot * (da11 * (v[0] * v[0] + v[1] * v[1]) + da33 * v[2] * v[2]))
+    return float(v[0] * fx + v[1] * fy + v[2] * ho[9]
+                 + 0.5 * hdot * (da11 * (v[0] * v[0] + v[1] * v[1]) + da33 * v[2] * v[2]))
 
 
 @njit
