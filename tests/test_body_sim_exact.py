@@ -21,7 +21,6 @@ solvers' round-off (1e-9 of the weight leaves room for the constraint projection
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -35,16 +34,11 @@ from multistring_sim.physics import geometry
 from multistring_sim.physics.body import BodySpec, LiftingPoint
 from multistring_sim.physics.geometry import Geometry, StringSpec
 from multistring_sim.physics.kinematics import FixedSupport
-from multistring_sim.physics.model import ElasticStrings, EventKind, RigidStrings, Scenario, Snapshot
+from multistring_sim.physics.model import ElasticStrings, EventKind, RigidStrings, Scenario
 from multistring_sim.physics.network import NetworkSimulation
 from multistring_sim.physics.simulation import Simulation
 
 G = 9.81
-
-#: Until the core's body load is committed (kernel_api.md section 1): Snapshot.bodies is its reading.
-BODY_LOAD = pytest.mark.skipif('bodies' not in {f.name for f in dataclasses.fields(Snapshot)},
-                               reason='the network core has no body load yet: Snapshot.bodies missing')
-pytestmark = BODY_LOAD
 #: Both ways NetworkSimulation steps a smooth segment: the compiled kernel and the scipy path.
 STEPPERS = ['kernel', 'scipy']
 

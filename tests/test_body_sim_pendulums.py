@@ -28,12 +28,11 @@ from scipy.linalg import eigh
 from multistring_sim.physics.body import BodySpec, LiftingPoint
 from multistring_sim.physics.kinematics import FixedSupport
 from multistring_sim.physics.network import NetworkSimulation
-from tests.test_body_sim_exact import BODY_LOAD, G, body_scenario, box_inertia, point_of, rotation_of
+from tests.test_body_sim_exact import G, body_scenario, box_inertia, point_of, rotation_of
 
 #: samples a period, not a whole number: the samples fall at a different phase at every crossing, so the
 #: spline's errors do not cancel by construction between the first and the last crossing
 SAMPLES_PER_PERIOD = 100.618
-pytestmark = BODY_LOAD
 
 
 def crossings(times: np.ndarray, values: np.ndarray) -> np.ndarray:
