@@ -1,8 +1,9 @@
 # Thesis Sec. III.A's four-string ramp (config/thesis_four_string_ramp.yaml) with the load a rigid body
 # whose four lifting points are all at its CoG (the centre of a 0.2 m cube of 1 kg): no lever arm, so
-# it is the point load -- the same rest point, static tensions m g / (4 cos theta), margin and, once the
-# core simulates bodies, the same events (T3 = 0 at 8t = g / H, t = 0.613125 s) and tensions
-# (tests/test_statics_body_scenarios.py compares them).
+# it is the point load -- the same rest point, static tensions m g / (4 cos theta), margin
+# (tests/test_statics_body_scenarios.py) and, through `simulate` (NetworkSimulation against the point load's
+# Simulation), the same events (T3 = 0 at 8t = g / H, t = 0.613125 s), peaks and final state
+# (tests/test_app_simulate_body.py).
 name: body_thesis_four_string
 geometry:
   preset: four_string

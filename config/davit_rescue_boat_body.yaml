@@ -14,8 +14,8 @@
 # points' centre), atan(0.15 / (0.7 + sqrt(2.5^2 - 1.8^2 - 0.5^2))) = 3.6 deg -- statics.body_rest gives the
 # attitude and the four sling tensions (the aft slings carry more).  The sea: a regular 1 m (amplitude 0.5 m) head wave of 8 s through the davit vessel's RAO table.
 #   multistring-sim design check config/davit_rescue_boat_body.yaml --envelope 'x=-2:2,y=-1.5:1.5,z=-2:2'
-#   multistring-sim simulate config/davit_rescue_boat_body.yaml --duration 20   (once the core simulates bodies:
-#   until then it is refused naming load.body.shape)
+#   multistring-sim simulate config/davit_rescue_boat_body.yaml --duration 20 [--out BAG]   (NetworkSimulation: the
+#   boat's rest, its attitude every 0.1 s and its largest tilt; then multistring-sim analyze BAG --out DIR)
 name: davit_rescue_boat_body
 description: rescue boat as a rigid body on a fall, a hook and four slings to bow and stern lifting points
 geometry:

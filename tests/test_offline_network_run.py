@@ -72,3 +72,56 @@ def test_restart_refusals_name_the_state() -> None:
         sim.restart_from([0.0] * 6, 1.0)
     with pytest.raises(ConfigError, match='t_s'):
         sim.reset_to_rest(float('nan'))
+
+
+def _boat_run() -> NetworkRun:
+    from pathlib import Path
+
+    from multistring_sim.app.scenario import load_scenario_mapping
+    cfg = scenario_from_mapping(load_scenario_mapping(Path(__file__).resolve().parents[1] / 'config'
+                                                      / 'davit_rescue_boat_body.yaml'))
+    sim = make_simulation(cfg.scenario, cfg.motion, cfg.settings)
+    assert isinstance(sim, NetworkRun)
+    return sim
+
+
+def test_a_body_loads_state_vector_carries_its_attitude_and_spin_and_restarts_from_it() -> None:
+    # the davit boat (a body on a hook rig) in its wave: [x_load, x_hook, v_load, v_hook, q, omega (support axes)]
+    sim = _boat_run()
+    snap = sim.advance_to(2.0)
+    state = sim.state_vector()
+    (b,) = snap.bodies
+    assert state.shape == (19,)
+    assert np.array_equal(state[0:3], b.position_m) and np.array_equal(state[6:9], b.velocity_mps)
+    q = state[12:16] / np.linalg.norm(state[12:16])
+    assert np.allclose(q, b.orientation_wxyz, rtol=0, atol=1e-15)
+    assert np.allclose(state[16:19], b.angular_velocity_rps, rtol=0, atol=1e-15)
+    assert np.abs(state[16:19]).max() > 1e-3  # it pitches in the wave
+    sim.restart_from(state, 2.0)
+    again = sim.advance_to(3.0)
+    ref = _boat_run()
+    ref.advance_to(2.0)
+    want = ref.advance_to(3.0)
+    assert np.allclose(again.bodies[0].orientation_wxyz, want.bodies[0].orientation_wxyz, rtol=0, atol=1e-9)
+    assert np.allclose(again.position_m, want.position_m, rtol=0, atol=1e-9)
+    # from a snapshot: its own time, attitude and spin
+    sim.restart_from(snap)
+    assert sim.t_s == 2.0
+    assert np.allclose(sim.advance_to(3.0).bodies[0].angular_velocity_rps, want.bodies[0].angular_velocity_rps,
+                       rtol=0, atol=1e-9)
+    with pytest.raises(ConfigError, match='attitude'):
+        sim.restart_from(state[:12], 3.0)
+
+
+def test_a_body_load_reset_to_rest_is_at_its_rest_pose_not_turning() -> None:
+    from multistring_sim.physics.statics import body_rest
+    sim = _boat_run()
+    sim.advance_to(2.0)
+    sim.reset_to_rest(5.0)
+    snap = sim.advance_to(5.0)
+    rest = body_rest(sim.scenario)
+    (b,) = snap.bodies
+    assert np.allclose(b.position_m, rest.position_m, rtol=0, atol=1e-12)
+    assert np.allclose(b.orientation_wxyz, rest.orientation_wxyz, rtol=0, atol=1e-12)
+    assert b.angular_velocity_rps == (0.0, 0.0, 0.0) and b.velocity_mps == (0.0, 0.0, 0.0)
+    assert np.allclose(snap.points[1].position_m, rest.points_m['hook'], rtol=0, atol=1e-12)

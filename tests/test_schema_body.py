@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from multistring_sim.app import schema
-from multistring_sim.app.scenario import _core_body_fields, body_load_from_mapping, scenario_from_mapping
+from multistring_sim.app.scenario import body_load_from_mapping, scenario_from_mapping
 from multistring_sim.errors import ConfigError
 from multistring_sim.physics import body, statics
 from multistring_sim.physics import geometry as geo
@@ -128,12 +128,7 @@ def test_a_sling_lifting_point_names_a_point_of_the_body_and_every_sling_needs_o
     assert e.value.key == 'geometry.slings' and e.value.value == ['b']
 
 
-def test_the_scenario_of_a_body_load_is_the_cores_body_scenario_or_refused_by_name():
-    if not _core_body_fields():
-        with pytest.raises(ConfigError) as e:
-            scenario_from_mapping(BOAT)
-        assert e.value.key == 'load.body.shape' and 'point loads only' in e.value.allowed
-        return
+def test_the_scenario_of_a_body_load_is_the_cores_body_scenario():
     cfg = scenario_from_mapping(BOAT)
     scen = cfg.scenario
     assert scen.body == cfg.body.spec
@@ -143,8 +138,6 @@ def test_the_scenario_of_a_body_load_is_the_cores_body_scenario_or_refused_by_na
 
 def test_a_body_refuses_a_swing_angle():
     raw = _with('initial', {'swing_angle_deg': 5.0})
-    if not _core_body_fields():
-        pytest.skip('the core has no body load yet (Scenario.body)')
     with pytest.raises(ConfigError, match='initial.swing_angle_deg'):
         scenario_from_mapping(raw)
 
@@ -173,3 +166,46 @@ def test_tilt_warn_deg_is_a_node_parameter_with_its_range():
     # the schema is the one place: the monitor's default is the schema's
     from multistring_sim.app.monitor import AlertLimits
     assert AlertLimits().tilt_warn_deg == k.default
+
+
+def test_a_body_starts_at_its_rest_attitude_or_at_the_given_attitude_and_spin():
+    from scipy.spatial.transform import Rotation
+    rest = scenario_from_mapping(BOAT)
+    assert rest.scenario.initial_orientation_wxyz == pytest.approx(rest.body.rest.orientation_wxyz, abs=0)
+    assert rest.scenario.initial_angular_velocity_rps == (0.0, 0.0, 0.0)
+    raw = _with('initial', {'position_m': [0.0, 0.0, -3.5], 'attitude_rpy_deg': [4.0, -2.0, 30.0],
+                            'angular_velocity_rps': [0.0, 0.1, -0.2]})
+    scen = scenario_from_mapping(raw).scenario
+    w, x, y, z = scen.initial_orientation_wxyz
+    # REP-103 fixed axes: R = Rz(yaw) Ry(pitch) Rx(roll)
+    def rot(axis, deg):
+        c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
+        i, j = [(1, 2), (2, 0), (0, 1)][axis]
+        R = np.eye(3)
+        R[i, i] = R[j, j] = c
+        R[i, j], R[j, i] = -s, s
+        return R
+    expect = rot(2, 30.0) @ rot(1, -2.0) @ rot(0, 4.0)
+    assert np.allclose(Rotation.from_quat([x, y, z, w]).as_matrix(), expect, rtol=0, atol=1e-15)
+    assert scen.initial_angular_velocity_rps == (0.0, 0.1, -0.2)
+    assert scen.initial_position_m == (0.0, 0.0, -3.5)
+
+
+@pytest.mark.parametrize(('leaf', 'value', 'key', 'bad', 'expected'), [
+    ('attitude_rpy_deg', [0.0, 190.0, 0.0], 'initial.attitude_rpy_deg[1]', 190.0, '-180'),
+    ('attitude_rpy_deg', [1.0, 2.0], 'initial.attitude_rpy_deg', [1.0, 2.0], 'x, y, z'),
+    ('angular_velocity_rps', [0.0, 0.0, 101.0], 'initial.angular_velocity_rps[2]', 101.0, '100'),
+    ('angular_velocity_rps', 'fast', 'initial.angular_velocity_rps', 'fast', 'x, y, z')])
+def test_a_bad_start_attitude_or_spin_is_refused_naming_key_value_and_expected(leaf, value, key, bad, expected):
+    with pytest.raises(ConfigError) as e:
+        scenario_from_mapping(_with('initial', {leaf: value}))
+    assert e.value.key == key and e.value.value == bad and expected in e.value.allowed
+
+
+@pytest.mark.parametrize('leaf', ['attitude_rpy_deg', 'angular_velocity_rps'])
+def test_a_point_load_takes_no_start_attitude_or_spin(leaf):
+    raw = {'geometry': {'preset': 'two_string', 'alpha_deg': 30.0, 'drop_m': 1.0}, 'mass_kg': 1.0,
+           'initial': {leaf: [0.0, 0.0, 1.0]}}
+    with pytest.raises(ConfigError) as e:
+        scenario_from_mapping(raw)
+    assert e.value.key == f'initial.{leaf}' and 'load.body' in e.value.allowed

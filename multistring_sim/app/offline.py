@@ -114,27 +114,46 @@ class NetworkRun:
 
     def state_vector(self) -> Any:
         """Every free node's position then velocity (support frame), the load first: a flat copy
-        ``[x_0, .., x_P, v_0, .., v_P]`` (m, m/s)."""
+        ``[x_0, .., x_P, v_0, .., v_P]`` (m, m/s); a rigid-body load then its attitude (w, x, y, z; body ->
+        support) and angular velocity (support axes, rad/s): ``[.., q, omega]``."""
         ck = self.sim.checkpoint()
-        return np.concatenate([np.ravel(ck.positions_m), np.ravel(ck.velocities_mps)])
+        out = [np.ravel(ck.positions_m), np.ravel(ck.velocities_mps)]
+        if ck.body_q_omega:
+            from ..physics.body import rotation_matrix
+            q = np.array(ck.body_q_omega[:4], dtype=float)
+            out += [q, rotation_matrix(q.tolist()) @ np.array(ck.body_q_omega[4:7], dtype=float)]
+        return np.concatenate(out)
 
     def restart_from(self, state: Any, t_s: float | None = None) -> None:
         """Carry on from ``state`` (:meth:`state_vector`'s layout, or a Snapshot with every free node in
-        ``points``) at ``t_s`` (default: the snapshot's time, else now); the gap is not integrated, the
-        taut set is derived afresh there; the event count, the peaks and the winch drives are kept."""
+        ``points`` and a body load in ``bodies``) at ``t_s`` (default: the snapshot's time, else now); the gap
+        is not integrated, the taut set is derived afresh there; the event count, the peaks and the winch
+        drives are kept."""
         names = self.sim.net.node_names
+        body = self.scenario.body is not None
         if hasattr(state, 'points'):
-            by_name = {p.name: (p.position_m, p.velocity_mps) for p in state.points}
+            by_name: dict[str, tuple[Any, ...]] = {p.name: (p.position_m, p.velocity_mps) for p in state.points}
             if set(by_name) != set(names):
                 raise ConfigError('state.points', sorted(by_name), 'a snapshot of every free node: ' + ', '.join(names))
+            if body:
+                readings = {b.name: b for b in getattr(state, 'bodies', ())}
+                if names[0] not in readings:
+                    raise ConfigError('state.bodies', sorted(readings), f'a snapshot with the body {names[0]!r}')
+                b = readings[names[0]]
+                by_name[names[0]] = (b.position_m, b.velocity_mps, b.orientation_wxyz, b.angular_velocity_rps)
             t = state.t_s if t_s is None else t_s
         else:
             vals = np.asarray(state, dtype=float).ravel()
-            if vals.shape != (6 * len(names),):
-                raise ConfigError('state', list(vals), f'{6 * len(names)} numbers: the positions then velocities of '
-                                  + ', '.join(names))
-            X, V = vals[:3 * len(names)].reshape(-1, 3), vals[3 * len(names):].reshape(-1, 3)
+            size = 6 * len(names) + (7 if body else 0)
+            if vals.shape != (size,):
+                raise ConfigError('state', list(vals), f'{size} numbers: the positions then velocities of '
+                                  + ', '.join(names) + (', then the body\'s attitude (w, x, y, z) and angular '
+                                                        'velocity (support axes)' if body else ''))
+            k = 3 * len(names)
+            X, V = vals[:k].reshape(-1, 3), vals[k:2 * k].reshape(-1, 3)
             by_name = {n: (X[i], V[i]) for i, n in enumerate(names)}
+            if body:
+                by_name[names[0]] = (X[0], V[0], vals[2 * k:2 * k + 4], vals[2 * k + 4:2 * k + 7])
             t = self.t_s if t_s is None else t_s
         if not math.isfinite(float(t)):
             raise ConfigError('t_s', t, 'a finite time')
@@ -144,15 +163,17 @@ class NetworkRun:
         ck = self.sim.checkpoint()
         drives = tuple((name, d.checkpoint()) for name, d in self.sim.drives.items())
         self.sim.restart_from(replace(ck, t_s=t, winch_drives=drives))
-        self.sim.set_points_state({n: (list(map(float, x)), list(map(float, v))) for n, (x, v) in by_name.items()})
+        self.sim.set_points_state({n: tuple([float(c) for c in part] for part in parts)
+                                   for n, parts in by_name.items()})
         self._pending_events += list(self.sim.snapshot().events)
 
     def reset_to_rest(self, t_s: float) -> None:
         """Carry on from rest at ``t_s``: every free node at its rest position for the paid-out lengths of
         now (a winch on the fall translates the whole rest configuration, ``statics.wound_rest_state``),
-        velocities 0.  Elastic strings start at that rigid rest (their static stretch, m g / k, is not
-        added here)."""
-        from ..physics.statics import wound_rest_state
+        velocities 0; a rigid-body load at its rest pose (``statics.body_rest``: CoG, attitude, the free
+        points), translated likewise, not turning.  Elastic strings start at that rigid rest (their static
+        stretch, m g / k, is not added here; a body's rest on elastic strings is its elastic rest)."""
+        from ..physics.statics import body_rest, wound_rest_state
         if not math.isfinite(t_s):
             raise ConfigError('t_s', t_s, 'a finite time')
         geo = self.scenario.geometry
@@ -161,7 +182,13 @@ class NetworkRun:
         still = [0.0] * len(lengths)
         g, _, _ = wound_rest_state(geo, lengths, still, still)
         zero = (0.0, 0.0, 0.0)
-        by_name = {'load': (g.rest_point_m, zero), **{p.name: (p.rest_position_m, zero) for p in g.points}}
+        by_name: dict[str, tuple[Any, ...]] = {
+            'load': (g.rest_point_m, zero), **{p.name: (p.rest_position_m, zero) for p in g.points}}
+        if self.scenario.body is not None:
+            rest = body_rest(self.scenario)
+            shift = np.subtract(g.rest_point_m, geo.rest_point_m) if self.scenario.winches else np.zeros(3)
+            by_name = {'load': (np.add(rest.position_m, shift), zero, rest.orientation_wxyz, zero),
+                       **{p.name: (np.add(rest.points_m[p.name], shift), zero) for p in geo.points}}
         self._restart_at(float(t_s), by_name)
 
 
@@ -170,7 +197,7 @@ def make_simulation(scenario: Any, motion: Any, settings: IntegratorSettings, wa
     load's :class:`~multistring_sim.physics.simulation.Simulation`, or a :class:`NetworkRun` for a network
     with free points, a rigid-body load (``Scenario.body``) or water at the load (``water``: motion/water.py's
     ``NodeWater``, ``ScenarioConfig.water``; a point load in water is a one-node network)."""
-    if getattr(scenario.geometry, 'points', ()) or getattr(scenario, 'body', None) is not None or water is not None:
+    if scenario.geometry.points or scenario.body is not None or water is not None:
         return NetworkRun(scenario, motion, settings, water)
     return Simulation(scenario, motion, settings)
 

@@ -648,7 +648,12 @@ def scenario_from_mapping(raw: Mapping[str, Any] | None) -> ScenarioConfig:
     scenario = Scenario(geometry=geometry, mass_kg=mass, strings=strings, initial_position_m=pos,
                         initial_velocity_mps=vel, gravity_mps2=g, winches=specs, winch_commands=commands)
     if body is not None:
-        scenario = _scenario_with_body(scenario, body)
+        scenario = _scenario_with_body(scenario, body, init)
+    else:
+        for leaf in ('attitude_rpy_deg', 'angular_velocity_rps'):
+            if leaf in init:
+                raise ConfigError(f'initial.{leaf}', init[leaf], 'no attitude or angular velocity for a point load '
+                                  '(they need load.body)')
     motion = build_support(_mapping('support', raw.get('support')), g)
     name = _value('', raw, 'name')
     _value('', raw, 'description')
@@ -861,24 +866,31 @@ def body_load_from_mapping(raw: Mapping[str, Any]) -> BodyLoad | None:
 
 def _core_body_fields() -> bool:
     """Whether this build's core takes a body load (kernel_api.md section 1: ``Scenario.body``,
-    ``StringSpec.lifting_point``)."""
+    ``StringSpec.lifting_point``): it does (kept for tests written before it did)."""
     from ..physics.geometry import StringSpec
     from ..physics.model import Scenario
     return {'body'} <= {f.name for f in dataclasses.fields(Scenario)} and \
         {'lifting_point'} <= {f.name for f in dataclasses.fields(StringSpec)}
 
 
-def _scenario_with_body(scenario: Any, body: BodyLoad) -> Any:
+def _scenario_with_body(scenario: Any, body: BodyLoad, init: Mapping[str, Any]) -> Any:
     """The core's Scenario of a body load: the body, the strings on their lifting points, the rest CoG and
-    attitude as the initial state unless given."""
-    if not _core_body_fields():
-        shape = type(body.spec.shape).__name__.replace('Shape', '').lower()
-        raise ConfigError('load.body.shape', shape, 'a build whose core simulates rigid-body '
-                          'loads (Scenario.body, StringSpec.lifting_point: this core has point loads only)')
-    strings = tuple(dataclasses.replace(s, lifting_point=body.lifting_points.get(s.name))  # type: ignore[call-arg]
+    attitude as the initial state unless given (``initial.position_m``, ``initial.attitude_rpy_deg``,
+    ``initial.angular_velocity_rps``)."""
+    strings = tuple(dataclasses.replace(s, lifting_point=body.lifting_points.get(s.name))
                     for s in body.geometry.strings)
     geometry = dataclasses.replace(body.geometry, strings=strings)
-    return dataclasses.replace(scenario, geometry=geometry, body=body.spec)  # type: ignore[call-arg]
+    q = tuple(float(c) for c in body.rest.orientation_wxyz)
+    if 'attitude_rpy_deg' in init:
+        from scipy.spatial.transform import Rotation
+        rpy = _vec3('initial.attitude_rpy_deg', init['attitude_rpy_deg'])
+        KEYS['initial.attitude_rpy_deg'].check(list(rpy))
+        x, y, z, w = Rotation.from_euler('xyz', rpy, degrees=True).as_quat()
+        q = (float(w), float(x), float(y), float(z))
+    spin = _vec3('initial.angular_velocity_rps', init.get('angular_velocity_rps', [0.0, 0.0, 0.0]))
+    KEYS['initial.angular_velocity_rps'].check(list(spin))
+    return dataclasses.replace(scenario, geometry=geometry, body=body.spec, initial_orientation_wxyz=q,
+                               initial_angular_velocity_rps=spin)
 
 
 def _water(raw: Mapping[str, Any], motion: Any, g: float) -> Any:

@@ -479,6 +479,12 @@ SCENARIO_KEYS: tuple[Key, ...] = (
         -_LENGTH[1], _LENGTH[1]),
     Key('initial.velocity_mps', 'vec3', [0.0, 0.0, 0.0], 'm/s', 'Explicit start velocity (with position_m).',
         -1e3, 1e3),
+    Key('initial.attitude_rpy_deg', 'vec3', ABSENT, 'deg', 'A body load (load.body): its start attitude, roll, '
+        'pitch, yaw from level (REP-103 fixed axes; instead of its rest attitude; with position_m for its CoG).',
+        -180.0, 180.0, node=False),
+    Key('initial.angular_velocity_rps', 'vec3', [0.0, 0.0, 0.0], 'rad/s', 'A body load (load.body): its start '
+        'angular velocity relative to the support frame, support axes.', -100.0, 100.0, node=False,
+        why='16 turns/s'),
     Key('support.profile', 'choice', 'fixed', '', 'Support motion (its keys: multistring_sim/motion/profiles.py; '
         'the node takes it from its input topics).', choices=SUPPORT_PROFILES, node=False),
     _n('gravity_mps2', 9.81, 'm/s^2', "Gravity g (the thesis's value).", 0.1, 100.0,

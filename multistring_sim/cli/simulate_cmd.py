@@ -91,7 +91,7 @@ def state_dict(snap: Snapshot) -> dict[str, Any]:
         # a rigid-body load (kernel_api.md: Snapshot.bodies, BodyReading): CoG, attitude (body -> support)
         'bodies': {b.name: {'position_m': list(b.position_m), 'orientation_wxyz': list(b.orientation_wxyz),
                             'velocity_mps': list(b.velocity_mps), 'angular_velocity_rps': list(b.angular_velocity_rps)}
-                   for b in getattr(snap, 'bodies', ())},
+                   for b in snap.bodies},
     }
 
 
@@ -137,9 +137,9 @@ def run(cfg: ScenarioConfig, duration_s: float, progress: bool = False) -> dict[
         events += snap.events
         for w in snap.winches:
             samples[w.name].append([snap.t_s, w.paid_out_m, w.line_speed_mps, w.line_tension_n])
-        bodies: Any = getattr(snap, 'bodies', ())  # core's Snapshot.bodies (kernel_api.md section 1)
-        if cfg.body is not None and bodies:
-            body_samples.append([snap.t_s, *attitude_deg(cfg.body.rest.orientation_wxyz, bodies[0].orientation_wxyz)])
+        if cfg.body is not None and snap.bodies:
+            q = snap.bodies[0].orientation_wxyz
+            body_samples.append([snap.t_s, *attitude_deg(cfg.body.rest.orientation_wxyz, q)])
         now = time.monotonic()
         if progress and t_s < duration_s and now - last >= PROGRESS_EVERY_S:
             last = now
