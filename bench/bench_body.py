@@ -3,6 +3,7 @@ and the cost of a DOP853 step of a boat on four elastic slings in an irregular s
 load on four elastic strings in the same sea (the kernel's model_rhs), in the same run.
 
     python bench/bench_body.py [--seconds 600] [--rtol 1e-9] [--atol 1e-9] [--evals 200000]
+    python bench/bench_body.py --simulation-only [--seconds 600] [--chunk 0.1]   (issue 14 item 7)
 
 Printed:
 * ``body_rhs`` alone (13 states, four lifting points with forces, a rotating support): ns per
@@ -16,7 +17,12 @@ Printed:
   gunwale, for the same body with the point load's four strings at one lifting point at its CoG
   (the point load's physics on the body's equations), and for the point load itself, with the
   ratios.  The body's loops project the quaternion at every step end (body.renormalise and the
-  stored derivative's q part rescaled, exactly).
+  stored derivative's q part rescaled, exactly);
+* issue 14 item 7, through the simulation the node and ``simulate`` run: the boat as a body on its four
+  elastic slings in the same sea through ``NetworkSimulation`` (advanced every ``--chunk`` s, as the
+  node's ticks do), simulated seconds per CPU second, beside the point load on the four-string preset
+  (same EA, same anchors' spread) through the point-load ``Simulation`` and through ``NetworkSimulation``,
+  in the same run, with the ratios (``--simulation-only``: this part alone).
 """
 
 from __future__ import annotations
@@ -181,7 +187,12 @@ def main() -> None:
     p.add_argument('--rtol', type=float, default=1e-9)
     p.add_argument('--atol', type=float, default=1e-9)
     p.add_argument('--evals', type=int, default=200000)
+    p.add_argument('--chunk', type=float, default=0.1, help='advance_to every this much simulated time, s')
+    p.add_argument('--simulation-only', action='store_true', help='only the NetworkSimulation / Simulation rows')
     a = p.parse_args()
+    if a.simulation_only:
+        _through_simulation(a.seconds, a.rtol, a.atol, a.chunk)
+        return
     spec, body_args, y_body, point_args, y_point, cog_args, y_cog = _setup(a.seconds)
     B, arms = spec.packed, spec.arms_m
     s12 = np.array([0.3, -0.2, 0.1, 0.05, -0.08, 0.02, 0.01, 0.02, -0.03, 0.4, -0.3, -9.8])
@@ -247,6 +258,7 @@ def main() -> None:
           f'{abs(np.linalg.norm(yc[6:10]) - 1):.1e} (body at CoG); '
           f'body at CoG - point at the end: {np.abs(yc[0:6] - yp).max():.1e} (position, velocity)')
     _network_segments(a.seconds, a.rtol, a.atol, spec, body_args, y_body, point_args, y_point)
+    _through_simulation(a.seconds, a.rtol, a.atol, a.chunk)
 
 
 def _segments(run: object, args: tuple, y: np.ndarray, seconds: float, rtol: float, atol: float, n: int,
@@ -301,6 +313,65 @@ def _network_segments(seconds: float, rtol: float, atol: float, spec: body.BodyS
         print(f'  {name}: reached {t:8.1f} s, {nfev:9d} rhs, {ev} events, {t / cpu:9.0f} simulated s per CPU s')
     print(f'  boat (body node) / point load (kernel.run_segment): {rows[0][3] / rows[2][3]:5.2f}x CPU per '
           f'simulated second')
+
+
+def _simulations(seconds: float) -> list[tuple[str, object, object]]:
+    """(name, scenario, class) of the boat as a body and of the point load, on the same four elastic
+    slings (EA, zeta, 3 m) and their anchors' spread, in the sea of ``_setup``."""
+    from multistring_sim.physics.body import LiftingPoint
+    from multistring_sim.physics.network import NetworkSimulation
+    from multistring_sim.physics.simulation import Simulation
+    a, b = HALF
+    signs = ((1, -1), (-1, -1), (-1, 1), (1, 1))  # the four-string preset's order
+    names = [f's{k + 1}' for k in range(4)]
+    points = {n: (sx * a, sy * b, 0.6) for n, (sx, sy) in zip(names, signs, strict=True)}
+    spec = body.box(4.0, 1.8, 1.2, MASS_KG, [LiftingPoint(n, p) for n, p in points.items()])
+    k = EA_N / SLING_M
+    cog = (0.0, 0.0, -MASS_KG * 9.81 / (4 * k))  # hanging at its static stretch, level
+    strings = tuple(geometry.StringSpec(n, (sx * a, sy * b, 0.6 + SLING_M), SLING_M, lifting_point=n)
+                    for n, (sx, sy) in zip(names, signs, strict=True))
+    law = ElasticStrings(EA_N, ZETA)
+    boat = Scenario(geometry.Geometry('custom', strings, cog), MASS_KG, law, initial_position_m=cog, body=spec,
+                    initial_orientation_wxyz=(1.0, 0.0, 0.0, 0.0))
+    pgeo = geometry.four_string(SLING_M, 2 * a, 2 * b)
+    rest = pgeo.rest_point_m
+    pl = math.sqrt(SLING_M ** 2 + a * a + b * b)
+    # at its static stretch: each string carries m g / (4 cos theta), cos theta = H / l, and stretches by T l / EA;
+    # the load sinks by that over cos theta (to first order in the stretch)
+    below = (rest[0], rest[1], rest[2] - MASS_KG * 9.81 * pl ** 3 / (4 * EA_N * SLING_M ** 2))
+    point = Scenario(pgeo, MASS_KG, law, initial_position_m=below)
+    return [('boat, a body on 4 slings : NetworkSimulation', boat, NetworkSimulation),
+            ('point load on 4 strings  : Simulation       ', point, Simulation),
+            ('point load on 4 strings  : NetworkSimulation', point, NetworkSimulation)]
+
+
+def _through_simulation(seconds: float, rtol: float, atol: float, chunk: float) -> None:
+    """Issue 14 item 7: simulated seconds per CPU second through the simulations the node runs."""
+    from multistring_sim.physics.simulation import IntegratorSettings, Simulation
+    sea = irregular_sea(2.5, 9.0, lever_arm_m=(-12.0, 0.0, 8.0))
+    rows = []
+    for name, scen, cls in _simulations(seconds):
+        def make(scen=scen, cls=cls):
+            if cls is Simulation:
+                return cls(scen, sea, IntegratorSettings(rtol=rtol, atol=atol))
+            return cls(scen, sea, rtol=rtol, atol=atol)
+        sim = make()
+        sim.advance_to(2 * chunk)  # compile / load
+        sim = make()
+        n = int(round(seconds / chunk))
+        events = 0
+        t0 = time.process_time()
+        for i in range(1, n + 1):
+            events += len(sim.advance_to(i * chunk).events)
+        cpu = time.process_time() - t0
+        rows.append((name, cpu, events, getattr(sim, 'on_kernel', None)))
+    print(f'through the simulations over {seconds:g} s of the sea, advance_to every {chunk:g} s '
+          f'(rtol {rtol:g}, atol {atol:g}):')
+    for name, cpu, events, on_kernel in rows:
+        where = '' if on_kernel is None else f'  (compiled kernel: {on_kernel})'
+        print(f'  {name}: {cpu:8.2f} CPU s  {seconds / cpu:8.0f} simulated s per CPU s  {events} events{where}')
+    print(f'  boat (NetworkSimulation) / point load (Simulation): {rows[0][1] / rows[1][1]:5.2f}x CPU per simulated '
+          f'second; / point load (NetworkSimulation): {rows[0][1] / rows[2][1]:5.2f}x')
 
 
 if __name__ == '__main__':
