@@ -83,3 +83,32 @@ def test_a_body_loads_attitude_is_read_back_as_roll_pitch_yaw_and_plotted(tmp_pa
     assert at['max_tilt_from_rest_deg'] is None  # no monitor tilt in this bag (JSON: NaN -> null)
     assert (tmp_path / 'report' / 'attitude.png').read_bytes()[:8] == PNG
     assert fig['points'] == {}
+
+
+def test_a_simulated_body_bag_is_analysed_with_the_bodys_rest_tensions_and_its_attitude(tmp_path):
+    """The davit boat (config/davit_rescue_boat_body.yaml) as a rigid body on a fixed support, simulated
+    offline: analyze's static tensions are the body's rest tensions on its hook rig (statics.body_rest, not
+    the hook's weight alone), the tensions stay at them (amplification 1), the attitude is the rest's."""
+    from pathlib import Path
+
+    import yaml
+
+    from multistring_sim.app.scenario import load_scenario
+    from multistring_sim.physics.statics import body_rest
+    boat = Path(__file__).resolve().parents[1] / 'config' / 'davit_rescue_boat_body.yaml'
+    raw = yaml.safe_load(boat.read_text())
+    raw['support'] = {'profile': 'fixed'}
+    scenario = tmp_path / 'boat_fixed.yaml'
+    scenario.write_text(yaml.safe_dump(raw))
+    bag = tmp_path / 'bag'
+    assert main(['simulate', str(scenario), '--duration', '1.0', '--out', str(bag)]) == 0
+    fig = analyze_cmd.analyze_bag(bag, tmp_path / 'report')
+    rest = body_rest(load_scenario(str(scenario)).scenario)
+    assert rest.tensions_n['fall'] == pytest.approx((1500.0 + 35.0) * 9.81, rel=1e-9)
+    by_name = fig['strings']
+    assert set(by_name) == {'fall', 'bow_stbd', 'stern_stbd', 'stern_port', 'bow_port'}
+    for name, st in by_name.items():
+        assert st['static_n'] == pytest.approx(rest.tensions_n[name], rel=1e-12)
+        assert st['amplification'] == pytest.approx(1.0, abs=1e-6)
+    assert by_name['stern_port']['static_n'] > by_name['bow_port']['static_n'] > 0.0  # the aft slings carry more
+    assert fig['attitude'] is not None and (tmp_path / 'report' / 'attitude.png').read_bytes()[:8] == PNG

@@ -4,7 +4,7 @@ sling to its lifting point, the wrenches pull along each sling.
 
 The snapshot is written by hand with the contract's ``Snapshot.bodies`` (kernel_api.md section 1:
 ``BodyReading(name, position_m (CoG), orientation_wxyz (body -> support), velocity_mps,
-angular_velocity_rps (support frame))``); the module skips only while the core has no such field.
+angular_velocity_rps (support frame))``).
 References here: a yaw of theta about z is the quaternion (cos theta/2, 0, 0, sin theta/2) and the
 rotation Rz(theta) = [[c, -s, 0], [s, c, 0], [0, 0, 1]], written out; a lifting point p of a body with
 CoG c is at x + Rz (p - c), the body frame's origin (the shape's centre) at x - Rz c.
@@ -21,9 +21,6 @@ from multistring_sim.physics.body import BodySpec, BoxShape, CylinderShape, Lift
 from multistring_sim.physics.model import Mode, Snapshot, StringReading
 from multistring_sim.ros.memory_transport import msg_type
 from multistring_sim.ros.messages import Identity, MessageBuilder
-
-if 'bodies' not in getattr(Snapshot, '__dataclass_fields__', {}) or not hasattr(model, 'BodyReading'):
-    pytest.skip('the core has no Snapshot.bodies / BodyReading yet (kernel_api.md section 1)', allow_module_level=True)
 
 THETA = math.radians(30.0)
 C, S = math.cos(THETA), math.sin(THETA)

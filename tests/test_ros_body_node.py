@@ -6,8 +6,7 @@ References: the rest attitude and CoG from app's statics (``ScenarioConfig.body.
 of the dynamics); at rest the node's ``mass/pose`` and ``/tf`` carry them, ``mass/twist`` no rotation, the
 markers a CUBE of the box's dimensions centred on the body frame's origin ``x - R cog`` and each sling from
 the hook (its ``/tf`` frame) to its lifting point ``x + R (p - cog)``; a roll acceleration of the support
-tilts the boat, and a tilt_warn_deg below that tilt turns /diagnostics WARN naming the tilt.  Skipped only
-while the core's Scenario has no ``body`` (kernel_api.md section 1).
+tilts the boat, and a tilt_warn_deg below that tilt turns /diagnostics WARN naming the tilt.
 """
 
 from __future__ import annotations
@@ -17,13 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from multistring_sim.physics.model import Scenario, Snapshot
 from tests.node_helpers import PERIOD_NS, WARN, Rig
-
-if 'body' not in getattr(Scenario, '__dataclass_fields__', {}) or \
-        'bodies' not in getattr(Snapshot, '__dataclass_fields__', {}):
-    pytest.skip('the core has no Scenario.body / Snapshot.bodies yet (kernel_api.md section 1)',
-                allow_module_level=True)
 
 BOAT = str(Path(__file__).resolve().parents[1] / 'config' / 'davit_rescue_boat_body.yaml')
 

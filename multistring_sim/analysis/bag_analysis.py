@@ -40,7 +40,8 @@ Where the figures come from:
 * **durations below a level** (10 % of static, margin_warn, 0) are sums over samples of the hold
   interval to the next sample: resolution one publish period.
 * **static tensions** from the scenario (``metadata.yaml`` custom data ``multistring_sim.scenario``
-  of offline bags, or the one given) through :func:`multistring_sim.physics.statics.static_tensions`;
+  of offline bags, or the one given) through :func:`multistring_sim.physics.statics.static_tensions`
+  (a rigid-body load: its rest on its strings, :func:`multistring_sim.physics.statics.body_rest_of`);
   without a scenario, the first ``strings/state`` sample is taken as static (``static_source``).
   With strings on winches and ``winch/state`` in the bag, at each sample's paid-out lengths (the
   amplification is the largest tension / static ratio over the samples, the slack level 10 % of the
@@ -64,7 +65,7 @@ import numpy as np
 from ..errors import InputError
 from ..physics.geometry import Geometry
 from ..physics.model import Scenario
-from ..physics.statics import static_tensions, wound_rest_state
+from ..physics.statics import body_rest_of, static_tensions, wound_rest_state
 
 SLACK_FRACTION = 0.1  # DNV: at least 10 % of the static tension must remain
 SUSPENSION_STATUS_SUFFIX = ': suspension'
@@ -102,6 +103,18 @@ class WinchFigures:
     limit_events_t_s: list[float]
 
 
+def scenario_static_n(scenario: Scenario, geometry: Any = None) -> np.ndarray:
+    """The static tension of each string (the geometry's order; ``geometry`` defaults to the scenario's): a
+    rigid-body load's from its rest on its strings (:func:`~multistring_sim.physics.statics.body_rest_of`),
+    else the point load's (:func:`~multistring_sim.physics.statics.static_tensions`)."""
+    geo = scenario.geometry if geometry is None else geometry
+    body = getattr(scenario, 'body', None)
+    if body is not None:
+        rest = body_rest_of(body, geo, None, scenario.strings, scenario.gravity_mps2)
+        return np.array([float(rest.tensions_n.get(n, 0.0)) for n in geo.names], dtype=float)
+    return np.asarray(static_tensions(geo, scenario.mass_kg, scenario.gravity_mps2), float)
+
+
 def static_at_lengths(scenario: Scenario, winch_names: Sequence[str], paid_out_rows: Iterable[Sequence[float]],
                       ) -> np.ndarray:
     """The static tension of each string (rows: samples) at each sample's paid-out lengths: a wound
@@ -116,7 +129,7 @@ def static_at_lengths(scenario: Scenario, winch_names: Sequence[str], paid_out_r
                         for st in geo.strings)
         if lengths not in cache:
             g, _, _ = wound_rest_state(geo, lengths, zeros, zeros)
-            cache[lengths] = np.asarray(static_tensions(g, scenario.mass_kg, scenario.gravity_mps2), float)
+            cache[lengths] = scenario_static_n(scenario, g)
         rows.append(cache[lengths])
     return np.array(rows, dtype=float).reshape(len(rows), len(geo.strings))
 
@@ -383,8 +396,8 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
     ts = (np.array(state_t, dtype=np.int64) - start_ns) * 1e-9
     T = np.array(eff, dtype=float)
     if scenario is not None and list(scenario.geometry.names) == names:
-        static = np.asarray(static_tensions(scenario.geometry, scenario.mass_kg, scenario.gravity_mps2), float)
-        static_source = 'scenario'
+        static = scenario_static_n(scenario)
+        static_source = 'scenario' + (" (the body's rest)" if getattr(scenario, 'body', None) is not None else '')
     else:
         static = T[0].copy()
         static_source = 'first strings/state sample (no scenario given or in the bag)'
@@ -394,7 +407,7 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
         ('/diagnostics last_event text (rounded to 1 us, no speeds)' if fallback else 'none in the bag')
     hold = _hold_durations(ts)
     static_rows = np.tile(static, (len(ts), 1))
-    if static_source == 'scenario' and scenario is not None and scenario.winches and winch_names:
+    if static_source.startswith('scenario') and scenario is not None and scenario.winches and winch_names:
         by_stamp = {t: row[0] for t, row in zip(winch_t, winch_rows, strict=True)}
         if all(t in by_stamp for t in state_t) and set(winch_names) >= {
                 st.winch for st in scenario.geometry.strings if st.winch is not None}:
@@ -437,7 +450,8 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
     series = {'t_s': ts, 'tension_n': T, 'margin_t_s': mt, 'margin': mv,
               'pose_t_s': (np.array(pose_t, dtype=np.int64) - start_ns) * 1e-9, 'position_m': np.array(pose),
               'twist_t_s': (np.array(twist_t, dtype=np.int64) - start_ns) * 1e-9, 'velocity_mps': np.array(twist)}
-    anchors = [s.anchor_m for s in scenario.geometry.strings] if static_source == 'scenario' and scenario else None
+    from_scenario = static_source.startswith('scenario') and scenario is not None
+    anchors = [s.anchor_m for s in scenario.geometry.strings] if from_scenario and scenario else None
     wt = (np.array(winch_t, dtype=np.int64) - start_ns) * 1e-9 if winch_t else np.zeros(0)
     nw = len(winch_names or [])
     for i, (pos_w, vel_w, eff_w) in enumerate(winch_rows):
