@@ -335,3 +335,31 @@ def test_the_end_tensions_are_the_snapshots_to_the_bit(plain_python):
                 taken += 1
                 assert out.tolist() == sim._tensions(0.0, x, v)
     assert taken >= 300 and refused >= 60
+
+
+def test_held_subset_statics_are_the_lcps_answer_after_a_release():
+    """The four-string ramp after s3 lets go (g/16 < t < g/8): the load is held by s1, s2, s4 with
+    s3 still at full length; the LCP over the four strings at each rest scan is taken from the
+    three strings' statics with s3 at zero (``_held_subset_tensions``), equal to the LCP's answer to
+    round-off, and the LCP itself wherever it is not clear (the slack events stay the closed forms,
+    test_held_statics_give_way_to_the_lcp_near_a_slack_string)."""
+    cfg = load_scenario(ROOT / 'config' / 'thesis_four_string_ramp.yaml')
+    sim = Simulation(cfg.scenario, cfg.motion, cfg.settings)
+    taken = 0
+    for k in range(1, 121):
+        t = 0.01 * k
+        sim.advance_to(t)
+        if not (G / 16.0 + 0.01 < t < G / 8.0 - 0.01):
+            continue
+        assert sim._fixed and sim._active == (0, 1, 3)
+        x, v0 = sim._x, [0.0, 0.0, 0.0]
+        f = sim.motion.state(t).apparent_accel_mps2(x, v0)
+        cand = sim._at_full_length()
+        assert cand == [0, 1, 2, 3]
+        fast = sim._held_subset_tensions(f, x, cand, 1e-10 * (G + 2 * G + 1.0))
+        want = forces.rigid_tensions(sim._strings, f, x, v0, cand, True)
+        assert fast is not None and fast[2] == 0.0 and want[2] == pytest.approx(0.0, abs=1e-9)
+        for i in (0, 1, 3):
+            assert fast[i] == pytest.approx(want[i], rel=1e-12)
+        taken += 1
+    assert taken >= 50

@@ -216,6 +216,7 @@ class Simulation:
         self._tension_memo: tuple[tuple[Any, ...] | None, dict[int, float]] = (None, {})
         #: (x and the taut set, P) of the held load's statics (``_held_tensions``).
         self._held_memo: tuple[tuple[float, ...], _Held | None] | None = None
+        self._held_memo_sub: tuple[tuple[float, ...], _Held | None] | None = None  # (``_held_subset_tensions``)
         self._last_event_t_s: float | None = None
         self._last_impact_string: int | None = None
         self._last_event_gap_s: float | None = None
@@ -806,8 +807,48 @@ class Simulation:
         nf = max([abs(n0 * f0 + n1 * f1 + n2 * f2) for n0, n1, n2 in N])
         tol = 1e-10 * m * (abs(self.scenario.gravity_mps2) + nf + 1.0)
         if min(T) <= 2.0 * tol + lcp.MARGIN_RTOL * max(T):
-            return None
+            return self._held_subset_tensions(f, x, active, tol)
         return dict(zip(active, T, strict=True))
+
+    def _held_subset_tensions(self, f: Sequence[float], x: Sequence[float], active: Sequence[int],
+                              tol: float) -> dict[int, float] | None:
+        """The tension LCP over ``active`` (the strings at full length) for a load at rest held by
+        its taut set S (``_active``, three or more of them, a strict subset): T_S = m pinv(N_S^T) f
+        and 0 for the others, when that answer is clear.
+
+        At rest every T >= 0 with N^T T = m f solves the LCP (w = 0 for all), and of those the
+        least-norm one -- the LCP's answer -- is (T_S, 0) exactly when T_S > 0 and each other
+        string j has n_j . lambda <= 0, lambda = N_S^-1 T_S = m (N_S^T N_S)^-1 f (the KKT
+        conditions of min |T|^2 over that set; the multiplier of T_j >= 0 is -n_j . lambda).
+        Taken when both hold by the margin of :meth:`_held_tensions` (a string clearly slack, the
+        others clearly pulling); anything else returns None: the LCP.  (A held load whose string
+        let go stays on that string's sphere: the four-string ramp after s3's release.)"""
+        sub = self._active
+        if len(sub) < 3 or len(sub) >= len(active) or not set(sub) <= set(active):
+            return None
+        key = (x[0], x[1], x[2], *sub)
+        memo = self._held_memo_sub
+        if memo is None or memo[0] != key:
+            memo = (key, self._held_projector(x, sub))
+            self._held_memo_sub = memo
+        if memo[1] is None:
+            return None
+        _, P = memo[1]
+        m = self._m
+        f0, f1, f2 = f
+        T = [m * (p0 * f0 + p1 * f1 + p2 * f2) for p0, p1, p2 in P]
+        margin = 2.0 * tol + lcp.MARGIN_RTOL * max(T)
+        if min(T) <= margin:
+            return None
+        out = dict(zip(sub, T, strict=True))
+        lam = _lambda_of(P, T)
+        for j in active:
+            if j not in out:
+                n, _ = self._unit(j, x)
+                if not n[0] * lam[0] + n[1] * lam[1] + n[2] * lam[2] < -margin:
+                    return None
+                out[j] = 0.0
+        return {i: out[i] for i in active}
 
     def _held_projector(self, x: Sequence[float], active: Sequence[int]) -> _Held | None:
         """N (rows n_i) and P = pinv(N^T) (rows p_i) of :meth:`_held_tensions`, or None unless N
@@ -1582,6 +1623,17 @@ class _QuietFloats:
             self._errstate.__exit__(*exc)
             return
         _FP_STATE.reset(self._token)
+
+
+def _lambda_of(P: Sequence[Sequence[float]], T: Sequence[float]) -> tuple[float, float, float]:
+    """lambda = P^T T = sum_i p_i T_i (P = pinv(N^T), its rows p_i): N^T-space multiplier of the
+    least-norm tensions T = N lambda (``Simulation._held_subset_tensions``)."""
+    l0 = l1 = l2 = 0.0
+    for p, Ti in zip(P, T, strict=True):
+        l0 += p[0] * Ti
+        l1 += p[1] * Ti
+        l2 += p[2] * Ti
+    return l0, l1, l2
 
 
 def _all_finite(values: tuple[float, ...]) -> bool:
