@@ -80,7 +80,7 @@ def _ols(samples: list[tuple[float, float]]) -> tuple[float, float]:
     return b * 3600.0, math.sqrt(res / (n - 2) / den) * 3600.0
 
 
-def soak(path: str, winch: str, seconds: float, every_s: float) -> dict[str, float]:
+def soak(path: str, winch: str, seconds: float, every_s: float, progress: bool = False) -> dict[str, float]:
     from multistring_sim.ros.memory_transport import MemoryBus, MemoryNode
     from multistring_sim.ros.simulator_node import SimulatorNode
     bus = MemoryBus(keep_last=1)
@@ -124,6 +124,9 @@ def soak(path: str, winch: str, seconds: float, every_s: float) -> dict[str, flo
         if t >= next_sample:
             samples.append((t, rss_mb()))
             next_sample += every_s
+            if progress and len(samples) % 10 == 0:
+                print(f'  t {t:8.1f} s  RSS {samples[-1][1]:7.1f} MB  slope so far '
+                      f'{slope_mb_per_h(samples)[0]:+7.2f} MB/h', flush=True)
     wall = time.monotonic() - wall0
     slope, growth = slope_mb_per_h(samples)
     se, first, second = slope_uncertainty_mb_per_h(samples)
@@ -195,7 +198,7 @@ def main() -> int:
         if a.soak is not None:
             print(f'soak {a.soak:g} s simulated per case, in process, hostile inputs (module doc)', flush=True)
             for label, path, winch in cases:
-                r = soak(path, winch, a.soak, a.every)
+                r = soak(path, winch, a.soak, a.every, progress=True)
                 print(f'  {label:18}: {r["wall_per_sim_s"]:.3f} wall s per simulated s; memory {r["rss0_mb"]:.1f} -> '
                       f'{r["rss1_mb"]:.1f} MB, after warm-up {r["growth_mb"]:+.2f} MB, slope '
                       f'{r["slope_mb_per_h"]:+.2f} MB/h (standard error {r["slope_se_mb_per_h"]:.2f}; halves '

@@ -64,7 +64,7 @@ def heave(t_s: float) -> tuple[float, float]:
 def run_case(scenario_file: str, commands: bool, seconds: float, domain: int | None) -> dict[str, float]:
     params = {'scenario_file': scenario_file, 'physics_rate_hz': 1000.0, 'publish_rate_hz': 100.0,
               'input_timeout_s': 5.0, 'swl_n': 1e7, 'diagnostics_rate_hz': 1.0}
-    sim = SimulatorProcess(params, domain_id=domain, use_sim_time=False, winch_names=('w1',))
+    sim = SimulatorProcess(params, domain_id=domain, use_sim_time=False, winch_names=('w1',), start_timeout_s=120.0)
     sim.start()
     try:
         pid = sim.proc.pid
