@@ -11,9 +11,22 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.skipif(shutil.which('ruff') is None, reason='ruff is not installed (pip install .[test])')
+def _ruff() -> list[str]:
+    """ruff of this interpreter's environment (``python -m ruff``: found whether or not the venv's bin/ is on
+    PATH, as under scripts/test), else one on PATH; empty when neither is installed."""
+    probe = subprocess.run([sys.executable, '-m', 'ruff', '--version'], capture_output=True, text=True)
+    if probe.returncode == 0:
+        return [sys.executable, '-m', 'ruff']
+    found = shutil.which('ruff')
+    return [found] if found else []
+
+
+RUFF = _ruff()
+
+
+@pytest.mark.skipif(not RUFF, reason='ruff is not installed (pip install .[test])')
 def test_ruff_reports_nothing():
-    out = subprocess.run(['ruff', 'check', '--output-format', 'concise', 'multistring_sim', 'tests', 'bench', 'launch'],
+    out = subprocess.run([*RUFF, 'check', '--output-format', 'concise', 'multistring_sim', 'tests', 'bench', 'launch'],
                          cwd=ROOT, capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
 
