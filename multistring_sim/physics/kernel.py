@@ -332,24 +332,26 @@ def model_args(S: np.ndarray, law: np.ndarray, mass_kg: float, gravity_mps2: flo
 
 
 @njit_inline
-def point_preamble(t: float, y: Any, args: Any) -> None:
-    """What every evaluation of the point load at (t, y) starts with (:func:`model_rhs`,
-    :func:`guards_at`): the wound strings' rows at t (L, L', L'' of their drums' stretch), the
-    support state at t into args' s12 and the apparent acceleration of the load at (x, v) into
-    args' f."""
-    S, law, _, _, _, _, _, kind, params, s12, f, _, _, _, _ = args
+def point_preamble(S: Any, law: Any, kind: int, params: Any, s12: Any, f: Any, t: float, x: Any, v: Any) -> None:
+    """What every evaluation of the point load at (t, x, v) starts with (:func:`model_rhs`,
+    :func:`guards_at`, given the items of their ``args``): the wound strings' rows at t (L, L',
+    L'' of their drums' stretch), the support state at t into s12 and the load's apparent
+    acceleration into f.  (Items, not ``args``: unpacking the tuple again would cost each array
+    a reference count per evaluation.)"""
     if S.shape[0] > law.shape[0]:
         wound_rows(S, law.shape[0], t)
     support_state(kind, params, t, s12)
-    apparent_accel(s12, y[0:3], y[3:6], f)
+    apparent_accel(s12, x, v, f)
 
 
 @njit
 def model_rhs(t: float, y: Any, args: Any, out: Any) -> None:
     """dy/dt of the load in the mode of ``args`` (:func:`model_args`): [v, a]."""
-    point_preamble(t, y, args)
-    S, law, m, _, active, na, _, _, _, _, f, acc, tm, ridx, rtm = args
-    accel_into(S, law, m, active, na, f, y[0:3], y[3:6], acc, tm, ridx, rtm)
+    S, law, m, _, active, na, _, kind, params, s12, f, acc, tm, ridx, rtm = args
+    x = y[0:3]
+    v = y[3:6]
+    point_preamble(S, law, kind, params, s12, f, t, x, v)
+    accel_into(S, law, m, active, na, f, x, v, acc, tm, ridx, rtm)
     out[0] = y[3]
     out[1] = y[4]
     out[2] = y[5]
@@ -362,9 +364,11 @@ def model_rhs(t: float, y: Any, args: Any, out: Any) -> None:
 def guards_at(t: float, y: Any, args: Any, out: Any) -> None:
     """Every string's guard at (t, y) into out; args' acc and tm hold the acceleration and the
     taut tensions per unit mass there after."""
-    point_preamble(t, y, args)
-    S, law, m, _, active, na, taut, _, _, _, f, acc, tm, ridx, rtm = args
-    guard_values(S, law, m, active, na, taut, f, y[0:3], y[3:6], acc, tm, ridx, rtm, out)
+    S, law, m, _, active, na, taut, kind, params, s12, f, acc, tm, ridx, rtm = args
+    x = y[0:3]
+    v = y[3:6]
+    point_preamble(S, law, kind, params, s12, f, t, x, v)
+    guard_values(S, law, m, active, na, taut, f, x, v, acc, tm, ridx, rtm, out)
 
 
 @njit_inline
