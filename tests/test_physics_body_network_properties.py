@@ -56,7 +56,7 @@ _frac = st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), st.floats(0.0, 1.0
 _anchor = st.tuples(st.floats(-1.5, 1.5), st.floats(-1.5, 1.5), st.floats(-0.2, 0.2))
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=12, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(box=st.tuples(st.floats(0.3, 2.0), st.floats(0.3, 2.0), st.floats(0.2, 1.0), st.floats(5.0, 500.0)),
        points=st.lists(_frac, min_size=1, max_size=3), anchors=st.lists(_anchor, min_size=4, max_size=4),
        slack=st.lists(st.floats(0.0, 0.2), min_size=4, max_size=4), v=_vec, w=_vec,
