@@ -11,8 +11,11 @@ the same call times:
   held at the rest point of the current paid-out lengths, moving with it
   (:func:`~multistring_sim.physics.statics.wound_margin_report`), and "rest" is relative to that
   moving rest point;
-* with water at the load, the margin with the water (``statics.WaterLoad`` from the snapshot's reading,
-  ``NodeWater.water_load``: the hydrodynamic force and added mass, the still-water buoyancy at the rest point
+* with water at the load, the margin with the water (a load whose still-water buoyancy at its rest point
+  carries its weight floats -- the end of a launch, not a failure: margin NaN, ``margin`` key
+  ``n/a: the load floats``, no margin alert; the losses of support still from the snapshot;
+  ``statics.WaterLoad`` from the snapshot's reading, ``NodeWater.water_load``: the hydrodynamic force and
+  added mass, the still-water buoyancy at the rest point
   as the static reference; a body's margin is still the dry one);
 * the water at the load (``Snapshot.water``, when the scenario has water): ``water_elevation_m``,
   ``water_submergence_m``, ``submerged_fraction``, ``hydro_force_n.x|y|z`` (support frame);
@@ -206,7 +209,9 @@ class Report:
         """The ``/diagnostics`` key values of the suspension state, then the extra ones."""
         snap = self.snapshot
         taut = [s.name for s in snap.strings if s.taut]
-        out = [('margin', repr(float(self.margin))), ('margin_warn', repr(float(self.margin_warn))),
+        floats = math.isnan(self.margin) and getattr(self.snapshot, 'water', None) is not None
+        out = [('margin', 'n/a: the load floats' if floats else repr(float(self.margin))),
+               ('margin_warn', repr(float(self.margin_warn))),
                ('margin_sim_time_s', repr(float(self.margin_t_s))),
                ('mode', self.mode), ('core_mode', snap.mode.value), ('taut_strings', ','.join(taut)),
                ('displacement_m', repr(float(self.displacement_m)))]
@@ -391,7 +396,12 @@ class Monitor:
                 return cache[1], snap.t_s
             if cache is not None and not due:  # carried until the next margin instant
                 return cache[1], cache[2]
-            m = float(compute())
+            try:
+                m = float(compute())
+            except ConfigError as exc:  # a load that floats at rest (the end of a launch): no margin, no failure
+                if exc.key != 'water.static_buoyancy_n':
+                    raise
+                m = math.nan
             self._margin_cache = (key, m, snap.t_s)
             self.margins_computed += 1
             return m, snap.t_s
@@ -401,12 +411,13 @@ class Monitor:
         elif wound is not None:
             lengths, rates, accels = wound
             geometry, rest_v, _ = wound_rest_state(scen.geometry, lengths, rates, accels)
-            water_at = (lambda p: nw.water_load(self.support, wr, p)) if wet else None  # the moved rest point's
+            water_at = (lambda p: nw.water_load(self.support, wr, p)) if nw is not None and wr is not None else None
             margin, margin_t = margin_of(lambda: wound_margin_report(scen.geometry, scen.mass_kg, support, lengths,
                                                                      rates, accels, water=water_at)[0].margin)
             rest_point, held = geometry.rest_point_m, taut_at_rest(geometry)
         else:
-            water = nw.water_load(self.support, wr, scen.geometry.rest_point_m) if wet else None
+            water = nw.water_load(self.support, wr, scen.geometry.rest_point_m) if nw is not None and wr is not None \
+                else None
             margin, margin_t = margin_of(lambda: stability_margin(scen.geometry, scen.mass_kg, support, water))
             rest_point, held = scen.geometry.rest_point_m, taut_at_rest(scen.geometry)
         for e in snap.events:
