@@ -1581,11 +1581,14 @@ class Simulation:
 
 def _fp_state() -> tuple[Any, Any]:
     """numpy's floating-point error state (a context variable on numpy >= 2) and the function
-    np.errstate makes a state with; (None, None) where numpy has neither (1.x: ROS Jazzy's 1.26)."""
+    np.errstate makes a state with; (None, None) where numpy has neither (1.x: ROS Jazzy's 1.26) or
+    where that private function no longer takes np.errstate's keywords (then np.errstate is used)."""
     try:
         cfg = importlib.import_module('numpy._core._ufunc_config')
-        return cfg._extobj_contextvar, cfg._make_extobj
-    except (ImportError, AttributeError):  # pragma: no cover - numpy 1.x
+        state, make = cfg._extobj_contextvar, cfg._make_extobj
+        make(over='ignore', invalid='ignore', divide='ignore')  # a private API: probe its call once here
+        return state, make
+    except (ImportError, AttributeError, TypeError):  # pragma: no cover - numpy 1.x, or numpy changed it
         return None, None
 
 
