@@ -266,11 +266,16 @@ def _projection_cases(rng, sim, n):
         yield x, v
 
 
-@pytest.mark.parametrize('plain_python', [False, True])
-def test_the_compiled_projection_is_projects_to_the_bit(plain_python):
+def test_the_projection_puts_the_load_on_the_taut_spheres_compiled_and_plain_alike():
+    """``point_call.project_taut`` is the projection of both paths (``Simulation._project`` calls it
+    for one or two taut strings): the compiled and the plain-Python function give the same floats;
+    the load ends on every taut sphere |x - a_i| = L_i and its velocity in their tangent space
+    (n_i . v = 0), to the round-off of a Gauss-Newton step that has converged (a few ulps of L, and
+    of |v| over the normal equations' 1 - c^2 for a pair); only nearly parallel pairs are refused,
+    leaving y untouched (the least-squares path)."""
     from multistring_sim.physics import point_call
     from multistring_sim.physics.jit import plain
-    project = plain(point_call.project_taut) if plain_python else point_call.project_taut
+    eps = np.finfo(float).eps
     rng = np.random.default_rng(11)
     for geo, active in ((geometry.custom(['s1'], [[0.2, -0.1, 0.3]], [1.3]), (0,)),
                         (geometry.two_string(30.0, 1.0), (0, 1)), (geometry.two_string(0.01, 1.0), (0, 1)),
@@ -280,15 +285,21 @@ def test_the_compiled_projection_is_projects_to_the_bit(plain_python):
         act = np.array(active, dtype=np.int64)
         refused = 0
         for x, v in _projection_cases(rng, sim, 300):
-            y = np.array(x + v)
-            ok = project(S, act, len(active), y)
+            y, y_plain = np.array(x + v), np.array(x + v)
+            ok = point_call.project_taut(S, act, len(active), y)
+            assert plain(point_call.project_taut)(S, act, len(active), y_plain) == ok
+            assert y.tolist() == y_plain.tolist()
             if not ok:  # nearly parallel: the least-squares path, and y is untouched
                 assert y.tolist() == x + v and len(active) == 2
-                assert sim._project_two(x, v, *active) is None
                 refused += 1
                 continue
-            want = sim._project(x, v, active)
-            assert y.tolist() == want[0] + want[1]
+            assert sim._project(x, v, active) == (y[0:3].tolist(), y[3:6].tolist())
+            units = [(y[0:3] - S[i, 0:3]) / float(np.linalg.norm(y[0:3] - S[i, 0:3])) for i in active]
+            # the velocity's correction solves the 2 x 2 normal equations: round-off times 1 / (1 - c^2)
+            det = 1.0 - float(units[0] @ units[-1]) ** 2 if len(active) == 2 else 1.0
+            for i, n in zip(active, units, strict=True):
+                assert abs(float(np.linalg.norm(y[0:3] - S[i, 0:3])) - S[i, 3]) <= 8 * eps * S[i, 3]
+                assert abs(float(n @ y[3:6])) <= 64 * eps * max(float(np.linalg.norm(v)), 1.0) / det
         assert refused == 0 or geo.preset == 'two_string'
 
 

@@ -652,18 +652,12 @@ class Simulation:
             return x, v
         if self._wound:
             return self._project_wound(x, v, active)
-        if len(active) == 1:  # one sphere: the radial projection is exact
-            n, r = self._unit(active[0], x)
-            a, L = self._anchors[active[0]], self._lengths[active[0]]
-            nv = _dot(n, v)
-            return ([a[0] + L * n[0], a[1] + L * n[1], a[2] + L * n[2]],
-                    [v[0] - nv * n[0], v[1] - nv * n[1], v[2] - nv * n[2]])
-        if not any(v) and all(abs(self._gap(i, x)) < 1e-15 for i in active):
+        if len(active) <= 2:  # one sphere radially, two in closed form: the kernel's own projection
+            y = np.array([*x, *v])
+            if point_call.project_taut(self._strings.packed[0], np.array(active, dtype=np.int64), len(active), y):
+                return y[0:3].tolist(), y[3:6].tolist()
+        elif not any(v) and all(abs(self._gap(i, x)) < 1e-15 for i in active):
             return x, v  # on every sphere already, not moving (a load at rest)
-        if len(active) == 2:
-            two = self._project_two(x, v, active[0], active[1])
-            if two is not None:
-                return two
         xa = np.array(x)
         for _ in range(3):
             rows, res = [], []
@@ -704,37 +698,6 @@ class Simulation:
         ld = np.array([rows[i][forces.COL_RATE] for i in active])
         va = va - J.T @ np.linalg.lstsq(J @ J.T, J @ va - ld, rcond=1e-12)[0]
         return xa.tolist(), va.tolist()
-
-    def _project_two(self, x: Vec, v: Vec, i: int, j: int) -> tuple[Vec, Vec] | None:
-        """:meth:`_project` on two taut strings, the same Gauss-Newton steps with the 2 x 2 normal
-        equations in closed form (J^T (J J^T)^-1 r, the minimum-norm step); None when the two
-        strings are nearly parallel (the least-squares path then).  Unit vectors by
-        :func:`_unit_to` (``forces.string_unit``'s arithmetic, without its list)."""
-        ai, aj = self._anchors[i], self._anchors[j]
-        Li, Lj = self._lengths[i], self._lengths[j]
-        xa = list(x)
-        for _ in range(3):
-            n1x, n1y, n1z, r1 = _unit_to(ai, xa)
-            n2x, n2y, n2z, r2 = _unit_to(aj, xa)
-            e1, e2 = r1 - Li, r2 - Lj
-            if max(abs(e1), abs(e2)) < 1e-15:
-                break
-            c = n1x * n2x + n1y * n2y + n1z * n2z
-            det = 1.0 - c * c
-            if det < 1e-12:
-                return None
-            a1, a2 = (e1 - c * e2) / det, (e2 - c * e1) / det
-            xa = [xa[0] - a1 * n1x - a2 * n2x, xa[1] - a1 * n1y - a2 * n2y, xa[2] - a1 * n1z - a2 * n2z]
-        n1x, n1y, n1z, _ = _unit_to(ai, xa)
-        n2x, n2y, n2z, _ = _unit_to(aj, xa)
-        c = n1x * n2x + n1y * n2y + n1z * n2z
-        det = 1.0 - c * c
-        if det < 1e-12:
-            return None
-        w1 = n1x * v[0] + n1y * v[1] + n1z * v[2]
-        w2 = n2x * v[0] + n2y * v[1] + n2z * v[2]
-        b1, b2 = (w1 - c * w2) / det, (w2 - c * w1) / det
-        return xa, [v[0] - b1 * n1x - b2 * n2x, v[1] - b1 * n1y - b2 * n2y, v[2] - b1 * n1z - b2 * n2z]
 
     def _rank(self, active: Sequence[int], x: Sequence[float]) -> int:
         """The rank of the taut strings' unit vectors (tolerance 1e-9): at most len(active)."""
