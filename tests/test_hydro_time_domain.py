@@ -18,7 +18,6 @@ located to round-off) unless a model error is larger, said where it is.
 
 from __future__ import annotations
 
-import inspect
 import math
 
 import numpy as np
@@ -34,10 +33,6 @@ from multistring_sim.physics.winch import WinchCommand, WinchSpec
 G = 9.81
 RHO = 1025.0
 SUPPORT = FixedSupport(G)
-#: The network core's water slot (kernel_api.md section 1: NetworkSimulation(..., water=)); until it lands
-#: these tests skip (the slot is /tmp/coord/hydro_slot_patch.py, with core).
-pytestmark = pytest.mark.skipif('water' not in inspect.signature(NetworkSimulation).parameters,
-                                reason='the network core has no water slot yet (NetworkSimulation(water=))')
 #: The network's compiled kernel and its scipy path (the snatch's located tension maximum is the kernel's).
 STEPPERS = ('kernel', 'scipy')
 

@@ -1,7 +1,6 @@
 """The water topics and the water patch marker (issue 15 item 6) from a snapshot's water reading
-(hydro's ``motion.water.NodeWaterReading``; ``Snapshot.water``, skipped only while the core's
-Snapshot has no such field), and the live node's refusal of a water section (its support motion
-comes from topics that do not place the vessel in the sea).
+(hydro's ``motion.water.NodeWaterReading``; ``Snapshot.water``), and the live node's refusal of a
+water section (its support motion comes from topics that do not place the vessel in the sea).
 
 References here: the patch's orientation turns z onto the surface normal -- the image of z under the
 marker's quaternion, written out as the third column of its rotation matrix, is the normal.
@@ -18,9 +17,6 @@ from multistring_sim.motion.water import NodeWaterReading
 from multistring_sim.physics.model import Mode, Snapshot, StringReading
 from multistring_sim.ros.memory_transport import msg_type
 from multistring_sim.ros.messages import WATER_PATCH_M, Identity, MessageBuilder, quaternion_z_onto
-
-HAS_WATER = 'water' in getattr(Snapshot, '__dataclass_fields__', {})
-needs_water = pytest.mark.skipif(not HAS_WATER, reason='the core has no Snapshot.water yet (kernel_api.md 2a)')
 
 TILT = math.radians(4.0)
 NORMAL = (math.sin(TILT), 0.0, math.cos(TILT))
@@ -42,7 +38,6 @@ def _z_image(q):
     return (2 * (q.x * q.z + q.w * q.y), 2 * (q.y * q.z - q.w * q.x), 1 - 2 * (q.x * q.x + q.y * q.y))
 
 
-@needs_water
 def test_the_water_topics_carry_the_surface_point_the_submerged_fraction_and_the_hydro_force():
     b, snap = _builder(), _snapshot()
     surface = b.water_surface(7, snap)
@@ -53,7 +48,6 @@ def test_the_water_topics_carry_the_surface_point_the_submerged_fraction_and_the
     assert (w.force.x, w.force.y, w.force.z) == READING.force_n and (w.torque.x, w.torque.y, w.torque.z) == (0, 0, 0)
 
 
-@needs_water
 def test_the_water_patch_lies_in_the_surfaces_tangent_plane_at_the_surface_point():
     b = _builder()
     report = type('R', (), {'snapshot': _snapshot()})()

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import inspect
 import json
 import math
 
@@ -12,9 +11,7 @@ import pytest
 from multistring_sim.analysis import splash_zone as sz
 from multistring_sim.errors import ConfigError
 from multistring_sim.physics.hydro import LoadShape
-from multistring_sim.physics.network import NetworkSimulation
 
-HAS_WATER = 'water' in inspect.signature(NetworkSimulation).parameters
 G = 9.81
 
 
@@ -31,7 +28,6 @@ ARGS = ['splash', '--shape', 'sphere', '--radius-m', '0.5', '--mass-kg', '2000',
         '--lowering-speed', '1.0', '--tp', '6', '--hs', '0.5', '--time-domain', '--seeds', '1', '--json']
 
 
-@pytest.mark.skipif(not HAS_WATER, reason='the network core has no water slot yet (NetworkSimulation(water=))')
 def test_time_domain_beside_the_simplified_method(capsys):
     """One realisation, a 0.5 m sphere lowered at 1 m/s through Hs 0.5 m: the load starts at rest in
     the air on its stretched sling, paid out at the speed it moves, so the tension is M g there
@@ -51,14 +47,6 @@ def test_time_domain_beside_the_simplified_method(capsys):
     assert td['stages'][0]['max_dynamic_n'] >= 0.0  # (0 in the air part of its window)
     case = sz.SplashCase(LoadShape('sphere', radius_m=0.5), 2000.0, lowering_speed_mps=1.0, stiffness_n_per_m=1e6)
     assert td['simplified_max_total_n'] == max(s.total_n for s in sz.splash_check(case, 0.5, 6.0).stages)
-
-
-@pytest.mark.skipif(HAS_WATER, reason='the network core takes the water')
-def test_time_domain_is_refused_by_name_without_the_network_water_slot():
-    p = _parser()
-    args = p.parse_args(ARGS)
-    with pytest.raises(ConfigError, match='time_domain'):
-        args.func(args)
 
 
 def test_time_domain_needs_hs_and_the_stiffness():
@@ -148,7 +136,6 @@ def test_the_crane_tips_linear_vertical_motion_is_the_exact_frames_to_second_ord
                                math.sqrt((m.omega_rps ** 4 * p).sum())), rel=1e-14)
 
 
-@pytest.mark.skipif(not HAS_WATER, reason='the network core has no water slot yet (NetworkSimulation(water=))')
 def test_time_domain_with_the_crane_tip_moving_with_the_vessel(capsys):
     """--crane-tip-m: the same sphere case from a crane tip on the davit vessel (head seas): every stage is
     reached, the report carries the tip and its vertical motion's standard deviations (the first

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from multistring_sim.app.scenario import _core_body_fields, body_load_from_mapping, load_scenario_mapping
+from multistring_sim.app.scenario import body_load_from_mapping, load_scenario_mapping
 from multistring_sim.physics import body, statics
 from multistring_sim.physics.kinematics import SupportState
 
@@ -78,7 +78,6 @@ def test_the_thesis_four_string_body_at_its_cog_is_the_point_load_in_statics_and
     assert rb.margin == pytest.approx(0.0, abs=1e-12) and rb.limiting_string == 's3'
 
 
-@pytest.mark.skipif(not _core_body_fields(), reason='the core has no body load yet (Scenario.body, kernel_api.md 1)')
 def test_the_thesis_four_string_body_simulates_as_the_point_load():
     from multistring_sim.app.offline import make_simulation
     from multistring_sim.app.scenario import scenario_from_mapping

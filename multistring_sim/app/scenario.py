@@ -864,15 +864,6 @@ def body_load_from_mapping(raw: Mapping[str, Any]) -> BodyLoad | None:
     return _body_load(raw, raw_geometry, geometry, mass, strings, _value('', raw, 'gravity_mps2'))
 
 
-def _core_body_fields() -> bool:
-    """Whether this build's core takes a body load (kernel_api.md section 1: ``Scenario.body``,
-    ``StringSpec.lifting_point``): it does (kept for tests written before it did)."""
-    from ..physics.geometry import StringSpec
-    from ..physics.model import Scenario
-    return {'body'} <= {f.name for f in dataclasses.fields(Scenario)} and \
-        {'lifting_point'} <= {f.name for f in dataclasses.fields(StringSpec)}
-
-
 def _scenario_with_body(scenario: Any, body: BodyLoad, init: Mapping[str, Any]) -> Any:
     """The core's Scenario of a body load: the body, the strings on their lifting points, the rest CoG and
     attitude as the initial state unless given (``initial.position_m``, ``initial.attitude_rpy_deg``,
