@@ -6,8 +6,8 @@ same messages in process; this is the executable on both transports.
 
 References: the rest pose and sling tensions from app's statics (``ScenarioConfig.body.rest``: solved apart
 from the dynamics, the boat 3.6348 deg by the stern); at rest ``strings/state`` carries those tensions and the
-fall (m + m_h) g, ``mass/pose`` and the ``/tf`` frame of the load the rest CoG and attitude, ``mass/twist`` no
-rotation.
+fall (m + m_h) g, ``mass/pose`` and the ``/tf`` frame of the load the rest CoG and attitude (up to the hook
+rig's free yaw about the vertical), ``mass/twist`` no rotation.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+from multistring_sim.physics.body import rotation_matrix
 from multistring_sim.ros.args import TRANSPORT_ENV
 from multistring_sim.ros.node_api import stamp_ns
 from multistring_sim.testing import SimulatorProcess
@@ -49,9 +50,15 @@ def test_the_body_runs_on_the_node_with_its_rest_pose_tensions_and_tf():
         assert tick.tensions_n['fall'] == pytest.approx(fall_n, rel=1e-12)
         assert tick.position_m == pytest.approx(tuple(rest.position_m), abs=1e-9)
         o = tick.pose.pose.orientation
-        assert (o.x, o.y, o.z, o.w) == pytest.approx((x, y, z, w), abs=1e-9)
-        pitch_deg = math.degrees(2.0 * math.atan2(y, w))  # the rest turns the boat about y only
+        # the rest attitude is defined up to a turn about the vertical (a hook rig's free yaw: the statics'
+        # solves leave it at ~1e-8 rad, differently in two processes), so compare what that turn leaves:
+        # the support's vertical seen in the body's axes, R^T e_z
+        up_node = rotation_matrix((o.w, o.x, o.y, o.z)).T[:, 2]
+        up_rest = rotation_matrix((w, x, y, z)).T[:, 2]
+        assert up_node == pytest.approx(up_rest, abs=1e-9)
+        pitch_deg = math.degrees(math.asin(-up_node[0]))  # the rest turns the boat about y (by the stern)
         assert abs(pitch_deg) == pytest.approx(3.6348, abs=1e-4)
+        assert abs(up_node[1]) < 1e-9  # no roll
         a = tick.twist.twist.angular
         assert (a.x, a.y, a.z) == pytest.approx((0.0, 0.0, 0.0), abs=1e-9)
         sim.wait_for(lambda: any(stamp_ns(m.transforms[0].header.stamp) == tick.t_ns for m in list(tfs)),
