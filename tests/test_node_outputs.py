@@ -27,14 +27,21 @@ def test_diagnostics_go_out_at_1_hz_by_default_and_at_once_when_the_level_change
     assert len(rig.poses()) == 256  # the state goes out every tick regardless
 
 
-def test_events_between_two_diagnostics_are_all_carried_by_the_next():
-    a = 2.0 * G * math.tan(math.radians(30.0))  # a sway twice the V's limit: strings go slack and snap taut
+def _swayed_every_tick_and_at_1_hz():
+    """Two rigs (/diagnostics every tick, and at 1 Hz) through 3 s of a sway twice the V's limit: the
+    strings go slack and snap taut."""
+    a = 2.0 * G * math.tan(math.radians(30.0))
     every = Rig()
     sparse = Rig({'diagnostics_rate_hz': 1.0})
     for rig in (every, sparse):
         for k in range(1, 301):
             rig.accel(k * PERIOD_NS, (a * math.sin(2.0 * math.pi * k * 0.01), 0.0, 0.0))
             rig.clock(k * PERIOD_NS)
+    return every, sparse
+
+
+def test_events_between_two_diagnostics_are_all_carried_by_the_next():
+    every, sparse = _swayed_every_tick_and_at_1_hz()
 
     def events(rig):
         return [e for d in rig.diagnostics() for kv in d.status[0].values if kv.key == 'events'
@@ -82,13 +89,7 @@ def test_the_margin_goes_out_on_the_diagnostics_grid_and_a_loss_of_support_at_on
     """The margin off the input -> pose path (issue 12): ``stability/margin`` on the /diagnostics grid, the
     margin in between carried (``margin_sim_time_s``); a string taut at rest going slack is an ERROR on
     /diagnostics at the very tick, with the margin at 1 Hz as with it at every tick."""
-    a = 2.0 * G * math.tan(math.radians(30.0))
-    every = Rig()
-    sparse = Rig({'diagnostics_rate_hz': 1.0})
-    for rig in (every, sparse):
-        for k in range(1, 301):
-            rig.accel(k * PERIOD_NS, (a * math.sin(2.0 * math.pi * k * 0.01), 0.0, 0.0))
-            rig.clock(k * PERIOD_NS)
+    every, sparse = _swayed_every_tick_and_at_1_hz()
     margins = sparse.bus.messages('/stability/margin')
     assert len(margins) == 4 and len(every.bus.messages('/stability/margin')) == 300  # 0.01, 1, 2, 3 s
     every_margin = [m.data for m in every.bus.messages('/stability/margin')]
