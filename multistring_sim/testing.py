@@ -192,6 +192,9 @@ class SimulatorProcess:
     ``scenario_file``); the harness then also matches and waits for ``winch/state`` each tick, and
     :meth:`publish_winch_command` / :meth:`publish_winch_brake` drive them."""
 
+    #: The harness's reader history (KEEP_LAST) on every output topic.
+    READER_DEPTH = 1000
+
     def __init__(self, params: Mapping[str, Any] | None = None, *, domain_id: int | None = None,
                  namespace: str = '/', params_file: str | None = None, transport: str | None = None,
                  start_timeout_s: float = 30.0, step_timeout_s: float = 10.0,
@@ -267,18 +270,22 @@ class SimulatorProcess:
         self.pub_accel = n.create_publisher('geometry_msgs/msg/AccelStamped', 'support/accel')
         self.pub_imu = n.create_publisher('sensor_msgs/msg/Imu', 'support/imu')
         self.pub_clock = n.create_publisher('rosgraph_msgs/msg/Clock', '/clock', 10)
+        # a deep reader history: a harness that falls behind (a loaded machine, a bag played at 2x with
+        # no lock step) must still see every tick -- with rclpy's default depth 10 a /diagnostics carrying
+        # the only event was overwritten before it was taken
+        depth = self.READER_DEPTH
         self._subs = [
-            n.create_subscription('geometry_msgs/msg/PoseStamped', 'mass/pose', self._on_pose),
-            n.create_subscription('geometry_msgs/msg/TwistStamped', 'mass/twist', self._on_twist),
-            n.create_subscription('sensor_msgs/msg/JointState', 'strings/state', self._on_state),
-            n.create_subscription('std_msgs/msg/Float64', 'stability/margin', self._on_margin),
-            n.create_subscription('visualization_msgs/msg/MarkerArray', 'markers', self._on_markers),
-            n.create_subscription('diagnostic_msgs/msg/DiagnosticArray', '/diagnostics', self._on_diag),
+            n.create_subscription('geometry_msgs/msg/PoseStamped', 'mass/pose', self._on_pose, depth),
+            n.create_subscription('geometry_msgs/msg/TwistStamped', 'mass/twist', self._on_twist, depth),
+            n.create_subscription('sensor_msgs/msg/JointState', 'strings/state', self._on_state, depth),
+            n.create_subscription('std_msgs/msg/Float64', 'stability/margin', self._on_margin, depth),
+            n.create_subscription('visualization_msgs/msg/MarkerArray', 'markers', self._on_markers, depth),
+            n.create_subscription('diagnostic_msgs/msg/DiagnosticArray', '/diagnostics', self._on_diag, depth),
         ]
         self.pub_winch_command = n.create_publisher(JOINT_STATE, 'winch/command')
         self.pub_winch_brake = n.create_publisher(JOINT_STATE, 'winch/brake')
         if self.winch_names:
-            self._subs.append(n.create_subscription(JOINT_STATE, 'winch/state', self._on_winches))
+            self._subs.append(n.create_subscription(JOINT_STATE, 'winch/state', self._on_winches, depth))
         self.proc = subprocess.Popen(self.command(), env=self.env(), stdout=subprocess.PIPE,
                                      stderr=subprocess.PIPE, text=True)
         deadline = time.monotonic() + self.start_timeout_s
