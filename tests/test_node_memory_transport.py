@@ -71,3 +71,39 @@ def test_destroyed_nodes_get_nothing_more():
     b.destroy()
     a.create_publisher('std_msgs/msg/Float64', '/x').publish(a.msg_type('std_msgs/msg/Float64')(data=1.0))
     assert b.spin_once() == 0 and got == [] and bus.subscriptions('/x') == []
+
+
+def test_timers_restart_after_the_clock_jumps_back_as_rcl_and_the_dds_transport():
+    """/clock going back (a bag replayed from its start) makes a timer whose last call is now ahead start
+    afresh from the new time, one period later -- the DDS transport's rule (d074ca7), rcl's -- instead of
+    staying silent until the clock passes the old time; the same numbers as the DDS transport's test."""
+    n = MemoryNode('t', parameter_overrides={'use_sim_time': True})
+    calls = []
+    timer = n.create_timer(0.1, lambda: calls.append(n.now_ns()))
+    for k in range(1, 11):
+        n.advance_clock_to(k * 50_000_000)  # 0.05 .. 0.5 s: calls at 0.1, 0.2, ..., 0.5
+    assert calls == [k * 100_000_000 for k in range(1, 6)]
+    n.advance_clock_to(3_600_000_000_000)  # an hour ahead: one call (missed periods skipped), phase kept
+    assert len(calls) == 6 and timer.next_ns == 3_600_100_000_000
+    n.advance_clock_to(20_000_000)  # back to 0.02 s: the next call at 0.12 s
+    assert timer.next_ns == 120_000_000
+    n.advance_clock_to(110_000_000)
+    assert len(calls) == 6
+    n.advance_clock_to(120_000_000)
+    assert calls[-1] == 120_000_000 and len(calls) == 7
+    n.advance_clock_to(150_000_000)  # a step forward is no jump back: nothing reset
+    assert timer.next_ns == 220_000_000
+
+
+def test_system_clock_timers_restart_when_the_manual_clock_is_set_back():
+    """The manual system clock set earlier: the timers carry on one period after the new time (a real
+    node's timers run on the steady clock, which a wall-clock change does not stop)."""
+    n = MemoryNode('t', system_start_ns=0)
+    fired = []
+    timer = n.create_timer(0.01, lambda: fired.append(n.now_ns()))
+    n.advance_clock_to(50_000_000)
+    assert fired == [50_000_000] and timer.next_ns == 60_000_000
+    n.advance_clock_to(5_000_000)
+    assert timer.next_ns == 15_000_000
+    n.advance_clock_to(15_000_000)
+    assert fired == [50_000_000, 15_000_000]

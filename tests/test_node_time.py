@@ -152,6 +152,22 @@ def test_clock_going_back_keeps_the_present_state():
     assert rig.last_level() in (OK, WARN) and rig.last_level() != ERROR
 
 
+def test_clock_going_back_the_node_keeps_ticking_one_period_after_the_new_time():
+    """A /clock jump back (a bag replayed from its start): the node's publish timer carries on one period
+    after the new time -- the memory transport restarts its timers as rcl and the DDS transport do -- so the
+    outputs keep coming (the present state held), instead of the node falling silent until the clock passes
+    the old time again."""
+    rig = Rig()
+    rig.run_accel(PERIOD_NS, 20)
+    t, ticks, poses = rig.app.sim.t_s, rig.app._tick_count, len(rig.poses())
+    rig.clock(PERIOD_NS * 5)  # back: the timer's next call is at 6 periods
+    assert rig.app._tick_count == ticks
+    rig.clock(PERIOD_NS * 6)
+    rig.clock(PERIOD_NS * 7)
+    assert rig.app._tick_count == ticks + 2 and len(rig.poses()) == poses + 2
+    assert rig.app.sim.t_s == t  # the present state kept
+
+
 def test_samples_before_the_first_clock_are_judged_when_it_comes():
     """Under use_sim_time a far-future sample that came before any /clock must not start the node."""
     rig = Rig(sim_time=True)

@@ -17,7 +17,10 @@ unchanged.  What it does, as the DDS transport's executor does:
   due on the node's clock.  Under ``use_sim_time`` the clock is the newest ``/clock`` given
   (``advance_clock_to`` publishes one; 0 before the first) and a timer fires at most once per clock
   update, as rcl's do; otherwise the clock is a manual "system clock" (``system_clock_ns``, start
-  ``system_start_ns``) and a timer skips the periods it missed, keeping its phase.
+  ``system_start_ns``) and a timer skips the periods it missed, keeping its phase.  A clock that goes
+  back (a ``/clock`` jump back: a bag replayed from its start; the manual system clock set earlier)
+  restarts each timer whose last call is now ahead of it from the new time, one period later, as rcl
+  does and as the DDS transport's ``DdsNode`` does -- not silent until the clock passes the old time.
 * Message classes are plain Python dataclasses generated from rosbags' Jazzy type store: keyword
   construction, every field defaulted as rclpy does (numbers 0, strings '', a Quaternion's ``w``
   1), the type's constants as class attributes (``DiagnosticStatus.WARN``).  No middleware import.
@@ -261,8 +264,19 @@ class MemoryNode(Node):
         return self._clock_ns if self._sim_time else self.system_clock_ns
 
     def _on_clock(self, msg: Any) -> None:
-        self._clock_ns = stamp_ns(msg.clock)
+        now = stamp_ns(msg.clock)
+        self._restart_timers_if_back(self._clock_ns, now)
+        self._clock_ns = now
         self._clock_updated = True
+
+    def _restart_timers_if_back(self, before_ns: int, now_ns: int) -> None:
+        """The clock went from ``before_ns`` to ``now_ns``: when that is back, each timer whose last call
+        is now in the future starts its period afresh from ``now_ns`` (rcl's rule on a ROS time jump)."""
+        if now_ns >= before_ns:
+            return
+        for t in self._timers:
+            if now_ns < t.next_ns - t.period_ns:
+                t.next_ns = now_ns + t.period_ns
 
     def _enqueue(self, sub: _Subscription, msg: Any) -> None:
         if not self._destroyed:
@@ -317,6 +331,7 @@ class MemoryNode(Node):
         if self._sim_time:
             self._clock_pub.publish(self.msg_type('rosgraph_msgs/msg/Clock')(clock=self.time_msg(t_ns)))
         else:
+            self._restart_timers_if_back(self.system_clock_ns, int(t_ns))
             self.system_clock_ns = int(t_ns)
         self.spin_once()
 
