@@ -7,11 +7,12 @@ Prints:
    frequencies x 4 headings (6 radiation + 4 diffraction problems each) with Capytaine: wall and
    CPU seconds per frequency, and the ratio to the coarsest mesh in the same run (dense BEM: the
    cost grows as panels^2 to panels^3);
-2. ``--compare`` (the default): the synthetic ``davit_vessel_rao.csv`` against
-   ``davit_vessel_rao_capytaine.csv``: the RAO peak periods (heave and roll in beam seas, pitch in
-   head seas, on the tables' frequency grids) and the standard deviations of heave, roll and
-   pitch in a long-crested JONSWAP sea (Hs 2 m, gamma 3.3; Tp 6, 8, 10 s; beam and head seas)
-   from sigma^2 = int S(w) |RAO(w)|^2 dw over the common frequency band.
+2. ``--compare`` (the default): the shipped tables side by side, ``davit_vessel_synthetic``
+   (``davit_vessel_rao.csv``, the made-up model) against ``davit_vessel`` (``davit_vessel_rao_capytaine.csv``,
+   the hull by BEM): the RAO peak periods (heave and roll in beam seas, pitch in head seas, on the
+   tables' frequency grids) and the standard deviations of heave, roll and pitch in a long-crested
+   JONSWAP sea (Hs 2 m, gamma 3.3; Tp 4, 6, 8, 10 s; beam and head seas) from
+   sigma^2 = int S(w) |RAO(w)|^2 dw over the common frequency band.
 
 Run:  python bench/bench_hull_rao.py [--scaling] [--compare]
 """
@@ -26,7 +27,7 @@ import time
 import numpy as np
 
 from multistring_sim.motion import hull_rao as hr
-from multistring_sim.motion.rao import DATA_DIR, RaoTable
+from multistring_sim.motion.rao import RaoTable
 from multistring_sim.motion.spectrum import Jonswap
 from multistring_sim.motion.vessel import DOFS
 
@@ -69,9 +70,9 @@ def _sigma(table: RaoTable, dof: str, tp_s: float, heading_deg: float, lo: float
 
 
 def compare() -> None:
-    syn = RaoTable.load('davit_vessel')
-    bem = RaoTable.load(str(DATA_DIR / 'davit_vessel_rao_capytaine.csv'))
-    print('davit vessel: synthetic table vs Capytaine (monohull L 50 m, B 12 m, T 4 m; see '
+    syn = RaoTable.load('davit_vessel_synthetic')
+    bem = RaoTable.load('davit_vessel')
+    print('davit vessel: davit_vessel_synthetic vs davit_vessel (Capytaine: monohull L 50 m, B 12 m, T 4 m; see '
           'multistring_sim/data/davit_vessel_rao_capytaine.py)')
     print('RAO peak: period s (largest |RAO|, m/m or deg/m)   synthetic        capytaine')
     for dof, head, what in (('heave', 90.0, 'heave, beam seas'), ('heave', 180.0, 'heave, head seas'),
@@ -85,7 +86,7 @@ def compare() -> None:
     lo = max(syn.omega_min_rps, bem.omega_min_rps)
     hi = min(syn.omega_max_rps, bem.omega_max_rps)
     print(f'std dev in JONSWAP Hs 2 m, gamma 3.3 over [{lo:g}, {hi:g}] rad/s   synthetic  capytaine')
-    for tp in (6.0, 8.0, 10.0):
+    for tp in (4.0, 6.0, 8.0, 10.0):
         for dof, head, unit in (('heave', 90.0, 'm'), ('roll', 90.0, 'deg'), ('heave', 180.0, 'm'),
                                 ('pitch', 180.0, 'deg')):
             print(f'  Tp {tp:4.1f} s, {dof:5s} at {head:5.1f} deg, {unit:3s} '

@@ -69,6 +69,53 @@ def test_wigley_panels_converge_to_its_volume_at_second_order():
     assert errs[2] < 2e-3  # h = T / 8
 
 
+def test_graded_box_panels_hold_its_volume_and_grow_with_depth_as_the_wave_decays():
+    """Rows of panels of size h_s exp(k d / 2) (d the depth of the row's top), at most the deep size: the
+    box's flat faces are covered exactly (volume and area to round-off) by rows that share no vertices."""
+    hull = hr.HullForm('box', 10.0, 5.0, 2.0)
+    hs, h, k = 0.3, 1.0, 2.0
+    verts, quads = hull.panels(h, hs, k)
+    assert hr.panel_volume_m3(verts, quads) == pytest.approx(100.0, rel=1e-13)
+    c, n, a = hr.face_geometry(verts, quads)
+    assert a.sum() == pytest.approx(10 * 5 + 2 * (10 + 5) * 2, rel=1e-13)
+    p = verts[quads]
+    edges = np.linalg.norm(p - np.roll(p, 1, axis=1), axis=2).max(axis=1)
+    top_depth = -p[:, :, 2].max(axis=1)
+    allowed = np.array([hr.graded_panel_m(d, hs, k, h) for d in top_depth])
+    assert np.all(edges <= allowed * (1 + 1e-12))
+    assert edges[top_depth == 0.0].max() <= hs * (1 + 1e-12)      # the waterline row: the short waves' size
+    assert edges[np.abs(n[:, 2] + 1.0) < 1e-12].min() > 0.5 * h   # the bottom, 2 m down: e^2 hs > h, the deep size
+    uniform = hull.panels(h)[1].shape[0]
+    assert quads.shape[0] < 4 * uniform < hull.panels(hs)[1].shape[0]
+
+
+def _capytaine_centre(p):
+    """Capytaine 3's centre of a quad (a b c d): the two triangles of the diagonal a-c, area-weighted."""
+    a, b, c, d = p[:, 0], p[:, 1], p[:, 2], p[:, 3]
+    a1 = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)[:, None]
+    a2 = 0.5 * np.linalg.norm(np.cross(c - a, d - a), axis=1)[:, None]
+    return ((a + b + c) / 3 * a1 + (a + c + d) / 3 * a2) / (a1 + a2)
+
+
+def test_monohull_quads_are_planar_so_their_mirror_images_are_their_reflections():
+    """Capytaine's symmetric mesh reflects the quarter and reverses each quad (split along the other
+    diagonal): the reflected panels' centres are the reflections of the quarter's only for planar quads."""
+    hull = hr.HullForm('monohull', 50.0, 12.0, 4.0, 3.0, 4.0)
+    qv, qq = hull.quarter_panels(1.0, 0.35, 2.5)
+    p = qv[qq]
+    normal = np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    off_plane = np.einsum('ij,ikj->ik', normal, p - p.mean(axis=1)[:, None, :])
+    assert np.abs(off_plane).max() <= 1e-12 * hull.length_m
+    verts, quads = hr.mirror_quarter(qv, qq)
+    m = qq.shape[0]
+    centres = _capytaine_centre(verts[quads])
+    for block, flip in ((1, [1, -1, 1]), (2, [-1, 1, 1]), (3, [-1, -1, 1])):
+        np.testing.assert_allclose(centres[block * m:(block + 1) * m], centres[:m] * flip, rtol=0, atol=1e-12)
+    # the grading keeps the volume's second-order error of the deep panels: within 1 % at 1 m
+    assert hr.panel_volume_m3(verts, quads) == pytest.approx(hull.volume_m3, rel=1e-2)
+
+
 def test_box_metacentre_is_kb_plus_b2_over_12t():
     hull = hr.HullForm('box', 20.0, 8.0, 2.0)
     assert hull.km_t_m == pytest.approx(1.0 + 64.0 / 24.0, rel=1e-14)
@@ -192,6 +239,9 @@ BOX = ('--hull', 'box', '--length-m', '20', '--beam-m', '8', '--draft-m', '2', '
     ({'--mesh': 'hull.stl'}, '--length-m', '20.0'),
     ({'--water-depth-m': '1.5'}, '--water-depth-m', '1.5'),   # shallower than the 2 m draft
     ({'--water-depth-m': 'nan'}, '--water-depth-m', 'nan'),
+    ({'--graded-above': '3.5'}, '--graded-above', '3.5'),     # not below --omega-max (3.0)
+    ({'--graded-above': '3.0', '--omega-max': '5.0', '--mesh': 'hull.stl', '--length-m': None, '--beam-m': None,
+      '--draft-m': None}, '--graded-above', '3.0'),
 ])
 def test_command_refuses_bad_dimensions_naming_the_value(changes, key, value):
     args = dict(zip(BOX[::2], BOX[1::2], strict=True))
@@ -438,3 +488,29 @@ def test_a_centre_of_gravity_above_the_panels_metacentre_is_refused_before_any_s
                             heads_deg=np.array([0.0]), capytaine=cpt)
     assert info.value.key == '--kg-m' and info.value.value == pytest.approx(BOX_T, abs=1e-12)
     assert 'C44 = -' in str(info.value)
+
+
+def test_the_quarter_with_capytaines_two_symmetries_gives_the_whole_hulls_coefficients():
+    """The same panels (mirror_quarter's are the symmetric mesh's), the same coefficients: the solver's
+    block-circulant LU on the quarter against the dense LU of the whole hull.  The whole-hull solve evaluates
+    each mirrored pair of panel interactions on its own (Capytaine's tabulated wave Green function: 1e-6 to
+    1e-5 of the largest coefficient apart) and is asymmetric at that level -- its couplings that the
+    symmetry makes zero (surge-sway, heave-roll, ...) are not; the quarter's are zero to round-off (planar
+    panels: the box; the monohull's flattened quads).  Agreement to 1e-4 of the largest coefficient."""
+    cpt = _capytaine()
+    w, heads = np.array([0.6, 1.7]), np.array([0.0, 60.0, 90.0, 180.0])
+    sym_zero = [(i, j) for i in range(6) for j in range(6) if (i in (1, 3, 5)) != (j in (1, 3, 5))]
+    for hull, h in ((hr.HullForm('box', BOX_L, BOX_B, BOX_T), BOX_PANEL),
+                    (hr.HullForm('monohull', 20.0, 6.0, 2.0, 3.0, 4.0), 1.5)):
+        got = [rc.bem_coefficients(*make(h), kg_m=hull.draft_m / 2, radii_of_gyration_m=None, omegas_rps=w,
+                                   heads_deg=heads, lid=False, quarter=quarter, capytaine=cpt)[0]
+               for make, quarter in ((hull.quarter_panels, True), (hull.panels, False))]
+        assert got[0].info['faces'] == got[1].info['faces']
+        for name in ('added_mass', 'damping', 'excitation'):
+            a, b = getattr(got[0], name), getattr(got[1], name)
+            assert np.abs(a - b).max() <= 1e-4 * np.abs(b).max(), (hull.kind, name)
+        for name in ('added_mass', 'damping'):
+            a = getattr(got[0], name)
+            assert max(np.abs(a[:, i, j]).max() for i, j in sym_zero) <= 1e-12 * np.abs(a).max(), (hull.kind, name)
+        # head seas (0 and 180 deg) excite no sway, roll or yaw
+        assert np.abs(got[0].excitation[:, [0, 3], :][:, :, [1, 3, 5]]).max() <= 1e-12 * np.abs(got[0].excitation).max()

@@ -151,7 +151,7 @@ def test_head_seas_roll_only_when_spread():
     ts = np.linspace(0.0, 300.0, 301)
     roll_lc = long_crested.motion.dof_series(ts)[3]
     roll_sp = spread.motion.dof_series(ts)[3]
-    # sin(180 deg) in the synthetic RAO is round-off
+    # the hull is symmetric and solved on its quarter: its head-sea roll RAO is round-off
     assert np.max(np.abs(roll_lc)) < 1e-12
     assert np.max(np.abs(roll_sp)) > 1e-3
 

@@ -176,7 +176,8 @@ def test_rao_table_with_a_missing_frequency_is_refused_before_any_case_runs(tmp_
 
     from multistring_sim.motion.rao import SHIPPED_TABLES
     lines = SHIPPED_TABLES['davit_vessel'].read_text().splitlines()
-    keep = [ln for ln in lines if not ln.startswith('0.5000,60.0,pitch')]
+    keep = [ln for ln in lines if not ln.startswith('0.5,60.0,pitch,')]
+    assert len(keep) == len(lines) - 1
     (tmp_path / 'holey.csv').write_text('\n'.join(keep) + '\n')
     spec_path = tmp_path / 'spec.yaml'
     spec_path.write_text(yaml.safe_dump({**SPEC, 'sea': {**SPEC['sea'], 'rao_table': 'holey.csv'}}))

@@ -72,6 +72,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                    help='headings 0, step, ... < 360 (360 written as a copy of 0); must divide 360')
     p.add_argument('--panel-m', type=float, default=None, metavar='H',
                    help='panel size, m (default: the shortest wavelength / 7, <= L/8, <= B/4)')
+    p.add_argument('--graded-above', type=float, default=None, metavar='W',
+                   help='grade the panels in depth: sized for W rad/s (--panel-m) at depth and for --omega-max '
+                        'at the waterline, growing as exp(k d / 2) (k of --omega-max): the short waves above W '
+                        'decay with depth (default: uniform panels sized for --omega-max)')
+    p.add_argument('--no-symmetry', action='store_true',
+                   help='solve the whole hull (default: a box or monohull is solved on its quarter with '
+                        "Capytaine's two reflection symmetries, the same coefficients at ~1/4 of the cost)")
     p.add_argument('--no-lid', action='store_true',
                    help='no interior lid (the lid removes the irregular frequencies of the BEM)')
     p.add_argument('--water-depth-m', type=float, default=math.inf, metavar='D',
@@ -126,8 +133,8 @@ def hull_from_args(args: argparse.Namespace) -> hr.HullForm | None:
 def capytaine_body(verts: np.ndarray | None, quads: np.ndarray | None, *, kg_m: float | None,
                    radii_of_gyration_m: tuple[float, float, float] | None, omega_max_rps: float,
                    rho_kgpm3: float = hr.RHO_SEAWATER_KGPM3, gravity_mps2: float = hr.G_MPS2, lid: bool = True,
-                   mesh_file: Path | None = None, capytaine: Any = None
-                   ) -> tuple[Any, hr.MassProperties, np.ndarray, dict[str, object]]:
+                   mesh_file: Path | None = None, quarter: bool = False,
+                   capytaine: Any = None) -> tuple[Any, hr.MassProperties, np.ndarray, dict[str, object]]:
     """(Capytaine FloatingBody, mass properties, hydrostatic stiffness (6, 6), info) of a hull.
 
     The hull is ``verts``/``quads`` (wetted surface, outward normals) or ``mesh_file`` (clipped at
@@ -135,6 +142,12 @@ def capytaine_body(verts: np.ndarray | None, quads: np.ndarray | None, *, kg_m: 
     the rotations.  Its mass is the displaced water's, its CoG above the centre of buoyancy at
     ``kg_m`` above the keel (default: on the waterline).  With ``lid`` an interior lid at
     Capytaine's ``lowest_lid_position`` for ``omega_max_rps`` removes the irregular frequencies.
+
+    With ``quarter`` the panels are the hull's quarter x >= 0, y >= 0 (:meth:`HullForm.quarter_panels`,
+    waterplane centre at the origin by symmetry): the mesh is Capytaine's nested
+    ``ReflectionSymmetricMesh`` (xOz, then yOz), the same panels as :func:`hull_rao.mirror_quarter`'s,
+    and the solver builds a quarter of each influence matrix and four quarter-size LU factorisations
+    (its block-circulant structure) -- the same coefficients to round-off, about 4x to 16x cheaper.
     """
     cpt = capytaine if capytaine is not None else import_capytaine()
     if mesh_file is not None:
@@ -145,10 +158,15 @@ def capytaine_body(verts: np.ndarray | None, quads: np.ndarray | None, *, kg_m: 
         mesh = mesh.immersed_part()
         if mesh.nb_faces == 0:
             raise ConfigError('--mesh', str(mesh_file), 'a hull with faces below the waterline z = 0')
+    elif quarter:
+        mesh = cpt.ReflectionSymmetricMesh(
+            cpt.ReflectionSymmetricMesh(cpt.Mesh(vertices=verts, faces=quads, name='hull_quarter'), plane='xOz'),
+            plane='yOz', name='hull')
     else:
         mesh = cpt.Mesh(vertices=verts, faces=quads, name='hull')
-    xf, yf = (float(v) for v in mesh.waterplane_center)
-    mesh = mesh.translated((-xf, -yf, 0.0))
+    xf, yf = (0.0, 0.0) if quarter else (float(v) for v in mesh.waterplane_center)
+    if not quarter:
+        mesh = mesh.translated((-xf, -yf, 0.0))
     keel_z = float(mesh.vertices[:, 2].min())
     volume = float(mesh.disp_volume)
     if not volume > 0.0:
@@ -164,6 +182,10 @@ def capytaine_body(verts: np.ndarray | None, quads: np.ndarray | None, *, kg_m: 
         if not math.isfinite(z_lid):
             z_lid = 0.5 * keel_z
         lid_mesh = mesh.generate_lid(z=z_lid)
+        if lid_mesh.nb_faces == 0:  # its candidate panels all touch the hull's edges (seen on graded boxes)
+            raise ConfigError('--no-lid', False, f'a hull Capytaine can put an interior lid in (at z = {z_lid:.4g} m '
+                                                 'it generated none for these panels: try another --panel-m, or '
+                                                 '--no-lid below the first irregular frequency)')
     body = cpt.FloatingBody(mesh=mesh, lid_mesh=lid_mesh,
                             dofs=cpt.rigid_body_dofs(rotation_center=(0.0, 0.0, 0.0)),
                             center_of_mass=props.cog_m, mass=props.mass_kg, name='hull')
@@ -235,14 +257,15 @@ def bem_coefficients(verts: np.ndarray | None, quads: np.ndarray | None, *, kg_m
                      radii_of_gyration_m: tuple[float, float, float] | None, omegas_rps: np.ndarray,
                      heads_deg: np.ndarray, rho_kgpm3: float = hr.RHO_SEAWATER_KGPM3,
                      gravity_mps2: float = hr.G_MPS2, water_depth_m: float = math.inf, lid: bool = True,
-                     mesh_file: Path | None = None,
+                     mesh_file: Path | None = None, quarter: bool = False, omega_max_rps: float | None = None,
                      capytaine: Any = None) -> tuple[hr.HydroCoefficients, hr.MassProperties]:
-    """:func:`capytaine_body` then :func:`solve_coefficients`."""
+    """:func:`capytaine_body` (its lid for ``omega_max_rps``, default the highest of ``omegas_rps``) then
+    :func:`solve_coefficients`."""
     cpt = capytaine if capytaine is not None else import_capytaine()
     body, props, stiffness, info = capytaine_body(
         verts, quads, kg_m=kg_m, radii_of_gyration_m=radii_of_gyration_m,
-        omega_max_rps=float(np.max(omegas_rps)), rho_kgpm3=rho_kgpm3, gravity_mps2=gravity_mps2, lid=lid,
-        mesh_file=mesh_file, capytaine=cpt)
+        omega_max_rps=float(np.max(omegas_rps)) if omega_max_rps is None else omega_max_rps, rho_kgpm3=rho_kgpm3,
+        gravity_mps2=gravity_mps2, lid=lid, mesh_file=mesh_file, quarter=quarter, capytaine=cpt)
     keel_z = float(info['keel_z_m'])  # type: ignore[arg-type]
     if stiffness[3, 3] <= 0.0:  # before any BEM solve
         raise ConfigError('--kg-m', props.cog_m[2] - keel_z,
@@ -268,8 +291,12 @@ def compute_table(args: argparse.Namespace) -> tuple[RaoTable, dict[str, Any], l
         raise ConfigError('--water-depth-m', args.water_depth_m, f'a water depth > the draft{draft} (or none: deep)')
     if not (math.isfinite(args.roll_damping_ratio) and 0.0 <= args.roll_damping_ratio < 1.0):
         raise ConfigError('--roll-damping-ratio', args.roll_damping_ratio, 'a fraction of critical in [0, 1)')
+    if hull is None and args.graded_above is not None:
+        raise ConfigError('--graded-above', args.graded_above, 'a box or monohull (not --mesh): it grades their panels')
     verts = quads = None
     panel_m = args.panel_m
+    surface_panel_m: float | None = None
+    decay_k = 0.0
     radii: tuple[float, float, float] | None = None
     if args.radii_of_gyration_m:
         radii = (float(args.radii_of_gyration_m[0]), float(args.radii_of_gyration_m[1]),
@@ -279,9 +306,17 @@ def compute_table(args: argparse.Namespace) -> tuple[RaoTable, dict[str, Any], l
         if kg >= hull.km_t_m:
             raise ConfigError('--kg-m', kg, f'a centre of gravity below the transverse metacentre, '
                                             f'KM = {hull.km_t_m:.4g} m above the keel (else the hull capsizes)')
+        if args.graded_above is not None and not omegas[0] < args.graded_above < omegas[-1]:
+            raise ConfigError('--graded-above', args.graded_above,
+                              f'a frequency inside ({omegas[0]:g}, {omegas[-1]:g}) rad/s (--omega-min, --omega-max)')
         if panel_m is None:
-            panel_m = hr.default_panel_m(hull, float(omegas[-1]), args.gravity)
-        verts, quads = hull.panels(panel_m)
+            panel_m = hr.default_panel_m(hull, float(omegas[-1] if args.graded_above is None else args.graded_above),
+                                         args.gravity)
+        if args.graded_above is not None:
+            surface_panel_m = min(panel_m, hr.default_panel_m(hull, float(omegas[-1]), args.gravity))
+            decay_k = float(omegas[-1]) ** 2 / args.gravity  # deep water's: the slower decay, finer panels
+        make = hull.panels if args.no_symmetry else hull.quarter_panels
+        verts, quads = make(panel_m, surface_panel_m, decay_k)
         if radii is None:
             radii = hr.default_radii_of_gyration_m(hull.length_m, hull.beam_m)
     cpt = import_capytaine()
@@ -290,7 +325,7 @@ def compute_table(args: argparse.Namespace) -> tuple[RaoTable, dict[str, Any], l
                                      omegas_rps=omegas, heads_deg=heads, rho_kgpm3=args.rho,
                                      gravity_mps2=args.gravity, water_depth_m=args.water_depth_m,
                                      lid=not args.no_lid, mesh_file=args.mesh,
-                                     capytaine=cpt)
+                                     quarter=hull is not None and not args.no_symmetry, capytaine=cpt)
     bem_s = time.perf_counter() - t0
     M = props.matrix()
     source = str(args.out)
@@ -304,11 +339,21 @@ def compute_table(args: argparse.Namespace) -> tuple[RaoTable, dict[str, Any], l
             f'{hull.kind} L {hull.length_m:g} m, B {hull.beam_m:g} m, T {hull.draft_m:g} m'
             + (f', waterline exponent {hull.waterline_exponent:g}, section exponent {hull.section_exponent:g}'
                if hull.kind == 'monohull' else ''))
+    mesh_text = ''
+    if hull is not None:
+        mesh_text = (f'panels {panel_m:.4g} m' if surface_panel_m is None else
+                     f'panels graded in depth: {surface_panel_m:.4g} m at the waterline (for {omegas[-1]:g} rad/s) '
+                     f'growing as exp(k d / 2), k = {decay_k:.4g} 1/m, to {panel_m:.4g} m '
+                     f'(for {args.graded_above:g} rad/s)')
+        mesh_text += ('; whole hull solved' if args.no_symmetry
+                      else '; solved on the quarter x, y >= 0 with the two reflection symmetries')
     summary: dict[str, Any] = {
         'hull': what, 'out': str(args.out), 'capytaine': coeffs.info['capytaine'],
         'water_depth_m': None if math.isinf(args.water_depth_m) else args.water_depth_m,
         'faces': coeffs.info['faces'], 'lid_faces': coeffs.info['lid_faces'],
-        'panel_m': panel_m, 'frequencies': int(omegas.size), 'headings': int(heads.size),
+        'panel_m': panel_m, 'surface_panel_m': surface_panel_m, 'graded_above_rps': args.graded_above,
+        'symmetry': hull is not None and not args.no_symmetry,
+        'frequencies': int(omegas.size), 'headings': int(heads.size),
         'mass_kg': props.mass_kg, 'cog_m': list(props.cog_m), 'radii_of_gyration_m': list(props.radii_of_gyration_m),
         'volume_m3': coeffs.info['volume_m3'], 'waterplane_area_m2': coeffs.info['waterplane_area_m2'],
         'gm_t_m': float(coeffs.stiffness[3, 3] / (props.mass_kg * args.gravity)),
@@ -321,7 +366,8 @@ def compute_table(args: argparse.Namespace) -> tuple[RaoTable, dict[str, Any], l
         f'computed by multistring-sim rao with Capytaine {coeffs.info["capytaine"]} (linear potential flow, '
         'radiation + diffraction, ' + ('deep water)' if math.isinf(args.water_depth_m)
                                        else f'water depth {args.water_depth_m:g} m)'),
-        f'hull: {what}; {coeffs.info["faces"]} panels + {coeffs.info["lid_faces"]} lid panels',
+        f'hull: {what}; {coeffs.info["faces"]} panels + {coeffs.info["lid_faces"]} lid panels'
+        + (f' ({mesh_text})' if hull is not None else ''),
         f'mass {props.mass_kg:.6g} kg (displaced water, rho {args.rho:g} kg/m^3), CoG '
         f'({props.cog_m[0]:.4g}, {props.cog_m[1]:.4g}, {props.cog_m[2]:.4g}) m from the MRP, radii of gyration '
         f'{props.radii_of_gyration_m[0]:.4g} {props.radii_of_gyration_m[1]:.4g} '
@@ -358,12 +404,17 @@ def rao_command(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``python -m multistring_sim.cli.rao_cmd ARGS``: the command on its own (same arguments and exit codes)."""
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    """The command's arguments (``argv`` without the word ``rao``), as ``multistring-sim rao`` parses them."""
     parser = argparse.ArgumentParser(prog='multistring-sim')
     register(parser.add_subparsers(dest='command', required=True))
+    return parser.parse_args(['rao', *argv])
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m multistring_sim.cli.rao_cmd ARGS``: the command on its own (same arguments and exit codes)."""
     try:
-        args = parser.parse_args(['rao', *(sys.argv[1:] if argv is None else argv)])
+        args = parse_args(sys.argv[1:] if argv is None else argv)
     except SystemExit as exc:
         return exc.code if isinstance(exc.code, int) else 2
     try:

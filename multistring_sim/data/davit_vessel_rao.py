@@ -1,4 +1,6 @@
-"""Generator of ``davit_vessel_rao.csv``: the example RAO table of a davit-launch vessel.
+"""Generator of ``davit_vessel_rao.csv``, shipped as ``davit_vessel_synthetic``: the example RAO table of a
+davit-launch vessel that ``davit_vessel`` was until the table computed from its hull replaced it
+(``davit_vessel_rao_capytaine.py``); kept so that a user can compare the two.
 
 SYNTHETIC, NOT THE OUTPUT OF A HYDRODYNAMIC CODE.  It stands for a ~50 m offshore support
 vessel (length 50 m, beam 12 m) launching a rescue boat from a davit, and has the right

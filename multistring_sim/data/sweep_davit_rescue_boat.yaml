@@ -1,5 +1,6 @@
 # Operability sweep of a davit-launched rescue boat (four slings) on a ~50 m support vessel
-# with the synthetic davit_vessel RAO table (multistring_sim/data/davit_vessel_rao.py).
+# with the davit_vessel RAO table: the vessel's hull by BEM (multistring_sim/data/davit_vessel_rao_capytaine.py;
+# 0.1-5 rad/s, so Tp 4 s holds 99.2 % of its energy; rao_table: davit_vessel_synthetic runs it on the synthetic table).
 #   multistring-sim sweep davit_rescue_boat --out sweep_out
 # The full grid is 8 Hs x 6 Tp x 2 headings x 2 designs = 192 cases of 120 s (6.4 h simulated).
 # Measured with the compiled kernel, --workers 2 on a shared 2-core machine: 337-350 CPU s in all

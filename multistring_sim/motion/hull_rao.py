@@ -15,8 +15,11 @@ the rest with numpy:
   area A_w = L B a/(a+1), centre of buoyancy KB = T - T (b+1)/(2 (b+2)), metacentric radii
   BM_T = I_T / V, BM_L = I_L / V with I_T = L B^3/12 J(a), J(a) = int_0^1 (1 - s^a)^3 ds
   = 1 - 3/(a+1) + 3/(2a+1) - 1/(3a+1), and I_L = B L^3/12 a/(a+3); a box is a = b = infinity
-  (V = L B T, KB = T/2, BM_T = B^2/(12 T)).  :meth:`HullForm.panels` meshes the wetted
-  surface (outward normals, open at the waterline z = 0);
+  (V = L B T, KB = T/2, BM_T = B^2/(12 T)).  :meth:`HullForm.quarter_panels` meshes the wetted
+  surface's quarter x, y >= 0 (outward normals, open at the waterline z = 0; planar quads), uniformly or
+  graded in depth for short waves (:func:`graded_panel_m`: h_s exp(k d / 2), the size that holds a
+  panel's error (k h)^2 exp(-k d) at its waterline value); :meth:`HullForm.panels` is the whole hull,
+  the quarter reflected as Capytaine's two symmetries reflect it (:func:`mirror_quarter`);
 * the mass (:func:`mass_matrix`): a freely floating vessel weighs its displaced water, m = rho V,
   with its centre of gravity above the centre of buoyancy at KG above the keel and the given
   radii of gyration about it; the 6 x 6 rigid-body matrix about the MRP is
@@ -159,50 +162,116 @@ class HullForm:
         return out
 
     # -- the wetted surface ------------------------------------------------------------------
-    def panels(self, panel_m: float) -> tuple[np.ndarray, np.ndarray]:
-        """(vertices (n, 3), quads (m, 4)) of the wetted surface, normals out of the hull.
+    def panels(self, panel_m: float, surface_panel_m: float | None = None,
+               decay_wavenumber_per_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """(vertices (n, 3), quads (m, 4)) of the wetted surface, normals out of the hull, open at the
+        waterline: :meth:`quarter_panels` reflected across y = 0 and then x = 0 (:func:`mirror_quarter`),
+        the very panels Capytaine's two reflection symmetries build from the quarter."""
+        return mirror_quarter(*self.quarter_panels(panel_m, surface_panel_m, decay_wavenumber_per_m))
 
-        Panels are at most about ``panel_m`` on a side; open at the waterline.
+    def quarter_panels(self, panel_m: float, surface_panel_m: float | None = None,
+                       decay_wavenumber_per_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """The wetted surface's quarter x >= 0, y >= 0 (the hull is symmetric about y = 0 and x = 0).
+
+        Panels are at most about ``panel_m`` on a side.  With ``surface_panel_m`` (smaller) the mesh is
+        graded in depth for waves of wavenumber k = ``decay_wavenumber_per_m``: a row of panels whose
+        top is at depth d gets the size :func:`graded_panel_m` (``surface_panel_m`` exp(k d / 2), at most
+        ``panel_m``) along the hull too -- rows of different sizes meet without sharing vertices
+        (constant-panel BEM needs no conforming mesh).
         """
         h = require_positive('--panel-m', panel_m, 'a panel size > 0 m')
+        hs = h if surface_panel_m is None else min(h, require_positive('--panel-m', surface_panel_m,
+                                                                        'a surface panel size > 0 m'))
+        k = float(decay_wavenumber_per_m)
+        if not (math.isfinite(k) and k >= 0.0):
+            raise ConfigError('decay_wavenumber_per_m', decay_wavenumber_per_m, 'a wavenumber >= 0 1/m')
+
+        def size(depth_m: float) -> float:
+            return graded_panel_m(depth_m, hs, k, h)
         L, B, T = self.length_m, self.beam_m, self.draft_m
-        nx = max(4, math.ceil(L / h))
+        patches: list[tuple[np.ndarray, np.ndarray]] = []
         if self.kind == 'box':
-            ny = max(2, math.ceil(B / h))
-            nz = max(3, math.ceil(T / h))
-            x = np.linspace(-L / 2, L / 2, nx + 1)
-            y = np.linspace(-B / 2, B / 2, ny + 1)
-            z = np.linspace(-T, 0.0, nz + 1)
-            patches = [
-                _grid(lambda u, v: (u, v, np.full_like(u, -T)), x, y),           # bottom
-                _grid(lambda u, v: (np.full_like(u, L / 2), u, v), y, z),       # bow
-                _grid(lambda u, v: (np.full_like(u, -L / 2), u, v), y, z),      # stern
-                _grid(lambda u, v: (u, np.full_like(u, B / 2), v), x, z),       # port side
-                _grid(lambda u, v: (u, np.full_like(u, -B / 2), v), x, z),      # starboard side
-            ]
-            centre = np.array([0.0, 0.0, -T / 2])
+            z = _graded_nodes(T, size, 3) - T
+            hb = size(T)
+            x_b = np.linspace(0.0, L / 2, max(2, math.ceil(L / 2 / hb)) + 1)
+            y_b = np.linspace(0.0, B / 2, max(1, math.ceil(B / 2 / hb)) + 1)
+            patches.append(_grid(lambda u, v: (u, v, np.full_like(u, -T)), x_b, y_b))          # bottom
+            for z0, z1 in zip(z[:-1], z[1:], strict=True):
+                hr_ = size(-z1)  # the row's top, where the waves are strongest
+                zz = np.array([z0, z1])
+                y = np.linspace(0.0, B / 2, max(1, math.ceil(B / 2 / hr_)) + 1)
+                x = np.linspace(0.0, L / 2, max(2, math.ceil(L / 2 / hr_)) + 1)
+                patches.append(_grid(lambda u, v: (np.full_like(u, L / 2), u, v), y, zz))       # bow
+                patches.append(_grid(lambda u, v: (u, np.full_like(u, B / 2), v), x, zz))       # port side
         else:
             # z nodes at equal arc length along the midship section (the full sections near the keel
-            # turn fast: equal z steps would give long panels there)
+            # turn fast: equal z steps would give long panels there), graded with the depth
             zs = np.linspace(-T, 0.0, 2001)
             ys = self.half_breadth_m(np.zeros_like(zs), zs)
             arc = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(zs), np.diff(ys)))])
-            nz = max(3, math.ceil(arc[-1] / h))
-            z = np.interp(np.linspace(0.0, arc[-1], nz + 1), arc, zs)
+            s_keel = _graded_nodes(arc[-1], lambda s: size(-float(np.interp(arc[-1] - s, arc, zs))), 3)
+            z = np.interp(s_keel, arc, zs)
             z[0], z[-1] = -T, 0.0
-            x = np.linspace(-L / 2, L / 2, nx + 1)
-            patches = [
-                _grid(lambda u, v: (u, self.half_breadth_m(u, v), v), x, z),    # port side
-                _grid(lambda u, v: (u, -self.half_breadth_m(u, v), v), x, z),   # starboard side
-            ]
-            centre = np.array([0.0, 0.0, -T / 2])
+            for z0, z1 in zip(z[:-1], z[1:], strict=True):
+                hr_ = size(-z1)
+                x = np.linspace(0.0, L / 2, max(2, math.ceil(L / 2 / hr_)) + 1)
+                patches.append(_grid(lambda u, v: (u, self.half_breadth_m(u, v), v), x, np.array([z0, z1])))
         verts, quads = _merge(patches)
-        # Capytaine splits a quad (v0 v1 v2 v3) along v0-v2 for its area and centre: for a hull that
-        # is mirror-symmetric fore and aft as well as port and starboard (a warped quad's two halves
-        # differ), the split runs the mirrored way forward of midships
-        fwd = verts[quads].mean(axis=1)[:, 0] > 0.0
-        quads[fwd] = quads[fwd][:, [1, 2, 3, 0]]
-        return verts, _outward(verts, quads, centre)
+        quads = _outward(verts, quads, np.array([0.0, 0.0, -T / 2]))
+        return (verts, quads) if self.kind == 'box' else _flattened(verts, quads)
+
+
+def graded_panel_m(depth_m: float, surface_panel_m: float, wavenumber_per_m: float, max_panel_m: float) -> float:
+    """The panel size at ``depth_m`` below the waterline for waves of wavenumber k: h_s exp(k d / 2),
+    at most ``max_panel_m``.  A wave's potential decays as exp(-k d) with depth, and a constant panel
+    of size h makes an error ~ (k h)^2 in it: the size that holds (k h)^2 exp(-k d) at its value at
+    the surface, (k h_s)^2."""
+    return min(max_panel_m, surface_panel_m * math.exp(0.5 * wavenumber_per_m * max(depth_m, 0.0)))
+
+
+def _graded_nodes(extent: float, size: object, min_count: int) -> np.ndarray:
+    """Nodes on [0, extent] (``extent`` the waterline, 0 the keel), laid from the waterline down with the
+    step ``size(distance from the waterline)`` at each node and stretched so the last lands on the keel;
+    increasing order; at least ``min_count`` equal intervals."""
+    s = [0.0]
+    while s[-1] < extent * (1.0 - 1e-9):
+        s.append(s[-1] + float(size(s[-1])))  # type: ignore[operator]
+    nodes = np.array(s) * (extent / s[-1])
+    if nodes.size - 1 < min_count:
+        nodes = np.linspace(0.0, extent, min_count + 1)
+    out: np.ndarray = extent - nodes[::-1]
+    out[0], out[-1] = 0.0, extent
+    return out
+
+
+def _flattened(verts: np.ndarray, quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each quad of a side patch y = f(x, z) (corners on a rectangle of (x, z)) made planar by moving its
+    corners' y by -+ its warp w = (y0 - y1 + y2 - y3) / 4, each quad with its own four vertices.
+
+    A curved hull's quads are warped by O(h^2 curvature), the order of the panels' own chord error, and a
+    warped quad's centre and area depend on the diagonal it is split along (Capytaine splits v0-v2):
+    the mirror image Capytaine's symmetries make of a quad (its vertices reversed, split along the
+    other diagonal) would not be the quad's reflection, and head seas would roll the hull by ~1e-4 of
+    the beam seas' roll.  A planar quad has one centre and one area whatever the split: the reflected
+    panels are exact mirror images and the symmetric solve is exact.  x and z stay as they are (the
+    waterline at z = 0, the keel's depth); neighbours meet with gaps O(w), which a constant-panel BEM
+    does not need closed."""
+    p = verts[quads].copy()                              # (m, 4, 3)
+    w = 0.25 * (p[:, 0, 1] - p[:, 1, 1] + p[:, 2, 1] - p[:, 3, 1])
+    p[:, :, 1] += w[:, None] * np.array([-1.0, 1.0, -1.0, 1.0])
+    return p.reshape(-1, 3), np.arange(4 * quads.shape[0]).reshape(-1, 4)
+
+
+def mirror_quarter(verts: np.ndarray, quads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The whole hull from its quarter x >= 0, y >= 0, as Capytaine's nested ``ReflectionSymmetricMesh``
+    (xOz inside yOz) merges it: [quarter, its mirror in y, both mirrored in x]; a mirror reverses the
+    order of each face's vertices (the normals stay outward).  Vertices on the planes are not merged."""
+    vy = verts * np.array([1.0, -1.0, 1.0])
+    half_v = np.concatenate([verts, vy])
+    half_q = np.concatenate([quads, quads[:, ::-1] + verts.shape[0]])
+    vx = half_v * np.array([-1.0, 1.0, 1.0])
+    return (np.concatenate([half_v, vx]),
+            np.concatenate([half_q, half_q[:, ::-1] + half_v.shape[0]]))
 
 
 def _grid(surface: object, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -18,7 +18,8 @@
 ``n_frequencies``
     number of harmonics, 16..8192, default 256;
 ``rao_table``
-    a shipped table name (``davit_vessel``, the default) or a CSV path in the format of
+    a shipped table name (``davit_vessel``, the default: the davit vessel's hull by BEM;
+    ``davit_vessel_synthetic``: its synthetic predecessor) or a CSV path in the format of
     :mod:`multistring_sim.motion.rao`;
 ``lever_arm_m``
     [x, y, z], the crane tip or davit head from the vessel's motion reference point, vessel

@@ -43,8 +43,13 @@ from .vessel import DOFS
 COLUMNS = ('frequency_rad_s', 'heading_deg', 'dof', 'amplitude', 'phase_deg')
 _ANGULAR = ('roll', 'pitch', 'yaw')
 DATA_DIR = Path(__file__).resolve().parent.parent / 'data'
-#: Tables shipped with the package, by name.
-SHIPPED_TABLES = {'davit_vessel': DATA_DIR / 'davit_vessel_rao.csv'}
+#: Tables shipped with the package, by name: ``davit_vessel`` the davit vessel's RAOs computed from its
+#: hull by BEM (``data/davit_vessel_rao_capytaine.py``: 0.1-5 rad/s: JONSWAP seas of Tp >= 3.8 s at
+#: gamma 3.3, >= 4.2 s at gamma 1),
+#: ``davit_vessel_synthetic`` the synthetic table it replaced (``data/davit_vessel_rao.py``: a made-up
+#: model of the same vessel, 0.1-6.5 rad/s), kept to compare.
+SHIPPED_TABLES = {'davit_vessel': DATA_DIR / 'davit_vessel_rao_capytaine.csv',
+                  'davit_vessel_synthetic': DATA_DIR / 'davit_vessel_rao.csv'}
 _CACHE: dict[tuple[str, int, int], RaoTable] = {}
 
 
@@ -113,7 +118,7 @@ class RaoTable:
     # -- loading ----------------------------------------------------------------------------
     @classmethod
     def load(cls, name_or_path: str, key: str = 'support.rao_table') -> RaoTable:
-        """A shipped table by name (``davit_vessel``) or a CSV file by path.
+        """A shipped table by name (``davit_vessel``, ``davit_vessel_synthetic``) or a CSV file by path.
 
         Parsed tables are cached by (path, size, modification time), so a sweep building many
         sea states reads each table once per process.

@@ -21,7 +21,8 @@ Or, instead of the per-DOF keys, a regular wave through the vessel's RAOs:
     ``amplitude_m * cos(2 pi t / period_s + phase_deg)``, travelling to ``heading_deg`` (as in
     :mod:`multistring_sim.motion.rao`; default 180, head seas); each DOF responds with its RAO.
 ``rao_table``
-    a shipped table name (``davit_vessel``, the default) or a CSV path.
+    a shipped table name (``davit_vessel``, the default: the davit vessel's hull by BEM;
+    ``davit_vessel_synthetic``: its synthetic predecessor) or a CSV path.
 
 The kinematics (exact rigid-body, angular motion given to the physics as angular velocity,
 angular acceleration and gravity direction) are those of
