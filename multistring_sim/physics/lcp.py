@@ -69,7 +69,28 @@ r x r solve.
 Tolerances are those of the enumeration (``solve_lcp_min_norm_enumerated``, kept as the
 reference): ``tol`` bounds the violations w_i >= -tol and z_i >= -tol, and systems on a set of
 strings are solved with ``rcond = 1e-12`` on G (strings closer than ~1e-6 rad to parallel count as
-parallel).
+parallel).  Every answer passes the enumeration's acceptance test on the z returned (after the
+clamping of shares in [-tol, 0) to 0, which moves w by G_ij tol).
+
+Degenerate and near-singular G (doubled, parallel and near-coincident strings).  Two slings
+between the same anchor and lifting point, or strings along one line, give G equal rows: the
+solutions of (1) then share one load motion (A^T z, the generalised force of the tensions: unique)
+and differ in how identical strings split it.  The model's choice is the least-norm z: identical
+strings share equally, which is the rigid limit of strings of equal compliance (the elastic
+strings' least complementary energy |z|^2 / 2 k under the same balance); so k identical strings
+carry 1/k each of what one would, and a doubled sling in a statically indeterminate rig takes a
+larger part of the load than one sling there (it is stiffer).  Exactly degenerate problems get it
+from the same steps as any other (the least-squares solves on the range of G_SS are minimum-norm).
+Strings a few 1e-8 rad apart (a G singular only to round-off) make the least-norm z
+ill-conditioned: the basic solution may have every string at w = 0 while problem (3) on them is
+infeasible to round-off (its kernel vector has components ~1e-7: the case of three slings within
+6e-8 m that raised "no complementary solution").  Where the active-set route cannot certify an
+answer the enumeration's is taken (the least-norm z among the bases whose least-squares solve
+passes the acceptance test; at most ``ENUMERATION_MAX_STRINGS`` strings, 2^N solves, else
+``ArithmeticError``); there the pair of near-coincident strings shares equally, as identical ones
+do.  On such problems the two methods may return different solutions to tol (a share moved
+between strings closer than the tolerance resolves); both move the load alike to what the
+tolerance allows, |A^T (z - z')|^2 <= 2 tol (|z|_1 + |z'|_1) (tests/test_physics_lcp_degenerate.py).
 """
 
 from __future__ import annotations
@@ -256,10 +277,15 @@ def _verified_guess(G: FloatArray, q: FloatArray, tol: float,
     z = np.zeros(len(q))
     z[S] = np.maximum(zs, 0.0)
     w = G @ z + q
-    if float(w.min()) < -tol:
+    if not _passes(w, z, tol):   # on the clamped z: a share clamped from -tol moves w by G_ij tol
         return None
     w[S] = math.inf
     return z if float(w.min()) > tol else None
+
+
+def _passes(w: FloatArray, z: FloatArray, tol: float) -> bool:
+    """The enumeration's acceptance test of z >= 0 with w = G z + q: w >= -tol, |w_i| <= tol where z_i > 0."""
+    return float(w.min(initial=0.0)) >= -tol and float(np.abs(w[z > 0.0]).max(initial=0.0)) <= tol
 
 
 def _checked(G: FloatArray, q: FloatArray, z: FloatArray, tol: float) -> FloatArray:
@@ -269,7 +295,7 @@ def _checked(G: FloatArray, q: FloatArray, z: FloatArray, tol: float) -> FloatAr
     tol has, to that tolerance, no solution (the enumeration rejects that subset likewise).
     """
     w = G @ z + q
-    if float(w.min()) < -tol or float(np.abs(w[z > 0.0]).max(initial=0.0)) > tol:
+    if not _passes(w, z, tol):
         raise ArithmeticError('no complementary solution (to tol: the solve on the pulling strings '
                               f'leaves a residual {float(np.abs(np.minimum(w, 0) + w * (z > 0)).max()):.3g}'
                               f' > tol {tol:.3g})')
@@ -295,7 +321,7 @@ def _without_negligible(G: FloatArray, q: FloatArray, z: FloatArray, tol: float)
         if float(zp.min()) < -tol or float(np.abs(gp @ zp + q[P]).max()) > tol:
             return z
         out[P] = np.maximum(zp, 0.0)
-    return out if float((G @ out + q).min()) >= -tol else z
+    return out if _passes(G @ out + q, out, tol) else z
 
 
 def _strings(warm_start: Sequence[int] | None, n: int) -> list[int]:
@@ -472,9 +498,26 @@ def solve_lcp_min_norm_active_set(G: FloatArray, q: FloatArray, tol: float,
             return small
     z = _verified_guess(G, q, tol, guess)
     if z is None:
-        _, W = _dual_active_set(G, q, tol, guess if warm_start is not None else ())
-        z = _checked(G, q, _least_norm_on_taut(G, q, W, tol), tol)
+        try:
+            _, W = _dual_active_set(G, q, tol, guess if warm_start is not None else ())
+            z = _checked(G, q, _least_norm_on_taut(G, q, W, tol), tol)
+        except ArithmeticError:
+            z = _ill_conditioned(G, q, tol)
     return _without_negligible(G, q, z, tol)
+
+
+#: The most strings :func:`_ill_conditioned` enumerates (2^N least-squares solves: 4096 at 12).
+ENUMERATION_MAX_STRINGS = 12
+
+
+def _ill_conditioned(G: FloatArray, q: FloatArray, tol: float) -> FloatArray:
+    """The enumeration's answer where the active-set route cannot certify one (module doc,
+    "Near-singular G"): the least-norm z among the bases whose least-squares solve passes the
+    tolerance test; ``ArithmeticError`` when none does or N > ENUMERATION_MAX_STRINGS."""
+    if len(q) > ENUMERATION_MAX_STRINGS:
+        raise ArithmeticError(f'no complementary solution certified on {len(q)} strings (G near-singular; '
+                              f'the enumeration is for at most {ENUMERATION_MAX_STRINGS})')
+    return solve_lcp_min_norm_enumerated(G, q, tol)
 
 
 solve_lcp_min_norm = solve_lcp_min_norm_active_set
