@@ -1403,24 +1403,40 @@ class Simulation:
             self._last_event_gap_s = self._t - self._last_event_t_s
         self._last_event_t_s = self._t
         if self._elastic:
-            if direction > 0:
-                n, _ = self._unit(i, self._x)
-                outward = _dot(n, self._v)
-                self._active = tuple(sorted((*self._active, i)))
-                self._emit(EventKind.IMPACT if outward > SPEED_TOL_MPS else EventKind.TAUT, i, speed, speed)
-                self._record_peaks(self._t, self._x, self._v)  # a damped catch jumps to c de/dt here
-            else:
-                self._active = tuple(j for j in self._active if j != i)
-                self._emit(EventKind.SLACK, i, speed, speed)
-                if not self._active:
-                    self._emit(EventKind.FREE_FLIGHT, None, speed, speed)
-            return
-        if direction < 0:
+            self._elastic_guard(i, direction, speed)
+        elif direction < 0:
             # Tension zero: string i lets go.
             self._emit(EventKind.SLACK, i, speed, speed)
             self._resolve(self._t, released=(i,))
         else:
             self._resolve(self._t, new_string=i)
+
+    def _elastic_guard(self, i: int, direction: int, speed: float) -> None:
+        """Elastic string i engaging (direction +1) or letting go (-1), with its twins."""
+        twins = self._twins(i)
+        if direction > 0:
+            n, _ = self._unit(i, self._x)
+            outward = _dot(n, self._v)
+            joining = [j for j in twins if j not in self._active]
+            self._active = tuple(sorted((*self._active, *joining)))
+            for j in joining:
+                self._emit(EventKind.IMPACT if outward > SPEED_TOL_MPS else EventKind.TAUT, j, speed, speed)
+            self._record_peaks(self._t, self._x, self._v)  # a damped catch jumps to c de/dt here
+            return
+        leaving = [j for j in twins if j in self._active]
+        self._active = tuple(j for j in self._active if j not in twins)
+        for j in leaving:
+            self._emit(EventKind.SLACK, j, speed, speed)
+        if not self._active:
+            self._emit(EventKind.FREE_FLIGHT, None, speed, speed)
+
+    def _twins(self, i: int) -> tuple[int, ...]:
+        """String i and the strings identical to it (anchor, rest length, stiffness, damping and
+        winch rows equal to the bit, now): their guards are the same function, so one event takes
+        them all (a doubled sling goes taut and slack as one; located one after the other, the
+        second would be found again at the same instant and stepped to on a step of round-off)."""
+        rows = self._sv(self._t).rows
+        return tuple(j for j in range(self._n) if rows[j] == rows[i])
 
     def _elastic_engaged(self, t: float, i: int) -> bool:
         """Whether elastic string i pulls now: stretched with a positive tension, or at its full
@@ -1557,8 +1573,9 @@ class Simulation:
         if (prev is not None and prev != hit and after >= zeno and self._gap(prev, self._x) > -1e-6
                 and self._crease_limit(cand, prev)):
             return hit
-        if after < zeno and 0.0 < after < before:
-            self._accumulate(chain[0], before, after, cand)
+        t_acc = impulses.accumulation_limit(self._t, chain, before, after, zeno)
+        if t_acc is not None:
+            self._accumulate(t_acc, after, cand)
         elif after == 0.0:
             self._last_impact = None
         return hit
@@ -1578,10 +1595,11 @@ class Simulation:
         self._last_impact = None
         return True
 
-    def _accumulate(self, chain_t_s: float, before: float, after: float, cand: list[int]) -> None:
-        """A plastic chain slower than zeno_speed_mps: at rest at its accumulation time."""
+    def _accumulate(self, t_acc: float, after: float, cand: list[int]) -> None:
+        """A plastic chain slower than zeno_speed_mps (``impacts.accumulation_limit``, the network's
+        rule: one chain, its speeds falling): at rest at its accumulation time ``t_acc``."""
         self._v = [0.0, 0.0, 0.0]
-        self._t = impulses.accumulation_time_s(self._t, chain_t_s, before, after)
+        self._t = t_acc
         self._x, _ = self._project(self._x, self._v, cand)
         self._emit(EventKind.REST, None, after, 0.0)
         self._at_rest = True
