@@ -525,7 +525,7 @@ NODE_KEYS: tuple[Key, ...] = (
         '(KEEP_LAST 1000; matches sensor-data and reliable publishers alike) or reliable (only reliable '
         'publishers; no sample lost).', choices=('best_effort', 'reliable'), scenario=False),
     Key('publish_on_input', 'bool', False, '', 'Low-latency mode (system clock only): every accepted input '
-        'sample triggers a tick at once; the timer ticks only when no sample came for a publish period.',
+        'sample triggers a tick at once; the timer ticks only when no sample came for two publish periods.',
         scenario=False),
     _n('input_timeout_s', 0.5, 's', 'WARN (and hold the last sample) after this long without input.',
        scenario=False, live=True, **_POS),
