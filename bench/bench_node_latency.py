@@ -10,8 +10,14 @@
 * Sustained rate: poses received per wall second vs the publish_rate_hz asked for.
 * ``publish_on_input``: the node ticks as each sample arrives (its low-latency mode).
 * The transport's floor, in the same run: a minimal Cyclone DDS echo process (take support/accel ->
-  write mass/pose with the input's stamp, same QoS as the node, nothing else) measured the same way.
-  Goal (issue 12): node p50 <= 0.6 ms and node p99 <= 1.3 x echo p99.
+  write mass/pose with the input's stamp, same QoS as the node, nothing else) measured the same way,
+  alone before and after the node cases, and interleaved with each publish_on_input case (a probe half
+  a period after each input, on ``echo/...`` topics): the same seconds, the same load.
+  Goal (issue 12): node p50 <= 0.6 ms and node p99 <= 1.3 x the interleaved echo's p99.
+* ``--trace``: only the publish_on_input cases, the node under ``bench/node_tick_trace.py`` (its steps
+  timed, its code unchanged), and each sample above the echo's p99 classified by what made it late
+  (:func:`classify`): in (send -> the node's callback), work (-> pose written) or out (-> arrival), a
+  collection in the node or the harness, the node busy with a previous tick, a long advance.
 * Scenarios: the V (alpha 30 deg, 2 kg) on support/accel, a 0.5 Hz sway below or above its
   stability limit; and ``sea4``: the elastic four-string davit slings (H 3 m, 2.2 x 4.5 m, 1500 kg,
   EA 2e7 N, zeta 0.05) on support/imu samples of an irregular sea (Hs 2.5 m, Tp 9 s, 60 deg off the
@@ -24,11 +30,14 @@ from __future__ import annotations
 
 import argparse
 import functools
+import gc
+import json
 import math
 import os
 import statistics
 import sys
 import time
+from typing import Any
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -82,17 +91,175 @@ def cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / CLK_TCK
 
 
+class TracedSimulatorProcess(SimulatorProcess):
+    """The simulator process under bench/node_tick_trace.py (the node's steps timed; its code unchanged)."""
+
+    def __init__(self, params: dict[str, object], trace_path: str, **kw: object) -> None:
+        super().__init__(params, **kw)  # type: ignore[arg-type]
+        self.trace_path = trace_path
+
+    def command(self) -> list[str]:
+        cmd = super().command()
+        i = cmd.index('-m')
+        assert cmd[i + 1] == 'multistring_sim.ros.simulator_node'
+        return [*cmd[:i], os.path.join(os.path.dirname(os.path.abspath(__file__)), 'node_tick_trace.py'),
+                self.trace_path, *cmd[i + 2:]]
+
+
+class GcLog:
+    """The collections of this (the harness's) process while it measures: (start, stop ns, generation)."""
+
+    def __init__(self) -> None:
+        self.spans: list[tuple[int, int, int]] = []
+        self._t0 = 0
+
+    def __call__(self, phase: str, info: dict[str, int]) -> None:
+        if phase == 'start':
+            self._t0 = time.time_ns()
+        else:
+            self.spans.append((self._t0, time.time_ns(), info['generation']))
+
+
+
+def _overlap(spans: list[tuple[int, int, int]], a: int, b: int, min_ns: int = 100_000) -> tuple[int, int] | None:
+    """(generation, duration ns) of the longest collection of at least ``min_ns`` overlapping [a, b]."""
+    best = None
+    for s0, s1, g in spans:
+        if s0 < b and s1 > a and s1 - s0 >= min_ns and (best is None or s1 - s0 > best[1]):
+            best = (g, s1 - s0)
+    return best
+
+
+def classify(samples: list[tuple[int, int, int]], trace: dict[str, list[int]], harness_gc: GcLog,
+             threshold_ms: float) -> dict[str, object]:
+    """Each measured input above ``threshold_ms`` by what made it late: its latency split into in (send ->
+    the node's input callback), work (callback -> pose written) and out (pose written -> the harness's
+    arrival); the part with the largest excess over its median names the cause, refined by what the node
+    (its trace) and the harness did meanwhile: a collection in either process, the node busy with a
+    previous tick (and what that tick did: margin, markers, /diagnostics, a timer tick), an advance
+    longer than usual (its events)."""
+    nt = len(trace['tick_fields'])
+    F = {f: i for i, f in enumerate(trace['tick_fields'])}
+    ticks = [trace['ticks'][i:i + nt] for i in range(0, len(trace['ticks']), nt)]
+    rx = {trace['inputs'][i]: trace['inputs'][i + 1] for i in range(0, len(trace['inputs']), 3)}
+    tick_of = {t[F['until_ns']]: t for t in ticks if t[F['on_input']] == 1}
+    node_gc = [(trace['gc'][i], trace['gc'][i + 1], trace['gc'][i + 2]) for i in range(0, len(trace['gc']), 4)]
+    rows = []
+    for stamp, sent, arr in samples:
+        t = tick_of.get(stamp)
+        r = rx.get(stamp)
+        if t is None or r is None or t[F['pose']] < 0:
+            continue
+        rows.append((stamp, sent, arr, r, t))
+    if not rows:
+        return {'n': 0}
+    med_in = statistics.median(r - s for _, s, _, r, _ in rows)
+    med_work = statistics.median(t[F['pose']] - r for _, _, _, r, t in rows)
+    med_out = statistics.median(a - t[F['pose']] for _, _, a, _, t in rows)
+    med_adv = statistics.median(t[F['advance1']] - t[F['advance0']] for *_, t in rows)
+    causes: dict[str, list[float]] = {}
+    for _stamp, sent, arr, r, t in rows:
+        lat_ms = (arr - sent) * 1e-6
+        if lat_ms <= threshold_ms:
+            continue
+        pose = t[F['pose']]
+        parts = {'in': (r - sent) - med_in, 'work': (pose - r) - med_work, 'out': (arr - pose) - med_out}
+        part = max(parts, key=lambda k: parts[k])
+        cause = part
+        if part == 'in':
+            g = _overlap(node_gc, sent, r)
+            busy = [u for u in ticks if u[F['start']] < r and u[F['end']] > sent and u is not t]
+            if g is not None:
+                cause = f'in: node gc gen {g[0]}'
+            elif busy:
+                u = busy[-1]
+                what = [k for k, on in (('margin', u[F['margins']] > 0), ('markers', u[F['markers']] >= 0),
+                                        ('diagnostics', u[F['diagnostics']] >= 0)) if on]
+                kind = 'input tick' if u[F['on_input']] else 'timer tick'
+                cause = f'in: node busy, previous {kind}' + (f' ({"+".join(what)})' if what else '')
+            elif _overlap(harness_gc.spans, sent, r) is not None:
+                cause = 'in: harness gc (send delayed)'
+            else:
+                cause = 'in: node idle, not yet woken (OS scheduling / transport)'
+        elif part == 'work':
+            g = _overlap(node_gc, r, pose)
+            adv = t[F['advance1']] - t[F['advance0']]
+            if g is not None:
+                cause = f'work: node gc gen {g[0]}'
+            elif adv - med_adv > 0.5 * parts['work']:
+                cause = f'work: long advance ({"events" if t[F["events"]] else "no event"})'
+            else:
+                cause = 'work: outside the advance (preemption / allocation)'
+        else:
+            g = _overlap(harness_gc.spans, pose, arr)
+            cause = f'out: harness gc gen {g[0]}' if g is not None else \
+                'out: pose written, not yet taken (OS / transport)'
+        causes.setdefault(cause, []).append(lat_ms)
+    return {'n': len(rows), 'median_in_ms': med_in * 1e-6, 'median_work_ms': med_work * 1e-6,
+            'median_out_ms': med_out * 1e-6, 'median_advance_ms': med_adv * 1e-6,
+            'node_gc': {g: sum(1 for x in node_gc if x[2] == g) for g in (0, 1, 2)},
+            'node_gc_max_ms': {g: max([(x[1] - x[0]) * 1e-6 for x in node_gc if x[2] == g], default=0.0)
+                               for g in (0, 1, 2)},
+            'harness_gc_max_ms': max([(x[1] - x[0]) * 1e-6 for x in harness_gc.spans], default=0.0),
+            'causes': {k: (len(v), max(v)) for k, v in sorted(causes.items(), key=lambda kv: -len(kv[1]))}}
+
+
+def print_breakdown(label: str, out: dict[str, float], br: dict[str, object], threshold_ms: float) -> None:
+    if not br.get('n'):
+        print(f'  {label}: no traced sample')
+        return
+    causes: dict[str, tuple[int, float]] = br['causes']  # type: ignore[assignment]
+    above = sum(n for n, _ in causes.values())
+    print(f'  {label}: {above} of {br["n"]} above {threshold_ms:.2f} ms (the echo p99); medians in '
+          f'{br["median_in_ms"]:.3f} / work {br["median_work_ms"]:.3f} (advance {br["median_advance_ms"]:.3f}) / '
+          f'out {br["median_out_ms"]:.3f} ms; node gc count by gen {br["node_gc"]}, longest {br["node_gc_max_ms"]} ms; '
+          f'harness gc longest {br["harness_gc_max_ms"]:.2f} ms')
+    for k, (n, mx) in causes.items():
+        print(f'      {n:4d}  max {mx:6.2f} ms  {k}')
+
+
+def measuring() -> None:
+    """Before a measurement: this process's heap (the harness node, the compiled physics, the sea's samples)
+    moved out of the collector's reach, as the simulator process does with its own (``gc.freeze``): a full
+    collection of it paused the harness 60-200 ms, delaying a send or an arrival -- the measurer's pause,
+    not the node's nor the transport's.  The same for the node's cases and the echo's."""
+    gc.collect()
+    gc.freeze()
+
+
 def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float, domain: int,
-             on_input: bool = False) -> dict[str, float]:
-    """``sway_f`` None: the four-string sea scenario (see :func:`scenario`)."""
+             on_input: bool = False, trace_path: str | None = None,
+             samples: list[tuple[int, int, int]] | None = None, harness_gc: GcLog | None = None,
+             paired: bool = False) -> dict[str, float]:
+    """``sway_f`` None: the four-string sea scenario (see :func:`scenario`).  ``trace_path``: run the node
+    under bench/node_tick_trace.py writing its trace there; ``samples`` then gets each measured input's
+    (stamp ns, send ns, arrival ns of its pose) and ``harness_gc`` this process's collections.
+
+    ``paired``: the echo process measured in the same seconds, interleaved -- a probe on ``echo/support/accel``
+    half a period after each input, echoed on ``echo/mass/pose`` -- so that node and echo see the same load
+    on a shared machine (sequential runs 8 s apart saw echo p99 0.4 and 5 ms at the same load average);
+    ``echo_p50_ms`` / ``echo_p99_ms`` in the result."""
     base, kind, inputs = scenario(sway_f, math.ceil(seconds * 100) + 10)
     params = {**base, 'physics_rate_hz': 1000.0,
               'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0, 'swl_n': 1e6, 'publish_on_input': on_input,
               'diagnostics_rate_hz': 1.0}  # the node's default (the harness asks for every tick)
-    sim = SimulatorProcess(params, domain_id=domain, use_sim_time=False)
-    sim.start()  # leaves nothing running if it fails
+    sim = SimulatorProcess(params, domain_id=domain, use_sim_time=False) if trace_path is None else \
+        TracedSimulatorProcess(params, trace_path, domain_id=domain, use_sim_time=False)
+    echo_proc = _start_echo(domain, ECHO_PREFIX) if paired else None
+    try:
+        sim.start()  # leaves nothing running if it fails
+    except BaseException:
+        _stop_echo(echo_proc)
+        raise
+    echo_sent: list[int] = []
+    echo_got: dict[int, int] = {}
     try:
         node = sim._node
+        if echo_proc is not None:
+            echo_pub = _echo_probe(node, ECHO_PREFIX, echo_got)
+        measuring()
+        if harness_gc is not None:
+            gc.callbacks.append(harness_gc)
         arrivals: list[tuple[int, int]] = []  # (pose stamp ns, arrival wall ns)
         sim._subs[0].callback = lambda m: arrivals.append((stamp_ns(m.header.stamp), time.time_ns()))
         # (the stamp the harness put on the input, its send time): the harness stamps round(t_s * 1e9)
@@ -104,10 +271,16 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
         pid = sim.proc.pid
         cpu0, wall0 = None, None
         k = 0
+        e = 0  # the echo probes, half a period after each input
+        half = period_ns // 2
         while True:
             now = time.time_ns()
             if now - t_start > seconds * 1e9:
                 break
+            if echo_proc is not None and now >= t_start + e * period_ns + half:
+                echo_pub.publish(_probe(node, now))
+                echo_sent.append(now)
+                e += 1
             if now >= t_start + k * period_ns and k < len(inputs):
                 lin, ang, q = inputs[k]
                 t_s = now * 1e-9
@@ -120,11 +293,19 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
                 if k == 100:  # measure CPU after a 1 s warm-up
                     cpu0, wall0 = cpu_s(pid), time.monotonic()
                     n_arr0 = len(arrivals)
-            node._spin_once(max(0.0, (t_start + k * period_ns - time.time_ns()) * 1e-9))
+            nxt = t_start + k * period_ns
+            if echo_proc is not None:
+                nxt = min(nxt, t_start + e * period_ns + half)
+            node._spin_once(max(0.0, (nxt - time.time_ns()) * 1e-9))
         cpu1, wall1 = cpu_s(pid), time.monotonic()
         n_arr1 = len(arrivals)
+        if echo_proc is not None:
+            node.spin_some(0.1)
     finally:
+        if harness_gc is not None and harness_gc in gc.callbacks:
+            gc.callbacks.remove(harness_gc)
         sim.stop()
+        _stop_echo(echo_proc)
     lat = []
     j = 0
     arrivals.sort()
@@ -133,6 +314,8 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
             j += 1
         if j < len(arrivals):
             lat.append((arrivals[j][1] - s) * 1e-6)
+            if samples is not None:
+                samples.append((stamp, s, arrivals[j][1]))
     lat.sort()
     out = {
         'p50_ms': statistics.median(lat) if lat else math.nan,
@@ -145,10 +328,61 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
     print(f'{label:34s} publish {publish_hz:6.0f} Hz: latency p50 {out["p50_ms"]:6.2f} ms  p99 {out["p99_ms"]:6.2f} ms'
           f'  max {out["max_ms"]:6.2f} ms | node CPU {out["cpu_pct"]:5.1f} % of a core | poses '
           f'{out["rate_hz"]:7.1f}/s', flush=True)
+    if echo_proc is not None:
+        if samples is not None:
+            out['echo_samples'] = [(x, echo_got.get(x, -1)) for x in echo_sent[100:]]  # type: ignore[assignment]
+        elat = sorted((echo_got[x] - x) * 1e-6 for x in echo_sent[100:] if x in echo_got)
+        out.update(echo_p50_ms=statistics.median(elat) if elat else math.nan,
+                   echo_p99_ms=elat[int(0.99 * (len(elat) - 1))] if elat else math.nan,
+                   echo_max_ms=elat[-1] if elat else math.nan)
+        print(f'{"  the echo, interleaved":34s}                latency p50 {out["echo_p50_ms"]:6.2f} ms  p99 '
+              f'{out["echo_p99_ms"]:6.2f} ms  max {out["echo_max_ms"]:6.2f} ms | {len(elat)} of '
+              f'{max(0, len(echo_sent) - 100)} echoed', flush=True)
     return out
 
 
-def echo_child(domain: int) -> int:
+#: The interleaved echo's topics (``paired``): beside the node's, on the same domain.
+ECHO_PREFIX = 'echo/'
+
+
+def _start_echo(domain: int, prefix: str) -> Any:
+    import subprocess
+    return subprocess.Popen([sys.executable, os.path.abspath(__file__), '--echo-child', str(domain),
+                             '--echo-prefix', prefix])
+
+
+def _stop_echo(proc: Any) -> None:
+    if proc is not None and proc.poll() is None:
+        proc.terminate()
+        proc.wait(10)
+
+
+def _probe(node: Any, now_ns: int) -> Any:
+    m = node.msg_type('geometry_msgs/msg/AccelStamped')()
+    m.header.frame_id = 'support'
+    m.header.stamp = node.time_msg(now_ns)
+    return m
+
+
+def _echo_probe(node: Any, prefix: str, got: dict[int, int], timeout_s: float = 20.0) -> Any:
+    """The probe's publisher and reader on ``node``, once the echo answers (arrivals into ``got``)."""
+    node.create_subscription('geometry_msgs/msg/PoseStamped', prefix + 'mass/pose',
+                             lambda m: got.__setitem__(stamp_ns(m.header.stamp), time.time_ns()), 10)
+    pub = node.create_publisher('geometry_msgs/msg/AccelStamped', prefix + 'support/accel', 10)
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if pub.matched_count():
+            t = time.time_ns()
+            pub.publish(_probe(node, t))
+            node.spin_some(0.05)
+            if t in got:
+                got.clear()
+                return pub
+        node.spin_some(0.05)
+    raise RuntimeError(f'the echo did not answer within {timeout_s:g} s')
+
+
+def echo_child(domain: int, prefix: str = '') -> int:
     """The echo process: take every support/accel sample, write a PoseStamped with its header at once."""
     import signal
 
@@ -161,8 +395,8 @@ def echo_child(domain: int) -> int:
     from multistring_sim.ros.transport_dds import dds_qos, msg_type, participant
     dp = participant(domain, True)
     A, P = msg_type('geometry_msgs/msg/AccelStamped'), msg_type('geometry_msgs/msg/PoseStamped')
-    r = DataReader(dp, Topic(dp, 'rt/support/accel', A), qos=dds_qos(QoS(10, False, False)))
-    w = DataWriter(dp, Topic(dp, 'rt/mass/pose', P), qos=dds_qos(DEFAULT_QOS))
+    r = DataReader(dp, Topic(dp, f'rt/{prefix}support/accel', A), qos=dds_qos(QoS(10, False, False)))
+    w = DataWriter(dp, Topic(dp, f'rt/{prefix}mass/pose', P), qos=dds_qos(DEFAULT_QOS))
     ws = WaitSet(dp)
     ws.attach(ReadCondition(r, SampleState.Any | ViewState.Any | InstanceState.Any))
     stop = []
@@ -193,6 +427,7 @@ def run_echo(seconds: float, domain: int) -> dict[str, float]:
         while pub.matched_count() == 0 and time.monotonic() < deadline:
             node.spin_some(0.05)
         node.spin_some(1.0)
+        measuring()
         sent: list[int] = []
         t_start = time.time_ns()
         k = 0
@@ -307,6 +542,41 @@ def input_path_cost(kind: str, n: int = 5000) -> tuple[float, float]:
     return (t1 - t0) / n, (t3 - t2) / n
 
 
+def traced(seconds: float, domain: int, keep: str | None = None) -> int:
+    """The goal's cases with the node's trace and the echo interleaved (``run_case(paired=True)``): rest /
+    swinging / sea4 on input, each against the echo measured in the same seconds; what made each sample above
+    that echo p99 late.  ``keep``: a directory for the traces and samples (JSON per case), else dropped."""
+    import tempfile
+    print(f'load average {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f}; publish_on_input, 1 kHz physics, '
+          f'{seconds:g} s each, the node under bench/node_tick_trace.py, the echo interleaved')
+    found = []
+    with tempfile.TemporaryDirectory() as tmp_dir:
+        tmp = keep or tmp_dir
+        for sway, label in ((0.5, 'rest'), (1.3, 'swinging'), (None, 'sea4')):
+            path = os.path.join(tmp, f'{label}.json')
+            samples: list[tuple[int, int, int]] = []
+            hgc = GcLog()
+            load = os.getloadavg()[0]
+            out = run_case(label + ', publish_on_input', 100.0, sway, seconds, domain, on_input=True,
+                           trace_path=path, samples=samples, harness_gc=hgc, paired=True)
+            with open(path) as f:
+                trace = json.load(f)
+            if keep:
+                with open(os.path.join(keep, f'{label}_samples.json'), 'w') as f:
+                    json.dump({'samples': samples, 'harness_gc': hgc.spans, 'result': out}, f)
+            found.append((label, out, samples, trace, hgc, load))
+    print(f'load average {os.getloadavg()[0]:.2f}; goal: node p50 <= 0.6 ms and node p99 <= 1.3 x the echo p99 '
+          'of the same seconds')
+    for label, out, samples, trace, hgc, load in found:
+        p99 = out['echo_p99_ms']
+        ok = out['p50_ms'] <= 0.6 and out['p99_ms'] <= 1.3 * p99
+        print(f'{label:9s} (load {load:.2f}) node p50 {out["p50_ms"]:.2f} p99 {out["p99_ms"]:.2f} ms | echo p50 '
+              f'{out["echo_p50_ms"]:.2f} p99 {p99:.2f} ms | p99 ratio {out["p99_ms"] / p99:.2f}: goal '
+              f'{"met" if ok else "NOT met"} (objects frozen in the node: {trace["gc_freeze_count"]})')
+        print_breakdown(label, out, classify(samples, trace, hgc, p99), p99)
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seconds', type=float, default=8.0)
@@ -315,10 +585,17 @@ def main() -> int:
     ap.add_argument('--sustain', default='250,500', help='further publish rates to probe (<= 1000, the physics rate)')
     ap.add_argument('--tick-steppers', default='auto,scipy',
                     help="IntegratorSettings.stepper values for the in-process tick cost ('auto,scipy': the ratio)")
+    ap.add_argument('--trace', action='store_true',
+                    help='only the publish_on_input cases, the node under bench/node_tick_trace.py: the goal\'s '
+                         'figures and what made each sample above the echo p99 late (between two echo runs)')
+    ap.add_argument('--trace-dir', default=None, help='with --trace: keep the traces (JSON) in this directory')
     ap.add_argument('--echo-child', type=int, default=None, help=argparse.SUPPRESS)
+    ap.add_argument('--echo-prefix', default='', help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.echo_child is not None:
-        return echo_child(a.echo_child)
+        return echo_child(a.echo_child, a.echo_prefix)
+    if a.trace:
+        return traced(a.seconds, a.domain, a.trace_dir)
     from multistring_sim.physics.simulation import STEPPERS
     bad = [x for x in a.tick_steppers.split(',') if x.strip() not in STEPPERS]
     if bad or not a.tick_steppers.strip():
@@ -345,22 +622,26 @@ def main() -> int:
         print(f'  {label:9s} [{steppers[0]:6s}] publish    100 Hz, physics_rate_hz 100 (integrator steps up to 10 ms): '
               f'{c * 1e3:6.3f} ms per tick -> {100 * c * 100:6.1f} %', flush=True)
     print(f'simulator node, 1 kHz physics, support/accel at 100 Hz over Cyclone DDS loopback, {a.seconds:g} s each')
-    echo = run_echo(a.seconds, a.domain + 2)
-    node_oi = None
+    run_echo(a.seconds, a.domain + 2)
+    goal = []
     for sway, label in ((0.5, 'sway below the limit (rest)'), (1.3, 'sway above the limit (swinging)')):
         for rate in [float(r) for r in a.rates.split(',')]:
             run_case(label, rate, sway, a.seconds, a.domain)
-        r = run_case(label + ', publish_on_input', 100.0, sway, a.seconds, a.domain, on_input=True)
-        node_oi = node_oi or r
+        load = os.getloadavg()[0]
+        goal.append((label, load, run_case(label + ', publish_on_input', 100.0, sway, a.seconds, a.domain,
+                                           on_input=True, paired=True)))
     sea_label = 'sea4: elastic 4-string, irregular sea, imu'
     run_case(sea_label, 100.0, None, a.seconds, a.domain)
-    run_case(sea_label + ', publish_on_input', 100.0, None, a.seconds, a.domain, on_input=True)
-    echo2 = run_echo(a.seconds, a.domain + 2)
-    p99 = max(echo['p99_ms'], echo2['p99_ms'])
-    assert node_oi is not None
-    print(f'goal: node (publish_on_input, rest) p50 {node_oi["p50_ms"]:.2f} ms <= 0.6 ms; '
-          f'p99 {node_oi["p99_ms"]:.2f} ms <= 1.3 x echo p99 {p99:.2f} ms = {1.3 * p99:.2f} ms '
-          '(the larger echo p99, measured before and after the node cases)')
+    load = os.getloadavg()[0]
+    goal.append((sea_label, load, run_case(sea_label + ', publish_on_input', 100.0, None, a.seconds, a.domain,
+                                           on_input=True, paired=True)))
+    run_echo(a.seconds, a.domain + 2)
+    print('goal: node p50 <= 0.6 ms and node p99 <= 1.3 x the p99 of the echo interleaved with it (publish_on_input):')
+    for label, load, r in goal:
+        ok = r['p50_ms'] <= 0.6 and r['p99_ms'] <= 1.3 * r['echo_p99_ms']
+        print(f'  {label:44s} load {load:5.2f}: node p50 {r["p50_ms"]:.2f} p99 {r["p99_ms"]:.2f} ms, echo p50 '
+              f'{r["echo_p50_ms"]:.2f} p99 {r["echo_p99_ms"]:.2f} ms, p99 ratio {r["p99_ms"] / r["echo_p99_ms"]:.2f}: '
+              f'{"met" if ok else "NOT met"}')
     best = None
     probes = sorted({*[float(r) for r in a.sustain.split(',') if r], *[float(r) for r in a.rates.split(',')]})
     for rate in probes:
