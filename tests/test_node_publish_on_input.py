@@ -48,3 +48,36 @@ def test_each_input_gives_one_pose_stamped_with_it_exactly_as_the_core_advanced_
         assert (p.x, p.y, p.z) == (x[0], x[1], x[2])
     assert abs(poses[-1].pose.position.x) > 1e-3, 'the load swings: the comparison is not of a load at rest'
     node.destroy()
+
+
+def test_the_timer_ticks_only_after_two_publish_periods_without_a_sample() -> None:
+    """A sample a little late is waited for: within two publish periods of the latest sample the timer does not
+    tick (after one, its tick on the held sample ran just ahead of the late sample and kept it waiting); after
+    two it ticks at its period, so a stalled input still gets its outputs."""
+    node = MemoryNode('simulator', parameter_overrides={
+        'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'physics_rate_hz': 1000.0, 'publish_rate_hz': 100.0,
+        'publish_on_input': True, 'swl_n': 1e6})
+    app = SimulatorNode(node)
+    A = msg_type('geometry_msgs/msg/AccelStamped')
+    start = DEFAULT_SYSTEM_START_NS
+    period = 10_000_000
+    for k in range(5):
+        m = A()
+        m.header.frame_id = 'support'
+        m.header.stamp = node.time_msg(start + k * period)
+        node.system_clock_ns = start + k * period + 300_000
+        node.deliver('support/accel', m)
+        node.spin_once()
+    last_rx = start + 4 * period + 300_000
+    ticks = app._tick_count
+    assert ticks == 5  # one per sample
+    for t in range(last_rx + period // 2, last_rx + 2 * period, period // 2):  # 0.5 .. 1.5 periods: waited for
+        node.advance_clock_to(t)
+    assert app._tick_count == ticks
+    node.advance_clock_to(last_rx + 2 * period)  # two periods without a sample: the timer ticks
+    assert app._tick_count == ticks + 1
+    node.advance_clock_to(last_rx + 3 * period)  # and then at its period
+    assert app._tick_count == ticks + 2
+    poses = node.bus.messages('/mass/pose')
+    assert len(poses) == ticks + 2 and stamp_ns(poses[-1].header.stamp) > start + 4 * period
+    node.destroy()

@@ -315,6 +315,9 @@ class Monitor:
         self._margin_cache: tuple[tuple[Any, ...], float, float] | None = None
         #: How many margins were computed (:meth:`report`; the node's benchmark and tests read it).
         self.margins_computed = 0
+        #: (geometry, its strings taut at rest) of the latest report: a fixed geometry's set is found once
+        #: (35 us a report for the V), a wound geometry (new each report) again each time.
+        self._held: tuple[Any, tuple[str, ...]] | None = None
 
     def restart(self, simulation: SimulationLike) -> None:
         """Carry on after a restart of the simulation (after a failure or a clock re-anchor); the
@@ -416,12 +419,12 @@ class Monitor:
             water_at = (lambda p: nw.water_load(self.support, wr, p)) if nw is not None and wr is not None else None
             margin, margin_t = margin_of(lambda: wound_margin_report(scen.geometry, scen.mass_kg, support, lengths,
                                                                      rates, accels, water=water_at)[0].margin)
-            rest_point, held = geometry.rest_point_m, taut_at_rest(geometry)
+            rest_point, held = geometry.rest_point_m, self._taut_at_rest(geometry)
         else:
             water = nw.water_load(self.support, wr, scen.geometry.rest_point_m) if nw is not None and wr is not None \
                 else None
             margin, margin_t = margin_of(lambda: stability_margin(scen.geometry, scen.mass_kg, support, water))
-            rest_point, held = scen.geometry.rest_point_m, taut_at_rest(scen.geometry)
+            rest_point, held = scen.geometry.rest_point_m, self._taut_at_rest(scen.geometry)
         for e in snap.events:
             self.last_event = event_text(e)
         interval = self.sim.take_interval_peaks_n()  # since the previous report, every jump and maximum
@@ -433,6 +436,13 @@ class Monitor:
                       sim.peak_tension_n, mode, disp, errors, warns, self.last_event, sim.events_total, behind_s,
                       attitude=attitude, tilt_warn_deg=self.limits.tilt_warn_deg, margin_t_s=margin_t,
                       support_lost=lost + tuple(f'above swl_n {n}' for n in over))
+
+    def _taut_at_rest(self, geometry: Any) -> tuple[str, ...]:
+        """``statics.taut_at_rest(geometry)``, kept for the same geometry object (a Geometry is frozen)."""
+        held = self._held
+        if held is None or held[0] is not geometry:
+            held = self._held = (geometry, taut_at_rest(geometry))
+        return held[1]
 
     def _body(self, snap: Snapshot, support: SupportState,
               wound: tuple[list[float], list[float], list[float]] | None, margin_of: Any,

@@ -70,7 +70,9 @@ Before the first sample only ``/diagnostics`` goes out (WARN, waiting for input;
 age ``none``).  With ``publish_on_input`` (system clock only) each accepted sample triggers a tick at
 once, for the lowest latency: the core advances to the sample's time (not past it on the held
 sample: one smooth stretch per sample) and the outputs carry the sample's stamp; the timer then only
-ticks when no sample came for a publish period.
+ticks when no sample came for ``ON_INPUT_TIMER_PERIODS`` (2) publish periods -- a sample a little late
+is waited for (after one period the timer's tick would run just ahead of it, on the held sample, and
+keep it waiting a whole tick: ~2 % of the samples at 100 Hz on a loaded machine).
 
 Inputs (``input`` says which one drives the support; messages on the other are counted, not used;
 subscribed BEST_EFFORT KEEP_LAST 1000 by default so that sensor-data publishers match, or RELIABLE
@@ -173,6 +175,8 @@ TF_QOS = QoS(100, True, False)
 PRE_CLOCK_SAMPLES = 1000
 #: The ``input`` choice of a node that is its own sea: the support moves as the scenario's ``support:`` says.
 SCENARIO_INPUT = 'scenario'
+#: With ``publish_on_input`` the timer ticks only after this many publish periods without a sample.
+ON_INPUT_TIMER_PERIODS = 2
 
 #: The node's parameters, generated from the one scenario schema (multistring_sim.app.schema):
 #: the scenario keys the node has (dotted names of the YAML scenario; a custom geometry as three
@@ -852,9 +856,10 @@ class SimulatorNode:
 
     # -- output tick ------------------------------------------------------------------------------
     def tick(self) -> None:
-        """The publish timer's callback."""
+        """The publish timer's callback (with ``publish_on_input``: only after ``ON_INPUT_TIMER_PERIODS``
+        publish periods without a sample)."""
         if self._tick_on_input and self._last_input_tick_ns is not None and \
-                self.node.now_ns() - self._last_input_tick_ns < self.config.publish_period_ns:
+                self.node.now_ns() - self._last_input_tick_ns < ON_INPUT_TIMER_PERIODS * self.config.publish_period_ns:
             return
         self._do_tick()
 
