@@ -23,8 +23,10 @@ from multistring_sim.physics import geometry
 from multistring_sim.physics.model import RigidStrings, Scenario
 from multistring_sim.physics.simulation import IntegratorSettings, Simulation
 
+# the sea of the former livelock: the synthetic davit vessel it was found on (on the BEM table, davit_vessel
+# since 2026-12-24, the davit head moves less and the four slings stay taut: no event to replay)
 DAVIT_SEA = {'profile': 'irregular_sea', 'hs_m': 3.0, 'tp_s': 6.0, 'heading_deg': 120.0, 'seed': 2,
-             'lever_arm_m': [-12.0, 7.0, 10.0], 'n_frequencies': 128}
+             'lever_arm_m': [-12.0, 7.0, 10.0], 'n_frequencies': 128, 'rao_table': 'davit_vessel_synthetic'}
 
 
 def _released_v(r: float, tol: float) -> Simulation:
