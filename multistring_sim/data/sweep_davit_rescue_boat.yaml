@@ -3,8 +3,10 @@
 # 0.1-5 rad/s, so Tp 4 s holds 99.2 % of its energy; rao_table: davit_vessel_synthetic runs it on the synthetic table).
 #   multistring-sim sweep davit_rescue_boat --out sweep_out
 # The full grid is 8 Hs x 6 Tp x 2 headings x 2 designs = 192 cases of 120 s (6.4 h simulated).
-# Measured with the compiled kernel, --workers 2 on a shared 2-core machine: 337-350 CPU s in all
-# (~67 simulated s per CPU s); 4.0 min wall at load average 1-3, 8.5 min at load average 4-5.
+# Measured with the compiled kernel, --workers 2 on a shared 2-core machine: on the synthetic table 337-350
+# CPU s in all (~67 simulated s per CPU s), 4.0 min wall at load average 1-3, 8.5 min at load average 4-5; on
+# the BEM table (2026-12-24, nice'd, load average 5-9) 4 min 41 s wall, 146 of the 192 cases operable (the
+# synthetic table in the same hour: 3 min 29 s, 150 operable).
 name: davit_rescue_boat
 scenario: davit_rescue_boat.yaml
 duration_s: 120.0
