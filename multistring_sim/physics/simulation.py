@@ -35,7 +35,12 @@ tension zero) are located on its dense output with Brent's method to round-off a
 exactly at the event.  A plastic chain of impacts whose speeds fall geometrically (the V's
 string switches, a load bouncing on a string with r > 0) accumulates at a finite time: once the
 speed after an impact is below ``zeno_speed_mps`` the remaining geometric series of impact
-intervals is summed in closed form and the load is put at rest at the accumulation time.
+intervals is summed in closed form and the load is put at rest at the accumulation time.  When
+that time lies beyond the stretch being integrated (the call's target, a breakpoint) the rest is
+pending: the load takes its accumulated state at once (on the chain's strings, v = 0) and is held
+there, mode SWING, until the accumulation time, where the REST event is; every call ends at its
+target.  (The tail itself is not integrated: below zeno_speed_mps its hops are smaller than
+TAUT_TOL_M and its integration is not exact.)
 
 The parts: ``forces.py`` (force laws and each mode's guards, pure functions of a frozen
 ``Strings``), ``events.py`` (the one crossing detector and root locator, used by the compiled
@@ -222,9 +227,13 @@ class Simulation:
         self._evals_left = 0  # work bound of the advance_to in progress (rhs evaluations): what is left
         self._evals_budget = 0  # and what it started with (their difference: the evaluations so far)
         self._in_call = False  # inside advance_to (the support's states are kept: _support)
-        #: The previous call's target when that call ended past it (a plastic chain summed to its
-        #: accumulation point beyond it, ``_accumulate``), else None: a target in between is now.
-        self._overshot_target: float | None = None
+        #: A plastic chain summed to an accumulation point beyond the stretch being integrated
+        #: (``_impact``): (its time, the strings it rests on, the speed it was summed from); the chain
+        #: goes on impact by impact until then, so every call ends at its target.
+        self._pending_rest: tuple[float, tuple[int, ...], float] | None = None
+        #: The end of the smooth stretch being integrated (the call's target, a breakpoint): a chain
+        #: accumulating by then is summed at once, later ones are pending (-inf outside a call).
+        self._horizon = -math.inf
         self._state_memo: tuple[float, SupportState] | None = None
         self._tension_memo: tuple[tuple[Any, ...] | None, dict[int, float]] = (None, {})
         #: (x and the taut set, P) of the held load's statics (``_held_tensions``).
@@ -318,12 +327,7 @@ class Simulation:
         if not math.isfinite(t_s):
             raise ConfigError('t_s', t_s, 'a finite time')
         if t_s < self._t - 1e-12:
-            if self._overshot_target is not None and t_s >= self._overshot_target:
-                # the previous call went past its target to a chain's accumulation point (at rest
-                # there): this time is already behind the simulation, nothing to integrate
-                return self.snapshot()
             raise ConfigError('t_s', t_s, f'a time >= the simulation time {self._t}')
-        self._overshot_target = None
         saved = self._save()
         self._in_call = True  # the motion cannot change until the call returns: its states may be kept
         try:
@@ -340,11 +344,9 @@ class Simulation:
                 raise SimulationError(f'{type(exc).__name__}: {exc}', t_fail, self._state_repr()) from exc
             for drive in self._drive_list:
                 drive.forget_before(self._t)  # a live node's drives stay bounded
-            if self._t > t_s:
-                self._overshot_target = t_s
             return self.snapshot()
         finally:
-            self._in_call, self._state_memo = False, None
+            self._in_call, self._state_memo, self._horizon = False, None, -math.inf
 
     def _advance(self, t_s: float) -> None:
         """Smooth stretches between the motion's breakpoints, within the call's work bound."""
@@ -369,6 +371,7 @@ class Simulation:
                 # form's are checked by the kernel: a non-finite state stops it, named).
                 self._check_support(self._t)
                 checked = True
+            self._horizon = t_stop
             self._advance_smooth(t_stop)
             if self._t >= t_stop:
                 if bps and t_stop == bps[0]:
@@ -424,7 +427,7 @@ class Simulation:
             self._reset_mode(self._t, self._x, [0.0, 0.0, 0.0])
 
     def _reset_mode(self, t_s: float, x: Vec, v: Vec) -> None:
-        self._overshot_target = None
+        self._pending_rest = None
         self._t, self._x, self._v = t_s, x, v
         self._active, self._fixed, self._at_rest = (), False, False
         self._last_impact = None
@@ -439,10 +442,10 @@ class Simulation:
         return HybridState(self._t, (x[0], x[1], x[2]), (v[0], v[1], v[2]), self._active, self._fixed,
                            self._at_rest, self._last_impact, self._last_impact_string, self._last_event_t_s,
                            self._last_event_gap_s, self._h,
-                           tuple((name, d.checkpoint()) for name, d in self._drives.items()))
+                           tuple((name, d.checkpoint()) for name, d in self._drives.items()), self._pending_rest)
 
     def _apply(self, hs: HybridState) -> None:
-        self._overshot_target = None
+        self._pending_rest = hs.pending_rest
         self._t, self._x, self._v = hs.t_s, list(hs.position_m), list(hs.velocity_mps)
         self._active, self._fixed, self._at_rest = hs.taut, hs.held, hs.at_rest
         self._last_impact, self._last_impact_string = hs.chain, hs.last_impact_string
@@ -461,12 +464,13 @@ class Simulation:
         return (self._t, self._x, self._v, self._active, self._fixed, self._at_rest,
                 self._last_impact, self._last_impact_string, self._last_event_t_s, self._last_event_gap_s, self._h,
                 len(self._pending), self._events_total, self._peak[:], self._report_peak[:], self._snap_peak[:],
-                self._wq, dict(self._winch_emitted_t) if self._winch_emitted_t else self._winch_emitted_t)
+                self._wq, dict(self._winch_emitted_t) if self._winch_emitted_t else self._winch_emitted_t,
+                self._pending_rest)
 
     def _restore(self, saved: tuple[Any, ...]) -> None:
         (t, x, v, self._active, self._fixed, self._at_rest, self._last_impact, self._last_impact_string,
          self._last_event_t_s, self._last_event_gap_s, self._h, pending, total, peak, report, snap, wq,
-         self._winch_emitted_t) = saved
+         self._winch_emitted_t, self._pending_rest) = saved
         if wq != self._wq:
             self._set_quads(wq)
         self._t, self._x, self._v = t, list(x), list(v)
@@ -955,6 +959,12 @@ class Simulation:
             if stalled > self.settings.max_events_per_instant:
                 raise SimulationError(f'no progress in {stalled} passes (taut set {self._active})', self._t,
                                       self._state_repr())
+            if self._pending_rest is not None:
+                # a plastic chain summed to a later accumulation time: the load held there until then
+                self._t = min(t_end, self._pending_rest[0])
+                if self._t >= self._pending_rest[0]:
+                    self._rest_pending()
+                continue
             if self._fixed:
                 self._advance_fixed(t_end)
                 stalled = stalled + 1 if self._t <= t_before else 0
@@ -1547,7 +1557,9 @@ class Simulation:
         self._fixed = len(active) >= 3 and self._rank(active, self._x) >= 3 and not self._moving(active)
         if self._fixed:
             self._v = [0.0, 0.0, 0.0]
-        at_rest = bool(active) and (self._fixed or _dot(self._v, self._v) <= REST_SPEED_MPS ** 2)
+        # (held by a summed chain, the load is at rest from the chain's accumulation time: _rest_pending)
+        at_rest = (bool(active) and (self._fixed or _dot(self._v, self._v) <= REST_SPEED_MPS ** 2)
+                   and self._pending_rest is None)
         if at_rest and not self._at_rest and not initial:
             self._emit(EventKind.REST, None, speed, 0.0)
         self._at_rest = at_rest
@@ -1566,6 +1578,7 @@ class Simulation:
         prev = self._last_impact_string
         self._last_impact_string = hit
         zeno = self.settings.zeno_speed_mps
+        self._pending_rest = None   # (an impact while a summed chain holds the load: that chain is over)
         if chain is None:
             if after == 0.0:
                 self._last_impact = None
@@ -1574,8 +1587,10 @@ class Simulation:
                 and self._crease_limit(cand, prev)):
             return hit
         t_acc = impulses.accumulation_limit(self._t, chain, before, after, zeno)
-        if t_acc is not None:
+        if t_acc is not None and t_acc <= self._horizon:
             self._accumulate(t_acc, after, cand)
+        elif t_acc is not None:
+            self._hold(t_acc, after, cand)
         elif after == 0.0:
             self._last_impact = None
         return hit
@@ -1595,7 +1610,28 @@ class Simulation:
         self._last_impact = None
         return True
 
-    def _accumulate(self, t_acc: float, after: float, cand: list[int]) -> None:
+    def _hold(self, t_acc: float, after: float, cand: Sequence[int]) -> None:
+        """A plastic chain summed to an accumulation time beyond the stretch being integrated: the load
+        takes its accumulated state now (on the strings ``cand``, v = 0), held there (no integration)
+        until ``t_acc``, when :meth:`_rest_pending` puts it at rest as :meth:`_accumulate` does."""
+        self._v = [0.0, 0.0, 0.0]
+        self._x, _ = self._project(self._x, self._v, cand)
+        self._pending_rest = (t_acc, tuple(cand), after)
+        self._last_impact = None
+
+    def _rest_pending(self) -> None:
+        """At a pending chain's accumulation time (``_pending_rest``): at rest there, as
+        :meth:`_accumulate` puts it, then the taut set re-derived (as after any impact)."""
+        if self._pending_rest is None:
+            return
+        t_acc, cand, after = self._pending_rest
+        self._pending_rest = None
+        if self._at_rest:
+            return
+        self._accumulate(t_acc, after, list(cand))
+        self._resolve(self._t)
+
+    def _accumulate(self, t_acc: float, after: float, cand: Sequence[int]) -> None:
         """A plastic chain slower than zeno_speed_mps (``impacts.accumulation_limit``, the network's
         rule: one chain, its speeds falling): at rest at its accumulation time ``t_acc``."""
         self._v = [0.0, 0.0, 0.0]

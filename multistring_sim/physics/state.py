@@ -33,3 +33,6 @@ class HybridState:
     step_s: float | None = None            # the integrator's last step size (its next first step)
     #: The winches' drives (their live tails: ``winch.DriveState``), by winch name.
     winch_drives: tuple[tuple[str, DriveState], ...] = ()
+    #: A plastic chain summed to an accumulation point not reached yet: (its time, the strings the load
+    #: rests on there, the speed it was summed from); the chain's tail goes on until then.
+    pending_rest: tuple[float, tuple[int, ...], float] | None = None
