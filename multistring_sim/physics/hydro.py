@@ -118,7 +118,28 @@ the wake on exit, the usual choice of time-domain lifting tools when exit slammi
 
 Shape parameters (:func:`shape_params`, :data:`SHAPE_SIZE` + 2 n for a table of n rows):
 ``[kind, a, b, H, bottom_below_ref, A33_inf, A11_inf, C_D_vertical, C_D_horizontal, rho, g, law,
-slam_on_exit, n, h_1..h_n, A_1..A_n]`` (for the cylinder and the sphere a = b = R; for the sphere H = 2 R).
+slam_on_exit, n, piece, h_1..h_n, A_1..A_n]`` (for the cylinder and the sphere a = b = R; for the sphere H = 2 R;
+``piece`` below).
+
+The law's pieces
+----------------
+
+The force is piecewise smooth in h: the water entry (h = 0: the slamming term's dA33/dh, the
+water-plane and drag areas jump from 0), full submersion (h = H: dA33/dh and A_w drop to 0) and the
+rows of an added-mass table (its slope jumps) bound its pieces.  The shape's ``piece`` slot says
+which piece the force is evaluated on: ``PIECE_BY_DEPTH`` (-1, what :func:`shape_params` writes:
+the submergence h decides, the geometric reading) or a hybrid mode's code ``geo + 3 row``
+(:func:`piece_code`; ``geo`` GEO_DRY / GEO_PARTIAL / GEO_FULL, ``row`` the table's rows at or below
+h) that the simulation writes from its water guards' sides (:func:`piece_of_sides`,
+:func:`set_node_piece`) and changes only at their located events.  On a mode's piece the law is
+that piece's, whatever h says: dry, no water force; partly submerged, V, A33, A11, the lateral
+areas and the centroid at h clipped to [0, H] but A_w, A_p and dA33/dh the wet piece's (so the
+force at h <= 0 is the limit h -> 0+ of the wet law, with the slamming term on); fully submerged,
+the whole body's; on a table piece its segment, h clipped to the segment.  A step that straddles a
+guard's root then integrates one smooth law (the integrator's error control cannot accept a step
+across a jump of the right-hand side: at rtol = atol = 1e-13 the slamming jump of a box entering
+at 1 m/s wants steps below the spacing of the time), the event is located on it and the mode --
+the piece -- changes there.
 
 Output of :func:`hydro_force` (:data:`HYDRO_OUT_SIZE`): ``F_explicit (3) | A11, A22, A33 |
 V | h | dA33/dh | slamming_z | buoyancy | drag_z | inertia_z (Froude-Krylov + added mass on
@@ -150,9 +171,9 @@ from the support motion's compiled form (``kind``, ``mparams``) as the kernel ha
    -- the frame's inertial terms act on the added mass too.  :func:`node_force` returns F and A
    (symmetric to the bit), :func:`node_accel` the solve (:func:`mass_inverse_3x3`);
 4. :func:`node_guards`: entry / exit (the bottom's clearance), submersion / emergence (the top's)
-   and, for an added-mass table, h - h_i per row: none changes a mode, each is where the force is
-   not smooth (the volume law's dA33/dh jumps at h = 0 and h = H, so the slamming force does), so
-   the integrator restarts there as at a motion breakpoint;
+   and, for an added-mass table, h - h_i per row: each bounds a piece of the law (the volume law's
+   dA33/dh jumps at h = 0 and h = H, so the slamming force does); the simulation changes the piece
+   it evaluates (``S_PIECE``, "The law's pieces") only at their located crossings;
 5. :func:`node_reading`: what a snapshot reports (the surface at the load, the submerged
    fraction, the force in the support frame, the surface point and normal for a marker).
 
@@ -368,11 +389,18 @@ LAW_VOLUME = 0
 LAW_KARMAN_SPHERE = 1
 LAW_TABLE = 2
 #: Floats of a shape parameter array before its (optional) added-mass table.
-SHAPE_SIZE = 14
+SHAPE_SIZE = 15
 #: Length of :func:`hydro_force`'s output.
 HYDRO_OUT_SIZE = 16
 # shape parameter indices
-S_KIND, S_A, S_B, S_H, S_BOTTOM, S_A33, S_A11, S_CDV, S_CDH, S_RHO, S_G, S_LAW, S_EXIT, S_N = range(14)
+S_KIND, S_A, S_B, S_H, S_BOTTOM, S_A33, S_A11, S_CDV, S_CDH, S_RHO, S_G, S_LAW, S_EXIT, S_N, S_PIECE = range(15)
+#: ``S_PIECE``: the piece of the piecewise law the force is evaluated on (module doc, "The law's pieces"):
+#: PIECE_BY_DEPTH (the submergence says, the default), or :func:`piece_code` of a hybrid mode.
+PIECE_BY_DEPTH = -1.0
+#: The geometric pieces: in the air, partly submerged, fully submerged.
+GEO_DRY = 0
+GEO_PARTIAL = 1
+GEO_FULL = 2
 
 #: DNV-RP-H103 (2011) Table A-2, flat rectangular plate: Ca against b/a (b the longer side),
 #: A33 = Ca rho (pi/4) a^2 b; the last row is the limit b/a -> inf (Ca = 1).
@@ -443,6 +471,7 @@ def shape_params(kind: int, a_m: float, b_m: float, height_m: float, *, bottom_b
     p[S_LAW] = law
     p[S_EXIT] = 1.0 if slam_on_exit else 0.0
     p[S_N] = n
+    p[S_PIECE] = PIECE_BY_DEPTH
     if n:
         p[SHAPE_SIZE:SHAPE_SIZE + n] = np.asarray(table_h_m, dtype=float)
         p[SHAPE_SIZE + n:] = np.asarray(table_a33_kg, dtype=float)
@@ -450,16 +479,56 @@ def shape_params(kind: int, a_m: float, b_m: float, height_m: float, *, bottom_b
 
 
 @njit
+def piece_code(geo: int, row: int) -> float:
+    """The ``S_PIECE`` value of the geometric piece ``geo`` (GEO_DRY, GEO_PARTIAL, GEO_FULL) and the
+    added-mass table's piece ``row`` (how many of its rows are at or below the submergence)."""
+    return float(geo + 3 * row)
+
+
+@njit
+def geo_piece(shape: np.ndarray, h: float) -> int:
+    """The geometric piece the force is evaluated on: the mode's (``S_PIECE``), or by the submergence
+    h (GEO_DRY for h <= 0, GEO_FULL for h >= H, GEO_PARTIAL between)."""
+    code = shape[S_PIECE]
+    if code >= 0.0:
+        return int(code) % 3
+    if h <= 0.0:
+        return GEO_DRY
+    return GEO_FULL if h >= shape[S_H] else GEO_PARTIAL
+
+
+@njit
+def table_piece(shape: np.ndarray, h: float) -> int:
+    """The added-mass table's piece: the mode's (``S_PIECE``), or how many rows h_i <= h."""
+    code = shape[S_PIECE]
+    if code >= 0.0:
+        return int(code) // 3
+    n = int(shape[S_N])
+    row = 0
+    while row < n and h >= shape[SHAPE_SIZE + row]:
+        row += 1
+    return row
+
+
+@njit
 def _geometry(shape: np.ndarray, h: float) -> tuple[float, float, float, float, float, float]:
-    """(V, A_w, A_p, A_lat_x, A_lat_y, centroid height above the bottom) at submergence h."""
+    """(V, A_w, A_p, A_lat_x, A_lat_y, centroid height above the bottom) at submergence h, on the
+    piece :func:`geo_piece` gives."""
+    return _geometry_on(shape, h, geo_piece(shape, h))
+
+
+@njit
+def _geometry_on(shape: np.ndarray, h: float, geo: int) -> tuple[float, float, float, float, float, float]:
+    """:func:`_geometry` on the piece ``geo``: in the air all 0; partly submerged the law at h clipped
+    to [0, H] (A_w that of the partly submerged body); fully submerged the whole body's (A_w = 0)."""
     kind = int(shape[S_KIND])
     a = shape[S_A]
     b = shape[S_B]
     H = shape[S_H]
-    if h <= 0.0:
+    if geo == GEO_DRY:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    hs = h if h < H else H
-    full = h >= H
+    full = geo == GEO_FULL
+    hs = H if (full or h > H) else (h if h > 0.0 else 0.0)
     if kind == SHAPE_SPHERE:
         R = a
         vol = math.pi * hs * hs * (3.0 * R - hs) / 3.0
@@ -481,46 +550,58 @@ def _geometry(shape: np.ndarray, h: float) -> tuple[float, float, float, float, 
 @njit
 def total_volume_m3(shape: np.ndarray) -> float:
     """The body's whole volume (its displacement fully submerged)."""
-    return _geometry(shape, shape[S_H] * 2.0)[0]
+    return _geometry_on(shape, shape[S_H] * 2.0, GEO_FULL)[0]
 
 
 @njit
 def added_mass(shape: np.ndarray, h: float) -> tuple[float, float]:
-    """(A33(h), dA33/dh) at submergence h (the law of the module doc)."""
-    H = shape[S_H]
+    """(A33(h), dA33/dh) at submergence h (the law of the module doc), on the pieces
+    :func:`geo_piece` and :func:`table_piece` give (a piece's law at h clipped to its interval, its
+    slope there)."""
     ainf = shape[S_A33]
-    if h <= 0.0:
+    geo = geo_piece(shape, h)
+    if geo == GEO_DRY:
         return 0.0, 0.0
     law = int(shape[S_LAW])
     if law == LAW_TABLE:
-        n = int(shape[S_N])
-        hh = shape[SHAPE_SIZE:SHAPE_SIZE + n]
-        aa = shape[SHAPE_SIZE + n:SHAPE_SIZE + 2 * n]
-        if h >= hh[n - 1]:
-            return aa[n - 1], 0.0
-        if h < hh[0]:  # from (0, 0) to the first row
-            return aa[0] * h / hh[0], aa[0] / hh[0]
-        i = 0
-        while h >= hh[i + 1]:
-            i += 1
-        slope = (aa[i + 1] - aa[i]) / (hh[i + 1] - hh[i])
-        return aa[i] + slope * (h - hh[i]), slope
+        return _table_added_mass(shape, h, table_piece(shape, h))
+    if geo == GEO_FULL:
+        return ainf, 0.0
     if law == LAW_KARMAN_SPHERE:
         R = shape[S_A]
         rho = shape[S_RHO]
-        if h >= 2.0 * R:
+        hc = h if h > 0.0 else 0.0
+        if hc >= 2.0 * R:
             return ainf, 0.0
-        if h <= R:
-            c = math.sqrt(h * (2.0 * R - h))
-            return (4.0 / 3.0) * rho * c * c * c, 4.0 * rho * c * (R - h)
+        if hc <= R:  # (the two halves meet with equal values and slopes: no piece of their own)
+            c = math.sqrt(hc * (2.0 * R - hc))
+            return (4.0 / 3.0) * rho * c * c * c, 4.0 * rho * c * (R - hc)
         a_r = (4.0 / 3.0) * rho * R * R * R
-        s = (h - R) / R
+        s = (hc - R) / R
         return a_r + (ainf - a_r) * s * s * (3.0 - 2.0 * s), (ainf - a_r) * 6.0 * s * (1.0 - s) / R
-    if h >= H:
-        return ainf, 0.0
-    vol, aw, _ap, _lx, _ly, _zc = _geometry(shape, h)
+    vol, aw, _ap, _lx, _ly, _zc = _geometry_on(shape, h, GEO_PARTIAL)
     vt = total_volume_m3(shape)
     return ainf * vol / vt, ainf * aw / vt
+
+
+@njit
+def _table_added_mass(shape: np.ndarray, h: float, row: int) -> tuple[float, float]:
+    """(A33, dA33/dh) of the table law on its piece ``row`` (0: from (0, 0) to the first row; i: from
+    row i - 1 to row i; n: constant beyond the last), h clipped to the piece."""
+    n = int(shape[S_N])
+    hh = shape[SHAPE_SIZE:SHAPE_SIZE + n]
+    aa = shape[SHAPE_SIZE + n:SHAPE_SIZE + 2 * n]
+    if row >= n:
+        return aa[n - 1], 0.0
+    if row == 0:
+        hc = h if h > 0.0 else 0.0
+        hc = hc if hc < hh[0] else hh[0]
+        return aa[0] * hc / hh[0], aa[0] / hh[0]
+    i = row - 1
+    hc = h if h > hh[i] else hh[i]
+    hc = hc if hc < hh[i + 1] else hh[i + 1]
+    slope = (aa[i + 1] - aa[i]) / (hh[i + 1] - hh[i])
+    return aa[i] + slope * (hc - hh[i]), slope
 
 
 @njit
@@ -560,14 +641,15 @@ def hydro_force(shape: np.ndarray, x: np.ndarray, xdot: np.ndarray, water: np.nd
     ``xdot`` (seakeeping frame), the water state ``water`` (:func:`water_state`'s 10 numbers at
     the submerged part's centroid) and the still-water level ``swl_z``; ``out`` (HYDRO_OUT_SIZE):
     F_explicit(3) | A11, A22, A33 | V | h | dA33/dh | slamming_z | buoyancy | drag_z | inertia_z |
-    A_w | drag_x, drag_y.  In the air (h <= 0) everything is 0 but h."""
+    A_w | drag_x, drag_y.  In the air (h <= 0, or the dry piece of a mode: :func:`geo_piece`)
+    everything is 0 but h; on a mode's piece the law of that piece (module doc, "The law's pieces")."""
     eta = water[0]
     zb = x[2] - shape[S_BOTTOM] - swl_z
     h = eta - zb
     for i in range(HYDRO_OUT_SIZE):
         out[i] = 0.0
     out[7] = h
-    if h <= 0.0:
+    if geo_piece(shape, h) == GEO_DRY:
         return
     rho = shape[S_RHO]
     g = shape[S_G]
@@ -680,6 +762,27 @@ NODE_FRAME_SIZE = 18
 NODE_READING_SIZE = 22
 #: Water guards of a shape without an added-mass table: the bottom's and the top's clearance.
 NODE_BASE_GUARDS = 2
+
+
+def piece_of_sides(sides: list[int] | tuple[int, ...]) -> float:
+    """The ``S_PIECE`` code of a hybrid mode from its water guards' event sides (:func:`node_guards`'
+    order; side +1: the guard is below 0 and rises through it next, -1: above, falls next): wet while
+    the bottom's clearance is below 0, fully submerged while the top's is, and the added-mass table's
+    piece = the rows whose h - h_i is above 0 (module doc, "The law's pieces")."""
+    full = len(sides) > 1 and sides[1] > 0
+    geo = GEO_FULL if full else (GEO_PARTIAL if sides[0] > 0 else GEO_DRY)
+    return float(piece_code(geo, sum(1 for s in sides[2:] if s < 0)))
+
+
+def set_node_piece(hp: np.ndarray, code: float) -> None:
+    """Write the piece ``code`` (:func:`piece_of_sides`, or PIECE_BY_DEPTH) into the node parameters
+    ``hp`` (its shape's ``S_PIECE``): every compiled function of ``hp`` then evaluates that piece."""
+    hp[NODE_HEADER + S_PIECE] = code
+
+
+def node_piece(hp: np.ndarray) -> float:
+    """The piece code in the node parameters ``hp`` (:func:`set_node_piece`)."""
+    return float(hp[NODE_HEADER + S_PIECE])
 
 
 def node_params(shape: np.ndarray, water: np.ndarray) -> np.ndarray:
@@ -866,8 +969,9 @@ def node_guards(hp: np.ndarray, kind: int, mparams: np.ndarray, t: float, x_s: n
     """out[:hp[1]] = the load node's water guards at ``x_s`` (support frame) at t: out[0] the
     bottom's height above the local surface (m; water entry falling through 0, exit rising),
     out[1] the top's (submerged falling through 0, emerged rising), out[2 + i] = h - h_i for
-    each row of an added-mass table (dA33/dh jumps there).  None changes a mode; each is a point
-    where the force is not smooth, where the integration restarts."""
+    each row of an added-mass table (dA33/dh jumps there).  Each bounds a piece of the law: the
+    simulation switches the piece it evaluates (``S_PIECE``) at their located crossings (module doc,
+    "The law's pieces")."""
     fr = np.empty(NODE_FRAME_SIZE)
     node_frame(kind, mparams, t, x_s, x_s, fr)  # (the velocity is not used)
     off = int(hp[2])
@@ -932,23 +1036,23 @@ def buoyancy_potential_j(shape: np.ndarray, h: float) -> float:
     -int B dz along the body's descent under a frozen surface (dU_b/dh = rho g V(h) = B, dh = -dz).
     Box and cylinder: rho g A_p h^2 / 2 up to H, then + rho g A_p H (h - H); sphere: rho g pi (R h^3 / 3
     - h^4 / 12) up to 2 R, then + rho g V (h - 2 R)."""
-    if h <= 0.0:
+    geo = geo_piece(shape, h)
+    if geo == GEO_DRY:
         return 0.0
     kind = int(shape[S_KIND])
     a = shape[S_A]
+    top = 2.0 * a if kind == SHAPE_SPHERE else shape[S_H]
+    s = top if geo == GEO_FULL else (h if h < top else top)
+    s = s if s > 0.0 else 0.0
     if kind == SHAPE_SPHERE:
-        top = 2.0 * a
-        s = h if h < top else top
         u = math.pi * (a * s * s * s / 3.0 - s * s * s * s / 12.0)
-        if h > top:
-            u += 4.0 / 3.0 * math.pi * a * a * a * (h - top)
+        if h > s or geo == GEO_FULL:
+            u += 4.0 / 3.0 * math.pi * a * a * a * (h - s)
     else:
         ap = math.pi * a * a if kind == SHAPE_VERTICAL_CYLINDER else a * shape[S_B]
-        top = shape[S_H]
-        s = h if h < top else top
         u = 0.5 * ap * s * s
-        if h > top:
-            u += ap * top * (h - top)
+        if h > s or geo == GEO_FULL:
+            u += ap * top * (h - s)
     return float(shape[S_RHO] * shape[S_G] * u)
 
 
@@ -1002,9 +1106,9 @@ def node_power_w(hp: np.ndarray, kind: int, mparams: np.ndarray, t: float, x_s: 
     _node_eval(hp, kind, mparams, t, x_s, v_s, fr, wat, ho)
     for i in range(4):
         out[i] = 0.0 * ho[7]  # 0, or NaN where the frame is
-    if not ho[7] > 0.0:
-        return
     shape = hp[NODE_HEADER:int(hp[2])]
+    if math.isnan(ho[7]) or geo_piece(shape, ho[7]) == GEO_DRY:
+        return
     v = fr[3:6]
     hdot = wat[1] + v[0] * wat[2] + v[1] * wat[3] - v[2]
     out[1] = v[0] * ho[14] + v[1] * ho[15] + v[2] * ho[11]

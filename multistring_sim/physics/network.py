@@ -75,7 +75,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -88,7 +88,7 @@ from .body import body_rhs, kinetic_energy, rotation_matrix, support_row
 from .events import CrossingDetector, first_event
 from .forces import LAW_ELASTIC, LAW_ELASTIC_WOUND, LAW_RIGID, Guard, GuardFn
 from .geometry import LOAD, Geometry, Vec3
-from .hydro import node_energy_j, node_free, node_guards
+from .hydro import node_energy_j, node_free, node_guards, piece_of_sides, set_node_piece
 from .kinematics import SupportMotion, compiled_motion
 from .lcp import solve_lcp_min_norm
 from .model import (
@@ -134,6 +134,9 @@ class NetworkState:
     chain: tuple[float, ...] = ()
     #: At rest on the taut set (its REST event emitted).
     at_rest: bool = False
+    #: Each water guard's side after its last event (+1 / -1; 0: none yet), for the hybrid mode's piece of the
+    #: water's law on the guards' surfaces (``NetworkSimulation._water_sides``); () without water.
+    water_sides: tuple[int, ...] = ()
 
 
 class Network:
@@ -262,8 +265,9 @@ class NetworkSimulation:
         self.net = Network(scenario)
         if water is not None and scenario.body is not None:
             raise ConfigError('water', 'water', 'a point load (the water of a rigid-body load is not modelled yet)')
-        #: The load node's water (motion/water.py's NodeWater; physics/hydro.py's node force), or None.
-        self.water = water
+        #: The load node's water (motion/water.py's NodeWater; physics/hydro.py's node force), or None: a copy
+        #: of its own parameters, whose piece slot (hydro's "The law's pieces") is this simulation's mode.
+        self.water = None if water is None else replace(water, params=np.array(water.params, dtype=np.float64))
         #: (motion/water.py's ``node_water`` checked that the motion has a place above the water.)
         self._wform = compiled_motion(motion, float(t0_s), float(t0_s)) if water is not None else None
         #: Each water guard's side after its last event (its next event crosses back).
@@ -316,6 +320,7 @@ class NetworkSimulation:
         self._kernel: net_model.NetworkKernel | None = None
         #: Whether the last segment ran on the compiled kernel.
         self.on_kernel = False
+        self._water_sides()
         self._resolve(initial=True)
 
     # ------------------------------------------------------------------ state
@@ -371,15 +376,17 @@ class NetworkSimulation:
         self.active = ()
         self._end_chain()
         self._at_rest = False
+        self._water_sides()
         self._resolve(initial=True)
 
     def checkpoint(self) -> NetworkState:
         """The current hybrid state, frozen (``restart_from`` goes on from it exactly)."""
         chain = () if self._chain is None else (*self._chain, float(-1 if self._last_hit is None else self._last_hit),
                                                 *map(float, self._chain_hits))
+        wsides = () if self.water is None else tuple(self._wside.get(j, 0) for j in range(self.water.guard_count))
         return NetworkState(self.t, tuple(_v3(x) for x in self.X), tuple(_v3(v) for v in self.V), self.active,
                             tuple((name, d.checkpoint()) for name, d in self.drives.items()),
-                            () if self.B is None else tuple(float(c) for c in self.B), chain, self._at_rest)
+                            () if self.B is None else tuple(float(c) for c in self.B), chain, self._at_rest, wsides)
 
     def restart_from(self, state: NetworkState) -> None:
         """Carry on from a checkpoint exactly (its winch commands replace the drives'); the pending
@@ -392,6 +399,7 @@ class NetworkSimulation:
         self.V = np.array(state.velocities_mps, dtype=float)
         self.B = None if self.B is None else np.array(state.body_q_omega, dtype=float)
         self.active = tuple(state.taut)
+        self._wside = {j: int(s) for j, s in enumerate(state.water_sides) if s != 0}
         self._end_chain()
         if state.chain:
             self._chain = (float(state.chain[0]), float(state.chain[1]))
@@ -401,6 +409,7 @@ class NetworkSimulation:
         self.drives = winches.restored_drives(tuple(self.scenario.winches), state.winch_drives)
         self._winch_emitted = {w: state.t_s for w in self.drives}
         self._quads, self._laws_memo = self._stretch_quads(self.t), None
+        self._water_sides()
 
     def _free_accel(self, t: float, X: np.ndarray, V: np.ndarray, B: np.ndarray | None = None) -> np.ndarray:
         """Every node's acceleration without the strings, generalised (dof: the nodes' 3 (P + 1),
@@ -590,21 +599,30 @@ class NetworkSimulation:
     def _water_sides(self) -> list[tuple[int, float]]:
         """Each water guard's event side (-1: falls through 0) and floor now: from its sign, or, on
         its surface (an event just handled there, or a rigid projection moved it back by round-off),
-        the side it was crossed to (``_wside``): its next event is the crossing back."""
+        the side it was crossed to (``_wside``): its next event is the crossing back.  The sides are the
+        hybrid mode's piece of the water's law (hydro's "The law's pieces": dry or wet, fully submerged,
+        the added-mass table's segment), written into the water's parameters: every evaluation until the
+        next located crossing is that piece's, whatever the submergence says."""
         if self.water is None:
             return []
         g = self._water_guards(self.t, self.X[0])
-        eps = 64 * 2.2e-16 * (float(np.abs(self.X[0]).max()) + 1.0)
+        # round-off of the position, and the rigid projections' moves at an instant (``_off_the_surface`` puts
+        # strings two of their floors short): within it a guard is on its surface and keeps its side
+        floors = self._floors()[:, 0]
+        eps = 64 * 2.2e-16 * (float(np.abs(self.X[0]).max()) + 1.0) + (4.0 * float(floors.max()) if floors.size
+                                                                       else 0.0)
         out = []
         for j, v in enumerate(g):
             side = (-1 if v > 0.0 else 1) if abs(v) > eps else self._wside.get(j, -1 if v >= 0.0 else 1)
             out.append((side, eps))
+        set_node_piece(self.water.params, piece_of_sides([s for s, _ in out]))
         return out
 
     def _water_event(self, j: int, direction: int) -> None:
-        """Water guard j crossed in ``direction``: no mode changes (the segment restarts here, where the
-        force is not smooth); entry, exit, submersion and emergence are events."""
+        """Water guard j crossed in ``direction``: the mode's piece of the water's law changes to the other
+        side's (``_water_sides``); entry, exit, submersion and emergence are events."""
         self._wside[j] = -direction
+        self._water_sides()
         kinds = {(0, -1): EventKind.WATER_ENTRY, (0, 1): EventKind.WATER_EXIT, (1, -1): EventKind.SUBMERGED,
                  (1, 1): EventKind.EMERGED}
         if (j, direction) in kinds:
