@@ -506,8 +506,8 @@ def solve_lcp_min_norm_active_set(G: FloatArray, q: FloatArray, tol: float,
     return _without_negligible(G, q, z, tol)
 
 
-#: The most strings :func:`_ill_conditioned` enumerates (2^N least-squares solves: 4096 at 12).
-ENUMERATION_MAX_STRINGS = 12
+#: The most strings :func:`_ill_conditioned` enumerates (2^N least-squares solves: 1024, ~0.16 s at load 7).
+ENUMERATION_MAX_STRINGS = 10
 
 
 def _ill_conditioned(G: FloatArray, q: FloatArray, tol: float) -> FloatArray:

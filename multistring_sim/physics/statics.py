@@ -1095,14 +1095,59 @@ def _rigid_kkt(net: _BodyNet, pose: _Pose, taut: Sequence[int], mu: FloatArray, 
     return _kkt_of(_kkt_parts(net, pose, taut), mu, grad_v)
 
 
+#: The most strings left short by SLSQP that :func:`_polish_rigid` tries to leave slack (2^N polishes).
+_MAX_DROPPED_SHORT = 6
+
+
 def _polish_rigid(net: _BodyNet, pose: _Pose, g: float) -> tuple[_Pose, tuple[int, ...]]:
     """Newton on the KKT system of the strings taut at the pose (SLSQP stops ~1e-9 m short); each step
     re-linearised about the present attitude (phi = 0).  Minimum-norm steps where the multipliers or the
-    pose are not unique (strings through one point, a turn about the vertical through a hook)."""
+    pose are not unique (strings through one point, a turn about the vertical through a hook).
+
+    Strings at length to SLSQP's accuracy need not all be taut at once: two slings from one hook to
+    lifting points 1e-8 m apart can both be taut only with the hook on their bisector plane, and four
+    equal slings from one hook only to four lifting points on a circle, so with one of them moved by
+    1e-8 m the rest has one or two slack by ~1e-8 m.  Where Newton on all of them leaves one
+    overstretched (by more than ``_check_rest`` allows), the strings SLSQP left short are dropped, one
+    then two and so on (the shortest first, at most ``_MAX_DROPPED_SHORT`` of them considered), and the
+    first set whose polish overstretches none is the rest's."""
     taut = tuple(s for s in range(len(net.names))
                  if _string_geometry(net, pose, s)[1] > float(net.lengths_m[s]) - 1e-6 * max(1.0, net.lengths_m[s]))
     if not taut:
         raise ConfigError('geometry.strings', list(net.names), 'strings of which at least one is taut at rest')
+    polished = _newton_rigid(net, pose, g, taut)
+    limit = 1e-9 * max(1.0, float(net.lengths_m.max()))
+    if _overstretch_m(net, polished) <= limit:
+        return polished, taut
+    return _polish_leaving_short_slack(net, pose, g, taut, limit) or (polished, taut)  # else _check_rest refuses
+
+
+def _polish_leaving_short_slack(net: _BodyNet, pose: _Pose, g: float, taut: tuple[int, ...], limit: float,
+                                ) -> tuple[_Pose, tuple[int, ...]] | None:
+    """:func:`_polish_rigid` without some of the strings SLSQP left short (one, then two, ...): the first
+    polish that overstretches no string by more than ``limit``, or None."""
+    gaps = {s: _string_geometry(net, pose, s)[1] - float(net.lengths_m[s]) for s in taut}
+    short = sorted((s for s in taut if gaps[s] < 0.0), key=gaps.__getitem__)[:_MAX_DROPPED_SHORT]
+    for dropped in (d for size in range(1, len(short) + 1) for d in combinations(short, size)):
+        sub = tuple(t for t in taut if t not in dropped)
+        if not sub:
+            continue
+        try:
+            candidate = _newton_rigid(net, pose, g, sub)
+        except ConfigError:
+            continue
+        if _overstretch_m(net, candidate) <= limit:
+            return candidate, sub
+    return None
+
+
+def _overstretch_m(net: _BodyNet, pose: _Pose) -> float:
+    """The largest amount by which a string at the pose is longer than its rest length (m)."""
+    return max(_string_geometry(net, pose, s)[1] - float(net.lengths_m[s]) for s in range(len(net.names)))
+
+
+def _newton_rigid(net: _BodyNet, pose: _Pose, g: float, taut: tuple[int, ...]) -> _Pose:
+    """:func:`_polish_rigid`'s Newton on the strings ``taut``."""
     grad_v = _gravity_gradient(net, g)
     n, k = net.n_coords, len(taut)
     _, J, _ = _rigid_kkt(net, pose, taut, np.zeros(k), grad_v)
@@ -1121,7 +1166,7 @@ def _polish_rigid(net: _BodyNet, pose: _Pose, g: float) -> tuple[_Pose, tuple[in
     else:
         raise ConfigError('geometry.strings', list(net.names), 'a body whose rest pose Newton finds (it did not '
                           f'converge in {_BODY_NEWTON_ITERATIONS} iterations)')
-    return pose, taut
+    return pose
 
 
 def _elastic_energy(net: _BodyNet, pose: _Pose, g: float, bilateral: frozenset[int] = frozenset(),
