@@ -73,8 +73,9 @@ def scenario(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope='module')
 def runs(scenario, tmp_path_factory):
-    """The node lock-stepped over 4 s and the offline bag of the same scenario, by topic."""
-    seconds = 4.0
+    """The node lock-stepped over 7 s and the offline bag of the same scenario, by topic (7 s: on the shipped
+    davit_vessel table, the hull's BEM RAOs, the boat's first splash is at 4.95 - 6.65 s)."""
+    seconds = 7.0
     n = round(seconds * 100)
     rig = lock_stepped(scenario, n + 1)
     bag = tmp_path_factory.mktemp('offline') / 'bag'
@@ -87,8 +88,10 @@ def runs(scenario, tmp_path_factory):
 
 
 def test_the_boat_meets_the_water_in_the_run(runs):
-    """The run is a splash: the boat enters (its bottom's first crossing at 0.8346 s slams it off its slings:
-    slack, free flight, water_entry, the fall's impact) and leaves the water, the slings go slack and snatch taut."""
+    """The run is a splash: a crest leaves the boat (water_exit at 2.97 s), the boat enters again (water_entry at
+    4.95 s) and is slammed off its slings (slack s1..s4 and free flight at 5.36 s), the fall snatches taut (impact
+    at 6.42 s) and it leaves the water (6.65 s) -- the times of the shipped davit_vessel table's sea (the hull's
+    BEM RAOs, fadab3a; on the synthetic table the first crossing was at 0.8346 s)."""
     rig, _, n = runs
     fractions = [m.data for m in rig.bus.messages('/water/submerged_fraction')]
     assert len(fractions) == n + 1
@@ -126,7 +129,7 @@ def test_the_live_water_topics_equal_the_offline_bags_to_the_bit(runs):
         [m.data for m in offline['/water/submerged_fraction']]
     assert [m.data for m in rig.bus.messages('/stability/margin')] == [m.data for m in offline['/stability/margin']]
     patches = [mk for m in rig.bus.messages('/markers') for mk in m.markers if mk.ns == 'water']
-    assert len(patches) == len(rig.bus.messages('/markers')) == 41
+    assert len(patches) == len(rig.bus.messages('/markers')) == round(n / 10) + 1  # 10 Hz, the first tick's too
 
 
 def test_the_published_support_motion_is_the_scenarios_own(runs, scenario):
