@@ -12,6 +12,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+import pytest
 import yaml
 
 from multistring_sim.motion.irregular import MIN_ENERGY_FRACTION, irregular_sea
@@ -149,3 +150,23 @@ def test_the_graded_mesh_agrees_with_the_uniform_mesh_where_both_resolve_the_wav
     assert sorted(parts) == sorted(DOFS)
     for dof in ('surge', 'sway', 'heave', 'roll', 'pitch', 'yaw'):
         assert float(parts[dof]) <= 2.0, (dof, parts[dof])
+
+
+def test_the_generators_mesh_difference_is_the_largest_gap_at_the_checks_grid_points_against_the_tables_peak():
+    """cli/rao_shipped.mesh_differences: the check's frequencies are grid points of the table (no interpolation
+    error), the difference the largest over them and every heading, the peak the table's largest |RAO|."""
+    from multistring_sim.cli.rao_shipped import differences_text, mesh_differences
+    w, h = np.array([0.5, 1.0, 1.5]), np.array([0.0, 180.0, 360.0])
+    rao = np.zeros((6, 3, 3), dtype=complex)
+    rao[2] = [[1.0, 1.0, 1.0], [1.5j, 2.0, 1.5j], [0.5, 0.5, 0.5]]
+    rao[3] = math.radians(4.0)
+    table = RaoTable(w, h, rao, 't')
+    check_rao = rao[:, ::2, :].copy()
+    check_rao[2, 1, 1] += 0.03          # 1.5 rad/s, 180 deg
+    check_rao[3, 0, 0] -= math.radians(0.2)
+    d = mesh_differences(table, RaoTable(w[::2], h, check_rao, 'c'))
+    assert d['heave'] == pytest.approx((0.03, 2.0), rel=1e-12)
+    assert d['roll'] == pytest.approx((math.radians(0.2), math.radians(4.0)), rel=1e-12)
+    assert d['surge'] == (0.0, 0.0)
+    text = differences_text({k: (v[0], v[1] or 1.0) for k, v in d.items()})
+    assert 'heave 0.03 m/m (1.5 % of its peak 2)' in text and 'roll 0.2 deg/m (5 % of its peak 4)' in text
