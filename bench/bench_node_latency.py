@@ -195,10 +195,12 @@ def classify(samples: list[tuple[int, int, int]], trace: dict[str, list[int]], h
             cause = f'out: harness gc gen {g[0]}' if g is not None else \
                 'out: pose written, not yet taken (OS / transport)'
         causes.setdefault(cause, []).append(lat_ms)
+    w0, w1 = rows[0][1], max(a for _, _, a, _, _ in rows)  # the measured window (start-up's collections left out)
+    in_window = [x for x in node_gc if w0 <= x[0] <= w1]
     return {'n': len(rows), 'median_in_ms': med_in * 1e-6, 'median_work_ms': med_work * 1e-6,
             'median_out_ms': med_out * 1e-6, 'median_advance_ms': med_adv * 1e-6,
-            'node_gc': {g: sum(1 for x in node_gc if x[2] == g) for g in (0, 1, 2)},
-            'node_gc_max_ms': {g: max([(x[1] - x[0]) * 1e-6 for x in node_gc if x[2] == g], default=0.0)
+            'node_gc': {g: sum(1 for x in in_window if x[2] == g) for g in (0, 1, 2)},
+            'node_gc_max_ms': {g: round(max([(x[1] - x[0]) * 1e-6 for x in in_window if x[2] == g], default=0.0), 3)
                                for g in (0, 1, 2)},
             'harness_gc_max_ms': max([(x[1] - x[0]) * 1e-6 for x in harness_gc.spans], default=0.0),
             'causes': {k: (len(v), max(v)) for k, v in sorted(causes.items(), key=lambda kv: -len(kv[1]))}}
@@ -212,7 +214,8 @@ def print_breakdown(label: str, out: dict[str, float], br: dict[str, object], th
     above = sum(n for n, _ in causes.values())
     print(f'  {label}: {above} of {br["n"]} above {threshold_ms:.2f} ms (the echo p99); medians in '
           f'{br["median_in_ms"]:.3f} / work {br["median_work_ms"]:.3f} (advance {br["median_advance_ms"]:.3f}) / '
-          f'out {br["median_out_ms"]:.3f} ms; node gc count by gen {br["node_gc"]}, longest {br["node_gc_max_ms"]} ms; '
+          f'out {br["median_out_ms"]:.3f} ms; node gc in the window by gen {br["node_gc"]}, longest '
+          f'{br["node_gc_max_ms"]} ms; '
           f'harness gc longest {br["harness_gc_max_ms"]:.2f} ms')
     for k, (n, mx) in causes.items():
         print(f'      {n:4d}  max {mx:6.2f} ms  {k}')
