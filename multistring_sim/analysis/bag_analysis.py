@@ -193,17 +193,31 @@ POINT_FRAME_INFIX = '_point_'
 
 @dataclass
 class Switch:
+    """An impact: the load's speeds, and where the event carries them the kinetic energies of the whole
+    system in the metric of its dynamics (a network's ``1/2 u^T (M + A) u``: the hook, the points, the
+    water's added mass)."""
+
     t_s: float
     string: str | None
     speed_before_mps: float
     speed_after_mps: float
+    kinetic_energy_before_j: float | None = None
+    kinetic_energy_after_j: float | None = None
 
     @property
     def ratio(self) -> float:
+        """The load's speed ratio ``|v+| / |v-|``."""
         return self.speed_after_mps / self.speed_before_mps if self.speed_before_mps > 0 else math.nan
 
     @property
     def energy_loss(self) -> float:
+        """The fraction of kinetic energy the impact takes: from the event's energies where it has them,
+        else ``1 - ratio^2`` (exact for a point load alone on its strings, where the load is the whole
+        system; a network's load can speed up in an impact that loses energy, its hook's momentum passing
+        to it, so its speed ratio is no energy figure)."""
+        before, after = self.kinetic_energy_before_j, self.kinetic_energy_after_j
+        if before is not None and after is not None:
+            return 1.0 - after / before if before > 0 else math.nan
         return 1.0 - self.ratio ** 2
 
 
@@ -246,6 +260,8 @@ class BagAnalysis:
             'events': self.events,
             'switches': [{'t_s': s.t_s, 'string': s.string, 'speed_before_mps': s.speed_before_mps,
                           'speed_after_mps': s.speed_after_mps, 'speed_ratio': s.ratio,
+                          'kinetic_energy_before_j': s.kinetic_energy_before_j,
+                          'kinetic_energy_after_j': s.kinetic_energy_after_j,
                           'energy_loss': s.energy_loss} for s in self.switches],
             'expected_switch_ratio_cos_2alpha': self.expected_switch_ratio,
             'mean_energy_loss_per_switch': self.mean_energy_loss,
@@ -262,6 +278,13 @@ class BagAnalysis:
     def mean_energy_loss(self) -> float | None:
         losses = [s.energy_loss for s in self.switches if math.isfinite(s.energy_loss)]
         return float(np.mean(losses)) if losses else None
+
+
+def _finite_or_none(value: object) -> float | None:
+    """An event's optional number (absent, null or not finite: None)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        return None
+    return float(value)
 
 
 def _stamp_ns(header: Any) -> int:
@@ -459,7 +482,9 @@ def analyze_records(records: Iterable[Any], *, scenario: Scenario | None = None,
             below_slack_level_s=float(hold[col < SLACK_FRACTION * st_col].sum()), static_end_n=float(st_col[-1]),
             slack_events_t_s=[e['t_s'] for e in events if e['kind'] == 'slack' and e['string'] == name],
             impact_events_t_s=[e['t_s'] for e in events if e['kind'] == 'impact' and e['string'] == name]))
-    switches = [Switch(e['t_s'], e['string'], e['load_speed_before_mps'], e['load_speed_after_mps'])
+    switches = [Switch(e['t_s'], e['string'], e['load_speed_before_mps'], e['load_speed_after_mps'],
+                       _finite_or_none(e.get('kinetic_energy_before_j')),
+                       _finite_or_none(e.get('kinetic_energy_after_j')))
                 for e in events if e['kind'] == 'impact']
     expected = None
     if scenario is not None and scenario.geometry.preset == 'two_string' and len(names) == 2:
@@ -782,11 +807,15 @@ def summary_lines(a: BagAnalysis) -> list[str]:
                      f'{f.below_slack_level_s:.3f} s, slack at {slack} s, {len(f.impact_events_t_s)} impacts')
     if a.switches:
         exp = f' (cos 2 alpha = {a.expected_switch_ratio:.6f})' if a.expected_switch_ratio is not None else ''
-        lines.append(f'  switches: {len(a.switches)}, speed ratio |v+|/|v-|{exp}, mean energy loss '
-                     f'{a.mean_energy_loss:.4f} per switch')
+        metric = ('the kinetic energy of the system' if all(s.kinetic_energy_before_j is not None for s in a.switches)
+                  else "the load's speed ratio")
+        lines.append(f'  switches: {len(a.switches)}, the load\'s speed ratio |v+|/|v-|{exp}, mean energy loss '
+                     f'{a.mean_energy_loss:.4f} per switch (from {metric})')
         for s in a.switches[:10]:
+            energy = '' if s.kinetic_energy_before_j is None or s.kinetic_energy_after_j is None else \
+                f'  energy {s.kinetic_energy_before_j:.6g} -> {s.kinetic_energy_after_j:.6g} J'
             lines.append(f'    t = {s.t_s:.9f} s  {s.string or "-"}  {s.speed_before_mps:.6f} -> '
-                         f'{s.speed_after_mps:.6f} m/s  ratio {s.ratio:.9f}')
+                         f'{s.speed_after_mps:.6f} m/s  ratio {s.ratio:.9f}{energy}')
         if len(a.switches) > 10:
             lines.append(f'    ... {len(a.switches) - 10} more (--json)')
     lines.append(f'  free flight: {len(a.free_flight_events_t_s)} events')

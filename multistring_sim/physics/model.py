@@ -54,6 +54,11 @@ class Event:
     load_speed_before_mps: float
     load_speed_after_mps: float
     winch: str | None = None  # the winch of a winch_stop / winch_limit event
+    #: An impact's kinetic energy of the whole system just before and just after, in the metric of its
+    #: dynamics (a network's 1/2 u^T (M + A) u: hook, points, body, the water's added mass); None where
+    #: the event does not carry it.  A network's load can speed up in an impact that loses energy.
+    kinetic_energy_before_j: float | None = None
+    kinetic_energy_after_j: float | None = None
 
     def as_dict(self) -> dict[str, object]:
         out: dict[str, object] = {'t_s': self.t_s, 'kind': self.kind.value, 'string': self.string,
@@ -61,6 +66,10 @@ class Event:
                                   'load_speed_after_mps': self.load_speed_after_mps}
         if self.winch is not None:
             out['winch'] = self.winch
+        if self.kinetic_energy_before_j is not None:
+            out['kinetic_energy_before_j'] = self.kinetic_energy_before_j
+        if self.kinetic_energy_after_j is not None:
+            out['kinetic_energy_after_j'] = self.kinetic_energy_after_j
         return out
 
 
