@@ -18,6 +18,7 @@ import pytest
 
 from multistring_sim.errors import ConfigError
 from multistring_sim.physics.model import EventKind, Mode
+from tests.physics_helpers import make_sim
 from tests.test_physics_v_pendulum import v_free
 
 
@@ -95,3 +96,35 @@ def test_a_time_before_the_simulation_time_is_refused_and_a_repeated_one_is_serv
     again = sim.advance_to(t)
     assert again.t_s == t and not again.events and again.position_m == snap.position_m
     assert math.isfinite(again.tensions_n[next(iter(again.tensions_n))])
+
+
+
+def _catch_rig() -> dict:
+    """String a from the origin (1 m); string b (1 m) whose line at 20 deg past the bottom on a's circle is
+    within 1e-5 rad of a's path there; the load at rest 2 cm above a's sphere at 30 deg."""
+    eps = 1e-5
+    p = (-math.sin(math.radians(20)), 0.0, -math.cos(math.radians(20)))
+    tangent = (-math.cos(math.radians(20)), 0.0, math.sin(math.radians(20)))
+    n_b = (tangent[0] * math.cos(eps), math.sin(eps), tangent[2] * math.cos(eps))
+    q1 = (math.sin(math.radians(30)), 0.0, -math.cos(math.radians(30)))
+    return {'geometry': {'preset': 'custom', 'strings': [
+        {'name': 'a', 'anchor_m': [0.0, 0.0, 0.0], 'rest_length_m': 1.0},
+        {'name': 'b', 'anchor_m': [p[k] - n_b[k] for k in range(3)], 'rest_length_m': 1.0}]},
+        'mass_kg': 1.0, 'strings': {'model': 'rigid', 'restitution': 0.0},
+        'initial': {'position_m': [q1[0], 0.0, q1[2] + 0.02], 'velocity_mps': [0.0, 0.0, 0.0]}}
+
+
+def test_a_slow_catch_after_a_faster_swing_is_not_the_tail_of_a_chain():
+    # Dropped onto a (the catch leaves 0.313 m/s), the load swings through the bottom and b catches it at
+    # 1.24 m/s leaving 1.24e-5 m/s, below zeno_speed_mps.  The two impacts are not one chain (the speed
+    # before the second is 4x the speed after the first): no series is summed (impacts.accumulation_limit's
+    # rule, the network's), no REST, the load keeps its speed.  (Before, any impact below zeno_speed_mps
+    # after any earlier one was summed: REST 6.8e-6 s later, the load stopped.)
+    sim = make_sim(_catch_rig())
+    first, second = sim.advance_to(0.75).events
+    assert (first.kind, first.string, second.kind, second.string) == (EventKind.IMPACT, 'a', EventKind.IMPACT, 'b')
+    assert 0.0 < second.load_speed_after_mps < sim.settings.zeno_speed_mps
+    assert second.load_speed_before_mps > 2.0 * first.load_speed_after_mps
+    just_after = make_sim(_catch_rig()).advance_to(second.t_s + 1e-9)
+    assert [e.kind for e in just_after.events] == [EventKind.IMPACT, EventKind.IMPACT]
+    assert math.hypot(*just_after.velocity_mps) == pytest.approx(second.load_speed_after_mps, rel=1e-3)
