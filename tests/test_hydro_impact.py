@@ -10,7 +10,7 @@ separating, the plastic impulse leaves both at the common velocity of the moment
 and the kinetic energy in the metric M + A falls by 1/2 mu (v_h - v_l)^2, mu = m_h (m + A33) / (m_h + m + A33).
 The load's own speed may grow (the hook's momentum passes to it): the ratio |v+| / |v-| of the load's speed,
 what a switch's ``load_speed_*`` fields give, is not the energy of a network's impact -- never above 1 only
-in M + A."""
+in M + A, which the IMPACT event carries (``kinetic_energy_before_j`` / ``_after_j``)."""
 
 from __future__ import annotations
 
@@ -67,3 +67,7 @@ def test_a_sling_snatching_a_load_in_water_leaves_the_momentum_balance_with_its_
     assert impact.load_speed_after_mps == pytest.approx(abs(v), rel=1e-12)
     if v_load == 0.0 or abs(v) > abs(v_load):
         assert impact.load_speed_after_mps > impact.load_speed_before_mps  # the load's speed ratio > 1
+    # the event's energies: the whole network's, in M + A
+    assert impact.kinetic_energy_before_j == pytest.approx(before, rel=1e-12)
+    assert impact.kinetic_energy_after_j == pytest.approx(after, rel=1e-12)
+    assert impact.as_dict()['kinetic_energy_after_j'] == impact.kinetic_energy_after_j

@@ -39,6 +39,11 @@ def test_the_shipped_splash_scenario_lowers_the_boat_into_the_sea(run, capsys):
     assert len(water) >= 4 and water[0][1] == 'water_entry' and water[0][0] > 2.0
     assert all(a[1] != b[1] for a, b in zip(water, water[1:], strict=False))  # entries and exits alternate
     assert all(a[0] < b[0] for a, b in zip(water, water[1:], strict=False))
+    # every impact (plastic, some near an entry) takes kinetic energy in the metric of the dynamics (M + A(h)),
+    # though the boat alone may speed up (the hook's momentum passes to it)
+    impacts = [e for e in out['events'] if e['kind'] == 'impact']
+    assert impacts and all(e['kinetic_energy_after_j'] <= e['kinetic_energy_before_j'] * (1.0 + 1e-12)
+                           for e in impacts)
     # the bag: the water topics at every published sample (20 Hz over 40 s, both ends)
     reader = BagReader(bag)
     recs: dict[str, list] = {'/water/submerged_fraction': [], '/water/wrench': []}

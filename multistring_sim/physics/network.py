@@ -1166,7 +1166,9 @@ class NetworkSimulation:
 
     def _impulse(self, cand: list[int], n: np.ndarray, c: dict[int, float]) -> tuple[int, float, float]:
         """One impulse over the strings at full length (module doc); the string that hit, the speeds
-        before and after in the mass metric (``_speed``)."""
+        before and after in the mass metric (``_speed``).  The IMPACT event carries the kinetic energy before
+        and after in the metric of the dynamics (1/2 u^T M u, M with the load's added mass in water): a
+        network's impact may speed the load up (a hook's momentum passes to it) but never adds energy."""
         net = self.net
         r = self.restitution
         if r * max(c.values()) < self.chatter_speed_mps:
@@ -1180,10 +1182,15 @@ class NetworkSimulation:
         P = mref * solve_lcp_min_norm(G * mref, q, 1e-12 * (1.0 + max(abs(v) for v in c.values())))
         du = -(Minv @ (J.T @ P))
         before, u_before = float(np.linalg.norm(self.V[0])), self._speed()
+        M = net.mass if self.water is None else np.linalg.inv(Minv)  # the metric of the dynamics (+ the added mass)
+        u0 = self._u()
         self._add_u(du)
+        u1 = self._u()
         hit = max(cand, key=lambda i: c[i])
         speed = float(np.linalg.norm(self.V[0]))
-        self.pending.append(Event(self.t, EventKind.IMPACT, net.names[hit], before, speed))
+        self.pending.append(Event(self.t, EventKind.IMPACT, net.names[hit], before, speed,
+                                  kinetic_energy_before_j=0.5 * float(u0 @ M @ u0),
+                                  kinetic_energy_after_j=0.5 * float(u1 @ M @ u1)))
         self.events_total += 1
         self._at_rest = False
         return hit, u_before, self._speed()
