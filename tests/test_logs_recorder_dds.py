@@ -246,7 +246,13 @@ def test_recorder_sigkill_leaves_a_bag_that_repair_completes(tmp_path):
     bag = tmp_path / 'killed'
     proc = start_recorder(bag, 95, '-p', 'chunk_interval_s:=0.05')
     sent = publish_some(95, proc, ['/lars/mass/pose', '/lars/strings/state'], 300, 500.0)
-    time.sleep(0.5)  # well past the chunk interval: the recorder's timer has finished the last chunk
+    # the recorder's timer finishes a chunk every 0.05 s: wait (bounded) until every sample is in a finished
+    # chunk -- a fixed sleep was not enough on a loaded machine (0 of 600 readable once at load ~10)
+    deadline = time.monotonic() + 60.0
+    while len(list(BagReader(bag, allow_truncated=True).records())) < 600:
+        assert proc.poll() is None, proc.communicate()[1]
+        assert time.monotonic() < deadline, 'the recorder did not finish a chunk with every sample within 60 s'
+        time.sleep(0.2)
     proc.kill()
     proc.communicate(timeout=60)
     assert not (bag / 'metadata.yaml').exists()
