@@ -241,7 +241,12 @@ def test_the_recorder_records_the_live_water_topics_and_with_extra_topics_the_su
         assert len(by_topic.get(topic, ())) >= 25, topic
     stamps = {_stamp(m) for m in by_topic['/water/surface']}
     assert START_NS + 30 * PERIOD_NS in stamps
-    assert {_stamp(m) for m in by_topic['/support/odom']} == {_stamp(m) for m in by_topic['/support/mru']}
+    # every tick sends both at one stamp; the recorder's two readers may match one tick apart (the first
+    # odom at 1.00 s, the first mru at 1.01 s once under load), so compare from the later first stamp
+    odom, mru = ({_stamp(m) for m in by_topic[t]} for t in ('/support/odom', '/support/mru'))
+    first = max(min(odom), min(mru))
+    assert first <= START_NS + 5 * PERIOD_NS
+    assert {t for t in odom if t >= first} == {t for t in mru if t >= first}
     # and analyze reads the live bag's water (the largest submerged fraction is the recorded one's)
     from multistring_sim.analysis.bag_analysis import analyze_records
     water = analyze_records(read_bag(bag)).water
