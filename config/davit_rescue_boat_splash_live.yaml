@@ -2,9 +2,10 @@
 # its own sea: the same davit (head 10 m above the waterline, 12 m aft of the vessel's MRP and 7 m to port), 35 kg
 # hook, four 2.5 m slings, the 1500 kg boat as a box 6.0 x 2.4 x 1.0 m for the water, the JONSWAP sea (Hs 1.5 m,
 # Tp 7 s, head seas) through the davit_vessel RAO and the same sea at the boat -- but no winch: a 6.0 m fall puts
-# the boat's lifting point 8.5 m below the davit head and its bottom at the still-water level at rest, so from the
-# start the crests lift it off its slings (slack, free flight, water_entry, the fall's impact) and the troughs let
-# it fall back and snatch them taut.  The step cap 1 ms is the node's 1 / physics_rate_hz, so that the offline run
+# the boat's lifting point 8.5 m below the davit head and its bottom at the still-water level at rest, so the
+# crests lift it off its slings (slack, free flight, water_entry, the fall's impact) and the troughs let it fall
+# back and snatch them taut (on the shipped BEM davit_vessel table: water_exit at 2.97 s, the first water_entry at
+# 4.95 s, slack s1..s4 and free flight at 5.36 s, the fall's impact at 6.42 s).  The step cap 1 ms is the node's 1 / physics_rate_hz, so that the offline run
 # and the node integrate with the same settings (lock-stepped on /clock their messages are equal to the bit:
 # tests/test_node_live_water.py).
 #   simulator --ros-args -p scenario_file:=config/davit_rescue_boat_splash_live.yaml -p input:=scenario
