@@ -1769,6 +1769,8 @@ def _event(t_s: float, kind: EventKind, string: str | None, before: float, after
     d['load_speed_before_mps'] = before
     d['load_speed_after_mps'] = after
     d['winch'] = None
+    d['kinetic_energy_before_j'] = None
+    d['kinetic_energy_after_j'] = None
     return rec
 
 
