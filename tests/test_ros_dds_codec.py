@@ -158,20 +158,35 @@ def test_a_sample_that_does_not_decode_is_a_malformed_sample_not_an_exception() 
 
 
 def test_the_spin_drops_and_counts_malformed_samples_and_hands_on_the_rest() -> None:
+    """_drain decodes each taken sample itself: one that does not decode is counted and logged (the
+    first), a dispose / unregister (no data) is skipped, the rest reach the callback with their
+    sample info, and a full batch is followed by another take (tests/test_ros_dds_transport.py has
+    the same on the wire)."""
     P = td.msg_type('geometry_msgs/msg/PoseStamped')
     got: list[Any] = []
-    bad = td.MalformedSample('PoseStamped', 3, struct.error('short'))
-    batches = [[bad, P(), bad, P()], []]
+    good = P()
+    good.header.frame_id = 'support'
+    data = good.serialize()
+
+    class Info:
+        def __init__(self, valid: bool) -> None:
+            self.valid_data = valid
+
+    batches = [[(data[:6], Info(True)), (data, Info(True))] * (td._TAKE_BATCH // 2),
+               [(b'', Info(False)), (data[:-3], Info(True)), (data, Info(True))]]
+    taken: list[int] = []
 
     class Reader:
-        def take(self, N: int) -> list[Any]:
-            return batches.pop(0)
+        topic = type('Topic', (), {'data_type': P})()
 
     sub = td._Subscription(Reader(), None, got.append, 'mass/pose')  # type: ignore[arg-type]
+    sub.take_raw = lambda n: (taken.append(n), batches.pop(0))[1]  # type: ignore[method-assign]
     warnings: list[str] = []
 
     class Node:
         _logger = type('L', (), {'warning': staticmethod(warnings.append)})()
     td.DdsNode._drain(Node(), sub)  # type: ignore[arg-type]
-    assert len(got) == 2 and sub.malformed == 2
+    assert taken == [td._TAKE_BATCH, td._TAKE_BATCH] and not batches
+    assert len(got) == td._TAKE_BATCH // 2 + 1 and sub.malformed == td._TAKE_BATCH // 2 + 1
+    assert all(m.header.frame_id == 'support' and isinstance(m.sample_info, Info) for m in got)
     assert len(warnings) == 1 and 'mass/pose' in warnings[0] and 'PoseStamped' in warnings[0]

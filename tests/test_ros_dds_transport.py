@@ -9,7 +9,7 @@ import time
 import pytest
 
 from multistring_sim.ros.node_api import stamp_ns
-from multistring_sim.ros.transport_dds import DdsNode, msg_type, to_rosbags, type_hash, typestore
+from multistring_sim.ros.transport_dds import DdsNode, MalformedSample, msg_type, to_rosbags, type_hash, typestore
 from tests.dds_domains import allocate_domain_id
 
 pytestmark = pytest.mark.dds
@@ -426,3 +426,128 @@ def test_timers_under_sim_time_restart_after_the_clock_jumps_back():
         assert timer.next_ns == 220_000_000
     finally:
         node.destroy()
+
+
+def _wait_matched(pub, n=1, timeout_s=10.0):
+    deadline = time.monotonic() + timeout_s
+    while pub.matched_count() < n and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert pub.matched_count() >= n
+
+
+def _take_raw_until(sub, n, timeout_s=10.0):
+    """The next ``n`` samples of ``sub`` as (bytes, info), taken without the node's spin."""
+    got = []
+    deadline = time.monotonic() + timeout_s
+    while len(got) < n and time.monotonic() < deadline:
+        got += sub.take_raw(64)
+        time.sleep(0.002)
+    assert len(got) == n
+    return got
+
+
+def test_publish_puts_the_bytes_of_cyclonedds_and_rosbags_on_the_wire():
+    """DdsPublisher.publish writes through the compiled serializer and ddspy_write: what a reader
+    takes is, for every type of the topic contract, cyclonedds-python's own serialization
+    (``generic_serialize``) padded to 4 bytes as DataWriter.write pads it, rosbags' ``serialize_cdr``
+    likewise, the bytes DataWriter.write puts there, and it decodes to the message sent."""
+    domain = allocate_domain_id()
+    tx = DdsNode('wire_tx', domain_id=domain, loopback=True)
+    rx = DdsNode('wire_rx', domain_id=domain, loopback=True)
+    try:
+        for k, (type_name, msg) in enumerate(sorted(_contract_messages().items())):
+            pub = tx.create_publisher(type_name, f'wire/t{k}')
+            sub = rx.create_subscription(type_name, f'wire/t{k}', lambda m: None)
+            _wait_matched(pub)
+            pub.publish(msg)
+            pub._writer.write(msg)  # cyclonedds-python's write, for comparison
+            (fast, info), (generic, _) = _take_raw_until(sub, 2)
+            own = msg.generic_serialize()
+            rosbags = bytes(typestore().serialize_cdr(to_rosbags(msg), type_name))
+            padded = own + bytes(-len(own) % 4)
+            assert info.valid_data
+            assert fast == padded == generic, type_name
+            assert rosbags + bytes(-len(rosbags) % 4) == padded, type_name
+            assert msg_type(type_name).deserialize(fast) == msg, type_name
+    finally:
+        tx.destroy()
+        rx.destroy()
+
+
+def test_a_malformed_sample_on_the_wire_is_counted_and_reported_and_the_others_handed_on(caplog):
+    """Bytes that do not decode as the reader's type (written raw under its topic: a frame_id that is
+    not UTF-8) never reach the callback: the subscription counts them and the node logs the first,
+    naming topic and type."""
+    import logging
+
+    from cyclonedds._clayer import ddspy_write
+
+    domain = allocate_domain_id()
+    tx = DdsNode('bad_tx', domain_id=domain, loopback=True)
+    rx = DdsNode('bad_rx', domain_id=domain, loopback=True)
+    got = []
+    try:
+        P = msg_type('geometry_msgs/msg/PoseStamped')
+        pub = tx.create_publisher('geometry_msgs/msg/PoseStamped', 'mass/pose')
+        sub = rx.create_subscription('geometry_msgs/msg/PoseStamped', 'mass/pose', got.append)
+        _wait_matched(pub)
+        good = P()
+        good.header.frame_id = 'support'
+        good.pose.position.z = -1.5
+        data = good.serialize()
+        # well-formed CDR (Cyclone checks what is written) whose frame_id is not UTF-8
+        bad = data.replace(b'support\x00', b'suppor\xff\x00')
+        assert bad != data and isinstance(P.deserialize(bad), MalformedSample)
+        for k in range(2):
+            assert ddspy_write(pub._writer._ref, bad + bytes(-len(bad) % 4)) >= 0
+            good.pose.position.x = float(k)
+            pub.publish(good)
+        with caplog.at_level(logging.WARNING):
+            _spin_until(rx, lambda: len(got) >= 2 and sub.malformed >= 2)
+        assert [m.pose.position.x for m in got] == [0.0, 1.0] and got[0].pose.position.z == -1.5
+        assert sub.malformed == 2
+        warned = [r.getMessage() for r in caplog.records if 'does not decode' in r.getMessage()]
+        assert len(warned) == 1 and '/mass/pose' in warned[0] and 'PoseStamped' in warned[0]
+    finally:
+        tx.destroy()
+        rx.destroy()
+
+
+def test_the_spin_handles_the_triggered_readers_in_creation_order_then_the_timers():
+    """The waitset answers which conditions triggered; the spin takes those readers in the order
+    the subscriptions were made (not the order the samples came), then runs the timers that are
+    due; a wake (the guard) ends a wait at once and is reset, so the next wait waits."""
+    domain = allocate_domain_id()
+    node = DdsNode('order', domain_id=domain, loopback=True)
+    peer = DdsNode('order_peer', domain_id=domain, loopback=True)
+    F = msg_type('std_msgs/msg/Float64')
+    seen = []
+    try:
+        subs = [node.create_subscription('std_msgs/msg/Float64', f'order/{t}', lambda m, t=t: seen.append(t))
+                for t in 'abc']
+        node.create_timer(0.001, lambda: seen.append('timer'))
+        pubs = {t: peer.create_publisher('std_msgs/msg/Float64', f'order/{t}') for t in 'abc'}
+        for p in pubs.values():
+            _wait_matched(p)
+        time.sleep(0.002)
+        pubs['c'].publish(F(data=1.0))
+        pubs['a'].publish(F(data=2.0))
+        deadline = time.monotonic() + 10
+        while not (subs[0].condition.is_triggered() and subs[2].condition.is_triggered()) and \
+                time.monotonic() < deadline:
+            time.sleep(0.002)
+        node._spin_once(0.0)
+        assert seen == ['a', 'c', 'timer']
+        node._wake()
+        t0 = time.monotonic()
+        node._spin_once(5.0)  # the guard is set: no wait (the timer is due in 1 ms anyway)
+        node._timers.clear()
+        node._spin_once(0.0)
+        t1 = time.monotonic()
+        node._spin_once(0.2)  # the guard was reset: this one waits
+        t2 = time.monotonic()
+        assert t1 - t0 < 1.0 and t2 - t1 >= 0.15
+        assert seen.count('a') == 1 and seen.count('c') == 1 and 'b' not in seen
+    finally:
+        node.destroy()
+        peer.destroy()

@@ -19,6 +19,7 @@ What makes a ROS 2 peer (rmw_cyclonedds_cpp or rmw_fastrtps) see these entities 
 
 from __future__ import annotations
 
+import ctypes
 import dataclasses
 import functools
 import math
@@ -29,6 +30,7 @@ import time
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
+from cyclonedds._clayer import ddspy_take, ddspy_write
 from cyclonedds.core import (
     DDSException,
     GuardCondition,
@@ -723,13 +725,32 @@ class _DdsLogger:
 
 
 class DdsPublisher:
+    """A writer.  ``publish`` of a message of the writer's own class goes straight to the compiled
+    serializer and cyclonedds-python's C write (``ddspy_write``), with the padding ``DataWriter.write``
+    adds (the payload to a multiple of 4 bytes): the same bytes on the wire, without the generic
+    method's checks and dispatch (~1 us warm, a few us cold).  Anything else (another class, a
+    big-endian host) goes through ``DataWriter.write``."""
+
     def __init__(self, writer: DataWriter[Any], topic: str, type_name: str) -> None:
         self._writer = writer
         self.topic = topic
         self.type_name = type_name
+        cls: Any = writer.data_type
+        self._cls = cls
+        self._serialize: Callable[[Any], bytes] | None = (
+            _top_serializer(cls) if hasattr(cls, '__codec_fields__') and writer._use_version_2 is False else None)
 
     def publish(self, msg: Any) -> None:
-        self._writer.write(msg)
+        ser = self._serialize
+        if ser is None or type(msg) is not self._cls:
+            self._writer.write(msg)
+            return
+        data = ser(msg)
+        if len(data) & 3:
+            data += _PAD[4 - (len(data) & 3)]
+        ret = ddspy_write(self._writer._ref, data)
+        if ret < 0:
+            raise DDSException(ret, f'Occurred while writing sample in {self._writer!r}')
 
     @property
     def gid(self) -> bytes:
@@ -769,6 +790,15 @@ class _Subscription:
         self.callback = callback
         self.topic = topic
         self.malformed = 0  # samples that did not decode (MalformedSample)
+        self.deserialize: Callable[[bytes], Any] = reader.topic.data_type.deserialize
+
+    def take_raw(self, n: int) -> list[tuple[bytes, Any]]:
+        """Up to ``n`` samples as (serialized bytes, sample info), oldest first (what
+        ``DataReader.take`` decodes; the transport decodes them itself, one call less a sample)."""
+        ret = ddspy_take(self.reader._ref, _ANY_STATE, n)
+        if type(ret) is int:
+            raise DDSException(ret, f'Occurred while taking data in {self.reader!r}')
+        return ret  # type: ignore[no-any-return]
 
     @property
     def gid(self) -> bytes:
@@ -895,6 +925,10 @@ def rclpy_descriptor_refusal(name: str, kind: int, value: Any, d: Any) -> str | 
 
 #: Samples taken per call when a subscription is drained.
 _TAKE_BATCH = 64
+#: Every sample, view and instance state (the read conditions' mask and the takes').
+_ANY_STATE = SampleState.Any | ViewState.Any | InstanceState.Any
+#: What the waitset's dispatch does with a triggered attachment: a subscription, /clock, a service.
+_SUB, _CLOCK, _SRV = 0, 1, 2
 
 
 class DdsNode(Node):
@@ -915,8 +949,11 @@ class DdsNode(Node):
         self._subs: list[_Subscription] = []
         self._timers: list[_Timer] = []
         self._waitset = WaitSet(self._dp)
+        #: attach value -> (kind, creation order, subscription or service) of each attached condition
+        self._dispatch: dict[int, tuple[int, int, Any]] = {}
+        self._triggered: Any = None  # the waitset's answer: the attach values of the triggered conditions
         self._guard = GuardCondition(self._dp)
-        self._waitset.attach(self._guard)
+        self._attach(self._guard, None)
         self._logger = _DdsLogger(self.fully_qualified_name.lstrip('/').replace('/', '.'))
         self._destroyed = False
         self._clock_ns = 0
@@ -940,14 +977,26 @@ class DdsNode(Node):
         if self._sim_time:
             reader = DataReader(self._subscriber, self._topic('rt/clock', 'rosgraph_msgs/msg/Clock'),
                                 qos=dds_qos(CLOCK_QOS, 'rosgraph_msgs/msg/Clock'))
-            cond = ReadCondition(reader, SampleState.Any | ViewState.Any | InstanceState.Any)
-            self._waitset.attach(cond)
+            cond = ReadCondition(reader, _ANY_STATE)
             self._clock_sub = _Subscription(reader, cond, self._on_clock, '/clock')
+            self._attach(cond, (_CLOCK, 0, self._clock_sub))
         for service, srv_type in PARAMETER_SERVICES:
             self.create_service(srv_type, f'~/{service}', getattr(self, f'_srv_{service}'))
         self._announce()
 
     # -- entities -------------------------------------------------------------------------------
+    def _attach(self, condition: Any, what: tuple[int, int, Any] | None) -> None:
+        """Attach ``condition`` to the waitset and remember what a trigger of it asks for
+        (:meth:`_spin_once`), keyed by its attach value (cyclonedds-python attaches each entity with
+        the address of a ``c_int`` it keeps in ``WaitSet.attached``; ``dds_waitset_wait`` returns
+        the attach values of the triggered ones)."""
+        self._waitset.attach(condition)
+        entity, value = self._waitset.attached[-1]
+        assert entity is condition
+        if what is not None:  # the guard (None) is the only attachment without an entry
+            self._dispatch[ctypes.addressof(value)] = what
+        self._triggered = (ctypes.c_void_p * len(self._waitset.attached))()
+
     def _topic(self, dds_name: str, type_name: str) -> Topic[Any]:
         t = self._topics.get(dds_name)
         if t is None:
@@ -984,10 +1033,10 @@ class DdsNode(Node):
         fq = self.resolve_topic(topic)
         r = DataReader(self._subscriber, self._topic(dds_topic_name(fq), type_name),
                        qos=dds_qos(as_qos(qos), type_name))
-        cond = ReadCondition(r, SampleState.Any | ViewState.Any | InstanceState.Any)
-        self._waitset.attach(cond)
+        cond = ReadCondition(r, _ANY_STATE)
         s = _Subscription(r, cond, callback, fq)
         self._subs.append(s)
+        self._attach(cond, (_SUB, len(self._subs), s))
         self._announce()
         return s
 
@@ -1003,10 +1052,10 @@ class DdsNode(Node):
         qos = Qos(*dds_qos(PARAMETERS_QOS), Policy.Userdata(data=user_data))
         reader = DataReader(self._subscriber, Topic(self._dp, f'rq{fq}Request', Req), qos=qos)
         writer = DataWriter(self._publisher, Topic(self._dp, f'rr{fq}Reply', Rep), qos=qos)
-        cond = ReadCondition(reader, SampleState.Any | ViewState.Any | InstanceState.Any)
-        self._waitset.attach(cond)
+        cond = ReadCondition(reader, _ANY_STATE)
         service = _Service(reader, writer, cond, handler, Rep, fq)
         self._services.append(service)
+        self._attach(cond, (_SRV, len(self._services), service))
         self._announce()
         return service
 
@@ -1194,6 +1243,9 @@ class DdsNode(Node):
             self._guard.set(True)
 
     def _spin_once(self, timeout_s: float) -> None:
+        """Wait (at most ``timeout_s``, less when a timer is due sooner) and do what is ready: the
+        waitset answers which conditions triggered, so only those are looked at -- the
+        subscriptions' in creation order, then ``/clock``, then the services -- then the timers."""
         if self._destroyed:
             return
         timeout_ns = int(timeout_s * 1e9)
@@ -1201,17 +1253,38 @@ class DdsNode(Node):
             now = time.monotonic_ns()
             nxt = min((t.next_ns for t in self._timers if not t.cancelled), default=now + timeout_ns)
             timeout_ns = max(0, min(timeout_ns, nxt - now))
-        if timeout_ns > 0:
-            self._waitset.wait(timeout_ns)
-        self._guard.set(False)
-        for s in self._subs:
-            if s.condition.is_triggered():  # half the cost of an empty take, per subscription and spin
-                self._drain(s)
-        if self._clock_sub is not None and self._clock_sub.condition.is_triggered():
-            self._drain(self._clock_sub)
-        for v in self._services:
-            if v.condition.is_triggered():  # half the cost of an empty take, on every spin
-                self._serve(v)
+        ws, triggered = self._waitset, self._triggered
+        n = ws._waitset_wait(ws._ref, triggered, len(triggered), max(0, timeout_ns))
+        if n < 0:
+            raise DDSException(n, f'Occurred while waiting in {ws!r}')
+        if n == 1:  # the common case, one reader with data: a few us less than the general one, cold
+            hit = self._dispatch.get(triggered[0])
+            if hit is None:
+                self._guard.set(False)
+            else:
+                self._handle(hit)
+        elif n > 1:
+            dispatch = self._dispatch
+            hits = []
+            for x in triggered[:min(n, len(triggered))]:
+                hit = dispatch.get(x)
+                if hit is None:
+                    self._guard.set(False)
+                else:
+                    hits.append(hit)
+            hits.sort(key=_dispatch_order)
+            for hit in hits:
+                self._handle(hit)
+        if self._timers:
+            self._run_timers()
+
+    def _handle(self, hit: tuple[int, int, Any]) -> None:
+        if hit[0] == _SRV:
+            self._serve(hit[2])
+        else:
+            self._drain(hit[2])
+
+    def _run_timers(self) -> None:
         now = self._timer_now_ns()
         for t in list(self._timers):
             if t.cancelled or now < t.next_ns:
@@ -1223,18 +1296,24 @@ class DdsNode(Node):
                 return
 
     def _drain(self, s: _Subscription) -> None:
+        """Take the subscription's samples in batches, decode each with the type's codec and hand it
+        to the callback; a dispose / unregister (no data) is skipped, a sample that does not decode
+        (:class:`MalformedSample`) is counted and logged (the first and every thousandth)."""
+        deserialize, callback = s.deserialize, s.callback
         while True:
-            samples = s.reader.take(N=_TAKE_BATCH)
-            for m in samples:
-                if isinstance(m, InvalidSample):  # a dispose / unregister, not data
+            batch = s.take_raw(_TAKE_BATCH)
+            for data, info in batch:
+                if not info.valid_data:  # a dispose / unregister, not data
                     continue
-                if isinstance(m, MalformedSample):
+                m = deserialize(data)
+                if type(m) is MalformedSample:
                     s.malformed += 1
                     if s.malformed == 1 or s.malformed % 1000 == 0:
                         self._logger.warning(f'{s.topic}: dropped {m} ({s.malformed} so far)')
                     continue
-                s.callback(m)
-            if len(samples) < _TAKE_BATCH:
+                m.sample_info = info
+                callback(m)
+            if len(batch) < _TAKE_BATCH:
                 # the reader is empty (a sample arriving since triggers the waitset at the next spin):
                 # no empty take to find that out
                 return
@@ -1271,6 +1350,8 @@ class DdsNode(Node):
             for entity in self._entities_in_order():
                 _delete_entity(entity)
         self._timers.clear()
+        self._dispatch.clear()
+        self._triggered = None
         self._subs.clear()
         self._writers.clear()
         self._services.clear()
@@ -1297,6 +1378,10 @@ class DdsNode(Node):
                 seen.add(id(e))
                 out.append(e)
         return out
+
+
+def _dispatch_order(hit: tuple[int, int, Any]) -> tuple[int, int]:
+    return hit[0], hit[1]
 
 
 def _delete_entity(entity: Any) -> None:
