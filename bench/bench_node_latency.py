@@ -14,6 +14,14 @@
   alone before and after the node cases, and interleaved with each publish_on_input case (a probe half
   a period after each input, on ``echo/...`` topics): the same seconds, the same load.
   Goal (issue 12): node p50 <= 0.6 ms and node p99 <= 1.3 x the interleaved echo's p99.
+* Who reads what (the goal's cases, :data:`WAYS`): the goal is measured **as a user runs the node**
+  (``user``): the node's own input QoS (``input_reliability`` best_effort, its default; the echo's reader
+  is best-effort too) and a client that reads ``mass/pose`` only -- a latency-minded client subscribes
+  to what it needs.  Beside it, never instead, the same case **as the test harness runs it**
+  (``harness``): ``SimulatorProcess``'s six output readers (pose, twist, strings/state, margin, markers,
+  /diagnostics) and ``input_reliability:=reliable`` (its lock step must not lose a sample).  Both with the
+  echo interleaved in the same seconds; the other cases (timer-driven rates, the sustain probe) are
+  measured the harness's way.
 * ``--trace``: only the publish_on_input cases, the node under ``bench/node_tick_trace.py`` (its steps
   timed, its code unchanged), and each sample above the echo's p99 classified by what made it late
   (:func:`classify`): in (send -> the node's callback), work (-> pose written) or out (-> arrival), a
@@ -42,7 +50,7 @@ from typing import Any
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from multistring_sim.ros.node_api import stamp_ns  # noqa: E402
-from multistring_sim.testing import SimulatorProcess  # noqa: E402
+from multistring_sim.testing import OUTPUT_TOPICS, SimulatorProcess  # noqa: E402
 
 G = 9.81
 CLK_TCK = os.sysconf('SC_CLK_TCK')
@@ -230,11 +238,19 @@ def measuring() -> None:
     gc.freeze()
 
 
+#: How a case is read (see the module's doc): the harness's output topics and the node's input QoS.
+WAYS: dict[str, dict[str, Any]] = {
+    'user': {'outputs': ('mass/pose',), 'input_reliability': 'best_effort'},
+    'harness': {'outputs': OUTPUT_TOPICS, 'input_reliability': 'reliable'},
+}
+
+
 def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float, domain: int,
              on_input: bool = False, trace_path: str | None = None,
              samples: list[tuple[int, int, int]] | None = None, harness_gc: GcLog | None = None,
-             paired: bool = False) -> dict[str, float]:
-    """``sway_f`` None: the four-string sea scenario (see :func:`scenario`).  ``trace_path``: run the node
+             paired: bool = False, way: str = 'harness') -> dict[str, float]:
+    """``way``: a key of :data:`WAYS` (what the harness reads, the node's input QoS).
+    ``sway_f`` None: the four-string sea scenario (see :func:`scenario`).  ``trace_path``: run the node
     under bench/node_tick_trace.py writing its trace there; ``samples`` then gets each measured input's
     (stamp ns, send ns, arrival ns of its pose) and ``harness_gc`` this process's collections.
 
@@ -245,9 +261,11 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
     base, kind, inputs = scenario(sway_f, math.ceil(seconds * 100) + 10)
     params = {**base, 'physics_rate_hz': 1000.0,
               'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0, 'swl_n': 1e6, 'publish_on_input': on_input,
-              'diagnostics_rate_hz': 1.0}  # the node's default (the harness asks for every tick)
-    sim = SimulatorProcess(params, domain_id=domain, use_sim_time=False) if trace_path is None else \
-        TracedSimulatorProcess(params, trace_path, domain_id=domain, use_sim_time=False)
+              'diagnostics_rate_hz': 1.0,  # the node's default (the harness asks for every tick)
+              'input_reliability': WAYS[way]['input_reliability']}
+    outputs = WAYS[way]['outputs']
+    sim = SimulatorProcess(params, domain_id=domain, use_sim_time=False, outputs=outputs) if trace_path is None \
+        else TracedSimulatorProcess(params, trace_path, domain_id=domain, use_sim_time=False, outputs=outputs)
     echo_proc = _start_echo(domain, ECHO_PREFIX) if paired else None
     try:
         sim.start()  # leaves nothing running if it fails
@@ -264,6 +282,7 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
         if harness_gc is not None:
             gc.callbacks.append(harness_gc)
         arrivals: list[tuple[int, int]] = []  # (pose stamp ns, arrival wall ns)
+        assert sim.output_topics[0] == 'mass/pose'
         sim._subs[0].callback = lambda m: arrivals.append((stamp_ns(m.header.stamp), time.time_ns()))
         # (the stamp the harness put on the input, its send time): the harness stamps round(t_s * 1e9)
         # of a float t_s, which is the send time to ~0.2 us only; a pose stamped at the input's own
@@ -328,7 +347,8 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
         'rate_hz': (n_arr1 - n_arr0) / (wall1 - wall0),
         'inputs': len(sent),
     }
-    print(f'{label:34s} publish {publish_hz:6.0f} Hz: latency p50 {out["p50_ms"]:6.2f} ms  p99 {out["p99_ms"]:6.2f} ms'
+    tag = f'{label} [{way}]'
+    print(f'{tag:44s} publish {publish_hz:6.0f} Hz: latency p50 {out["p50_ms"]:6.2f} ms  p99 {out["p99_ms"]:6.2f} ms'
           f'  max {out["max_ms"]:6.2f} ms | node CPU {out["cpu_pct"]:5.1f} % of a core | poses '
           f'{out["rate_hz"]:7.1f}/s', flush=True)
     if echo_proc is not None:
@@ -338,7 +358,7 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
         out.update(echo_p50_ms=statistics.median(elat) if elat else math.nan,
                    echo_p99_ms=elat[int(0.99 * (len(elat) - 1))] if elat else math.nan,
                    echo_max_ms=elat[-1] if elat else math.nan)
-        print(f'{"  the echo, interleaved":34s}                latency p50 {out["echo_p50_ms"]:6.2f} ms  p99 '
+        print(f'{"  the echo, interleaved":44s}                latency p50 {out["echo_p50_ms"]:6.2f} ms  p99 '
               f'{out["echo_p99_ms"]:6.2f} ms  max {out["echo_max_ms"]:6.2f} ms | {len(elat)} of '
               f'{max(0, len(echo_sent) - 100)} echoed', flush=True)
     return out
@@ -545,35 +565,38 @@ def input_path_cost(kind: str, n: int = 5000) -> tuple[float, float]:
     return (t1 - t0) / n, (t3 - t2) / n
 
 
-def traced(seconds: float, domain: int, keep: str | None = None) -> int:
+def traced(seconds: float, domain: int, keep: str | None = None, ways: tuple[str, ...] = ('user', 'harness')) -> int:
     """The goal's cases with the node's trace and the echo interleaved (``run_case(paired=True)``): rest /
-    swinging / sea4 on input, each against the echo measured in the same seconds; what made each sample above
-    that echo p99 late.  ``keep``: a directory for the traces and samples (JSON per case), else dropped."""
+    swinging / sea4 on input, each ``way`` (:data:`WAYS`), each against the echo measured in the same seconds;
+    what made each sample above that echo p99 late.  ``keep``: a directory for the traces and samples (JSON per
+    case: ``<case>_user.json`` / ``<case>.json`` for the harness's way), else dropped."""
     import tempfile
     print(f'load average {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f}; publish_on_input, 1 kHz physics, '
           f'{seconds:g} s each, the node under bench/node_tick_trace.py, the echo interleaved')
     found = []
     with tempfile.TemporaryDirectory() as tmp_dir:
         tmp = keep or tmp_dir
-        for sway, label in ((0.5, 'rest'), (1.3, 'swinging'), (None, 'sea4')):
-            path = os.path.join(tmp, f'{label}.json')
-            samples: list[tuple[int, int, int]] = []
-            hgc = GcLog()
-            load = os.getloadavg()[0]
-            out = run_case(label + ', publish_on_input', 100.0, sway, seconds, domain, on_input=True,
-                           trace_path=path, samples=samples, harness_gc=hgc, paired=True)
-            with open(path) as f:
-                trace = json.load(f)
-            if keep:
-                with open(os.path.join(keep, f'{label}_samples.json'), 'w') as f:
-                    json.dump({'samples': samples, 'harness_gc': hgc.spans, 'result': out}, f)
-            found.append((label, out, samples, trace, hgc, load))
+        for sway, case in ((0.5, 'rest'), (1.3, 'swinging'), (None, 'sea4')):
+            for way in ways:
+                label = case if way == 'harness' else f'{case}_{way}'
+                path = os.path.join(tmp, f'{label}.json')
+                samples: list[tuple[int, int, int]] = []
+                hgc = GcLog()
+                load = os.getloadavg()[0]
+                out = run_case(case + ', publish_on_input', 100.0, sway, seconds, domain, on_input=True,
+                               trace_path=path, samples=samples, harness_gc=hgc, paired=True, way=way)
+                with open(path) as f:
+                    trace = json.load(f)
+                if keep:
+                    with open(os.path.join(keep, f'{label}_samples.json'), 'w') as f:
+                        json.dump({'samples': samples, 'harness_gc': hgc.spans, 'result': out, 'way': way}, f)
+                found.append((f'{case} [{way}]', out, samples, trace, hgc, load))
     print(f'load average {os.getloadavg()[0]:.2f}; goal: node p50 <= 0.6 ms and node p99 <= 1.3 x the echo p99 '
-          'of the same seconds')
+          'of the same seconds (measured [user]; [harness] beside)')
     for label, out, samples, trace, hgc, load in found:
         p99 = out['echo_p99_ms']
         ok = out['p50_ms'] <= 0.6 and out['p99_ms'] <= 1.3 * p99
-        print(f'{label:9s} (load {load:.2f}) node p50 {out["p50_ms"]:.2f} p99 {out["p99_ms"]:.2f} ms | echo p50 '
+        print(f'{label:19s} (load {load:.2f}) node p50 {out["p50_ms"]:.2f} p99 {out["p99_ms"]:.2f} ms | echo p50 '
               f'{out["echo_p50_ms"]:.2f} p99 {p99:.2f} ms | p99 ratio {out["p99_ms"] / p99:.2f}: goal '
               f'{"met" if ok else "NOT met"} (objects frozen in the node: {trace["gc_freeze_count"]})')
         print_breakdown(label, out, classify(samples, trace, hgc, p99), p99)
@@ -592,13 +615,19 @@ def main() -> int:
                     help='only the publish_on_input cases, the node under bench/node_tick_trace.py: the goal\'s '
                          'figures and what made each sample above the echo p99 late (between two echo runs)')
     ap.add_argument('--trace-dir', default=None, help='with --trace: keep the traces (JSON) in this directory')
+    ap.add_argument('--ways', default='user,harness',
+                    help="the goal's cases read as a user runs the node (user: mass/pose only, the node's "
+                         "best_effort input) and/or as the test harness does (harness: six topics, reliable input)")
     ap.add_argument('--echo-child', type=int, default=None, help=argparse.SUPPRESS)
     ap.add_argument('--echo-prefix', default='', help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.echo_child is not None:
         return echo_child(a.echo_child, a.echo_prefix)
+    ways = tuple(w.strip() for w in a.ways.split(',') if w.strip())
+    if not ways or any(w not in WAYS for w in ways):
+        ap.error(f'--ways {a.ways!r}: each must be one of {", ".join(WAYS)}')
     if a.trace:
-        return traced(a.seconds, a.domain, a.trace_dir)
+        return traced(a.seconds, a.domain, a.trace_dir, ways)
     from multistring_sim.physics.simulation import STEPPERS
     bad = [x for x in a.tick_steppers.split(',') if x.strip() not in STEPPERS]
     if bad or not a.tick_steppers.strip():
@@ -630,19 +659,22 @@ def main() -> int:
     for sway, label in ((0.5, 'sway below the limit (rest)'), (1.3, 'sway above the limit (swinging)')):
         for rate in [float(r) for r in a.rates.split(',')]:
             run_case(label, rate, sway, a.seconds, a.domain)
-        load = os.getloadavg()[0]
-        goal.append((label, load, run_case(label + ', publish_on_input', 100.0, sway, a.seconds, a.domain,
-                                           on_input=True, paired=True)))
+        for way in ways:
+            load = os.getloadavg()[0]
+            goal.append((f'{label} [{way}]', load, run_case(label + ', publish_on_input', 100.0, sway, a.seconds,
+                                                            a.domain, on_input=True, paired=True, way=way)))
     sea_label = 'sea4: elastic 4-string, irregular sea, imu'
     run_case(sea_label, 100.0, None, a.seconds, a.domain)
-    load = os.getloadavg()[0]
-    goal.append((sea_label, load, run_case(sea_label + ', publish_on_input', 100.0, None, a.seconds, a.domain,
-                                           on_input=True, paired=True)))
+    for way in ways:
+        load = os.getloadavg()[0]
+        goal.append((f'{sea_label} [{way}]', load, run_case(sea_label + ', publish_on_input', 100.0, None, a.seconds,
+                                                            a.domain, on_input=True, paired=True, way=way)))
     run_echo(a.seconds, a.domain + 2)
-    print('goal: node p50 <= 0.6 ms and node p99 <= 1.3 x the p99 of the echo interleaved with it (publish_on_input):')
+    print('goal: node p50 <= 0.6 ms and node p99 <= 1.3 x the p99 of the echo interleaved with it (publish_on_input;'
+          ' the goal is [user], [harness] beside):')
     for label, load, r in goal:
         ok = r['p50_ms'] <= 0.6 and r['p99_ms'] <= 1.3 * r['echo_p99_ms']
-        print(f'  {label:44s} load {load:5.2f}: node p50 {r["p50_ms"]:.2f} p99 {r["p99_ms"]:.2f} ms, echo p50 '
+        print(f'  {label:54s} load {load:5.2f}: node p50 {r["p50_ms"]:.2f} p99 {r["p99_ms"]:.2f} ms, echo p50 '
               f'{r["echo_p50_ms"]:.2f} p99 {r["echo_p99_ms"]:.2f} ms, p99 ratio {r["p99_ms"] / r["echo_p99_ms"]:.2f}: '
               f'{"met" if ok else "NOT met"}')
     best = None

@@ -57,6 +57,8 @@ from .ros.node_api import stamp_ns
 Vec3 = tuple[float, float, float]
 JOINT_STATE = 'sensor_msgs/msg/JointState'
 OUTPUT_TOPICS = ('mass/pose', 'mass/twist', 'strings/state', 'stability/margin', 'markers', '/diagnostics')
+#: The outputs the lock step (:meth:`SimulatorProcess.step_to`) waits for at each tick.
+LOCK_STEP_TOPICS = ('mass/pose', 'mass/twist', 'strings/state', 'stability/margin', '/diagnostics')
 
 
 #: ROS_DOMAIN_IDs handed out by :func:`allocate_domain_id`: Cyclone DDS computes its ports from the
@@ -190,7 +192,10 @@ class SimulatorProcess:
     whole suite can rerun its node tests on rclpy inside a sourced ROS 2 environment; the harness
     node itself always speaks Cyclone DDS.  ``winch_names``: the scenario's winches (from a
     ``scenario_file``); the harness then also matches and waits for ``winch/state`` each tick, and
-    :meth:`publish_winch_command` / :meth:`publish_winch_brake` drive them."""
+    :meth:`publish_winch_command` / :meth:`publish_winch_brake` drive them.  ``outputs``: the output
+    topics the harness reads (of :data:`OUTPUT_TOPICS`; all by default); fewer only without
+    ``use_sim_time`` (the lock step waits for :data:`LOCK_STEP_TOPICS`): a latency measurement reads
+    ``mass/pose`` only, as a client that wants the pose does (bench/bench_node_latency.py)."""
 
     #: The harness's reader history (KEEP_LAST) on every output topic.
     READER_DEPTH = 1000
@@ -199,8 +204,17 @@ class SimulatorProcess:
                  namespace: str = '/', params_file: str | None = None, transport: str | None = None,
                  start_timeout_s: float = 30.0, step_timeout_s: float = 10.0,
                  extra_ros_args: Sequence[str] = (), use_sim_time: bool = True,
-                 winch_names: Sequence[str] = ()) -> None:
+                 winch_names: Sequence[str] = (), outputs: Sequence[str] = OUTPUT_TOPICS) -> None:
         self.params = dict(params or {})
+        unknown = [t for t in outputs if t not in OUTPUT_TOPICS]
+        if unknown or not outputs or len(set(outputs)) != len(outputs):
+            raise ConfigError('outputs', list(outputs), 'distinct topics of ' + ', '.join(OUTPUT_TOPICS))
+        missing = [t for t in LOCK_STEP_TOPICS if t not in outputs]
+        if use_sim_time and missing:
+            raise ConfigError('outputs', list(outputs), 'every one of ' + ', '.join(LOCK_STEP_TOPICS) +
+                              ' under use_sim_time (the lock step waits for them)')
+        #: The output topics the harness reads, in :data:`OUTPUT_TOPICS`' order (``mass/pose`` first when read).
+        self.output_topics = tuple(t for t in OUTPUT_TOPICS if t in outputs)
         #: The scenario's winches: the harness then waits for ``winch/state`` at each tick too.
         self.winch_names = tuple(winch_names)
         self.use_sim_time = use_sim_time
@@ -274,14 +288,15 @@ class SimulatorProcess:
         # no lock step) must still see every tick -- with rclpy's default depth 10 a /diagnostics carrying
         # the only event was overwritten before it was taken
         depth = self.READER_DEPTH
-        self._subs = [
-            n.create_subscription('geometry_msgs/msg/PoseStamped', 'mass/pose', self._on_pose, depth),
-            n.create_subscription('geometry_msgs/msg/TwistStamped', 'mass/twist', self._on_twist, depth),
-            n.create_subscription('sensor_msgs/msg/JointState', 'strings/state', self._on_state, depth),
-            n.create_subscription('std_msgs/msg/Float64', 'stability/margin', self._on_margin, depth),
-            n.create_subscription('visualization_msgs/msg/MarkerArray', 'markers', self._on_markers, depth),
-            n.create_subscription('diagnostic_msgs/msg/DiagnosticArray', '/diagnostics', self._on_diag, depth),
-        ]
+        readers = {
+            'mass/pose': ('geometry_msgs/msg/PoseStamped', self._on_pose),
+            'mass/twist': ('geometry_msgs/msg/TwistStamped', self._on_twist),
+            'strings/state': ('sensor_msgs/msg/JointState', self._on_state),
+            'stability/margin': ('std_msgs/msg/Float64', self._on_margin),
+            'markers': ('visualization_msgs/msg/MarkerArray', self._on_markers),
+            '/diagnostics': ('diagnostic_msgs/msg/DiagnosticArray', self._on_diag),
+        }
+        self._subs = [n.create_subscription(readers[t][0], t, readers[t][1], depth) for t in self.output_topics]
         self.pub_winch_command = n.create_publisher(JOINT_STATE, 'winch/command')
         self.pub_winch_brake = n.create_publisher(JOINT_STATE, 'winch/brake')
         if self.winch_names:
