@@ -21,7 +21,12 @@
 (e) the hook preset (fall 6 m, hook 50 kg, four slings 2 m, 2 t) on elastic wires (EA 1e8 N, zeta
     0.02) from a davit head 12 m aft and 8 m up in an irregular sea (Hs 2.5 m, Tp 9 s), on
     physics/network.py on the compiled kernel (net_model.py) and on its scipy path (plain numpy, the first
-    60 s at most), their ratio printed.
+    60 s at most), their ratio printed;
+(f) the node's calls: 10 ms advances with the guards resolved at 1 ms (physics_rate_hz 1000), the step
+    capped at 1 ms (``max_step_s``, the node before the guard interval) against the guard interval at
+    1 ms (``guard_interval_s``, the step the tolerance's, at most 0.05 s), rtol = atol = 1e-13, on (b)'s
+    driven V and (c)'s four-string: rhs evaluations and CPU microseconds per advance (median, p99), their
+    ratio, and the two runs' events against each other (same sequence, largest time difference).
 Goals: (a) >= 2000; (b), (c) at rtol 1e-9 >= 1500 on the kernel (issue 11), event times <= 1e-9 s.
 """
 
@@ -214,12 +219,48 @@ def case_e(duration_s: float) -> None:
     print(f'    kernel / scipy path: x{rates["kernel"] / rates["scipy"]:.1f}')
 
 
+def _node_calls(make: object, how: str, duration_s: float) -> tuple[list[int], list[float], list[Event]]:
+    sim = make(how)  # type: ignore[operator]
+    sim.advance_to(0.01)  # (compiles or loads the kernel outside the timing)
+    evals, cpus, events = [], [], []
+    for k in range(2, int(round(duration_s * 100)) + 1):
+        t0 = time.process_time()
+        snap = sim.advance_to(0.01 * k)
+        cpus.append(time.process_time() - t0)
+        evals.append(sim._evals_budget - sim._evals_left)
+        events += snap.events
+    return evals, cpus, events
+
+
+def case_f(duration_s: float) -> None:
+    seconds = min(duration_s, 60.0)
+
+    def v(how: str) -> Simulation:
+        sim = _driven_v(1e-13)
+        return Simulation(sim.scenario, sim.motion, IntegratorSettings(stepper='kernel', **{how: 1e-3}))
+
+    def four(how: str) -> Simulation:
+        sim = _four_elastic(1e-13)
+        return Simulation(sim.scenario, sim.motion, IntegratorSettings(stepper='kernel', **{how: 1e-3}))
+    for name, make in (('driven V alpha 10 deg', v), ('four-string elastic', four)):
+        out = {how: _node_calls(make, how, seconds) for how in ('max_step_s', 'guard_interval_s')}
+        med = {}
+        for how, (evals, cpus, _) in out.items():
+            med[how] = float(np.median(cpus))
+            print(f'(f) {name}, {seconds:.0f} s in 10 ms advances, {how} 1 ms: rhs evaluations per advance median '
+                  f'{np.median(evals):.0f} (p99 {np.percentile(evals, 99):.0f}), CPU per advance median '
+                  f'{med[how] * 1e6:.1f} us (p99 {np.percentile(cpus, 99) * 1e6:.1f} us)')
+        n, same, worst = _event_diff(out['guard_interval_s'][2], out['max_step_s'][2])
+        print(f'    capped / interval CPU per advance: x{med["max_step_s"] / med["guard_interval_s"]:.2f}; '
+              f'{n} events, same sequence: {same}, max time difference {worst:.1e} s')
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--duration', type=float, default=600.0)
-    p.add_argument('--cases', default='a,b,c,d,e')
+    p.add_argument('--cases', default='a,b,c,d,e,f')
     args = p.parse_args()
-    cases = {'a': case_a, 'b': case_b, 'c': case_c, 'd': case_d, 'e': case_e}
+    cases = {'a': case_a, 'b': case_b, 'c': case_c, 'd': case_d, 'e': case_e, 'f': case_f}
     for c in args.cases.split(','):
         cases[c](args.duration)
 

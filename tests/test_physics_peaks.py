@@ -90,7 +90,8 @@ def closed_form_peak_n(zeta: float, u0: float) -> float:
     return best
 
 
-def caught(zeta: float, max_step_s: float, start_on_length: bool = False) -> Simulation:
+def caught(zeta: float, max_step_s: float, start_on_length: bool = False,
+           guard_interval_s: float | None = None) -> Simulation:
     geo = geometry.custom(['s1'], [[0.0, 0.0, 0.0]], [1.0])
     if start_on_length:  # at full length already, moving down at the contact speed: the jump is at t = 0
         scen = Scenario(geo, M_KG, ElasticStrings(EA_N, zeta), initial_position_m=(0.0, 0.0, -1.0),
@@ -98,7 +99,8 @@ def caught(zeta: float, max_step_s: float, start_on_length: bool = False) -> Sim
     else:
         scen = Scenario(geo, M_KG, ElasticStrings(EA_N, zeta), initial_position_m=(0.0, 0.0, -1.0 + DROP_M),
                         initial_velocity_mps=(0.0, 0.0, -V0_MPS))
-    return Simulation(scen, FixedSupport(G), IntegratorSettings(max_step_s=max_step_s))
+    settings = IntegratorSettings(max_step_s=max_step_s, guard_interval_s=guard_interval_s)
+    return Simulation(scen, FixedSupport(G), settings)
 
 
 def contact_speed() -> float:
@@ -114,10 +116,12 @@ def test_closed_form_reference_has_its_jump_and_interior_cases():
 
 
 @pytest.mark.parametrize('zeta', [0.3, 0.6, 1.0, 2.0])
-@pytest.mark.parametrize('max_step_s', [0.05, 1e-3])
+@pytest.mark.parametrize(('max_step_s', 'guard_interval_s'), [(0.05, None), (1e-3, None), (0.05, 1e-3), (0.05, 1e-4)])
 @pytest.mark.parametrize('start_on_length', [False, True])
-def test_peak_tension_of_a_damped_catch_is_the_closed_form_maximum(zeta, max_step_s, start_on_length):
-    sim = caught(zeta, max_step_s, start_on_length)
+def test_peak_tension_of_a_damped_catch_is_the_closed_form_maximum(zeta, max_step_s, guard_interval_s,
+                                                                   start_on_length):
+    # with a guard interval the maxima are also looked for between the inner points of each step
+    sim = caught(zeta, max_step_s, start_on_length, guard_interval_s)
     sim.advance_to(0.5)
     assert sim.peak_tension_n['s1'] == pytest.approx(closed_form_peak_n(zeta, contact_speed()), rel=1e-9)
 

@@ -154,7 +154,6 @@ def test_packed_views_are_the_kernels_scratch(n_strings, n_wound):
 
 
 def test_the_packed_call_is_run_segment_to_the_bit():
-    from multistring_sim.physics import jit, kernel, point_call
     for scen in (Scenario(geometry.two_string(30.0, 1.0), 1.0, RigidStrings(0.0), initial_velocity_mps=(0.3, 0.0, 0.0)),
                  Scenario(geometry.four_string(3.0, 2.2, 4.5), 1500.0, ElasticStrings(2e7, 0.05))):
         sim = Simulation(scen, SampledSupport(), IntegratorSettings(stepper='kernel'))
@@ -169,31 +168,39 @@ def test_the_packed_call_is_run_segment_to_the_bit():
         taut[list(sim._active)] = 1
         args9 = (S, law, scen.mass_kg, scen.gravity_mps2, active, len(sim._active), taut, kind, params)
         y0 = sim._x + sim._v
-        outs = []
-        for how in ('dispatch', 'entry', 'segment'):
-            y, peaks = np.array(y0), np.full(len(sim._names), -math.inf)
-            if how != 'segment':
-                fb, ib, bb = point_call.buffers(S, law, scen.mass_kg, scen.gravity_mps2)
-                views = point_call.views(fb, ib, bb)
-                views[2][:len(sim._active)] = sim._active
-                views[3][:] = taut
-                ib[2] = len(sim._active)
-                fn = point_call.run_packed
-                if how == 'entry':
-                    fn = jit.entry_point(fn, (fb, ib, bb, params, np.zeros(0), kind, *[0.0] * 12, 0, 0))
-                res = fn(fb, ib, bb, params, np.zeros(0), kind, 0.01, *y0, 0.05, 0.0, 0.05, 1e-13, 1e-13, 10**6, 0)
-                y[:], peaks[:] = res[9:], views[8]
-            else:
-                full = kernel.model_args(*args9)
-                res = kernel.run_segment(full, 0.01, y, 0.05, 0.0, 0.05, 1e-13, 1e-13, 10**6,
-                                         kernel.work_arrays(len(sim._names)), peaks)
-            outs.append((res[:7], y.tolist(), peaks.tolist()))
-            if how == 'dispatch':
-                h_next = res[7]
-        assert outs[0] == outs[1] == outs[2]
-        assert outs[0][0][1] > 0.01
-        # reached t_stop: the controller's proposal after the (truncated) last step, at least that step
-        assert outs[0][0][0] == kernel.SEG_END and h_next > 0.0 and outs[0][0][2] > 0.0
+        for guard_dt in (math.inf, 1e-3):  # no guard interval; one shorter than the steps (its inner points)
+            _packed_to_the_bit(sim, scen, params, kind, S, law, taut, args9, y0, guard_dt)
+
+
+def _packed_to_the_bit(sim, scen, params, kind, S, law, taut, args9, y0, guard_dt):
+    """The three calls of the packed segment (dispatch, entry point, run_segment) give the same bits."""
+    from multistring_sim.physics import jit, kernel, point_call
+    outs = []
+    for how in ('dispatch', 'entry', 'segment'):
+        y, peaks = np.array(y0), np.full(len(sim._names), -math.inf)
+        if how != 'segment':
+            fb, ib, bb = point_call.buffers(S, law, scen.mass_kg, scen.gravity_mps2)
+            views = point_call.views(fb, ib, bb)
+            views[2][:len(sim._active)] = sim._active
+            views[3][:] = taut
+            ib[2] = len(sim._active)
+            fn = point_call.run_packed
+            if how == 'entry':
+                fn = jit.entry_point(fn, (fb, ib, bb, params, np.zeros(0), kind, *[0.0] * 12, 0, 0, 0.0))
+            res = fn(fb, ib, bb, params, np.zeros(0), kind, 0.01, *y0, 0.05, 0.0, 0.05, 1e-13, 1e-13, 10**6, 0,
+                     guard_dt)
+            y[:], peaks[:] = res[9:], views[8]
+        else:
+            full = kernel.model_args(*args9)
+            res = kernel.run_segment(full, 0.01, y, 0.05, 0.0, 0.05, 1e-13, 1e-13, 10**6,
+                                     kernel.work_arrays(len(sim._names)), peaks, guard_dt)
+        outs.append((res[:7], y.tolist(), peaks.tolist()))
+        if how == 'dispatch':
+            h_next = res[7]
+    assert outs[0] == outs[1] == outs[2]
+    assert outs[0][0][1] > 0.01
+    # reached t_stop: the controller's proposal after the (truncated) last step, at least that step
+    assert outs[0][0][0] == kernel.SEG_END and h_next > 0.0 and outs[0][0][2] > 0.0
 
 
 def test_the_entry_point_is_the_functions_machine_code_or_the_function():

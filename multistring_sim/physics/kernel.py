@@ -18,6 +18,17 @@ everything rare stay in Python (``simulation.py``, ``network.py``).  At each ste
   zero);
 * counts right-hand-side evaluations against the caller's work bound.
 
+With a guard interval (``guard_dt``, ``IntegratorSettings.guard_interval_s``; ``math.inf``: none) an
+accepted step longer than it is looked at in stretches of equal length no longer than the interval
+(:func:`segment_inner`): the step's dense output is built, the guards, peak guards and tensions are
+taken at each inner point on it (``guards_at``: an evaluation of the model, not of DOP853), and each
+stretch is scanned, its first crossing located (on the narrowed bracket) and its tension maxima
+found exactly as a whole step's are above -- the guarantee of a step capped at the interval (a
+crossing is seen if it stays on its side longer than the interval), while DOP853's step stays the
+tolerance's (at most ``max_step``).  An unseen excursion not found inside a stretch retries from
+the stretch's start (its state on the dense output) with a sixteenth of the stretch.  A step no
+longer than the interval is checked at its end only, as without one (bit for bit).
+
 A *model* is a tuple ``args`` of arrays and numbers and these compiled functions of it:
 
 =====================================  =========================================================
@@ -95,13 +106,15 @@ _REST_SPEED2 = REST_SPEED2
 def work_arrays(n_strings: int, n_state: int = N_STATE) -> tuple[np.ndarray, ...]:
     """The scratch arrays of the segment loop for ``n_strings`` guards and a state of ``n_state``
     (made once, reused): K, Kx, Q, f, y_new, f_new, ybuf, y_old | g_old, g_new, floor, p_old,
-    p_new, gbuf, tens | armed, sides, flags."""
+    p_new, gbuf, tens | armed, sides, flags | g_end, p_end, tens_end (a step's end values while
+    its inner points are looked at, :func:`segment_inner`)."""
     n = max(n_strings, 1)
     s = n_state
     return (np.empty((N_STAGES + 1, s)), np.empty((N_EXTRA, s)), np.empty((INTERPOLATOR_POWER, s)),
             np.empty(s), np.empty(s), np.empty(s), np.empty(s), np.empty(s),
             np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n),
-            np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64))
+            np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64),
+            np.empty(n), np.empty(n), np.empty(n))
 
 
 # ---------------------------------------------------------------------------- the generic loop
@@ -171,49 +184,50 @@ def segment_start(rhs: Any, guards_at: Any, guard_setup: Any, tensions: Any, pea
 
 
 @njit_inline
-def segment_first_crossing(dense_guard: Any, args: Any, t: float, t_new: float, work: Any,
+def segment_first_crossing(dense_guard: Any, args: Any, t: float, h: float, a: float, b: float, work: Any,
                            ) -> tuple[int, float, int, float]:
-    """The step t -> t_new (dense output in work) has guards needing attention (work's flags):
+    """The stretch a -> b of the step t -> t + h (its dense output in work; a = t, b = t_new for
+    the whole step) has guards needing attention (work's flags, g_old at a, g_new at b):
     (SEG_EVENT, t, guard) of the earliest located crossing, (SEG_RETRY, .., .., largest step)
     when an unseen guard's excursion is not found inside, else (SEG_END, ..)."""
-    _, _, Q, _, _, _, ybuf, y_old, g_old, g_new, eps, _, _, gbuf, _, armed, direction, flags = work
-    h = t_new - t
+    _, _, Q, _, _, _, ybuf, y_old, g_old, g_new, eps, _, _, gbuf, _, armed, direction, flags = work[:18]
+    span = b - a
     t_hit = math.inf
     k_hit = -1
     for k in range(len(flags)):
         if flags[k] == NOTHING:
             continue
-        t_lo = t
+        t_lo = a
         g_lo = g_old[k]
         hargs = (Q, y_old, t, h, k, args, ybuf, gbuf)
         if flags[k] == UNSEEN:
-            found, t_in, g_in = look_inside(dense_guard, hargs, t, t_new, direction[k], eps[k])
+            found, t_in, g_in = look_inside(dense_guard, hargs, a, b, direction[k], eps[k])
             armed[k] = True
             if found:
                 t_lo, g_lo = t_in, g_in
-            elif h > 1e-12 * max(1.0, abs(t_new)):
-                return SEG_RETRY, t, -1, h / 16.0
+            elif span > 1e-12 * max(1.0, abs(b)):
+                return SEG_RETRY, a, -1, span / 16.0
             else:
                 g_lo = 0.0  # it really left its surface the wrong way: the event is at the start
         if crosses(direction[k], g_lo, g_new[k]):
-            th = locate(dense_guard, hargs, t_lo, t_new, g_lo)
+            th = locate(dense_guard, hargs, t_lo, b, g_lo)
             if th < t_hit:
                 t_hit = th
                 k_hit = k
     if k_hit >= 0:
         return SEG_EVENT, t_hit, k_hit, 0.0
-    return SEG_END, t_new, -1, 0.0
+    return SEG_END, b, -1, 0.0
 
 
 @njit_inline
 def segment_located_maxima(dense_peak: Any, guards_at: Any, tensions: Any, n_peaks: Any, peak_index: Any,
-                           args: Any, t: float, t_new: float, work: Any, peaks: Any) -> None:
-    """Each peak-carrying string's tension maximum inside the step (dT/dt through zero) into peaks."""
-    _, _, Q, _, _, _, ybuf, y_old, _, _, _, p_old, p_new, gbuf, _, _, _, _ = work
-    h = t_new - t
+                           args: Any, t: float, h: float, a: float, b: float, work: Any, peaks: Any) -> None:
+    """Each peak-carrying string's tension maximum inside the stretch a -> b of the step t -> t + h
+    (dT/dt through zero between p_old at a and p_new at b) into peaks."""
+    _, _, Q, _, _, _, ybuf, y_old, _, _, _, p_old, p_new, gbuf = work[:14]
     for k in range(n_peaks(args)):
         if is_maximum(p_old[k], p_new[k]):
-            tp = locate(dense_peak, (Q, y_old, t, h, k, args, ybuf, gbuf), t, t_new, p_old[k])
+            tp = locate(dense_peak, (Q, y_old, t, h, k, args, ybuf, gbuf), a, b, p_old[k])
             dop853_dense_eval(Q, y_old, t, h, tp, ybuf)
             guards_at(tp, ybuf, args, gbuf)
             tensions(args, ybuf, gbuf)
@@ -223,16 +237,24 @@ def segment_located_maxima(dense_peak: Any, guards_at: Any, tensions: Any, n_pea
 
 
 @njit_inline
-def segment_step_end(guards_given: Any, tensions: Any, peak_rates: Any, n_peaks: Any, args: Any, t_new: float,
-                     work: Any) -> tuple[int, bool]:
-    """Guards, peak guards and tensions at the new step end (work's y_new, just evaluated): how
-    many guards need attention (flags set), and whether a tension maximum is inside the step."""
-    _, _, _, _, y_new, _, _, _, g_old, g_new, eps, p_old, p_new, _, tens, armed, direction, flags = work
+def segment_step_end(guards_given: Any, tensions: Any, peak_rates: Any, args: Any, t_new: float, work: Any,
+                     ) -> None:
+    """Guards, peak guards and tensions at the new step end (work's y_new, just evaluated) into
+    g_new, p_new, tens."""
+    y_new, g_new, p_new, tens = work[4], work[9], work[12], work[14]
     # The step's last evaluation was f(t_new, y_new): the model's scratch holds the state's
     # accelerations and tensions (DOP853's FSAL stage), so the guards need no evaluation of their own.
     guards_given(args, t_new, y_new, g_new)
     tensions(args, y_new, tens)
     peak_rates(args, y_new, p_new)
+
+
+@njit_inline
+def segment_scan(n_peaks: Any, args: Any, work: Any) -> tuple[int, bool]:
+    """The guards from g_old to g_new (``events.scan_guards``: flags set, arming): how many need
+    attention, and whether a tension maximum is between p_old and p_new."""
+    g_old, g_new, eps, p_old, p_new = work[8], work[9], work[10], work[11], work[12]
+    armed, direction, flags = work[15], work[16], work[17]
     n_att = scan_guards(g_old, g_new, armed, eps, direction, flags)
     maxima = False
     for k in range(n_peaks(args)):
@@ -242,11 +264,23 @@ def segment_step_end(guards_given: Any, tensions: Any, peak_rates: Any, n_peaks:
 
 
 @njit_inline
-def segment_accept(moving: Any, on_accept: Any, n_peaks: Any, peak_index: Any, args: Any, y: Any, work: Any,
-                   peaks: Any) -> bool:
-    """The step ends here (no event in it): its end becomes the next step's start, its tensions
-    count in the peaks.  Whether the state moves faster than the rest floor there."""
-    _, _, _, f, y_new, f_new, _, _, g_old, g_new, _, p_old, p_new, _, tens, _, _, _ = work
+def segment_inner_point(guards_at: Any, tensions: Any, peak_rates: Any, moving: Any, args: Any, t: float, h: float,
+                        b: float, work: Any) -> bool:
+    """Guards, peak guards and tensions at b inside the step t -> t + h, on its dense output,
+    into g_new, p_new, tens; whether the state moves faster than the rest floor there."""
+    Q, ybuf, y_old, g_new, p_new, tens = work[2], work[6], work[7], work[9], work[12], work[14]
+    dop853_dense_eval(Q, y_old, t, h, b, ybuf)
+    guards_at(b, ybuf, args, g_new)
+    tensions(args, ybuf, tens)
+    peak_rates(args, ybuf, p_new)
+    return bool(moving(args, ybuf))
+
+
+@njit_inline
+def segment_pass_point(n_peaks: Any, peak_index: Any, args: Any, work: Any, peaks: Any) -> None:
+    """No event up to the inner point: its tensions count in the peaks, its guards and peak
+    guards become the next stretch's start."""
+    g_old, g_new, p_old, p_new, tens = work[8], work[9], work[11], work[12], work[14]
     for k in range(n_peaks(args)):
         i = peak_index(args, k)
         if tens[k] > peaks[i]:
@@ -254,6 +288,108 @@ def segment_accept(moving: Any, on_accept: Any, n_peaks: Any, peak_index: Any, a
         p_old[k] = p_new[k]
     for i in range(len(g_old)):
         g_old[i] = g_new[i]
+
+
+@njit_inline
+def segment_keep_end(n_peaks: Any, args: Any, work: Any, back: bool) -> None:
+    """The step end's guards, peak guards and tensions aside (g_end, p_end, tens_end) while the
+    inner points use g_new, p_new, tens; back: put them back."""
+    g_new, p_new, tens, g_end, p_end, tens_end = work[9], work[12], work[14], work[18], work[19], work[20]
+    for i in range(len(g_new)):
+        if back:
+            g_new[i] = g_end[i]
+        else:
+            g_end[i] = g_new[i]
+    for k in range(n_peaks(args)):
+        if back:
+            p_new[k] = p_end[k]
+            tens[k] = tens_end[k]
+        else:
+            p_end[k] = p_new[k]
+            tens_end[k] = tens[k]
+
+
+@njit_inline
+def segment_inner(guards_at: Any, dense_guard: Any, dense_peak: Any, tensions: Any, peak_rates: Any, n_peaks: Any,
+                  peak_index: Any, moving: Any, args: Any, t: float, t_new: float, n_in: int, work: Any,
+                  peaks: Any) -> tuple[int, float, int, float, bool]:
+    """The accepted step t -> t_new (its dense output prepared, its end's values in g_new, p_new,
+    tens) looked at in ``n_in`` stretches of equal length: at each inner point the guards, peak
+    guards and tensions on the dense output, each stretch scanned and its crossing or tension
+    maximum located as a whole step's would be (the guard interval, :func:`segment_loop`).
+    Returns (SEG_EVENT, t, guard, 0, moved), (SEG_RETRY, the stretch's start, -1, largest step,
+    moved) or (SEG_END, t_new, -1, 0, moved) with the step end's values back in place."""
+    h = t_new - t
+    segment_keep_end(n_peaks, args, work, False)
+    moved = False
+    a = t
+    for j in range(1, n_in + 1):
+        if j < n_in:
+            b = t + (j / n_in) * h
+            if segment_inner_point(guards_at, tensions, peak_rates, moving, args, t, h, b, work):
+                moved = True
+        else:
+            b = t_new
+            segment_keep_end(n_peaks, args, work, True)
+        n_att, maxima = segment_scan(n_peaks, args, work)
+        if n_att > 0:
+            found, t_hit, k_hit, retry = segment_first_crossing(dense_guard, args, t, h, a, b, work)
+            if found != SEG_END:
+                return found, t_hit, k_hit, retry, moved
+        if maxima:
+            segment_located_maxima(dense_peak, guards_at, tensions, n_peaks, peak_index, args, t, h, a, b, work,
+                                   peaks)
+        if j < n_in:
+            segment_pass_point(n_peaks, peak_index, args, work, peaks)
+        a = b
+    return SEG_END, t_new, -1, 0.0, moved
+
+
+@njit_inline
+def segment_check(rhs: Any, guards_at: Any, dense_guard: Any, dense_peak: Any, tensions: Any, peak_rates: Any,
+                  n_peaks: Any, peak_index: Any, moving: Any, args: Any, t: float, t_new: float, y: Any,
+                  guard_dt: float, work: Any, peaks: Any) -> tuple[int, float, int, float, bool, int]:
+    """The accepted step t -> t_new (y the state at t; its end's values just taken): its first
+    event, an unseen excursion's retry, or nothing; tension maxima inside it into peaks.  A step
+    longer than ``guard_dt`` is looked at in stretches no longer than it (:func:`segment_inner`).
+    Returns (status, t, guard, largest step to retry with, moved at an inner point, rhs
+    evaluations); at an event y is the state at t, at a retry the state at its start."""
+    K, Kx, Q, y_new, y_old = work[0], work[1], work[2], work[4], work[7]
+    h = t_new - t
+    if h > guard_dt:
+        y_old[:] = y
+        nf = dop853_dense_prepare(rhs, args, t, h, y_old, y_new, K, Kx, Q)
+        n_in = int(math.ceil(h / guard_dt))
+        found, t_hit, k_hit, retry, moved = segment_inner(guards_at, dense_guard, dense_peak, tensions, peak_rates,
+                                                          n_peaks, peak_index, moving, args, t, t_new, n_in, work,
+                                                          peaks)
+        if found == SEG_EVENT or (found == SEG_RETRY and t_hit > t):
+            dop853_dense_eval(Q, y_old, t, h, t_hit, y)
+        return found, t_hit, k_hit, retry, moved, nf
+    nf = 0
+    n_att, maxima = segment_scan(n_peaks, args, work)
+    if n_att > 0 or maxima:
+        y_old[:] = y
+        nf = dop853_dense_prepare(rhs, args, t, h, y_old, y_new, K, Kx, Q)
+    if n_att > 0:
+        found, t_hit, k_hit, retry = segment_first_crossing(dense_guard, args, t, h, t, t_new, work)
+        if found == SEG_EVENT:
+            dop853_dense_eval(Q, y_old, t, h, t_hit, y)
+        if found != SEG_END:
+            return found, t_hit, k_hit, retry, False, nf
+    if maxima:
+        segment_located_maxima(dense_peak, guards_at, tensions, n_peaks, peak_index, args, t, h, t, t_new, work,
+                               peaks)
+    return SEG_END, t_new, -1, 0.0, False, nf
+
+
+@njit_inline
+def segment_accept(moving: Any, on_accept: Any, n_peaks: Any, peak_index: Any, args: Any, y: Any, work: Any,
+                   peaks: Any) -> bool:
+    """The step ends here (no event in it): its end becomes the next step's start, its tensions
+    count in the peaks.  Whether the state moves faster than the rest floor there."""
+    f, y_new, f_new = work[3], work[4], work[5]
+    segment_pass_point(n_peaks, peak_index, args, work, peaks)
     for i in range(y.size):
         y[i] = y_new[i]
         f[i] = f_new[i]
@@ -265,17 +401,22 @@ def segment_accept(moving: Any, on_accept: Any, n_peaks: Any, peak_index: Any, a
 def segment_loop(rhs: Any, guards_at: Any, guards_given: Any, dense_guard: Any, dense_peak: Any, guard_setup: Any,
                  tensions: Any, peak_rates: Any, n_peaks: Any, peak_index: Any, moving: Any, on_accept: Any,
                  args: Any, t0: float, y: Any, t_stop: float, h0: float, max_step: float, rtol: float, atol: float,
-                 evals_left: int, work: Any, peaks: Any) -> tuple[int, float, float, int, int, float, bool]:
+                 evals_left: int, work: Any, peaks: Any, guard_dt: float,
+                 ) -> tuple[int, float, float, int, int, float, bool]:
     """Integrate the model (its functions and ``args``) from (t0, y) towards t_stop; see the
     module doc.
 
     ``y`` is overwritten with the state at the returned time; ``peaks`` (one per string) is
     raised to every tension taken on the way.  h0: the first step to try (0: DOP853's own
-    choice).  Returns (status, t, last accepted step, rhs evaluations, guard index or -1,
-    largest step to retry with (SEG_RETRY) or 0, moved: the state was above the rest floor at
-    some step end).
+    choice).  ``guard_dt``: the guard interval (s; ``math.inf``: none): an accepted step longer
+    than it has its guards, peak guards and tensions taken on its dense output at inner points
+    no more than ``guard_dt`` apart as well, each stretch between them scanned as a step is, so
+    a guard on its event side for longer than ``guard_dt`` is seen however long the step
+    (:func:`segment_check`).  Returns (status, t, last accepted step, rhs evaluations, guard
+    index or -1, largest step to retry with (SEG_RETRY, from the returned t and y) or 0, moved:
+    the state was above the rest floor at some step end or inner point).
     """
-    K, Kx, Q, f, y_new, f_new, _, y_old = work[:8]
+    K, f, y_new, f_new = work[0], work[3], work[4], work[5]
     nfev, h_abs, k0 = segment_start(rhs, guards_at, guard_setup, tensions, peak_rates, n_peaks, peak_index, args,
                                     t0, y, t_stop, h0, max_step, rtol, atol, work, peaks)
     if k0 >= 0:
@@ -293,20 +434,17 @@ def segment_loop(rhs: Any, guards_at: Any, guards_given: Any, dense_guard: Any, 
             return SEG_STEP_TOO_SMALL, t, h_last, nfev, -1, 0.0, moved
         if not _finite(y_new):
             return SEG_NONFINITE, t_new, h_last, nfev, -1, 0.0, moved
-        n_att, maxima = segment_step_end(guards_given, tensions, peak_rates, n_peaks, args, t_new, work)
-        if n_att > 0 or maxima:
-            y_old[:] = y
-            nfev += dop853_dense_prepare(rhs, args, t, t_new - t, y_old, y_new, K, Kx, Q)
-        if n_att > 0:
-            found, t_hit, k_hit, retry = segment_first_crossing(dense_guard, args, t, t_new, work)
-            if found == SEG_RETRY:
-                return SEG_RETRY, t, h_last, nfev, -1, retry, moved
-            if found == SEG_EVENT:
-                dop853_dense_eval(Q, y_old, t, t_new - t, t_hit, y)
-                return SEG_EVENT, t_hit, t_new - t, nfev, k_hit, 0.0, moved
-        if maxima:
-            segment_located_maxima(dense_peak, guards_at, tensions, n_peaks, peak_index, args, t, t_new, work,
-                                   peaks)
+        segment_step_end(guards_given, tensions, peak_rates, args, t_new, work)
+        found, t_hit, k_hit, retry, moved_in, nf = segment_check(rhs, guards_at, dense_guard, dense_peak, tensions,
+                                                                 peak_rates, n_peaks, peak_index, moving, args, t,
+                                                                 t_new, y, guard_dt, work, peaks)
+        nfev += nf
+        if moved_in:
+            moved = True
+        if found == SEG_RETRY:
+            return SEG_RETRY, t_hit, h_last, nfev, -1, retry, moved
+        if found == SEG_EVENT:
+            return SEG_EVENT, t_hit, t_new - t, nfev, k_hit, 0.0, moved
         if segment_accept(moving, on_accept, n_peaks, peak_index, args, y, work, peaks):
             moved = True
         h_last = t_new - t
@@ -437,10 +575,13 @@ def dense_peak(t: float, hargs: Any) -> float:
 
 @njit
 def run_segment(args: Any, t0: float, y: Any, t_stop: float, h0: float, max_step: float, rtol: float, atol: float,
-                evals_left: int, work: Any, peaks: Any) -> tuple[int, float, float, int, int, float, bool]:
+                evals_left: int, work: Any, peaks: Any, guard_dt: float = math.inf,
+                ) -> tuple[int, float, float, int, int, float, bool]:
     """The point load's segment (:func:`segment_loop` over :func:`model_args`' model): ``y`` (6)
     is overwritten with the state at the returned time; ``peaks`` (one per string) is raised to
-    every tension taken on the way; returns as :func:`segment_loop`."""
+    every tension taken on the way; ``guard_dt`` the guard interval (inf: none); returns as
+    :func:`segment_loop`."""
     return segment_loop(model_rhs, guards_at, point_guards_given, dense_guard, dense_peak, point_guard_setup,
                         point_tensions, point_peak_rates, point_n_peaks, point_peak_index, point_moving,
-                        point_on_accept, args, t0, y, t_stop, h0, max_step, rtol, atol, evals_left, work, peaks)
+                        point_on_accept, args, t0, y, t_stop, h0, max_step, rtol, atol, evals_left, work, peaks,
+                        guard_dt)

@@ -530,13 +530,13 @@ def net_dense_peak(t: float, hargs: Any) -> float:
 
 @njit
 def run_network_segment(args: Any, t0: float, y: Any, t_stop: float, h0: float, max_step: float, rtol: float,
-                        atol: float, evals_left: int, work: Any, peaks: Any,
+                        atol: float, evals_left: int, work: Any, peaks: Any, guard_dt: float = math.inf,
                         ) -> tuple[int, float, float, int, int, float, bool]:
-    """The network's segment (``kernel.segment_loop`` over :func:`network_args`' model); returns as
-    ``kernel.run_segment``."""
+    """The network's segment (``kernel.segment_loop`` over :func:`network_args`' model, ``guard_dt``
+    its guard interval, inf: none); returns as ``kernel.run_segment``."""
     return segment_loop(net_rhs, net_guards_at, net_guards_given, net_dense_guard, net_dense_peak, net_guard_setup,
                         net_tensions, net_peak_rates, net_n_peaks, net_peak_index, net_moving, net_on_accept, args,
-                        t0, y, t_stop, h0, max_step, rtol, atol, evals_left, work, peaks)
+                        t0, y, t_stop, h0, max_step, rtol, atol, evals_left, work, peaks, guard_dt)
 
 
 # ---------------------------------------------------------------------------- packing (Python)

@@ -104,7 +104,12 @@ from .model import (
     StringReading,
     WinchReading,
 )
-from .simulation import REST_SPEED_MPS, SPEED_TOL_MPS, TAUT_TOL_M  # the point-load core's tolerances, one definition
+from .simulation import (  # the point-load core's tolerances, one definition; its settings (the guard interval)
+    REST_SPEED_MPS,
+    SPEED_TOL_MPS,
+    TAUT_TOL_M,
+    IntegratorSettings,
+)
 
 #: Who steps a smooth segment (``NetworkSimulation(stepper=...)``), as ``IntegratorSettings.stepper``.
 STEPPERS = ('auto', 'kernel', 'scipy')
@@ -256,7 +261,7 @@ class NetworkSimulation:
                  max_step_s: float = 0.05, chatter_speed_mps: float = 1e-5, max_events_per_instant: int = 64,
                  t0_s: float = 0.0, stepper: str = 'auto', water: Any = None, zeno_speed_mps: float = 1e-4,
                  max_events_base: int = 10_000, max_events_per_s: float = 1e5, max_steps_base: int = 10_000,
-                 max_steps_per_s: float = 1e6) -> None:
+                 max_steps_per_s: float = 1e6, guard_interval_s: float | None = None) -> None:
         if stepper not in STEPPERS:
             raise ConfigError('integrator.stepper', stepper, 'one of ' + ', '.join(repr(s) for s in STEPPERS))
         self.stepper = stepper
@@ -275,6 +280,11 @@ class NetworkSimulation:
         rigid = scenario.strings if isinstance(scenario.strings, RigidStrings) else RigidStrings()
         self.restitution = float(rigid.restitution)
         self.rtol, self.atol, self.max_step_s = rtol, atol, max_step_s
+        #: The guard interval (s; ``IntegratorSettings.guard_interval_s``): the kernel resolves the guards
+        #: on each long step's dense output at least this finely, the scipy path caps its step there;
+        #: None: only max_step_s does (the behaviour before it, bit for bit).
+        self.guard_interval_s = IntegratorSettings(guard_interval_s=guard_interval_s).guard_interval_s
+        self._guard_dt = math.inf if self.guard_interval_s is None else float(self.guard_interval_s)
         self.chatter_speed_mps = chatter_speed_mps
         self.max_events = max_events_per_instant
         #: The Zeno limits (module doc, "Zeno limits"): a chain's speed in the mass metric below this (m/s).
@@ -758,7 +768,7 @@ class NetworkSimulation:
             return
         y0 = self._state_vector()
         solver = DOP853(self._rhs, self.t, np.array(y0), t_end, rtol=self.rtol, atol=self.atol,
-                        max_step=min(self.max_step_s, max_step or math.inf))
+                        max_step=min(self.max_step_s, self._guard_dt, max_step or math.inf))
         det = self._detector(y0)
         while solver.status == 'running':
             self._evals_left -= 16
@@ -810,7 +820,7 @@ class NetworkSimulation:
         peaks.fill(-math.inf)
         status, t, _, nfev, k, retry, _ = net_model.run_network_segment(
             args, self.t, y, t_end, 0.0, min(self.max_step_s, max_step or math.inf), self.rtol, self.atol,
-            self._evals_left, ks.work, peaks)
+            self._evals_left, ks.work, peaks, self._guard_dt)
         self._evals_left -= int(nfev)
         if status == kernel.SEG_OVER_BUDGET:
             raise self._over_budget(f'{self.max_steps_base} + {self.max_steps_per_s:g} per s of simulated time steps')

@@ -53,11 +53,11 @@ UNPROJECTED = -1
 
 #: float64 buffer: mass, gravity | model (support state, apparent acceleration, acceleration) | work's
 #: three stage tables and five state vectors | the state y (6); per string: model (tm, rtm), work's
-#: seven vectors, the end's tensions (``end_view``) and the segment's peaks; last the strings' rows S
+#: ten vectors, the end's tensions (``end_view``) and the segment's peaks; last the strings' rows S
 #: (``forces.N_COLS`` floats per string, then one row per string wound on a winch).
 _F_HEAD = 2
 _F_FIXED = _F_HEAD + STATE_SIZE + 3 + 3 + (N_STAGES + 1 + N_EXTRA + INTERPOLATOR_POWER + 5) * N_STATE + N_STATE
-_F_PER_STRING = 2 + 7 + 1 + 1
+_F_PER_STRING = 2 + 10 + 1 + 1
 #: int64 buffer: n strings, rows of S, taut count na | per string: model (ridx), work's two vectors,
 #: the law codes, the taut set active[:na] and its flags taut[i].
 _I_HEAD = 3
@@ -91,7 +91,7 @@ def views(fb: np.ndarray, ib: np.ndarray, bb: np.ndarray) -> tuple[Any, ...]:
 def packed_views(fb: Any, ib: Any, bb: Any) -> tuple[Any, Any, Any, Any, Any, Any, Any, Any, Any]:
     """(S, law, active, taut, model scratch, work, end tensions, y, peaks) as views of the buffers
     of :func:`buffers`: the strings' rows, law codes, taut set and flags of ``kernel.model_args``,
-    its last six items (support state, f, acc, tm, ridx, rtm), the eighteen arrays of
+    its last six items (support state, f, acc, tm, ridx, rtm), the twenty-one arrays of
     ``kernel.work_arrays(n)``, the end's tensions (n), the state (6) and the peaks (one per string)."""
     n = ib[0]
     rows = ib[1]
@@ -119,7 +119,8 @@ def packed_views(fb: Any, ib: Any, bb: Any) -> tuple[Any, Any, Any, Any, Any, An
     o += 5 * s
     w0, w1, w2, w3 = fb[o:o + nn], fb[o + nn:o + 2 * nn], fb[o + 2 * nn:o + 3 * nn], fb[o + 3 * nn:o + 4 * nn]
     w4, w5, w6 = fb[o + 4 * nn:o + 5 * nn], fb[o + 5 * nn:o + 6 * nn], fb[o + 6 * nn:o + 7 * nn]
-    o += 7 * nn
+    e0, e1, e2 = fb[o + 7 * nn:o + 8 * nn], fb[o + 8 * nn:o + 9 * nn], fb[o + 9 * nn:o + 10 * nn]
+    o += 10 * nn
     end = fb[o:o + n]
     o += nn
     y = fb[o:o + N_STATE]
@@ -135,7 +136,7 @@ def packed_views(fb: Any, ib: Any, bb: Any) -> tuple[Any, Any, Any, Any, Any, An
     active = ib[i + nn:i + 2 * nn]
     taut = ib[i + 2 * nn:i + 3 * nn]
     model = (s12, f3, acc, tm, ridx, rtm)
-    work = (K, Kx, Q, v0, v1, v2, v3, v4, w0, w1, w2, w3, w4, w5, w6, bb[0:nn], w7, w8)
+    work = (K, Kx, Q, v0, v1, v2, v3, v4, w0, w1, w2, w3, w4, w5, w6, bb[0:nn], w7, w8, e0, e1, e2)
     return S, law, active, taut, model, work, end, y, peaks
 
 
@@ -248,7 +249,7 @@ def end_tensions(S: Any, law: Any, mass_kg: float, active: Any, na: int, end_row
 @njit
 def run_packed(fb: Any, ib: Any, bb: Any, params: Any, end_row: Any, kind: int, t0: float, x0: float, x1: float,
                x2: float, v0: float, v1: float, v2: float, t_stop: float, h0: float, max_step: float, rtol: float,
-               atol: float, evals_left: int, flags: int,
+               atol: float, evals_left: int, flags: int, guard_dt: float = math.inf,
                ) -> tuple[int, float, float, int, int, float, bool, float, bool, float, float, float, float, float,
                           float]:
     """``kernel.run_segment`` from the state (x, v) at t0 on the model of ``kernel.model_args`` --
@@ -260,7 +261,8 @@ def run_packed(fb: Any, ib: Any, bb: Any, params: Any, end_row: Any, kind: int, 
     stages; else 0): the last step was cut short to end at t_stop, so its own length is no
     measure for the next call's first; whether the end's tensions were taken (``flags``: see the
     module doc; ``end_row``: the support state at t_stop, 12 floats, for rigid strings); and the
-    state at the returned time (6 floats).  ``UNPROJECTED``: nothing was run."""
+    state at the returned time (6 floats).  ``guard_dt``: the guard interval (s; inf: none,
+    ``kernel.segment_loop``).  ``UNPROJECTED``: nothing was run."""
     S, law, active, taut, model, work, end_T, y, peaks = packed_views(fb, ib, bb)
     mass_kg = fb[0]
     na = ib[2]
@@ -272,7 +274,7 @@ def run_packed(fb: Any, ib: Any, bb: Any, params: Any, end_row: Any, kind: int, 
     s12, f3, acc, tm, ridx, rtm = model
     args = (S, law, mass_kg, fb[1], active, na, taut, kind, params, s12, f3, acc, tm, ridx, rtm)
     status, t, h_last, nfev, k, retry, moved = run_segment(args, t0, y, t_stop, h0, max_step, rtol, atol, evals_left,
-                                                           work, peaks)
+                                                           work, peaks, guard_dt)
     h_next = 0.0
     ended = False
     if status == SEG_END:

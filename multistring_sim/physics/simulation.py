@@ -123,6 +123,17 @@ class IntegratorSettings:
     #: motion) would be missed: the cap makes the guards resolve support motion slower than
     #: about 10 Hz even while the load is at rest, where the error estimate allows any step.
     max_step_s: float = 0.05
+    #: The guard interval (s): guards (and the elastic strings' tension rates that find the
+    #: tension maxima) are resolved at least this finely without the step being capped there.
+    #: On the kernel an accepted step longer than this has its guards evaluated on its DOP853
+    #: dense output at inner points no more than this apart, each stretch between them scanned
+    #: as a step end is and a crossing in it located on the dense output as within any step: a
+    #: guard on its event side for longer than the interval is seen, and located to round-off,
+    #: however long the tolerance lets the step be (``kernel.segment_loop``).  The scipy path
+    #: (stepper 'scipy', or a motion without a compiled form) caps its step at the interval
+    #: instead: the same guarantee.  None: only ``max_step_s`` resolves the guards (the
+    #: behaviour before the interval, bit for bit).  The node sets it to 1 / physics_rate_hz.
+    guard_interval_s: float | None = None
     #: Project the state back onto the taut strings at least this often (s of simulated time).
     reproject_interval_s: float = 1.0
     #: A plastic chain of impacts is summed to its accumulation point below this speed (m/s).
@@ -163,6 +174,20 @@ class IntegratorSettings:
                 raise ConfigError(f'integrator.{key}', value, 'a finite number > 0')
         if not (isinstance(self.stepper, str) and self.stepper in STEPPERS):
             raise ConfigError('integrator.stepper', self.stepper, 'one of ' + ', '.join(repr(k) for k in STEPPERS))
+        gi = self.guard_interval_s
+        if gi is not None and not (isinstance(gi, (int, float)) and not isinstance(gi, bool) and math.isfinite(gi)
+                                   and gi > 0.0):
+            raise ConfigError('integrator.guard_interval_s', gi, 'a finite number > 0 (s), or none')
+
+    @property
+    def guard_dt_s(self) -> float:
+        """The guard interval as the kernel takes it (``math.inf``: none)."""
+        return math.inf if self.guard_interval_s is None else float(self.guard_interval_s)
+
+    @property
+    def scipy_max_step_s(self) -> float:
+        """The scipy path's largest step: ``max_step_s``, capped at the guard interval."""
+        return min(self.max_step_s, self.guard_dt_s)
 
 
 _dot = forces.dot
@@ -1059,7 +1084,7 @@ class Simulation:
         if self._stepper is None:
             self._stepper = CompiledDop853(st.rtol, st.atol)
         ok = self._stepper.run(self._rhs, watch, self._x + self._v, t0, t_seg_end,
-                               self._first_step(t_seg_end, None), st.max_step_s)
+                               self._first_step(t_seg_end, None), st.scipy_max_step_s)
         if watch.h:
             self._h = watch.h
         self._t, self._x, self._v = watch.t, watch.y[:3], watch.y[3:]
@@ -1151,7 +1176,7 @@ class Simulation:
             x0, x1, x2 = self._x
             v0, v1, v2 = self._v
             out = ks.run(fb, ib, bb, params, end_row, kind, self._t, x0, x1, x2, v0, v1, v2, t_seg_end, first,
-                         max_step, st.rtol, st.atol, self._evals_left, flags)
+                         max_step, st.rtol, st.atol, self._evals_left, flags, st.guard_dt_s)
             if out[0] != point_call.UNPROJECTED:
                 break
             # two strings too near parallel for the closed form: the least-squares projection
@@ -1274,7 +1299,7 @@ class Simulation:
         first = self._first_step(t_seg_end, max_step)
         kwargs = {'first_step': first} if first else {}
         solver = DOP853(self._rhs, self._t, np.array(self._x + self._v), t_seg_end, rtol=st.rtol, atol=st.atol,
-                        max_step=min(st.max_step_s, max_step or math.inf), **kwargs)
+                        max_step=min(st.scipy_max_step_s, max_step or math.inf), **kwargs)
         return solver, t_seg_end
 
     def _dense_step(self, solver: DOP853) -> tuple[Vec, Vec]:
@@ -1864,7 +1889,7 @@ class _KernelState:
         #: ``point_call.run_packed`` for these buffers, float64 parameters and support rows (the
         #: arrays :meth:`params` and ``Simulation._end_request`` pass), Python floats and ints.
         self.run = jit.entry_point(point_call.run_packed, (fb, ib, bb, self.no_row, self.no_row, 0, *[0.0] * 12,
-                                                           0, 0))
+                                                           0, 0, 0.0))
 
     def set_wound(self, quads: Sequence[Sequence[float]]) -> None:
         """The wound strings' rows of the stretch in progress (``forces.Q_*``)."""
