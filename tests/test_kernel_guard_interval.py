@@ -241,3 +241,25 @@ def test_the_interval_compiled_equals_plain_python_bit_for_bit():
         assert ev and [list(e) for e in ev] == ref['events'] and y == ref['y']
         peaks = sim.peak.tolist() if isinstance(sim, NetworkSimulation) else sim.peak_tension_n
         assert peaks == ref['peaks']
+
+
+def test_a_scenarios_guard_interval_reaches_the_point_loads_and_the_networks_integrator():
+    from multistring_sim.app.offline import NetworkRun, make_simulation
+    from multistring_sim.app.scenario import scenario_from_mapping
+    point = {'geometry': {'preset': 'two_string', 'alpha_deg': 20.0, 'drop_m': 1.0}, 'mass_kg': 1.0}
+    hook = {'geometry': {'preset': 'hook', 'fall_length_m': 2.0, 'hook_mass_kg': 20.0,
+                         'slings': [{'name': 's1', 'length_m': 1.0}, {'name': 's2', 'length_m': 1.0}]},
+            'mass_kg': 200.0, 'strings': {'model': 'rigid'}, 'initial': {'position_m': [0.3, 0.0, -2.95]}}
+    assert scenario_from_mapping(point).settings.guard_interval_s is None
+    for raw in (point, hook):
+        cfg = scenario_from_mapping({**raw, 'integrator': {'guard_interval_s': 2e-3}})
+        assert cfg.settings.guard_interval_s == 2e-3
+        sim = make_simulation(cfg.scenario, cfg.motion, cfg.settings)
+        if isinstance(sim, NetworkRun):
+            assert sim.sim.guard_interval_s == 2e-3 and sim.sim._guard_dt == 2e-3
+        else:
+            assert sim.settings.guard_interval_s == 2e-3
+        for bad in (0.0, -1.0, 'fast', 20.0):
+            with pytest.raises(ConfigError) as err:
+                scenario_from_mapping({**raw, 'integrator': {'guard_interval_s': bad}})
+            assert 'integrator.guard_interval_s' in str(err.value)

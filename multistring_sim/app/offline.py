@@ -64,7 +64,8 @@ class NetworkRun:
                                   "load (NetworkSimulation(..., water=); kernel_api.md section 1)")
             extra['water'] = water
         self.sim = NetworkSimulation(scenario, motion, rtol=settings.rtol, atol=settings.atol,
-                                     max_step_s=settings.max_step_s, stepper=settings.stepper,
+                                     max_step_s=settings.max_step_s, guard_interval_s=settings.guard_interval_s,
+                                     stepper=settings.stepper,
                                      chatter_speed_mps=settings.chatter_speed_mps,
                                      max_events_per_instant=settings.max_events_per_instant,
                                      zeno_speed_mps=settings.zeno_speed_mps, max_steps_base=settings.max_steps_base,

@@ -641,6 +641,7 @@ def scenario_from_mapping(raw: Mapping[str, Any] | None) -> ScenarioConfig:
     _no_unknown('integrator', integ, INTEGRATOR_KEYS)
     settings = IntegratorSettings(rtol=_value('integrator', integ, 'rtol'), atol=_value('integrator', integ, 'atol'),
                                   max_step_s=_value('integrator', integ, 'max_step_s'),
+                                  guard_interval_s=_value('integrator', integ, 'guard_interval_s'),
                                   stepper=_value('integrator', integ, 'stepper'))
     if isinstance(strings, ElasticStrings):
         _check_string_rate(strings, geometry, mass, rig, by_name)

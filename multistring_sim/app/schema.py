@@ -494,6 +494,11 @@ SCENARIO_KEYS: tuple[Key, ...] = (
     _n('integrator.atol', 1e-13, '', 'DOP853 absolute tolerance.', 0.0, 1e-3, low_open=True),
     _n('integrator.max_step_s', 0.05, 's', 'Largest integrator step (the node also caps it at 1 / physics_rate_hz).',
        1e-6, 10.0),
+    _n('integrator.guard_interval_s', ABSENT, 's', 'Guards (slack, catch, water) and tension maxima are resolved at '
+       'least this finely without the step being capped: on each longer step they are also taken on its DOP853 '
+       'dense output at inner points this far apart (the scipy stepper caps its step here instead); a crossing is '
+       'seen if it lasts longer, located to round-off. Not given: max_step_s alone resolves them.', 1e-6, 10.0,
+       node=False),
     Key('integrator.stepper', 'choice', 'auto', '', 'Smooth segments on the compiled kernel (numba) or on '
         "scipy's DOP853: auto (the kernel where numba compiles and the support motion has a compiled form), "
         'kernel (always; plain Python without numba), scipy.', choices=('auto', 'kernel', 'scipy')),
