@@ -33,7 +33,7 @@ from typing import Any
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidHandle
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node as RosNode
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -115,6 +115,13 @@ class RclpyNode(Node):
         real_name = self._ros.get_name()
         super().__init__(real_name, fq_ns, args.parameter_overrides(join_name(fq_ns, real_name)), dict(args.remaps))
         self._ros.add_on_set_parameters_callback(self._on_set_parameters)
+        #: The node's own executor, the node added once: ``rclpy.spin_once(node)`` adds the node to the
+        #: global executor and removes it again at every call, and each of the two wakes that executor
+        #: (its guard condition), so every spin built rclpy's wait set twice before it waited and a
+        #: sample's callback came ~0.2 ms (warm) to ~0.5 ms (cold) after the spin began; with the node
+        #: kept, the wait set is built once a wait.
+        self._executor = SingleThreadedExecutor(context=self._ros.context)
+        self._executor.add_node(self._ros)
         #: The node's own subscriptions, whose samples are taken before /clock and the timers.
         self._inputs: list[Any] = []
         #: rclpy's /clock subscription (under use_sim_time) once its callback takes the inputs first.
@@ -206,7 +213,7 @@ class RclpyNode(Node):
 
     # -- lifecycle --------------------------------------------------------------------------------
     def _spin_once(self, timeout_s: float) -> None:
-        rclpy.spin_once(self._ros, timeout_sec=timeout_s)
+        self._executor.spin_once(timeout_sec=timeout_s)
 
     def spin(self, install_signal_handlers: bool = True) -> None:
         """Spin until SIGINT/SIGTERM (the node's handlers, as on DDS), an external shutdown or
@@ -216,11 +223,15 @@ class RclpyNode(Node):
                 signal.signal(sig, lambda *_: self.request_shutdown())
         try:
             while self.ok() and rclpy.ok():
-                rclpy.spin_once(self._ros, timeout_sec=0.1)
+                self._executor.spin_once(timeout_sec=0.1)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
 
     def destroy(self) -> None:
+        if getattr(self, '_executor', None) is not None:
+            self._executor.remove_node(self._ros)
+            self._executor.shutdown(timeout_sec=0.0)
+            self._executor = None
         if getattr(self, '_ros', None) is not None:
             self._ros.destroy_node()
             self._ros = None
