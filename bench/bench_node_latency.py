@@ -3,9 +3,12 @@
     PYTHONPATH=. python bench/bench_node_latency.py [--seconds 8] [--domain 75]
 
 * Latency: support/accel at 100 Hz in (stamped with the wall clock at send), the node on the
-  system clock (no sim time).  For each input, the first mass/pose whose stamp is at or after the
-  input's stamp is the first output that can reflect it (the node stamps outputs with its clock at
-  the tick); latency = that pose's arrival time - the input's send time.  p50 / p99 / max.
+  system clock (no sim time).  The send time is taken just before the write: each message is built
+  ahead in the harness's idle time and only its stamp set at the send (the same for the echo's
+  probes), so the harness's own message building (printed: ``message build``) is not in the figure
+  (before 2026-12-24 14:40 it was: ~10-40 us).  For each input, the first mass/pose whose stamp is at
+  or after the input's stamp is the first output that can reflect it (the node stamps outputs with its
+  clock at the tick); latency = that pose's arrival time - the input's send time.  p50 / p99 / max.
 * CPU share: the node process's utime + stime (from /proc) over the run / wall time, in % of one core.
 * Sustained rate: poses received per wall second vs the publish_rate_hz asked for.
 * ``publish_on_input``: the node ticks as each sample arrives (its low-latency mode).
@@ -259,6 +262,7 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
     on a shared machine (sequential runs 8 s apart saw echo p99 0.4 and 5 ms at the same load average);
     ``echo_p50_ms`` / ``echo_p99_ms`` in the result."""
     base, kind, inputs = scenario(sway_f, math.ceil(seconds * 100) + 10)
+    BUILD_NS.clear()
     params = {**base, 'physics_rate_hz': 1000.0,
               'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0, 'swl_n': 1e6, 'publish_on_input': on_input,
               'diagnostics_rate_hz': 1.0,  # the node's default (the harness asks for every tick)
@@ -284,10 +288,13 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
         arrivals: list[tuple[int, int]] = []  # (pose stamp ns, arrival wall ns)
         assert sim.output_topics[0] == 'mass/pose'
         sim._subs[0].callback = lambda m: arrivals.append((stamp_ns(m.header.stamp), time.time_ns()))
-        # (the stamp the harness put on the input, its send time): the harness stamps round(t_s * 1e9)
-        # of a float t_s, which is the send time to ~0.2 us only; a pose stamped at the input's own
-        # stamp must match it, so the matching uses the stamp as sent.
+        # (the stamp the harness put on the input, its send time): each message is built ahead, in the
+        # idle time before its send (the harness's own Python, not the node's nor the transport's, and the
+        # same for the echo's probes: :data:`BUILD_NS` keeps what it cost); at the send time only its stamp
+        # is set, to that time, and it is written (``_send``)
         sent: list[tuple[int, int]] = []
+        next_input = _input_message(sim, kind, inputs[0])
+        next_probe = _probe(node, 0) if echo_proc is not None else None
         period_ns = 10_000_000
         t_start = time.time_ns()
         pid = sim.proc.pid
@@ -300,18 +307,15 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
             if now - t_start > seconds * 1e9:
                 break
             if echo_proc is not None and now >= t_start + e * period_ns + half:
-                echo_pub.publish(_probe(node, now))
-                echo_sent.append(now)
+                echo_sent.append(_send(echo_pub, next_probe))
                 e += 1
+                next_probe = _probe(node, 0)
             if now >= t_start + k * period_ns and k < len(inputs):
-                lin, ang, q = inputs[k]
-                t_s = now * 1e-9
-                if kind == 'accel':
-                    sim.publish_accel(t_s, lin, ang)
-                else:
-                    sim.publish_imu(t_s, lin, ang, q)
-                sent.append((round(t_s * 1e9), now))
+                t_send = _send(sim.pub_accel if kind == 'accel' else sim.pub_imu, next_input)
+                sent.append((t_send, t_send))
                 k += 1
+                if k < len(inputs):
+                    next_input = _input_message(sim, kind, inputs[k])
                 if k == 100:  # measure CPU after a 1 s warm-up
                     cpu0, wall0 = cpu_s(pid), time.monotonic()
                     n_arr0 = len(arrivals)
@@ -351,6 +355,11 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
     print(f'{tag:44s} publish {publish_hz:6.0f} Hz: latency p50 {out["p50_ms"]:6.2f} ms  p99 {out["p99_ms"]:6.2f} ms'
           f'  max {out["max_ms"]:6.2f} ms | node CPU {out["cpu_pct"]:5.1f} % of a core | poses '
           f'{out["rate_hz"]:7.1f}/s', flush=True)
+    build = sorted(BUILD_NS)
+    out['build_p50_us'] = build[len(build) // 2] * 1e-3 if build else math.nan
+    out['build_p99_us'] = build[int(0.99 * (len(build) - 1))] * 1e-3 if build else math.nan
+    print(f'{"  message build (not measured)":44s}                harness, per input / probe: p50 '
+          f'{out["build_p50_us"]:5.1f} us  p99 {out["build_p99_us"]:5.1f} us', flush=True)
     if echo_proc is not None:
         if samples is not None:
             out['echo_samples'] = [(x, echo_got.get(x, -1)) for x in echo_sent[100:]]  # type: ignore[assignment]
@@ -381,10 +390,33 @@ def _stop_echo(proc: Any) -> None:
 
 
 def _probe(node: Any, now_ns: int) -> Any:
+    t0 = time.perf_counter_ns()
     m = node.msg_type('geometry_msgs/msg/AccelStamped')()
     m.header.frame_id = 'support'
     m.header.stamp = node.time_msg(now_ns)
+    BUILD_NS.append(time.perf_counter_ns() - t0)
     return m
+
+
+#: How long the harness took to build each input and probe message (ns), outside the measured span.
+BUILD_NS: list[int] = []
+
+
+def _input_message(sim: SimulatorProcess, kind: str, values: Values) -> Any:
+    """The next input message, built ahead of its send (its stamp set at the send, :func:`_send`)."""
+    lin, ang, q = values
+    t0 = time.perf_counter_ns()
+    m = sim.accel_message(0.0, lin, ang) if kind == 'accel' else sim.imu_message(0.0, lin, ang, q)
+    BUILD_NS.append(time.perf_counter_ns() - t0)
+    return m
+
+
+def _send(pub: Any, msg: Any) -> int:
+    """Stamp ``msg`` with the wall clock now and write it: the send time (ns), the stamp as sent."""
+    t = time.time_ns()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(t, 1_000_000_000)
+    pub.publish(msg)
+    return t
 
 
 def _echo_probe(node: Any, prefix: str, got: dict[int, int], timeout_s: float = 20.0) -> Any:
@@ -445,7 +477,6 @@ def run_echo(seconds: float, domain: int) -> dict[str, float]:
         node.create_subscription('geometry_msgs/msg/PoseStamped', 'mass/pose',
                                  lambda m: arrivals.append((stamp_ns(m.header.stamp), time.time_ns())), 10)
         pub = node.create_publisher('geometry_msgs/msg/AccelStamped', 'support/accel', 10)
-        A = node.msg_type('geometry_msgs/msg/AccelStamped')
         deadline = time.monotonic() + 20.0
         while pub.matched_count() == 0 and time.monotonic() < deadline:
             node.spin_some(0.05)
@@ -454,15 +485,13 @@ def run_echo(seconds: float, domain: int) -> dict[str, float]:
         sent: list[int] = []
         t_start = time.time_ns()
         k = 0
+        m = _probe(node, 0)
         while time.time_ns() - t_start < seconds * 1e9:
             now = time.time_ns()
             if now >= t_start + k * 10_000_000:
-                m = A()
-                m.header.frame_id = 'support'
-                m.header.stamp = node.time_msg(now)
-                pub.publish(m)
-                sent.append(now)
+                sent.append(_send(pub, m))
                 k += 1
+                m = _probe(node, 0)
             node._spin_once(max(0.0, (t_start + k * 10_000_000 - time.time_ns()) * 1e-9))
         node.spin_some(0.2)
     finally:

@@ -409,31 +409,42 @@ class SimulatorProcess:
         H = self._node.msg_type('std_msgs/msg/Header')
         return H(stamp=self._node.time_msg(t_ns), frame_id=self.frame_id if frame_id is None else frame_id)
 
-    def publish_accel(self, t_s: float, linear: Sequence[float] = (0.0, 0.0, 0.0),
-                      angular: Sequence[float] = (0.0, 0.0, 0.0), frame_id: str | None = None) -> None:
-        """One ``support/accel`` sample stamped ``t_s`` (kinematic acceleration, support frame)."""
+    def accel_message(self, t_s: float, linear: Sequence[float] = (0.0, 0.0, 0.0),
+                      angular: Sequence[float] = (0.0, 0.0, 0.0), frame_id: str | None = None) -> Any:
+        """The ``support/accel`` sample :meth:`publish_accel` sends (to send later: set its
+        ``header.stamp`` then ``pub_accel.publish`` it, as a latency measurement does)."""
         n = self._node
         A, Ac, V = (n.msg_type(t) for t in ('geometry_msgs/msg/AccelStamped', 'geometry_msgs/msg/Accel',
                                             'geometry_msgs/msg/Vector3'))
-        self.pub_accel.publish(A(header=self._stamp(round(t_s * 1e9), frame_id), accel=Ac(
+        return A(header=self._stamp(round(t_s * 1e9), frame_id), accel=Ac(
             linear=V(x=float(linear[0]), y=float(linear[1]), z=float(linear[2])),
-            angular=V(x=float(angular[0]), y=float(angular[1]), z=float(angular[2])))))
+            angular=V(x=float(angular[0]), y=float(angular[1]), z=float(angular[2]))))
 
-    def publish_imu(self, t_s: float, specific_force: Sequence[float], angular_velocity: Sequence[float] = (0, 0, 0),
-                    orientation_xyzw: Sequence[float] | None = None, frame_id: str | None = None) -> None:
-        """One ``support/imu`` sample (specific force, +g up at rest; orientation optional)."""
+    def publish_accel(self, t_s: float, linear: Sequence[float] = (0.0, 0.0, 0.0),
+                      angular: Sequence[float] = (0.0, 0.0, 0.0), frame_id: str | None = None) -> None:
+        """One ``support/accel`` sample stamped ``t_s`` (kinematic acceleration, support frame)."""
+        self.pub_accel.publish(self.accel_message(t_s, linear, angular, frame_id))
+
+    def imu_message(self, t_s: float, specific_force: Sequence[float], angular_velocity: Sequence[float] = (0, 0, 0),
+                    orientation_xyzw: Sequence[float] | None = None, frame_id: str | None = None) -> Any:
+        """The ``support/imu`` sample :meth:`publish_imu` sends (see :meth:`accel_message`)."""
         n = self._node
         Imu, V, Q = (n.msg_type(t) for t in ('sensor_msgs/msg/Imu', 'geometry_msgs/msg/Vector3',
                                              'geometry_msgs/msg/Quaternion'))
         q = orientation_xyzw
-        self.pub_imu.publish(Imu(
+        return Imu(
             header=self._stamp(round(t_s * 1e9), frame_id),
             orientation=Q(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3])) if q else Q(w=1.0),
             orientation_covariance=[0.0] * 9 if q else [-1.0] + [0.0] * 8,
             angular_velocity=V(x=float(angular_velocity[0]), y=float(angular_velocity[1]),
                                z=float(angular_velocity[2])),
             linear_acceleration=V(x=float(specific_force[0]), y=float(specific_force[1]),
-                                  z=float(specific_force[2]))))
+                                  z=float(specific_force[2])))
+
+    def publish_imu(self, t_s: float, specific_force: Sequence[float], angular_velocity: Sequence[float] = (0, 0, 0),
+                    orientation_xyzw: Sequence[float] | None = None, frame_id: str | None = None) -> None:
+        """One ``support/imu`` sample (specific force, +g up at rest; orientation optional)."""
+        self.pub_imu.publish(self.imu_message(t_s, specific_force, angular_velocity, orientation_xyzw, frame_id))
 
     def _joint_state(self, names: Sequence[str], velocity: Sequence[float], stamp_s: float | None) -> Any:
         JS = self._node.msg_type(JOINT_STATE)
