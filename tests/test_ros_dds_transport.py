@@ -551,3 +551,30 @@ def test_the_spin_handles_the_triggered_readers_in_creation_order_then_the_timer
     finally:
         node.destroy()
         peer.destroy()
+
+
+def test_an_attach_value_the_node_does_not_know_falls_back_to_asking_every_condition():
+    """Were cyclonedds-python to attach conditions with other values than the node recorded, the
+    spin would not lose a sample: it asks every condition, as before it read the waitset's answer."""
+    domain = allocate_domain_id()
+    node = DdsNode('fallback', domain_id=domain, loopback=True)
+    peer = DdsNode('fallback_peer', domain_id=domain, loopback=True)
+    F = msg_type('std_msgs/msg/Float64')
+    got = []
+    try:
+        node.create_subscription('std_msgs/msg/Float64', 'fallback/a', lambda m: got.append(m.data))
+        pub = peer.create_publisher('std_msgs/msg/Float64', 'fallback/a')
+        _wait_matched(pub)
+        node._dispatch = {k + 1: v for k, v in node._dispatch.items()}  # none matches a real attach value
+        node._guard_value += 1
+        pub.publish(F(data=3.0))
+        _spin_until(node, lambda: got == [3.0], timeout_s=5.0)
+        assert got == [3.0]
+        node._wake()  # the guard's value unknown too: reset by the fallback, the next wait waits
+        node._spin_once(0.0)
+        t0 = time.monotonic()
+        node._spin_once(0.2)
+        assert time.monotonic() - t0 >= 0.15
+    finally:
+        node.destroy()
+        peer.destroy()

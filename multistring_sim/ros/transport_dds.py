@@ -952,6 +952,7 @@ class DdsNode(Node):
         #: attach value -> (kind, creation order, subscription or service) of each attached condition
         self._dispatch: dict[int, tuple[int, int, Any]] = {}
         self._triggered: Any = None  # the waitset's answer: the attach values of the triggered conditions
+        self._guard_value = 0
         self._guard = GuardCondition(self._dp)
         self._attach(self._guard, None)
         self._logger = _DdsLogger(self.fully_qualified_name.lstrip('/').replace('/', '.'))
@@ -993,8 +994,10 @@ class DdsNode(Node):
         self._waitset.attach(condition)
         entity, value = self._waitset.attached[-1]
         assert entity is condition
-        if what is not None:  # the guard (None) is the only attachment without an entry
+        if what is not None:
             self._dispatch[ctypes.addressof(value)] = what
+        else:  # the guard, the only attachment without an entry
+            self._guard_value = ctypes.addressof(value)
         self._triggered = (ctypes.c_void_p * len(self._waitset.attached))()
 
     def _topic(self, dds_name: str, type_name: str) -> Topic[Any]:
@@ -1259,24 +1262,38 @@ class DdsNode(Node):
             raise DDSException(n, f'Occurred while waiting in {ws!r}')
         if n == 1:  # the common case, one reader with data: a few us less than the general one, cold
             hit = self._dispatch.get(triggered[0])
-            if hit is None:
+            if hit is not None:
+                self._handle(hit)
+            elif triggered[0] == self._guard_value:
                 self._guard.set(False)
             else:
-                self._handle(hit)
+                self._handle_all()
         elif n > 1:
             dispatch = self._dispatch
             hits = []
             for x in triggered[:min(n, len(triggered))]:
                 hit = dispatch.get(x)
-                if hit is None:
+                if hit is not None:
+                    hits.append(hit)
+                elif x == self._guard_value:
                     self._guard.set(False)
                 else:
-                    hits.append(hit)
+                    self._handle_all()
+                    hits = []
+                    break
             hits.sort(key=_dispatch_order)
             for hit in hits:
                 self._handle(hit)
         if self._timers:
             self._run_timers()
+
+    def _handle_all(self) -> None:
+        """Every condition asked in turn (what the spin did before it read the waitset's answer): for
+        an attach value the node does not know, were cyclonedds-python to attach otherwise."""
+        self._guard.set(False)
+        for hit in sorted(self._dispatch.values(), key=_dispatch_order):
+            if hit[2].condition.is_triggered():
+                self._handle(hit)
 
     def _handle(self, hit: tuple[int, int, Any]) -> None:
         if hit[0] == _SRV:
