@@ -6,9 +6,10 @@
   system clock (no sim time).  The send time is taken just before the write: each message is built
   ahead in the harness's idle time and only its stamp set at the send (the same for the echo's
   probes), so the harness's own message building (printed: ``message build``) is not in the figure
-  (before 2026-12-24 14:40 it was: ~10-40 us).  For each input, the first mass/pose whose stamp is at
-  or after the input's stamp is the first output that can reflect it (the node stamps outputs with its
-  clock at the tick); latency = that pose's arrival time - the input's send time.  p50 / p99 / max.
+  (until commit 50a657f it was: p50 26-47 us, p99 0.8-3.2 ms at load 2-3).  For each input, the
+  first mass/pose whose stamp is at or after the input's stamp is the first output that can reflect
+  it (the node stamps outputs with its clock at the tick); latency = that pose's arrival time - the
+  input's send time.  p50 / p99 / max.
 * CPU share: the node process's utime + stime (from /proc) over the run / wall time, in % of one core.
 * Sustained rate: poses received per wall second vs the publish_rate_hz asked for.
 * ``publish_on_input``: the node ticks as each sample arrives (its low-latency mode).
