@@ -156,7 +156,7 @@ def test_an_interval_longer_than_every_step_leaves_the_run_bit_for_bit():
 
 def test_the_interval_costs_a_fraction_of_the_capped_evaluations():
     """The node's case: 10 ms advances, the interval at 1 ms instead of the step cap (evaluations
-    counted by the simulation's work bound: rhs evaluations, the inner points' guards not)."""
+    counted by the simulation's work bound: DOP853's and the inner points' model evaluations)."""
     counts = {}
     for how in ('max_step_s', 'guard_interval_s'):
         sim = _v(_settings(**{how: GI_S}))
@@ -166,6 +166,22 @@ def test_the_interval_costs_a_fraction_of_the_capped_evaluations():
             n += sim._evals_budget - sim._evals_left
         counts[how] = n
     assert counts['guard_interval_s'] < 0.4 * counts['max_step_s'], counts
+
+
+def test_the_inner_points_count_against_the_work_bound():
+    from multistring_sim.errors import SimulationError
+    # 1e-9 s: 1e7 inner points a 10 ms step, against a bound of 16 (100 + 1000 / s) evaluations
+    sim = _v(_settings(guard_interval_s=1e-9, max_steps_base=100, max_steps_per_s=1e3))
+    sim.advance_to(1e-9)
+    before = sim.checkpoint()
+    with pytest.raises(SimulationError) as err:
+        sim.advance_to(0.01)
+    assert 'integrator.max_steps_base/per_s' in str(err.value) and sim.checkpoint() == before
+    net = _hook(guard_interval_s=1e-9, max_steps_base=100, max_steps_per_s=1e3)
+    with pytest.raises(SimulationError):
+        net.advance_to(0.05)
+    for sim in (_v(_settings(guard_interval_s=GI_S)), _hook(guard_interval_s=GI_S)):
+        sim.advance_to(0.05)  # the default bound: no trouble
 
 
 def test_a_restart_with_the_interval_is_bit_for_bit():

@@ -348,18 +348,23 @@ def segment_inner(guards_at: Any, dense_guard: Any, dense_peak: Any, tensions: A
 @njit_inline
 def segment_check(rhs: Any, guards_at: Any, dense_guard: Any, dense_peak: Any, tensions: Any, peak_rates: Any,
                   n_peaks: Any, peak_index: Any, moving: Any, args: Any, t: float, t_new: float, y: Any,
-                  guard_dt: float, work: Any, peaks: Any) -> tuple[int, float, int, float, bool, int]:
+                  guard_dt: float, evals_left: int, work: Any, peaks: Any) -> tuple[int, float, int, float, bool, int]:
     """The accepted step t -> t_new (y the state at t; its end's values just taken): its first
     event, an unseen excursion's retry, or nothing; tension maxima inside it into peaks.  A step
-    longer than ``guard_dt`` is looked at in stretches no longer than it (:func:`segment_inner`).
-    Returns (status, t, guard, largest step to retry with, moved at an inner point, rhs
-    evaluations); at an event y is the state at t, at a retry the state at its start."""
+    longer than ``guard_dt`` is looked at in stretches no longer than it (:func:`segment_inner`;
+    each inner point's model evaluation counts as one against ``evals_left``, the dense output's
+    three too: SEG_OVER_BUDGET, nothing done, when they would exceed it).  Returns (status, t,
+    guard, largest step to retry with, moved at an inner point, evaluations); at an event y is the
+    state at t, at a retry the state at its start."""
     K, Kx, Q, y_new, y_old = work[0], work[1], work[2], work[4], work[7]
     h = t_new - t
     if h > guard_dt:
+        if N_EXTRA + h / guard_dt > evals_left:  # (in floats: a tiny interval's count may not fit an int)
+            return SEG_OVER_BUDGET, t, -1, 0.0, False, 0
         y_old[:] = y
         nf = dop853_dense_prepare(rhs, args, t, h, y_old, y_new, K, Kx, Q)
         n_in = int(math.ceil(h / guard_dt))
+        nf += n_in - 1
         found, t_hit, k_hit, retry, moved = segment_inner(guards_at, dense_guard, dense_peak, tensions, peak_rates,
                                                           n_peaks, peak_index, moving, args, t, t_new, n_in, work,
                                                           peaks)
@@ -412,9 +417,9 @@ def segment_loop(rhs: Any, guards_at: Any, guards_given: Any, dense_guard: Any, 
     than it has its guards, peak guards and tensions taken on its dense output at inner points
     no more than ``guard_dt`` apart as well, each stretch between them scanned as a step is, so
     a guard on its event side for longer than ``guard_dt`` is seen however long the step
-    (:func:`segment_check`).  Returns (status, t, last accepted step, rhs evaluations, guard
-    index or -1, largest step to retry with (SEG_RETRY, from the returned t and y) or 0, moved:
-    the state was above the rest floor at some step end or inner point).
+    (:func:`segment_check`).  Returns (status, t, last accepted step, evaluations (DOP853's and the
+    inner points'), guard index or -1, largest step to retry with (SEG_RETRY, from the returned t
+    and y) or 0, moved: the state was above the rest floor at some step end or inner point).
     """
     K, f, y_new, f_new = work[0], work[3], work[4], work[5]
     nfev, h_abs, k0 = segment_start(rhs, guards_at, guard_setup, tensions, peak_rates, n_peaks, peak_index, args,
@@ -437,10 +442,12 @@ def segment_loop(rhs: Any, guards_at: Any, guards_given: Any, dense_guard: Any, 
         segment_step_end(guards_given, tensions, peak_rates, args, t_new, work)
         found, t_hit, k_hit, retry, moved_in, nf = segment_check(rhs, guards_at, dense_guard, dense_peak, tensions,
                                                                  peak_rates, n_peaks, peak_index, moving, args, t,
-                                                                 t_new, y, guard_dt, work, peaks)
+                                                                 t_new, y, guard_dt, evals_left - nfev, work, peaks)
         nfev += nf
         if moved_in:
             moved = True
+        if found == SEG_OVER_BUDGET:
+            return SEG_OVER_BUDGET, t, h_last, nfev, -1, 0.0, moved
         if found == SEG_RETRY:
             return SEG_RETRY, t_hit, h_last, nfev, -1, retry, moved
         if found == SEG_EVENT:
