@@ -25,7 +25,8 @@
 (f) the node's calls: 10 ms advances with the guards resolved at 1 ms (physics_rate_hz 1000), the step
     capped at 1 ms (``max_step_s``, the node before the guard interval) against the guard interval at
     1 ms (``guard_interval_s``, the step the tolerance's, at most 0.05 s), rtol = atol = 1e-13, on (b)'s
-    driven V and (c)'s four-string: rhs evaluations and CPU microseconds per advance (median, p99), their
+    driven V and (c)'s four-string: evaluations (DOP853's and the inner points' guards, as the work bound
+    counts them) and CPU microseconds per whole advance_to (median, p99), their
     ratio, and the two runs' events against each other (same sequence, largest time difference).
 Goals: (a) >= 2000; (b), (c) at rtol 1e-9 >= 1500 on the kernel (issue 11), event times <= 1e-9 s.
 """
@@ -247,7 +248,7 @@ def case_f(duration_s: float) -> None:
         med = {}
         for how, (evals, cpus, _) in out.items():
             med[how] = float(np.median(cpus))
-            print(f'(f) {name}, {seconds:.0f} s in 10 ms advances, {how} 1 ms: rhs evaluations per advance median '
+            print(f'(f) {name}, {seconds:.0f} s in 10 ms advances, {how} 1 ms: evaluations per advance median '
                   f'{np.median(evals):.0f} (p99 {np.percentile(evals, 99):.0f}), CPU per advance median '
                   f'{med[how] * 1e6:.1f} us (p99 {np.percentile(cpus, 99) * 1e6:.1f} us)')
         n, same, worst = _event_diff(out['guard_interval_s'][2], out['max_step_s'][2])
