@@ -6,9 +6,10 @@ vessel -- and the water topics, the water marker and the water keys of ``/diagno
 The scenario: config/davit_rescue_boat_splash_live.yaml, the rescue boat of config/davit_rescue_boat_splash.yaml
 (the same davit, hook, slings, boat box, JONSWAP sea through the davit vessel's RAO and the same sea at the boat)
 hung in the splash zone on a fixed fall of 6.0 m (its bottom at the still-water level at rest: the crests lift it,
-the slings go slack and snatch taut), with the integrator's step cap at the node's 1 / physics_rate_hz so that
-the offline run and the node integrate with the same settings
-(test_the_live_scenario_is_the_splash_boat_on_a_fixed_fall).
+the slings go slack and snatch taut), with the integrator's step cap 1 ms
+(test_the_live_scenario_is_the_splash_boat_on_a_fixed_fall); the offline runs take the node's integrator
+settings (that cap and the guard interval 1 / physics_rate_hz, ``with_node_settings``), so that both integrate
+with the same settings.
 
 References: the offline bag of the same scenario (``write_simulation_bag``: the same core, motion and message
 builder, ticks at k / 100 s).  Lock-stepped on /clock at those ticks the node makes the same core calls at the
@@ -18,6 +19,7 @@ scenario motion's own ``sample`` / ``kinematics`` at each stamp, exactly.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -58,6 +60,13 @@ def lock_stepped(scenario: Path, ticks: int, params: dict | None = None) -> Rig:
     return rig
 
 
+def with_node_settings(cfg, rig: Rig):
+    """The offline run of a scenario with the node's integrator settings (the scenario's, with the guard interval
+    1 / physics_rate_hz: config_from_parameters)."""
+    assert rig.app.config.settings.guard_interval_s == 1.0 / NODE['physics_rate_hz']
+    return dataclasses.replace(cfg, settings=rig.app.config.settings)
+
+
 def _stamp(m) -> int:
     if hasattr(m, 'header'):
         h = m.header
@@ -79,7 +88,7 @@ def runs(scenario, tmp_path_factory):
     n = round(seconds * 100)
     rig = lock_stepped(scenario, n + 1)
     bag = tmp_path_factory.mktemp('offline') / 'bag'
-    write_simulation_bag(load_scenario(scenario), seconds, bag,
+    write_simulation_bag(with_node_settings(load_scenario(scenario), rig), seconds, bag,
                          options=BagOptions(publish_rate_hz=100.0, start_ns=START_NS))
     offline: dict[str, list] = {}
     for r in read_bag(bag):
@@ -271,7 +280,7 @@ def test_a_profile_drives_the_support_too_its_motion_on_support_mru_and_no_odome
                  'integrator: {max_step_s: 1.0e-3}\n')
     rig = lock_stepped(f, 101)
     bag = tmp_path / 'bag'
-    cfg = load_scenario(f)
+    cfg = with_node_settings(load_scenario(f), rig)
     write_simulation_bag(cfg, 1.0, bag, options=BagOptions(publish_rate_hz=100.0, start_ns=START_NS))
     theirs = {_stamp(r.message): plain(r.message) for r in read_bag(bag, ['/mass/pose'])}
     assert len(rig.poses()) == 101 and all(plain(m) == theirs[_stamp(m)] for m in rig.poses())

@@ -3,7 +3,8 @@
 The node (memory transport, ``use_sim_time``) is fed the support/accel messages of an offline bag of
 the thesis ramp, one per tick, each followed by ``/clock`` at its stamp; the offline bag writer is
 run on the same support motion as the node sees it (the bag's samples read back through the same
-conditioner, as ``multistring-sim replay`` does) with the node's integrator step cap.  Same
+conditioner, as ``multistring-sim replay`` does) with the node's integrator settings (the guard
+interval 1 / physics_rate_hz).  Same
 support samples, same call times, same monitor and message builder: the messages must be equal to
 the last bit, stamps and values (the node's first tick is one period after the start, so stamps
 from the second node tick on are compared; its input counters are node-only keys).
@@ -38,7 +39,7 @@ def test_offline_bag_and_lock_stepped_node_carry_equal_messages(tmp_path):
     accels = [r.message for r in read_bag(tmp_path / 'input', ['/support/accel'])]
     playback = support_from_bag(tmp_path / 'input', source='accel', gravity_mps2=cfg.scenario.gravity_mps2)
     node_cfg = dataclasses.replace(cfg, motion=playback.support,
-                                   settings=dataclasses.replace(cfg.settings, max_step_s=1e-3))
+                                   settings=dataclasses.replace(cfg.settings, guard_interval_s=1e-3))
     write_simulation_bag(node_cfg, 1.0, tmp_path / 'offline', options=BagOptions(publish_rate_hz=100.0))
     offline: dict[str, list] = {}
     for r in read_bag(tmp_path / 'offline'):

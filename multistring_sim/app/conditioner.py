@@ -104,6 +104,7 @@ def _norm(v: Sequence[float]) -> float:
 
 
 _isfinite = math.isfinite
+_sqrt = math.sqrt
 
 
 def _finite3(v: Vec3) -> bool:
@@ -184,6 +185,19 @@ class Rejected:
     counter: str
     reason: str
     stamp_ns: int | None = None
+
+
+def _accepted(stamp_ns: int, state: SupportState) -> Accepted:
+    """``Accepted(stamp_ns, state)`` filled directly (without the frozen dataclass's ``__init__``): the
+    same record, for the input path."""
+    out: Accepted = _new_object(Accepted)
+    fields = out.__dict__
+    fields['stamp_ns'] = stamp_ns
+    fields['state'] = state
+    return out
+
+
+_new_object = object.__new__
 
 
 @dataclass(frozen=True)
@@ -281,19 +295,107 @@ class SupportConditioner:
 
     # -- messages ---------------------------------------------------------------------------------
     def take_accel(self, msg: Any, now_ns: int | None = None) -> Accepted | Rejected | None:
-        """An AccelStamped message; None when ``accel`` is not the input (counted as ignored)."""
-        self.counts.received += 1
+        """An AccelStamped message; None when ``accel`` is not the input (counted as ignored).
+
+        The node's input path: a sample that passes every check is converted here in one pass over
+        the message (no intermediate :class:`AccelValues`, the checks inline); any sample this pass does
+        not accept goes through :meth:`accel`, which refuses it with its reason and counter, or accepts
+        it with the same state (tests/test_app_conditioner_fast.py: the two agree on random inputs)."""
+        counts = self.counts
+        counts.received += 1
         if self.input_kind != ACCEL_INPUT:
-            self.counts.ignored += 1
+            counts.ignored += 1
             return None
+        h = msg.header
+        st = h.stamp
+        t_ns = int(st.sec) * 1_000_000_000 + int(st.nanosec)
+        exp = self.expected_frame_id
+        last = self.last_stamp_ns
+        tol = self.limits.future_tolerance_s
+        memo = self._tol_ns  # (tol, its ns): _tolerance_ns
+        a = msg.accel
+        v = a.linear
+        lin = (float(v.x), float(v.y), float(v.z))
+        v = a.angular
+        dw = (float(v.x), float(v.y), float(v.z))
+        if ((exp is None or str(h.frame_id) == exp)
+                and _isfinite(lin[0] + lin[1] + lin[2] + dw[0] + dw[1] + dw[2])  # finite sum: each finite
+                and (last is None or t_ns > last)
+                and (now_ns is None or tol is None
+                     or t_ns <= now_ns + (memo[1] if memo[0] == tol else self._tolerance_ns(tol)))):
+            prev = self._prev
+            gap = self.history_gap_ns
+            if prev is None or (gap is not None and t_ns - prev[0] > gap):
+                w: Vec3 = (0.0, 0.0, 0.0)
+            else:  # the trapezoid of accel(), term for term
+                t0, w0, dw0 = prev
+                dt = (t_ns - t0) * 1e-9
+                w = (w0[0] + 0.5 * dt * (dw0[0] + dw[0]), w0[1] + 0.5 * dt * (dw0[1] + dw[1]),
+                     w0[2] + 0.5 * dt * (dw0[2] + dw[2]))
+            lim = self.limits
+            if (_sqrt(lin[0] * lin[0] + lin[1] * lin[1] + lin[2] * lin[2]) <= lim.max_accel_mps2  # _norm's
+                    and _sqrt(dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2]) <= lim.max_angular_accel_rps2):
+                self.last_stamp_ns = t_ns
+                self._prev = (t_ns, w, dw)
+                counts.accepted += 1
+                return _accepted(t_ns, support_state(lin, w, dw, (0.0, 0.0, -self.g_mps2)))
         return self._count(self.accel(accel_values(msg), now_ns))
 
     def take_imu(self, msg: Any, now_ns: int | None = None) -> Accepted | Rejected | None:
-        """An Imu message; None when ``imu`` is not the input (counted as ignored)."""
-        self.counts.received += 1
+        """An Imu message; None when ``imu`` is not the input (counted as ignored).
+
+        As :meth:`take_accel`: a sample passing every check is converted in one pass, any other goes
+        through :meth:`imu` (its refusal, or the same state)."""
+        counts = self.counts
+        counts.received += 1
         if self.input_kind != IMU_INPUT:
-            self.counts.ignored += 1
+            counts.ignored += 1
             return None
+        h = msg.header
+        st = h.stamp
+        t_ns = int(st.sec) * 1_000_000_000 + int(st.nanosec)
+        exp = self.expected_frame_id
+        last = self.last_stamp_ns
+        tol = self.limits.future_tolerance_s
+        memo = self._tol_ns  # (tol, its ns): _tolerance_ns
+        v = msg.linear_acceleration
+        f = (float(v.x), float(v.y), float(v.z))
+        v = msg.angular_velocity
+        w = (float(v.x), float(v.y), float(v.z))
+        o = msg.orientation
+        qx, qy, qz, qw = float(o.x), float(o.y), float(o.z), float(o.w)
+        # given as imu_values says: covariance[0] != -1 and not all zero (a NaN counts as given)
+        given = float(msg.orientation_covariance[0]) != -1.0 and (qx != 0.0 or qy != 0.0 or qz != 0.0
+                                                                  or qw != 0.0)
+        total = f[0] + f[1] + f[2] + w[0] + w[1] + w[2]
+        if given:
+            total += qx + qy + qz + qw
+        if ((exp is None or str(h.frame_id) == exp)
+                and _isfinite(total)  # finite sum: each finite
+                and (not given or abs(_sqrt(qx * qx + qy * qy + qz * qz + qw * qw) - 1.0)
+                     <= UNIT_QUATERNION_TOLERANCE)  # _norm's sum, in its order
+                and (last is None or t_ns > last)
+                and (now_ns is None or tol is None
+                     or t_ns <= now_ns + (memo[1] if memo[0] == tol else self._tolerance_ns(tol)))):
+            g = self.g_mps2
+            grav = gravity_from_quaternion(qx, qy, qz, qw, g) if given else (0.0, 0.0, -g)
+            acc = (f[0] + grav[0], f[1] + grav[1], f[2] + grav[2])
+            prev = self._prev
+            gap = self.history_gap_ns
+            if prev is None or (gap is not None and t_ns - prev[0] > gap):
+                dw: Vec3 = (0.0, 0.0, 0.0)
+            else:  # the backward difference of imu(), term for term
+                t0, w0, _ = prev
+                dt = (t_ns - t0) * 1e-9
+                dw = ((w[0] - w0[0]) / dt, (w[1] - w0[1]) / dt, (w[2] - w0[2]) / dt)
+            lim = self.limits
+            if (_sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]) <= lim.max_accel_mps2  # _norm's
+                    and _sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) <= lim.max_angular_rate_rps
+                    and _sqrt(dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2]) <= lim.max_angular_accel_rps2):
+                self.last_stamp_ns = t_ns
+                self._prev = (t_ns, w, dw)
+                counts.accepted += 1
+                return _accepted(t_ns, support_state(acc, w, dw, grav))
         return self._count(self.imu(imu_values(msg), now_ns))
 
     def _count(self, out: Accepted | Rejected) -> Accepted | Rejected:

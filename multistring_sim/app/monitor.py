@@ -327,6 +327,9 @@ class Monitor:
     def advance(self, t_s: float) -> tuple[Snapshot, float]:
         """Advance to ``t_s`` in bounded chunks; the snapshot (with all the events) and how far behind."""
         sim = self.sim
+        if t_s <= sim.t_s + self.chunk_s:  # one chunk (the node's every tick): the loop below, its first pass
+            snap = sim.advance_to(t_s)
+            return snap, max(0.0, t_s - snap.t_s)
         t0 = time.perf_counter()
         events: list[Event] = []
         while True:

@@ -504,6 +504,12 @@ def _warm_up() -> None:
         _state_parts(kind, params, 0.5)
         if kind == MOTION_VESSEL:
             vessel_frame(params, 0.5, out)
+    sampled = SampledSupport()  # the interval between two samples, the state there (_interval_and_end)
+    sampled.append(0.0, SupportState())
+    sampled.append(0.01, SupportState((0.1, 0.0, 0.0)))
+    sampled.compiled(0.0, 0.01)
+    sampled.state(0.005)
+    sampled.state_row(0.01)
 
 
 jit.on_warm_up('kinematics', _warm_up)
@@ -628,25 +634,28 @@ class SampledSupport:
 
     gravity_mps2: float = STANDARD_GRAVITY_MPS2
     _t: list[float] = field(default_factory=list)
-    _rows: list[np.ndarray] = field(default_factory=list)  # a0 | w | dw | gravity per sample
+    #: a0 | w | dw | gravity per sample, 12 Python floats (no array per sample: the arrays the compiled
+    #: forms take are made from two rows at once, :func:`_interval_and_end`).
+    _rows: list[tuple[float, ...]] = field(default_factory=list)
     #: The interpolation interval last used: [t0, t1) (-inf / inf for the holds) and its
     #: MOTION_LINEAR parameters (t0, row at t0, slope per s).
     _segment: tuple[float, float, np.ndarray] | None = None
     #: The state at the last sample's time (the hold's start: the row exactly), made on first use.
     _last_state: SupportState | None = field(default=None, repr=False, compare=False)
-    #: That state's row as an array (``state_row``), made on first use.
+    #: That state's row as an array (``state_row``), made on first use (or with the interval ending there).
     _last_row: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     def append(self, t_s: float, state: SupportState) -> None:
-        row = (*state.linear_accel_mps2, *state.angular_velocity_rps, *state.angular_accel_rps2,
-               *state.gravity_mps2)
+        row = tuple(map(float, (*state.linear_accel_mps2, *state.angular_velocity_rps, *state.angular_accel_rps2,
+                                *state.gravity_mps2)))
         if not (math.isfinite(t_s + sum(row)) or (math.isfinite(t_s) and all(map(math.isfinite, row)))):
             # (a finite sum: every component finite; else the components one by one, the sum may overflow)
             raise ConfigError('support sample', (t_s, row), 'finite time and components')
-        if self._t and t_s <= self._t[-1]:
-            raise ConfigError('support sample t_s', t_s, f'a time after the last sample {self._t[-1]}')
-        self._t.append(float(t_s))
-        self._rows.append(np.array(row, dtype=np.float64))
+        ts = self._t
+        if ts and t_s <= ts[-1]:
+            raise ConfigError('support sample t_s', t_s, f'a time after the last sample {ts[-1]}')
+        ts.append(float(t_s))
+        self._rows.append(row)
         self._last_state = self._last_row = None
         seg = self._segment
         if seg is not None and seg[1] == math.inf:  # the hold after the last sample ends here now
@@ -683,8 +692,9 @@ class SampledSupport:
             lo, hi, p = ts[-1], math.inf, linear_params(self._rows[-1], None, ts[-1])
         else:
             lo, hi = ts[k - 1], ts[k]
-            p = np.empty(LINEAR_SIZE)
-            linear_interval(lo, hi, self._rows[k - 1], self._rows[k], p)
+            p, end = _interval_entry()(lo, hi, self._rows[k - 1], self._rows[k])
+            if k == n - 1 and self._last_row is None:  # the interval to the last sample (a node's every tick):
+                self._last_row = end  # its row there, kept (one made already stays: the same object)
         self._segment = (lo, hi, p)
         return p
 
@@ -696,7 +706,9 @@ class SampledSupport:
             # cached for the compiled form stays.
             st = self._last_state
             if st is None:
-                st = state_from_row(self._last_sample_row().tolist())
+                r = self._rows[-1]
+                st = support_state_of((r[0] + 0.0, r[1] + 0.0, r[2] + 0.0), (r[3] + 0.0, r[4] + 0.0, r[5] + 0.0),
+                                      (r[6] + 0.0, r[7] + 0.0, r[8] + 0.0), (r[9] + 0.0, r[10] + 0.0, r[11] + 0.0))
                 self._last_state = st
             return st
         return evaluate_state(MOTION_LINEAR, self._params_at(t_s), t_s)
@@ -713,7 +725,7 @@ class SampledSupport:
         """The hold's MOTION_LINEAR state at the last sample (row + 0 * 0: row + 0.0), kept."""
         row = self._last_row
         if row is None:
-            row = self._rows[-1] + 0.0
+            row = np.array(self._rows[-1], dtype=np.float64) + 0.0
             self._last_row = row
         return row
 
@@ -725,6 +737,32 @@ class SampledSupport:
         lo = bisect.bisect_right(self._t, t0_s)
         hi = bisect.bisect_left(self._t, t1_s)
         return self._t[lo:hi]
+
+
+@njit
+def _interval_and_end(t0: float, t1: float, r0: Any, r1: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The MOTION_LINEAR parameters of the interval [t0, t1] between the state rows ``r0`` and ``r1``
+    (:func:`linear_interval`) and the row at ``t1`` as the hold there evaluates it (``r1 + 0.0``): two
+    fresh arrays from two tuples of 12 floats in one call (a sampled support's every sample)."""
+    p = np.empty(LINEAR_SIZE)
+    linear_interval(t0, t1, r0, r1, p)
+    end = np.empty(STATE_SIZE)
+    for i in range(STATE_SIZE):
+        end[i] = r1[i] + 0.0
+    return p, end
+
+
+_ZERO_ROW = (0.0,) * STATE_SIZE
+_entry: list[Any] = []
+
+
+def _interval_entry() -> Any:
+    """:func:`_interval_and_end` without numba's type dispatch (``jit.entry_point``: its arguments are
+    always two floats and two tuples of 12 floats, as ``SampledSupport.append`` makes the rows), made
+    once."""
+    if not _entry:
+        _entry.append(jit.entry_point(_interval_and_end, (0.0, 1.0, _ZERO_ROW, _ZERO_ROW)))
+    return _entry[0]
 
 
 #: The motions whose ``compiled`` forms :func:`compiled_motion` takes unchecked (exactly these

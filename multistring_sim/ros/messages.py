@@ -332,6 +332,8 @@ class MessageBuilder:
 
     def __init__(self, factory: MessageFactory, identity: Identity) -> None:
         self.T = {k: factory(v) for k, v in _TYPES.items()}
+        #: The classes of :meth:`pose`, in its order.
+        self._pose_types = tuple(self.T[k] for k in ('PoseStamped', 'Header', 'Time', 'Pose', 'Point', 'Quaternion'))
         self._factory = factory
         self.id = identity
         self._all_to_load = identity.body is None and all(u is None for u in identity.uppers) and \
@@ -364,12 +366,17 @@ class MessageBuilder:
 
     # -- every tick (from the snapshot alone: the node writes these before the rest of the report) ----
     def pose(self, t_ns: int, r: Report | Snapshot) -> Any:
-        T = self.T
-        snap = _snapshot(r)
+        """The load's pose (``header``, ``orientation``, ``time`` inline: the first message of a tick, on
+        the input -> pose path)."""
+        stamped, header, time, pose, point, quaternion = self._pose_types
+        snap = r.snapshot if isinstance(r, Report) else r
         x = snap.position_m
-        pose = T['Pose'](position=T['Point'](x=float(x[0]), y=float(x[1]), z=float(x[2])),
-                         orientation=self.orientation(snap))
-        return T['PoseStamped'](header=self.header(t_ns), pose=pose)
+        bodies = getattr(snap, 'bodies', ())
+        q = quaternion(x=0.0, y=0.0, z=0.0, w=1.0) if not bodies else \
+            self.quaternion(ros_xyzw(bodies[0].orientation_wxyz))
+        sec, nsec = divmod(int(t_ns), 1_000_000_000)
+        return stamped(header=header(stamp=time(sec=sec, nanosec=nsec), frame_id=self.id.frame_id),
+                       pose=pose(position=point(x=float(x[0]), y=float(x[1]), z=float(x[2])), orientation=q))
 
     def twist(self, t_ns: int, r: Report | Snapshot) -> Any:
         """The load's velocity (a body's: its CoG's, and its angular velocity relative to the support

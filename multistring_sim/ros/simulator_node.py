@@ -126,7 +126,15 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..app import schema
-from ..app.conditioner import Accepted, InputLimits, Rejected, SupportConditioner, ns_to_s, time_base_mismatch
+from ..app.conditioner import (
+    SIM_TIME_STAMP_LIMIT_NS,
+    Accepted,
+    InputLimits,
+    Rejected,
+    SupportConditioner,
+    ns_to_s,
+    time_base_mismatch,
+)
 from ..app.monitor import ERROR, WARN, AlertLimits, Monitor, Report
 from ..app.offline import make_simulation
 from ..app.scenario import load_scenario_mapping, scenario_from_mapping
@@ -475,7 +483,12 @@ def config_from_parameters(p: dict[str, Any], given: set[str], soft: set[str] | 
             note(f'scenario_file: the winches\' commands ({len(scenario.winch_commands)}, the offline profile) '
                  'ignored: the node takes winch/command and winch/brake')
         scenario = dataclasses.replace(scenario, winch_commands=())
-    settings = dataclasses.replace(cfg.settings, max_step_s=min(cfg.settings.max_step_s, 1.0 / p['physics_rate_hz']))
+    # physics_rate_hz: the guards and tension maxima resolved at least every 1 / physics_rate_hz (the kernel's guard
+    # interval, on the dense output of the tolerance's steps: a node's 10 ms advance in ~16 evaluations instead of
+    # ten capped 1 ms steps' 121-313); the scenario's own integrator.guard_interval_s when it is finer
+    given_gi = cfg.settings.guard_interval_s
+    settings = dataclasses.replace(cfg.settings, guard_interval_s=min(INF if given_gi is None else given_gi,
+                                                                      1.0 / p['physics_rate_hz']))
     return SimulatorConfig(
         scenario=scenario, settings=settings, physics_rate_hz=p['physics_rate_hz'],
         publish_rate_hz=p['publish_rate_hz'], markers_rate_hz=p['markers_rate_hz'], frame_id=p['frame_id'],
@@ -726,10 +739,11 @@ class SimulatorNode:
                                          'node drives the support from its scenario (input scenario)')
             return
         now = self.node.now_ns()
-        if not self._clock_valid(now):  # under use_sim_time before the first /clock: judged once it comes
+        if now == 0 and self.node.use_sim_time:  # not _clock_valid: before the first /clock, judged once it comes
             self._pre_clock.append((take, msg))
             return
-        self._flush_pre_clock(now)
+        if self._pre_clock:
+            self._flush_pre_clock(now)
         self._take(take(msg, now))
 
     def _flush_pre_clock(self, now: int) -> None:
@@ -750,24 +764,28 @@ class SimulatorNode:
                 self.node.logger.warning(f'input rejected ({n} so far): {out.reason}')
             return
         now = self.node.now_ns()
-        note = time_base_mismatch(out.stamp_ns, now, self.node.use_sim_time)
+        stamp_ns = out.stamp_ns
+        # a stamp on the node clock's side of SIM_TIME_STAMP_LIMIT_NS is never a mix-up (time_base_mismatch)
+        note = '' if (stamp_ns >= SIM_TIME_STAMP_LIMIT_NS) == (now >= SIM_TIME_STAMP_LIMIT_NS) else \
+            time_base_mismatch(stamp_ns, now, self.node.use_sim_time)
         if note and not self._clock_note:
             self.node.logger.warning(note)
         self._clock_note = note
-        if self.start_ns is None:
-            self.start_ns = out.stamp_ns
+        start = self.start_ns
+        if start is None:
+            self.start_ns = start = stamp_ns
             self.support.append(0.0, out.state)
             self.sim = make_simulation(self.config.scenario, self.support, self.config.settings)
             self.monitor = Monitor(self.sim, self.support, self._alert_limits(),
                                    chunk_s=2.0 / self.config.publish_rate_hz, budget_s=self.runtime.tick_budget_s,
                                    margin_rate_hz=self.runtime.diagnostics_rate_hz)
-            self.pub_tf_static.publish(self.messages.tf_static(out.stamp_ns))
-            self.node.logger.info(f'first input sample at {out.stamp_ns} ns: simulation started')
+            self.pub_tf_static.publish(self.messages.tf_static(stamp_ns))
+            self.node.logger.info(f'first input sample at {stamp_ns} ns: simulation started')
         else:
-            t_s = ns_to_s(out.stamp_ns - self.start_ns)
+            t_s = ns_to_s(stamp_ns - start)
             if self._failure:
                 self._restart(t_s, out.state, f'after {self._failure}')
-            elif t_s - self._target_t_s(now) > self.runtime.catch_up_limit_s:
+            elif t_s - ns_to_s(now - self.lag_ns - start) > self.runtime.catch_up_limit_s:  # _target_t_s(now)
                 ahead = t_s - self._target_t_s(now)
                 self._restart(t_s, out.state, None)
                 self._reanchor(now, t_s, f'input {ahead:.3f} s ahead of the node clock')
@@ -777,7 +795,7 @@ class SimulatorNode:
         self._last_rx_ns = now
         if self._tick_on_input:
             self._last_input_tick_ns = now
-            self._do_tick(ns_to_s(out.stamp_ns - self.start_ns))
+            self._do_tick(ns_to_s(stamp_ns - start))
         if self._stale_logged:
             self.node.logger.info('input resumed')
             self._stale_logged = False
@@ -868,50 +886,58 @@ class SimulatorNode:
         self._tick_count += 1
         now = self.node.now_ns()
         c = self.config
-        if self._clock_valid(now):
+        own_sea = self.own_sea
+        if self._pre_clock and self._clock_valid(now):
             self._flush_pre_clock(now)  # samples that came before the first /clock: received now
-        stale = self._last_rx_ns is not None and (now - self._last_rx_ns) * 1e-9 > c.input_timeout_s
+        rx = self._last_rx_ns
+        stale = rx is not None and (now - rx) * 1e-9 > c.input_timeout_s
         if stale and not self._stale_logged:
             self.node.logger.warning(f'no input on support/{c.input} for {c.input_timeout_s:g} s: '
                                      'holding the last sample')
             self._stale_logged = True
-        if self.sim is None and self.own_sea and self._clock_valid(now):
+        if self.sim is None and own_sea and self._clock_valid(now):
             self._start_own_sea(now)
-        if self.sim is None or self.monitor is None or self.start_ns is None:
-            waiting = '/clock' if self.own_sea else f'input on support/{c.input}'
+        sim, monitor, start = self.sim, self.monitor, self.start_ns
+        if sim is None or monitor is None or start is None:
+            waiting = '/clock' if own_sea else f'input on support/{c.input}'
             self._publish_status(now, WARN, f'waiting for {waiting}', [('mode', 'waiting')])
             return
-        if self._failure and self.own_sea and self._clock_valid(now):  # no input to wait for: restart now; from
+        if self._failure and own_sea and self._clock_valid(now):  # no input to wait for: restart now; from
             # rest when the last good state failed again at once (the same state would fail on every tick)
-            self._restart(max(self.sim.t_s, self._target_t_s(now)), None, f'after {self._failure}',
+            self._restart(max(sim.t_s, self._target_t_s(now)), None, f'after {self._failure}',
                           from_rest=self._failed_again)
         if self._failure:
             self._publish_status(now, ERROR, self._failure + '; waiting for the next good input to restart',
                                  [('mode', 'failed')])
             return
-        target = self._target_t_s(now)
-        gap = target - self.sim.t_s
-        if self.own_sea and abs(gap) > self.runtime.catch_up_limit_s:  # a clock jump, a stalled process
+        sim_t = sim.t_s
+        target = ns_to_s(now - self.lag_ns - start)  # _target_t_s(now)
+        gap = target - sim_t
+        catch_up_s = self.runtime.catch_up_limit_s
+        if own_sea and abs(gap) > catch_up_s:  # a clock jump, a stalled process
             self._reanchor_own_sea(now, f'node clock {gap:+.3f} s from the simulation, beyond catch_up_limit_s '
-                                        f'{self.runtime.catch_up_limit_s:g}')
-            target = self.sim.t_s
-        elif gap > self.runtime.catch_up_limit_s:
+                                        f'{catch_up_s:g}')
+            target = sim_t = sim.t_s
+            start = self.start_ns  # the outputs' stamps from the new anchor
+            assert start is not None
+        elif gap > catch_up_s:
             newest = self._newest_t_s
-            if newest > self.sim.t_s:  # the input went on: skip to its newest sample
+            if newest > sim_t:  # the input went on: skip to its newest sample
                 self._restart(newest, None, None)
-            self._reanchor(now, self.sim.t_s, f'node clock {gap:.3f} s ahead of the simulation, more than '
-                                              f'catch_up_limit_s {self.runtime.catch_up_limit_s:g}')
-            target = self.sim.t_s
+            self._reanchor(now, sim.t_s, f'node clock {gap:.3f} s ahead of the simulation, more than '
+                                         f'catch_up_limit_s {catch_up_s:g}')
+            target = sim_t = sim.t_s
         if until_t_s is not None:  # a tick on input: to the sample, not on past it on the held sample
             target = min(target, until_t_s)
-        target = max(target, self.sim.t_s)  # the clock went back (a replay restarted): keep the present state
-        if self.winches is not None:  # a dead command stream: each winch braked at its deadline
-            for order in self.winches.stale(now):
+        target = max(target, sim_t)  # the clock went back (a replay restarted): keep the present state
+        winches = self.winches
+        if winches is not None:  # a dead command stream: each winch braked at its deadline
+            for order in winches.stale(now):
                 self.node.logger.warning(f'winch {order.name!r}: no command for '
-                                         f'{self.winches.timeout_ns * 1e-9:g} s: braked')
+                                         f'{winches.timeout_ns * 1e-9:g} s: braked')
                 self._apply_winch(order)
         try:
-            snap, behind_s = self.monitor.advance(target)
+            snap, behind_s = monitor.advance(target)
         except Exception as exc:  # the core failed: ERROR on /diagnostics, restart with the next good input
             self._failed_again = bool(self._restarted_note)  # failed again before a /diagnostics went out
             self._physics_failed(now, exc)
@@ -919,7 +945,7 @@ class SimulatorNode:
         self._failed_again = False
         # The snapshot's messages first (the input -> pose latency), then the report's (margin,
         # alerts), /tf, markers, /diagnostics and the bookkeeping.
-        stamp = self._stamp_ns(snap.t_s)
+        stamp = start + round(snap.t_s * 1e9)  # _stamp_ns
         b = self.messages
         self.pub_pose.publish(b.pose(stamp, snap))
         self.pub_twist.publish(b.twist(stamp, snap))
@@ -937,7 +963,7 @@ class SimulatorNode:
             self._publish_support(stamp, snap.t_s)
         margin_due = self._margin_gate.due(stamp)
         try:  # the snapshot's alerts (a loss of support) every tick; the margin on the diagnostics grid
-            report = self.monitor.report(snap, behind_s, fresh_margin=margin_due)
+            report = monitor.report(snap, behind_s, fresh_margin=margin_due)
         except Exception as exc:
             self._physics_failed(now, exc)
             return
