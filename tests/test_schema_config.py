@@ -124,7 +124,9 @@ def test_every_default_builds_the_default_scenario_on_both_paths():
     cfg = scenario_from_mapping({})
     node = node_config()
     assert cfg.scenario == node.scenario
-    assert node.settings.max_step_s == min(schema.KEYS['integrator.max_step_s'].default, 1e-3)
+    # the node resolves the guards at 1 / physics_rate_hz (1 kHz) without capping the step there
+    assert node.settings.max_step_s == schema.KEYS['integrator.max_step_s'].default
+    assert node.settings.guard_interval_s == 1e-3
 
 
 def test_readme_configuration_tables_are_the_schemas():

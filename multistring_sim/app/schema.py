@@ -492,13 +492,12 @@ SCENARIO_KEYS: tuple[Key, ...] = (
     _n('integrator.rtol', 1e-13, '', 'DOP853 relative tolerance.', 1e-14, 1e-3,
        why='below 1e-14 round-off dominates'),
     _n('integrator.atol', 1e-13, '', 'DOP853 absolute tolerance.', 0.0, 1e-3, low_open=True),
-    _n('integrator.max_step_s', 0.05, 's', 'Largest integrator step (the node also caps it at 1 / physics_rate_hz).',
-       1e-6, 10.0),
+    _n('integrator.max_step_s', 0.05, 's', 'Largest integrator step (below it the tolerance chooses).', 1e-6, 10.0),
     _n('integrator.guard_interval_s', ABSENT, 's', 'Guards (slack, catch, water) and tension maxima are resolved at '
        'least this finely without the step being capped: on each longer step they are also taken on its DOP853 '
        'dense output at inner points this far apart (the scipy stepper caps its step here instead); a crossing is '
-       'seen if it lasts longer, located to round-off. Not given: max_step_s alone resolves them.', 1e-6, 10.0,
-       node=False),
+       'seen if it lasts longer, located to round-off. Not given: max_step_s alone resolves them (the node: '
+       '1 / physics_rate_hz, or this when finer).', 1e-6, 10.0, node=False),
     Key('integrator.stepper', 'choice', 'auto', '', 'Smooth segments on the compiled kernel (numba) or on '
         "scipy's DOP853: auto (the kernel where numba compiles and the support motion has a compiled form), "
         'kernel (always; plain Python without numba), scipy.', choices=('auto', 'kernel', 'scipy')),
@@ -506,8 +505,9 @@ SCENARIO_KEYS: tuple[Key, ...] = (
 
 #: The simulator node's own parameters (not scenario keys).
 NODE_KEYS: tuple[Key, ...] = (
-    _n('physics_rate_hz', 1000.0, 'Hz', 'Largest integrator step is 1 / physics_rate_hz (events are exact).',
-       1.0, 1.0e6, scenario=False),
+    _n('physics_rate_hz', 1000.0, 'Hz', 'Guards and tension maxima resolved at least every 1 / physics_rate_hz '
+       "(the integrator's guard_interval_s; events are exact); the step is the tolerance's, at most "
+       'integrator.max_step_s.', 1.0, 1.0e6, scenario=False),
     _n('publish_rate_hz', 100.0, 'Hz', 'Output rate (node clock); at most physics_rate_hz.', 0.1, 10000.0,
        scenario=False),
     _n('markers_rate_hz', 10.0, 'Hz', 'Rate of the markers (RViz / Foxglove); at most publish_rate_hz.',
