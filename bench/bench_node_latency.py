@@ -28,7 +28,9 @@
   measured the harness's way.
 * ``--trace``: only the publish_on_input cases, the node under ``bench/node_tick_trace.py`` (its steps
   timed, its code unchanged), and each sample above the echo's p99 classified by what made it late
-  (:func:`classify`): in (send -> the node's callback), work (-> pose written) or out (-> arrival), a
+  (:func:`classify`): in (send -> the node's callback), work (-> pose written: its publish returned; the
+  publish's own median printed beside) or out (-> arrival; the packet leaves inside the write, so out can
+  be ~0 or below when the write's tail outlasts the delivery to the other core), a
   collection in the node or the harness, the node busy with a previous tick, a long advance.
 * Scenarios: the V (alpha 30 deg, 2 kg) on support/accel, a 0.5 Hz sway below or above its
   stability limit; and ``sea4``: the elastic four-string davit slings (H 3 m, 2.2 x 4.5 m, 1500 kg,
@@ -169,6 +171,8 @@ def classify(samples: list[tuple[int, int, int]], trace: dict[str, list[int]], h
     med_work = statistics.median(t[F['pose']] - r for _, _, _, r, t in rows)
     med_out = statistics.median(a - t[F['pose']] for _, _, a, _, t in rows)
     med_adv = statistics.median(t[F['advance1']] - t[F['advance0']] for *_, t in rows)
+    writes = [t[F['pose']] - t[F['pose_write']] for *_, t in rows if 'pose_write' in F and t[F['pose_write']] >= 0]
+    med_write = statistics.median(writes) if writes else math.nan
     causes: dict[str, list[float]] = {}
     for _stamp, sent, arr, r, t in rows:
         lat_ms = (arr - sent) * 1e-6
@@ -211,6 +215,7 @@ def classify(samples: list[tuple[int, int, int]], trace: dict[str, list[int]], h
     in_window = [x for x in node_gc if w0 <= x[0] <= w1]
     return {'n': len(rows), 'median_in_ms': med_in * 1e-6, 'median_work_ms': med_work * 1e-6,
             'median_out_ms': med_out * 1e-6, 'median_advance_ms': med_adv * 1e-6,
+            'median_pose_write_ms': med_write * 1e-6,
             'node_gc': {g: sum(1 for x in in_window if x[2] == g) for g in (0, 1, 2)},
             'node_gc_max_ms': {g: round(max([(x[1] - x[0]) * 1e-6 for x in in_window if x[2] == g], default=0.0), 3)
                                for g in (0, 1, 2)},
@@ -225,7 +230,8 @@ def print_breakdown(label: str, out: dict[str, float], br: dict[str, object], th
     causes: dict[str, tuple[int, float]] = br['causes']  # type: ignore[assignment]
     above = sum(n for n, _ in causes.values())
     print(f'  {label}: {above} of {br["n"]} above {threshold_ms:.2f} ms (the echo p99); medians in '
-          f'{br["median_in_ms"]:.3f} / work {br["median_work_ms"]:.3f} (advance {br["median_advance_ms"]:.3f}) / '
+          f'{br["median_in_ms"]:.3f} / work {br["median_work_ms"]:.3f} (advance {br["median_advance_ms"]:.3f}, '
+          f'the pose\'s publish {br["median_pose_write_ms"]:.3f}) / '
           f'out {br["median_out_ms"]:.3f} ms; node gc in the window by gen {br["node_gc"]}, longest '
           f'{br["node_gc_max_ms"]} ms; '
           f'harness gc longest {br["harness_gc_max_ms"]:.2f} ms')

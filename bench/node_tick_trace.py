@@ -4,8 +4,9 @@
 
 Runs ``multistring_sim.ros.simulator_node.main`` unchanged, with the node's steps wrapped at class level
 (no change to the node's code): each input's arrival in the node's callback (``_on_input``), each tick
-(``_do_tick``: on an input or on the timer), the core's advance (``Monitor.advance``), the pose written
-(the twist's build starts right after the pose's publish), the report (the margin's computation counted),
+(``_do_tick``: on an input or on the timer), the core's advance (``Monitor.advance``), the pose's publish
+called and returned (``pose_write``, ``pose``: the transport's ``publish`` on ``mass/pose``, serialize and
+write), the report (the margin's computation counted),
 the markers' and ``/diagnostics``' builds, and every collection of Python's cyclic garbage collector
 (``gc.callbacks``: its generation and duration).  The wall clock is ``time.time_ns`` (the bench's send and
 arrival clock).  The trace is kept in ``array('q')`` (no object the collector tracks) and written as JSON
@@ -26,7 +27,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 #: One tick's fields, in order (``-1``: did not happen in that tick).
 TICK_FIELDS = ('on_input', 'until_ns', 'start', 'advance0', 'advance1', 'pose', 'report0', 'report1',
-               'markers', 'diagnostics', 'end', 'events', 'margins')
+               'markers', 'diagnostics', 'end', 'events', 'margins', 'pose_write')
 #: One input sample's: its header stamp, its arrival in the node's callback, the callback's end.
 INPUT_FIELDS = ('stamp', 'rx', 'end')
 #: One collection's: start, stop, generation, objects collected.
@@ -43,7 +44,7 @@ def install() -> dict[str, array]:
     cur = array('q', [-1] * len(TICK_FIELDS))
     idx = {f: i for i, f in enumerate(TICK_FIELDS)}
     I_ADV0, I_ADV1, I_POSE, I_REP0, I_REP1 = (idx[k] for k in ('advance0', 'advance1', 'pose', 'report0', 'report1'))
-    I_MARK, I_DIAG, I_EVT = idx['markers'], idx['diagnostics'], idx['events']
+    I_MARK, I_DIAG, I_EVT, I_WRITE = idx['markers'], idx['diagnostics'], idx['events'], idx['pose_write']
 
     on_input, do_tick = sn.SimulatorNode._on_input, sn.SimulatorNode._do_tick
     advance, report = Monitor.advance, Monitor.report
@@ -88,6 +89,26 @@ def install() -> dict[str, array]:
         if cur[I_POSE] < 0:
             cur[I_POSE] = now()
         return twist(self, *a, **k)
+
+    def wrap_publish(cls: Any) -> None:
+        publish = cls.publish
+
+        def _publish(self: Any, msg: Any) -> None:
+            if cur[I_WRITE] >= 0 or not self.topic.endswith('/mass/pose'):
+                publish(self, msg)
+                return
+            cur[I_WRITE] = now()
+            try:
+                publish(self, msg)
+            finally:
+                cur[I_POSE] = now()
+        cls.publish = _publish
+
+    from multistring_sim.ros.transport_dds import DdsPublisher
+    wrap_publish(DdsPublisher)
+    if '--transport' in sys.argv and sys.argv[sys.argv.index('--transport') + 1:][:1] == ['rclpy']:
+        from multistring_sim.ros.transport_rclpy import _Publisher
+        wrap_publish(_Publisher)
 
     def _markers(self: Any, *a: Any, **k: Any) -> Any:
         cur[I_MARK] = now()
