@@ -185,11 +185,12 @@ def test_the_inner_points_count_against_the_work_bound():
 
 
 def test_a_restart_with_the_interval_is_bit_for_bit():
-    def rest_of(sim: Simulation) -> list[tuple]:
+    def rest_of(sim: Simulation | NetworkSimulation) -> list[tuple]:
         out = []
         for k in range(1, 14):
             snap = sim.advance_to(0.7 + 0.1 * k)
-            out.append(([(e.t_s, e.kind.name, e.string) for e in snap.events], snap.position_m, snap.velocity_mps))
+            out.append(([(e.t_s, e.kind.name, e.string) for e in snap.events], snap.position_m, snap.velocity_mps,
+                        [s.tension_n for s in snap.strings]))
         return out
     a = _v(_settings(guard_interval_s=GI_S))
     a.advance_to(0.7)
@@ -198,7 +199,16 @@ def test_a_restart_with_the_interval_is_bit_for_bit():
     b = _v(_settings(guard_interval_s=GI_S))
     b.restart_from(cp)
     b.snapshot()  # the events of b's own start at t = 0
-    assert rest_of(b) == first and any(ev for ev, _, _ in first)
+    assert rest_of(b) == first and any(ev for ev, *_ in first)
+    # the network's (the snatching hook)
+    net = _hook_snatch(guard_interval_s=GI_S)
+    net.advance_to(0.7)
+    cp_net = net.checkpoint()
+    first = rest_of(net)
+    again = _hook_snatch(guard_interval_s=GI_S)
+    again.snapshot()
+    again.restart_from(cp_net)
+    assert rest_of(again) == first and any(ev for ev, *_ in first)
 
 
 def _hook(**kw: object) -> NetworkSimulation:
