@@ -122,6 +122,8 @@ class IntegratorSettings:
     #: zero twice within one step (a tension dipping below zero and back under a fast support
     #: motion) would be missed: the cap makes the guards resolve support motion slower than
     #: about 10 Hz even while the load is at rest, where the error estimate allows any step.
+    #: To resolve them finer, give ``guard_interval_s`` rather than a smaller cap (the same
+    #: guarantee at a fraction of the evaluations).
     max_step_s: float = 0.05
     #: The guard interval (s): guards (and the elastic strings' tension rates that find the
     #: tension maxima) are resolved at least this finely without the step being capped there.
