@@ -9,7 +9,8 @@
   (until commit 50a657f it was: p50 26-47 us, p99 0.8-3.2 ms at load 2-3).  For each input, the
   first mass/pose whose stamp is at or after the input's stamp is the first output that can reflect
   it (the node stamps outputs with its clock at the tick); latency = that pose's arrival time - the
-  input's send time.  p50 / p99 / max.
+  input's send time.  p50 / p99 / max.  The harness's heap is frozen and its collector off during each
+  case's measured seconds (:func:`measuring`): its pauses are the measurer's, not the node's.
 * CPU share: the node process's utime + stime (from /proc) over the run / wall time, in % of one core.
 * Sustained rate: poses received per wall second vs the publish_rate_hz asked for.
 * ``publish_on_input``: the node ticks as each sample arrives (its low-latency mode).
@@ -243,9 +244,18 @@ def measuring() -> None:
     """Before a measurement: this process's heap (the harness node, the compiled physics, the sea's samples)
     moved out of the collector's reach, as the simulator process does with its own (``gc.freeze``): a full
     collection of it paused the harness 60-200 ms, delaying a send or an arrival -- the measurer's pause,
-    not the node's nor the transport's.  The same for the node's cases and the echo's."""
+    not the node's nor the transport's.  Then the collector is off until :func:`measured` (the seconds'
+    garbage is a few MB): with six output readers storing ticks, its collections during the run paused
+    the harness up to 4.5 ms (--trace, 2026-12-24), in the node's figures and the echo's alike.  The same
+    for the node's cases and the echo's."""
     gc.collect()
     gc.freeze()
+    gc.disable()
+
+
+def measured() -> None:
+    """After a measurement: the harness's collector on again (see :func:`measuring`)."""
+    gc.enable()
 
 
 #: How a case is read (see the module's doc): the harness's output topics and the node's input QoS.
@@ -335,6 +345,7 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
         if echo_proc is not None:
             node.spin_some(0.1)
     finally:
+        measured()
         if harness_gc is not None and harness_gc in gc.callbacks:
             gc.callbacks.remove(harness_gc)
         sim.stop()
@@ -502,6 +513,7 @@ def run_echo(seconds: float, domain: int) -> dict[str, float]:
             node._spin_once(max(0.0, (t_start + k * 10_000_000 - time.time_ns()) * 1e-9))
         node.spin_some(0.2)
     finally:
+        measured()
         node.destroy()
         proc.terminate()
         proc.wait(10)
