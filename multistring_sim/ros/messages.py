@@ -49,6 +49,7 @@ previous ``/diagnostics`` message (:class:`DiagnosticsGate` collects those of th
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
@@ -113,6 +114,22 @@ _TYPES = {
 
 
 _ZERO: Vec3 = (0.0, 0.0, 0.0)
+
+
+#: The message types of :meth:`MessageBuilder.pose` and their fields (ROS 2 Jazzy's definitions).
+_POSE_FIELDS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ('PoseStamped', ('header', 'pose')), ('Header', ('stamp', 'frame_id')), ('Time', ('sec', 'nanosec')),
+    ('Pose', ('position', 'orientation')), ('Point', ('x', 'y', 'z')), ('Quaternion', ('x', 'y', 'z', 'w')))
+_new_object = object.__new__
+
+
+def plain_record(cls: Any, names: tuple[str, ...]) -> bool:
+    """Whether an instance of ``cls`` is made exactly by filling its ``__dict__`` with these fields: a dataclass
+    with exactly these fields, not frozen, no ``__post_init__``, no ``__slots__`` (the DDS transport's classes;
+    rclpy's have slots and checking setters, rosbags' are frozen: they are made through their constructors)."""
+    return (isinstance(cls, type) and dataclasses.is_dataclass(cls) and not cls.__dataclass_params__.frozen  # type: ignore[attr-defined]
+            and tuple(f.name for f in dataclasses.fields(cls)) == names and not hasattr(cls, '__post_init__')
+            and '__slots__' not in vars(cls) and '__dict__' in dir(cls))
 
 
 def _snapshot(r: Report | Snapshot) -> Snapshot:
@@ -332,8 +349,10 @@ class MessageBuilder:
 
     def __init__(self, factory: MessageFactory, identity: Identity) -> None:
         self.T = {k: factory(v) for k, v in _TYPES.items()}
-        #: The classes of :meth:`pose`, in its order.
-        self._pose_types = tuple(self.T[k] for k in ('PoseStamped', 'Header', 'Time', 'Pose', 'Point', 'Quaternion'))
+        #: The classes of :meth:`pose`, in its order, and whether each is a plain record of exactly the ROS
+        #: fields (the DDS transport's classes: :meth:`pose` then fills them without their ``__init__``).
+        self._pose_types = tuple(self.T[k] for k, _ in _POSE_FIELDS)
+        self._pose_plain = all(plain_record(self.T[k], names) for k, names in _POSE_FIELDS)
         self._factory = factory
         self.id = identity
         self._all_to_load = identity.body is None and all(u is None for u in identity.uppers) and \
@@ -367,16 +386,37 @@ class MessageBuilder:
     # -- every tick (from the snapshot alone: the node writes these before the rest of the report) ----
     def pose(self, t_ns: int, r: Report | Snapshot) -> Any:
         """The load's pose (``header``, ``orientation``, ``time`` inline: the first message of a tick, on
-        the input -> pose path)."""
+        the input -> pose path; plain records filled without their ``__init__``, the same message)."""
         stamped, header, time, pose, point, quaternion = self._pose_types
         snap = r.snapshot if isinstance(r, Report) else r
         x = snap.position_m
         bodies = getattr(snap, 'bodies', ())
-        q = quaternion(x=0.0, y=0.0, z=0.0, w=1.0) if not bodies else \
-            self.quaternion(ros_xyzw(bodies[0].orientation_wxyz))
         sec, nsec = divmod(int(t_ns), 1_000_000_000)
-        return stamped(header=header(stamp=time(sec=sec, nanosec=nsec), frame_id=self.id.frame_id),
-                       pose=pose(position=point(x=float(x[0]), y=float(x[1]), z=float(x[2])), orientation=q))
+        if not self._pose_plain or bodies:
+            q = quaternion(x=0.0, y=0.0, z=0.0, w=1.0) if not bodies else \
+                self.quaternion(ros_xyzw(bodies[0].orientation_wxyz))
+            return stamped(header=header(stamp=time(sec=sec, nanosec=nsec), frame_id=self.id.frame_id),
+                           pose=pose(position=point(x=float(x[0]), y=float(x[1]), z=float(x[2])), orientation=q))
+        new = _new_object
+        t = new(time)
+        d = t.__dict__
+        d['sec'], d['nanosec'] = sec, nsec
+        h = new(header)
+        d = h.__dict__
+        d['stamp'], d['frame_id'] = t, self.id.frame_id
+        q = new(quaternion)
+        d = q.__dict__
+        d['x'], d['y'], d['z'], d['w'] = 0.0, 0.0, 0.0, 1.0
+        p = new(point)
+        d = p.__dict__
+        d['x'], d['y'], d['z'] = float(x[0]), float(x[1]), float(x[2])
+        ps = new(pose)
+        d = ps.__dict__
+        d['position'], d['orientation'] = p, q
+        out = new(stamped)
+        d = out.__dict__
+        d['header'], d['pose'] = h, ps
+        return out
 
     def twist(self, t_ns: int, r: Report | Snapshot) -> Any:
         """The load's velocity (a body's: its CoG's, and its angular velocity relative to the support
