@@ -774,7 +774,8 @@ class SimulatorNode:
         start = self.start_ns
         if start is None:
             self.start_ns = start = stamp_ns
-            self.support.append(0.0, out.state)
+            t_s = 0.0  # ns_to_s(stamp_ns - start)
+            self.support.append(t_s, out.state)
             self.sim = make_simulation(self.config.scenario, self.support, self.config.settings)
             self.monitor = Monitor(self.sim, self.support, self._alert_limits(),
                                    chunk_s=2.0 / self.config.publish_rate_hz, budget_s=self.runtime.tick_budget_s,
@@ -795,7 +796,7 @@ class SimulatorNode:
         self._last_rx_ns = now
         if self._tick_on_input:
             self._last_input_tick_ns = now
-            self._do_tick(ns_to_s(stamp_ns - start))
+            self._do_tick(t_s)  # ns_to_s(stamp_ns - start): the sample's time
         if self._stale_logged:
             self.node.logger.info('input resumed')
             self._stale_logged = False
