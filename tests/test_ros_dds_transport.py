@@ -578,3 +578,44 @@ def test_an_attach_value_the_node_does_not_know_falls_back_to_asking_every_condi
     finally:
         node.destroy()
         peer.destroy()
+
+
+def test_a_sample_that_came_after_the_waitset_answered_is_taken_before_a_due_timer():
+    """Under use_sim_time a /clock can wake the node a moment before the input sample its sender
+    published ahead of it (the motion player: each sample, then /clock); the tick at that clock
+    must see the sample, not run on the one held before it (a slack found at the next rest scan,
+    0.625 s instead of 0.613125 s, in test_logs_motion_player_dds at twice real time). So before
+    any timer runs the spin hands on every subscription's samples that are there by then."""
+    domain = allocate_domain_id()
+    node = DdsNode('late', domain_id=domain, loopback=True, parameter_overrides={'use_sim_time': True})
+    peer = DdsNode('late_peer', domain_id=domain, loopback=True)
+    F, C = msg_type('std_msgs/msg/Float64'), msg_type('rosgraph_msgs/msg/Clock')
+    got, at_tick = [], []
+    try:
+        sub = node.create_subscription('std_msgs/msg/Float64', 'late/input', lambda m: got.append(m.data))
+        node.create_timer(0.01, lambda: at_tick.append(list(got)))
+        pub = peer.create_publisher('std_msgs/msg/Float64', 'late/input')
+        clock = peer.create_publisher('rosgraph_msgs/msg/Clock', '/clock', 1)
+        _wait_matched(pub)
+        _wait_matched(clock)
+        clock.publish(C(clock=peer.time_msg(10_000_000)))
+        deadline = time.monotonic() + 10
+        while not node._clock_sub.condition.is_triggered() and time.monotonic() < deadline:
+            time.sleep(0.002)
+        # the waitset's answer holds /clock only: the spin takes it (the timer is due then) ...
+        triggered = node._triggered
+        n = node._waitset._waitset_wait(node._waitset._ref, triggered, len(triggered), 0)
+        assert n == 1 and node._dispatch[triggered[0]][0] == 1  # _CLOCK
+        node._handle(node._dispatch[triggered[0]])
+        assert node.now_ns() == 10_000_000 and got == []
+        # ... and the sample arrives before the timers run
+        pub.publish(F(data=7.0))
+        while not sub.condition.is_triggered() and time.monotonic() < deadline:
+            time.sleep(0.002)
+        node._run_timers()
+        assert at_tick == [[7.0]]
+        node._spin_once(0.0)
+        assert got == [7.0]  # taken once
+    finally:
+        node.destroy()
+        peer.destroy()

@@ -1303,7 +1303,17 @@ class DdsNode(Node):
 
     def _run_timers(self) -> None:
         now = self._timer_now_ns()
-        for t in list(self._timers):
+        due = [t for t in self._timers if not t.cancelled and now >= t.next_ns]
+        if not due:
+            return
+        # Samples that arrived after the waitset answered (the spin looked only at what had
+        # triggered by then) are handed on before a timer runs: a sample published before a
+        # /clock that woke the node first (the player sends each sample, then /clock) is
+        # taken before the tick at that clock, which would otherwise run on the held sample.
+        for s in self._subs:
+            if s.condition.is_triggered():
+                self._drain(s)
+        for t in due:
             if t.cancelled or now < t.next_ns:
                 continue
             missed = (now - t.next_ns) // t.period_ns
