@@ -1,0 +1,139 @@
+"""The simulator node's input -> pose path split into its parts, in process.
+
+    python bench/bench_node_input_path.py [--case 0.8|sea] [--inputs 1100]
+
+A ``SimulatorNode`` on the DDS transport (system clock, ``publish_on_input``, 1 kHz physics, 100 Hz
+inputs paced on the wall clock) is fed its input messages directly -- each serialized and decoded
+first, as a take would -- and the steps of each input's path are timed with ``time.perf_counter_ns``
+by wrapping them at class level (the node's code unchanged): the conditioner's ``take_accel`` /
+``take_imu``, ``SimulatorNode._do_tick``, ``Monitor.advance``, ``Simulation.advance_to``, the compiled
+kernel call (``Simulation._run_kernel``, with its evaluation count), ``Simulation.snapshot`` and the
+first ``DdsPublisher.publish`` (the pose).  It prints p50 / p90 / p99 of each part and of the whole
+(start -> pose written), and the kernel calls' evaluation counts.  No transport wake or wire is in
+these figures (``bench_dds_transport.py`` has the transport's share, ``bench_node_latency.py`` the
+whole path between processes); the process is not idle between inputs (it waits in a busy loop), so
+these are the node's own CPU costs on the path, warm.  Case ``0.8``: the V swayed at 0.8 x its limit
+(support/accel); ``sea``: the elastic four-string in the irregular sea (support/imu).
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import gc
+import os
+import sys
+import time
+from collections.abc import Callable
+from typing import Any
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import bench_node_latency as lat  # noqa: E402
+
+#: The parts printed: (from mark, to mark, label).
+PARTS = (('start', 'cond0', 'callback -> conditioner'), ('cond0', 'cond1', 'conditioner take'),
+         ('cond1', 'tick0', '_take -> _do_tick'), ('tick0', 'madv0', '_do_tick -> Monitor.advance'),
+         ('madv0', 'sadv0', 'Monitor.advance -> advance_to'), ('sadv0', 'kern0', 'advance_to -> kernel'),
+         ('kern0', 'kern1', 'kernel call'), ('kern1', 'snap0', 'kernel -> snapshot'),
+         ('snap0', 'snap1', 'snapshot'), ('snap1', 'madv1', 'snapshot -> Monitor.advance returns'),
+         ('madv1', 'pub0', 'pose build'), ('pub0', 'pub1', 'pose publish (serialize + write)'),
+         ('start', 'pub1', 'start -> pose written'))
+
+
+def _wrap(cls: type, name: str, key: str, marks: dict[str, int], counts: list[int] | None = None) -> None:
+    """Mark ``key0`` / ``key1`` at the first call of ``cls.name`` in an input's path (and, with
+    ``counts``, keep the kernel's evaluation count: the call's fourth result)."""
+    f: Callable[..., Any] = getattr(cls, name)
+    pc = time.perf_counter_ns
+
+    def wrapped(*a: Any, **k: Any) -> Any:
+        marks.setdefault(key + '0', pc())
+        out = f(*a, **k)
+        marks.setdefault(key + '1', pc())
+        if counts is not None:
+            counts.append(int(out[3]))
+        return out
+    setattr(cls, name, wrapped)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('--case', default='0.8', help="the V's sway factor (a number) or 'sea'")
+    ap.add_argument('--inputs', type=int, default=1100, help='inputs measured (after 300 of warm-up)')
+    ap.add_argument('--domain', type=int, default=79)
+    a = ap.parse_args()
+    from multistring_sim.app import conditioner, monitor
+    from multistring_sim.physics import simulation
+    from multistring_sim.ros import simulator_node, transport_dds
+    sway = None if a.case == 'sea' else float(a.case)
+    warm = 300
+    base, kind, inputs = lat.scenario(sway, warm + a.inputs)
+    node = transport_dds.DdsNode('simulator', domain_id=a.domain, loopback=True, parameter_overrides={
+        'use_sim_time': False, **base, 'physics_rate_hz': 1000.0, 'publish_rate_hz': 100.0, 'input_timeout_s': 5.0,
+        'publish_on_input': True, 'swl_n': 1e6, 'diagnostics_rate_hz': 1.0})
+    try:
+        app = simulator_node.SimulatorNode(node)
+        marks: dict[str, int] = {}
+        nfev: list[int] = []
+        _wrap(conditioner.SupportConditioner, 'take_accel', 'cond', marks)
+        _wrap(conditioner.SupportConditioner, 'take_imu', 'cond', marks)
+        _wrap(simulator_node.SimulatorNode, '_do_tick', 'tick', marks)
+        _wrap(monitor.Monitor, 'advance', 'madv', marks)
+        _wrap(simulation.Simulation, 'advance_to', 'sadv', marks)
+        _wrap(simulation.Simulation, '_run_kernel', 'kern', marks, nfev)
+        _wrap(simulation.Simulation, 'snapshot', 'snap', marks)
+        _wrap(transport_dds.DdsPublisher, 'publish', 'pub', marks)
+        msg_type = transport_dds.msg_type
+        cls = msg_type('geometry_msgs/msg/AccelStamped' if kind == 'accel' else 'sensor_msgs/msg/Imu')
+        take = app.on_accel if kind == 'accel' else app.on_imu
+        t0 = time.time_ns()
+        rows = []
+        for j in range(warm + a.inputs):
+            due = t0 + j * 10_000_000
+            m = cls.deserialize(_message(cls, kind, inputs[j], node.time_msg(due)).serialize())
+            while time.time_ns() < due:
+                pass
+            if j == warm:
+                gc.collect()
+                gc.freeze()
+                del nfev[:]
+            marks.clear()
+            marks['start'] = time.perf_counter_ns()
+            take(m)
+            if j >= warm:
+                rows.append(dict(marks))
+    finally:
+        node.destroy()
+    print(f'simulator node input -> pose in process, case {a.case}, {a.inputs} inputs at 100 Hz, 1 kHz physics, '
+          f'publish_on_input; load average {os.getloadavg()[0]:.2f}')
+    for m0, m1, label in PARTS:
+        v = sorted(r[m1] - r[m0] for r in rows if m0 in r and m1 in r)
+        if v:
+            print(f'  {label:38s} p50 {v[len(v) // 2] / 1e3:7.1f}  p90 {v[int(0.9 * len(v))] / 1e3:7.1f}  '
+                  f'p99 {v[int(0.99 * (len(v) - 1))] / 1e3:7.1f} us')
+    print('  kernel evaluations per call (count: calls):', dict(sorted(collections.Counter(nfev).items())))
+    return 0
+
+
+def _message(cls: Any, kind: str, values: Any, stamp: Any) -> Any:
+    lin, ang, q = values
+    m = cls()
+    m.header.frame_id = 'support'
+    m.header.stamp = stamp
+    if kind == 'accel':
+        m.accel.linear.x, m.accel.linear.y, m.accel.linear.z = lin
+        m.accel.angular.x, m.accel.angular.y, m.accel.angular.z = ang
+        return m
+    m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z = lin
+    m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z = ang
+    if q is None:
+        m.orientation_covariance = [-1.0] + [0.0] * 8
+    else:
+        m.orientation.x, m.orientation.y, m.orientation.z, m.orientation.w = q
+    return m
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
