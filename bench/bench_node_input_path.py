@@ -92,7 +92,7 @@ def main() -> int:
         rows = []
         for j in range(warm + a.inputs):
             due = t0 + j * 10_000_000
-            m = cls.deserialize(_message(cls, kind, inputs[j], node.time_msg(due)).serialize())
+            m = cls.deserialize(lat.input_message(cls, kind, inputs[j], node.time_msg(due)).serialize())
             while time.time_ns() < due:
                 pass
             if j == warm:
@@ -115,24 +115,6 @@ def main() -> int:
                   f'p99 {v[int(0.99 * (len(v) - 1))] / 1e3:7.1f} us')
     print('  kernel evaluations per call (count: calls):', dict(sorted(collections.Counter(nfev).items())))
     return 0
-
-
-def _message(cls: Any, kind: str, values: Any, stamp: Any) -> Any:
-    lin, ang, q = values
-    m = cls()
-    m.header.frame_id = 'support'
-    m.header.stamp = stamp
-    if kind == 'accel':
-        m.accel.linear.x, m.accel.linear.y, m.accel.linear.z = lin
-        m.accel.angular.x, m.accel.angular.y, m.accel.angular.z = ang
-        return m
-    m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z = lin
-    m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z = ang
-    if q is None:
-        m.orientation_covariance = [-1.0] + [0.0] * 8
-    else:
-        m.orientation.x, m.orientation.y, m.orientation.z, m.orientation.w = q
-    return m
 
 
 if __name__ == '__main__':

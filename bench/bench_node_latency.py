@@ -526,6 +526,26 @@ def run_echo(seconds: float, domain: int) -> dict[str, float]:
     return out
 
 
+def input_message(cls: Any, kind: str, values: Values, stamp: Any) -> Any:
+    """One input sample as the message ``cls`` (AccelStamped for ``accel``, Imu for ``imu``) with
+    frame ``support`` and ``stamp``; an Imu without orientation has covariance[0] = -1."""
+    lin, ang, q = values
+    m = cls()
+    m.header.frame_id = 'support'
+    m.header.stamp = stamp
+    if kind == 'accel':
+        m.accel.linear.x, m.accel.linear.y, m.accel.linear.z = lin
+        m.accel.angular.x, m.accel.angular.y, m.accel.angular.z = ang
+        return m
+    m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z = lin
+    m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z = ang
+    if q is None:
+        m.orientation_covariance = [-1.0] + [0.0] * 8
+    else:
+        m.orientation.x, m.orientation.y, m.orientation.z, m.orientation.w = q
+    return m
+
+
 def tick_cost(publish_hz: float, sway_f: float | None, n_ticks: int, domain: int,
               physics_hz: float = 1000.0, stepper: str = 'auto') -> float:
     """CPU seconds per tick of the node's work (input handling, physics, messages, DDS writes),
@@ -549,22 +569,8 @@ def tick_cost(publish_hz: float, sway_f: float | None, n_ticks: int, domain: int
         period_ns = round(1e9 / publish_hz)
 
         def feed(j: int) -> None:
-            lin, ang, q = inputs[j]
-            m = A() if kind == 'accel' else Imu()
-            m.header.frame_id = 'support'
-            m.header.stamp = node.time_msg(j * 10_000_000)
-            if kind == 'accel':
-                m.accel.linear.x, m.accel.linear.y, m.accel.linear.z = lin
-                m.accel.angular.x, m.accel.angular.y, m.accel.angular.z = ang
-                app.on_accel(m)
-                return
-            m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z = lin
-            m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z = ang
-            if q is None:
-                m.orientation_covariance = [-1.0] + [0.0] * 8
-            else:
-                m.orientation.x, m.orientation.y, m.orientation.z, m.orientation.w = q
-            app.on_imu(m)
+            m = input_message(A if kind == 'accel' else Imu, kind, inputs[j], node.time_msg(j * 10_000_000))
+            (app.on_accel if kind == 'accel' else app.on_imu)(m)
         feed(0)
         feed(1)
         t0 = None
