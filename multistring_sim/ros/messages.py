@@ -385,18 +385,16 @@ class MessageBuilder:
 
     # -- every tick (from the snapshot alone: the node writes these before the rest of the report) ----
     def pose(self, t_ns: int, r: Report | Snapshot) -> Any:
-        """The load's pose (``header``, ``orientation``, ``time`` inline: the first message of a tick, on
-        the input -> pose path; plain records filled without their ``__init__``, the same message)."""
+        """The load's pose: the first message of a tick, on the input -> pose path.  A point load's on
+        the plain records of the DDS and memory transports is filled without their ``__init__`` (the
+        same message); any other through the constructors (``header``, ``point``, ``orientation``)."""
         stamped, header, time, pose, point, quaternion = self._pose_types
         snap = r.snapshot if isinstance(r, Report) else r
         x = snap.position_m
-        bodies = getattr(snap, 'bodies', ())
+        if not self._pose_plain or _body_of(snap) is not None:
+            return stamped(header=self.header(t_ns),
+                           pose=pose(position=self.point(x), orientation=self.orientation(snap)))
         sec, nsec = divmod(int(t_ns), 1_000_000_000)
-        if not self._pose_plain or bodies:
-            q = quaternion(x=0.0, y=0.0, z=0.0, w=1.0) if not bodies else \
-                self.quaternion(ros_xyzw(bodies[0].orientation_wxyz))
-            return stamped(header=header(stamp=time(sec=sec, nanosec=nsec), frame_id=self.id.frame_id),
-                           pose=pose(position=point(x=float(x[0]), y=float(x[1]), z=float(x[2])), orientation=q))
         new = _new_object
         t = new(time)
         d = t.__dict__

@@ -126,15 +126,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..app import schema
-from ..app.conditioner import (
-    SIM_TIME_STAMP_LIMIT_NS,
-    Accepted,
-    InputLimits,
-    Rejected,
-    SupportConditioner,
-    ns_to_s,
-    time_base_mismatch,
-)
+from ..app.conditioner import Accepted, InputLimits, Rejected, SupportConditioner, ns_to_s, time_base_mismatch
 from ..app.monitor import ERROR, WARN, AlertLimits, Monitor, Report
 from ..app.offline import make_simulation
 from ..app.scenario import load_scenario_mapping, scenario_from_mapping
@@ -739,7 +731,7 @@ class SimulatorNode:
                                          'node drives the support from its scenario (input scenario)')
             return
         now = self.node.now_ns()
-        if now == 0 and self.node.use_sim_time:  # not _clock_valid: before the first /clock, judged once it comes
+        if not self._clock_valid(now):  # under use_sim_time before the first /clock: judged once it comes
             self._pre_clock.append((take, msg))
             return
         if self._pre_clock:
@@ -765,9 +757,7 @@ class SimulatorNode:
             return
         now = self.node.now_ns()
         stamp_ns = out.stamp_ns
-        # a stamp on the node clock's side of SIM_TIME_STAMP_LIMIT_NS is never a mix-up (time_base_mismatch)
-        note = '' if (stamp_ns >= SIM_TIME_STAMP_LIMIT_NS) == (now >= SIM_TIME_STAMP_LIMIT_NS) else \
-            time_base_mismatch(stamp_ns, now, self.node.use_sim_time)
+        note = time_base_mismatch(stamp_ns, now, self.node.use_sim_time)
         if note and not self._clock_note:
             self.node.logger.warning(note)
         self._clock_note = note
@@ -786,7 +776,7 @@ class SimulatorNode:
             t_s = ns_to_s(stamp_ns - start)
             if self._failure:
                 self._restart(t_s, out.state, f'after {self._failure}')
-            elif t_s - ns_to_s(now - self.lag_ns - start) > self.runtime.catch_up_limit_s:  # _target_t_s(now)
+            elif t_s - self._target_t_s(now) > self.runtime.catch_up_limit_s:
                 ahead = t_s - self._target_t_s(now)
                 self._restart(t_s, out.state, None)
                 self._reanchor(now, t_s, f'input {ahead:.3f} s ahead of the node clock')
@@ -898,8 +888,8 @@ class SimulatorNode:
             self._stale_logged = True
         if self.sim is None and own_sea and self._clock_valid(now):
             self._start_own_sea(now)
-        sim, monitor, start = self.sim, self.monitor, self.start_ns
-        if sim is None or monitor is None or start is None:
+        sim, monitor = self.sim, self.monitor
+        if sim is None or monitor is None or self.start_ns is None:
             waiting = '/clock' if own_sea else f'input on support/{c.input}'
             self._publish_status(now, WARN, f'waiting for {waiting}', [('mode', 'waiting')])
             return
@@ -912,15 +902,13 @@ class SimulatorNode:
                                  [('mode', 'failed')])
             return
         sim_t = sim.t_s
-        target = ns_to_s(now - self.lag_ns - start)  # _target_t_s(now)
+        target = self._target_t_s(now)
         gap = target - sim_t
         catch_up_s = self.runtime.catch_up_limit_s
         if own_sea and abs(gap) > catch_up_s:  # a clock jump, a stalled process
             self._reanchor_own_sea(now, f'node clock {gap:+.3f} s from the simulation, beyond catch_up_limit_s '
                                         f'{catch_up_s:g}')
             target = sim_t = sim.t_s
-            start = self.start_ns  # the outputs' stamps from the new anchor
-            assert start is not None
         elif gap > catch_up_s:
             newest = self._newest_t_s
             if newest > sim_t:  # the input went on: skip to its newest sample
@@ -946,7 +934,7 @@ class SimulatorNode:
         self._failed_again = False
         # The snapshot's messages first (the input -> pose latency), then the report's (margin,
         # alerts), /tf, markers, /diagnostics and the bookkeeping.
-        stamp = start + round(snap.t_s * 1e9)  # _stamp_ns
+        stamp = self._stamp_ns(snap.t_s)
         b = self.messages
         self.pub_pose.publish(b.pose(stamp, snap))
         self.pub_twist.publish(b.twist(stamp, snap))
