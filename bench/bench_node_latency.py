@@ -628,6 +628,8 @@ def traced(seconds: float, domain: int, keep: str | None = None, ways: tuple[str
     print(f'load average {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f}; publish_on_input, 1 kHz physics, '
           f'{seconds:g} s each, the node under bench/node_tick_trace.py, the echo interleaved')
     found = []
+    if keep:
+        os.makedirs(keep, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp_dir:
         tmp = keep or tmp_dir
         for sway, case in ((0.5, 'rest'), (1.3, 'swinging'), (None, 'sea4')):

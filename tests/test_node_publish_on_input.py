@@ -81,3 +81,60 @@ def test_the_timer_ticks_only_after_two_publish_periods_without_a_sample() -> No
     poses = node.bus.messages('/mass/pose')
     assert len(poses) == ticks + 2 and stamp_ns(poses[-1].header.stamp) > start + 4 * period
     node.destroy()
+
+
+def _pose_then_twist_gaps_s(yield_s: float, timer_ticks: int = 0) -> tuple[list[float], list[float]]:
+    """Wall seconds from each tick's pose written to its twist written: ticks on input, then timer ticks."""
+    import time
+    node = MemoryNode('simulator', parameter_overrides={
+        'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'physics_rate_hz': 1000.0, 'publish_rate_hz': 100.0,
+        'publish_on_input': True, 'swl_n': 1e6, 'pose_yield_s': yield_s})
+    app = SimulatorNode(node)
+    written: list[tuple[str, float]] = []
+    for name in ('pub_pose', 'pub_twist'):
+        pub = getattr(app, name)
+        publish = pub.publish
+
+        def recorded(msg: object, publish: object = publish, name: str = name) -> None:
+            publish(msg)  # type: ignore[operator]
+            written.append((name, time.perf_counter()))
+        pub.publish = recorded
+    A = msg_type('geometry_msgs/msg/AccelStamped')
+    start, period = DEFAULT_SYSTEM_START_NS, 10_000_000
+    for k in range(4):
+        m = A()
+        m.header.frame_id = 'support'
+        m.header.stamp = node.time_msg(start + k * period)
+        node.system_clock_ns = start + k * period + 300_000
+        node.deliver('support/accel', m)
+        node.spin_once()
+    on_input = len(written)
+    for j in range(timer_ticks):
+        node.advance_clock_to(start + (5 + j) * period + 300_000)
+    node.destroy()
+
+    def gaps(rows: list[tuple[str, float]]) -> list[float]:
+        assert [n for n, _ in rows] == ['pub_pose', 'pub_twist'] * (len(rows) // 2)
+        return [rows[i + 1][1] - rows[i][1] for i in range(0, len(rows), 2)]
+    return gaps(written[:on_input]), gaps(written[on_input:])
+
+
+def test_pose_yield_s_pauses_between_the_pose_and_the_other_outputs_of_a_tick_on_input_only() -> None:
+    """After the pose of a tick on input the node sleeps pose_yield_s before the other outputs (a pose reader on
+    the same core runs first); a timer's tick does not pause, nor does any tick with 0."""
+    on_input, timer = _pose_then_twist_gaps_s(0.01, timer_ticks=3)
+    assert len(on_input) == 4 and len(timer) >= 2
+    assert min(on_input) >= 0.01  # the sleep's whole length (the largest allowed) between the two writes
+    assert max(timer) < 0.01  # ~0.05 ms of building: a 10 ms pause would show
+    off, _ = _pose_then_twist_gaps_s(0.0)
+    assert len(off) == 4 and max(off) < 0.01
+
+
+def test_pose_yield_s_outside_0_to_10_ms_is_refused_naming_it() -> None:
+    import pytest
+
+    from multistring_sim.errors import ConfigError
+    for bad in (-1e-4, 0.02, math.nan):
+        with pytest.raises(ConfigError, match='pose_yield_s'):
+            SimulatorNode(MemoryNode('simulator', parameter_overrides={
+                'geometry.alpha_deg': 30.0, 'publish_on_input': True, 'pose_yield_s': bad}))

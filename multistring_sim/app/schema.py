@@ -532,6 +532,10 @@ NODE_KEYS: tuple[Key, ...] = (
     Key('publish_on_input', 'bool', False, '', 'Low-latency mode (system clock only): every accepted input '
         'sample triggers a tick at once; the timer ticks only when no sample came for two publish periods.',
         scenario=False),
+    _n('pose_yield_s', 1e-4, 's', 'publish_on_input: after the pose of a tick on input is written the node '
+       'sleeps this long before the tick\'s other outputs, so that a reader of mass/pose on the same cores is '
+       'scheduled first (the node\'s remaining work would otherwise hold it up to that work\'s length); those '
+       'outputs come this much later. 0: no pause.', 0.0, 0.01, scenario=False),
     _n('input_timeout_s', 0.5, 's', 'WARN (and hold the last sample) after this long without input.',
        scenario=False, live=True, **_POS),
     _n('winch_command_timeout_s', 0.5, 's', 'A winch whose latest command (winch/command, winch/brake) is older '

@@ -120,6 +120,7 @@ from __future__ import annotations
 import dataclasses
 import gc
 import math
+import time
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -502,6 +503,7 @@ class RuntimeConfig:
     catch_up_limit_s: float
     tick_budget_s: float
     limits: InputLimits
+    pose_yield_s: float
 
     @classmethod
     def from_parameters(cls, p: dict[str, Any], publish_rate_hz: float) -> RuntimeConfig:
@@ -511,7 +513,8 @@ class RuntimeConfig:
         return cls(p['load_frame_id'], p['sea_frame_id'], min(p['diagnostics_rate_hz'], publish_rate_hz),
                    p['catch_up_limit_s'],
                    p['tick_budget_s'], InputLimits(p['max_accel_mps2'], p['max_angular_rate_rps'],
-                                                   p['max_angular_accel_rps2'], p['future_tolerance_s']))
+                                                   p['max_angular_accel_rps2'], p['future_tolerance_s']),
+                   p['pose_yield_s'])
 
 
 class SupportOdometry:
@@ -549,6 +552,7 @@ class SimulatorNode:
         self.config = declare_parameters(node)
         c = self.config
         self.runtime = RuntimeConfig.from_parameters(node.parameters(), c.publish_rate_hz)
+        self._pose_yield_s = self.runtime.pose_yield_s
         rt = self.runtime
         node.add_on_set_parameters_callback(self._on_parameters)
         self._g = c.scenario.gravity_mps2
@@ -937,6 +941,8 @@ class SimulatorNode:
         stamp = self._stamp_ns(snap.t_s)
         b = self.messages
         self.pub_pose.publish(b.pose(stamp, snap))
+        if until_t_s is not None and self._pose_yield_s > 0.0:
+            time.sleep(self._pose_yield_s)  # the core to a pose reader woken on it, before the other outputs
         self.pub_twist.publish(b.twist(stamp, snap))
         self.pub_state.publish(b.joint_state(stamp, snap))
         if self.winches is not None:
