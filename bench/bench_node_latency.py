@@ -32,7 +32,9 @@
   (:func:`classify`): in (send -> the node's callback), work (-> pose written: its publish returned; the
   publish's own median printed beside) or out (-> arrival; the packet leaves inside the write, so out can
   be ~0 or below when the write's tail outlasts the delivery to the other core), a
-  collection in the node or the harness, the node busy with a previous tick, a long advance.
+  collection in the node or the harness, the node busy with a previous tick, a long advance; and the p99 of
+  each leg.  ``--pose-yield-s 0.0001,0`` runs each case with the node's pause after the pose
+  (``pose_yield_s``) and without it, one after the other: the pause's effect in the same minutes.
 * Scenarios: the V (alpha 30 deg, 2 kg) on support/accel, a 0.5 Hz sway below or above its
   stability limit; and ``sea4``: the elastic four-string davit slings (H 3 m, 2.2 x 4.5 m, 1500 kg,
   EA 2e7 N, zeta 0.05) on support/imu samples of an irregular sea (Hs 2.5 m, Tp 9 s, 60 deg off the
@@ -168,9 +170,10 @@ def classify(samples: list[tuple[int, int, int]], trace: dict[str, list[int]], h
         rows.append((stamp, sent, arr, r, t))
     if not rows:
         return {'n': 0}
-    med_in = statistics.median(r - s for _, s, _, r, _ in rows)
-    med_work = statistics.median(t[F['pose']] - r for _, _, _, r, t in rows)
-    med_out = statistics.median(a - t[F['pose']] for _, _, a, _, t in rows)
+    legs = {'in': sorted(r - s for _, s, _, r, _ in rows), 'work': sorted(t[F['pose']] - r for _, _, _, r, t in rows),
+            'out': sorted(a - t[F['pose']] for _, _, a, _, t in rows)}
+    med_in, med_work, med_out = (statistics.median(legs[k]) for k in ('in', 'work', 'out'))
+    leg_p99_ms = {k: v[int(0.99 * (len(v) - 1))] * 1e-6 for k, v in legs.items()}
     med_adv = statistics.median(t[F['advance1']] - t[F['advance0']] for *_, t in rows)
     writes = [t[F['pose']] - t[F['pose_write']] for *_, t in rows if 'pose_write' in F and t[F['pose_write']] >= 0]
     med_write = statistics.median(writes) if writes else math.nan
@@ -216,7 +219,7 @@ def classify(samples: list[tuple[int, int, int]], trace: dict[str, list[int]], h
     in_window = [x for x in node_gc if w0 <= x[0] <= w1]
     return {'n': len(rows), 'median_in_ms': med_in * 1e-6, 'median_work_ms': med_work * 1e-6,
             'median_out_ms': med_out * 1e-6, 'median_advance_ms': med_adv * 1e-6,
-            'median_pose_write_ms': med_write * 1e-6,
+            'median_pose_write_ms': med_write * 1e-6, 'leg_p99_ms': leg_p99_ms,
             'node_gc': {g: sum(1 for x in in_window if x[2] == g) for g in (0, 1, 2)},
             'node_gc_max_ms': {g: round(max([(x[1] - x[0]) * 1e-6 for x in in_window if x[2] == g], default=0.0), 3)
                                for g in (0, 1, 2)},
@@ -233,7 +236,9 @@ def print_breakdown(label: str, out: dict[str, float], br: dict[str, object], th
     print(f'  {label}: {above} of {br["n"]} above {threshold_ms:.2f} ms (the echo p99); medians in '
           f'{br["median_in_ms"]:.3f} / work {br["median_work_ms"]:.3f} (advance {br["median_advance_ms"]:.3f}, '
           f'the pose\'s publish {br["median_pose_write_ms"]:.3f}) / '
-          f'out {br["median_out_ms"]:.3f} ms; node gc in the window by gen {br["node_gc"]}, longest '
+          f'out {br["median_out_ms"]:.3f} ms; p99 in / work / out '
+          f'{" / ".join(f"{v:.3f}" for v in br["leg_p99_ms"].values())} ms; '  # type: ignore[attr-defined]
+          f'node gc in the window by gen {br["node_gc"]}, longest '
           f'{br["node_gc_max_ms"]} ms; '
           f'harness gc longest {br["harness_gc_max_ms"]:.2f} ms')
     for k, (n, mx) in causes.items():
@@ -268,8 +273,9 @@ WAYS: dict[str, dict[str, Any]] = {
 def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float, domain: int,
              on_input: bool = False, trace_path: str | None = None,
              samples: list[tuple[int, int, int]] | None = None, harness_gc: GcLog | None = None,
-             paired: bool = False, way: str = 'harness') -> dict[str, float]:
-    """``way``: a key of :data:`WAYS` (what the harness reads, the node's input QoS).
+             paired: bool = False, way: str = 'harness', extra: dict[str, Any] | None = None) -> dict[str, float]:
+    """``way``: a key of :data:`WAYS` (what the harness reads, the node's input QoS); ``extra``: further node
+    parameters (``pose_yield_s``).
     ``sway_f`` None: the four-string sea scenario (see :func:`scenario`).  ``trace_path``: run the node
     under bench/node_tick_trace.py writing its trace there; ``samples`` then gets each measured input's
     (stamp ns, send ns, arrival ns of its pose) and ``harness_gc`` this process's collections.
@@ -283,7 +289,7 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
     params = {**base, 'physics_rate_hz': 1000.0,
               'publish_rate_hz': publish_hz, 'input_timeout_s': 5.0, 'swl_n': 1e6, 'publish_on_input': on_input,
               'diagnostics_rate_hz': 1.0,  # the node's default (the harness asks for every tick)
-              'input_reliability': WAYS[way]['input_reliability']}
+              'input_reliability': WAYS[way]['input_reliability'], **(extra or {})}
     outputs = WAYS[way]['outputs']
     sim = SimulatorProcess(params, domain_id=domain, use_sim_time=False, outputs=outputs) if trace_path is None \
         else TracedSimulatorProcess(params, trace_path, domain_id=domain, use_sim_time=False, outputs=outputs)
@@ -619,11 +625,13 @@ def input_path_cost(kind: str, n: int = 5000) -> tuple[float, float]:
     return (t1 - t0) / n, (t3 - t2) / n
 
 
-def traced(seconds: float, domain: int, keep: str | None = None, ways: tuple[str, ...] = ('user', 'harness')) -> int:
+def traced(seconds: float, domain: int, keep: str | None = None, ways: tuple[str, ...] = ('user', 'harness'),
+           yields: tuple[float | None, ...] = (None,)) -> int:
     """The goal's cases with the node's trace and the echo interleaved (``run_case(paired=True)``): rest /
     swinging / sea4 on input, each ``way`` (:data:`WAYS`), each against the echo measured in the same seconds;
     what made each sample above that echo p99 late.  ``keep``: a directory for the traces and samples (JSON per
-    case: ``<case>_user.json`` / ``<case>.json`` for the harness's way), else dropped."""
+    case: ``<case>_user.json`` / ``<case>.json`` for the harness's way, ``_yield<s>`` added for a ``pose_yield_s``
+    given), else dropped.  ``yields``: the node's ``pose_yield_s`` values run, each case in turn (None: its default)."""
     import tempfile
     print(f'load average {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f}; publish_on_input, 1 kHz physics, '
           f'{seconds:g} s each, the node under bench/node_tick_trace.py, the echo interleaved')
@@ -633,26 +641,28 @@ def traced(seconds: float, domain: int, keep: str | None = None, ways: tuple[str
     with tempfile.TemporaryDirectory() as tmp_dir:
         tmp = keep or tmp_dir
         for sway, case in ((0.5, 'rest'), (1.3, 'swinging'), (None, 'sea4')):
-            for way in ways:
-                label = case if way == 'harness' else f'{case}_{way}'
+            for way, y in ((w, y) for w in ways for y in yields):
+                label = (case if way == 'harness' else f'{case}_{way}') + ('' if y is None else f'_yield{y:g}')
                 path = os.path.join(tmp, f'{label}.json')
                 samples: list[tuple[int, int, int]] = []
                 hgc = GcLog()
                 load = os.getloadavg()[0]
                 out = run_case(case + ', publish_on_input', 100.0, sway, seconds, domain, on_input=True,
-                               trace_path=path, samples=samples, harness_gc=hgc, paired=True, way=way)
+                               trace_path=path, samples=samples, harness_gc=hgc, paired=True, way=way,
+                               extra=None if y is None else {'pose_yield_s': y})
                 with open(path) as f:
                     trace = json.load(f)
                 if keep:
                     with open(os.path.join(keep, f'{label}_samples.json'), 'w') as f:
                         json.dump({'samples': samples, 'harness_gc': hgc.spans, 'result': out, 'way': way}, f)
-                found.append((f'{case} [{way}]', out, samples, trace, hgc, load))
+                found.append((f'{case} [{way}' + ('' if y is None else f', yield {y:g} s') + ']', out, samples, trace,
+                              hgc, load))
     print(f'load average {os.getloadavg()[0]:.2f}; goal: node p50 <= 0.6 ms and node p99 <= 1.3 x the echo p99 '
           'of the same seconds (measured [user]; [harness] beside)')
     for label, out, samples, trace, hgc, load in found:
         p99 = out['echo_p99_ms']
         ok = out['p50_ms'] <= 0.6 and out['p99_ms'] <= 1.3 * p99
-        print(f'{label:19s} (load {load:.2f}) node p50 {out["p50_ms"]:.2f} p99 {out["p99_ms"]:.2f} ms | echo p50 '
+        print(f'{label:30s} (load {load:.2f}) node p50 {out["p50_ms"]:.2f} p99 {out["p99_ms"]:.2f} ms | echo p50 '
               f'{out["echo_p50_ms"]:.2f} p99 {p99:.2f} ms | p99 ratio {out["p99_ms"] / p99:.2f}: goal '
               f'{"met" if ok else "NOT met"} (objects frozen in the node: {trace["gc_freeze_count"]})')
         print_breakdown(label, out, classify(samples, trace, hgc, p99), p99)
@@ -674,6 +684,9 @@ def main() -> int:
     ap.add_argument('--ways', default='user,harness',
                     help="the goal's cases read as a user runs the node (user: mass/pose only, the node's "
                          "best_effort input) and/or as the test harness does (harness: six topics, reliable input)")
+    ap.add_argument('--pose-yield-s', default='',
+                    help="with --trace: the node's pose_yield_s values to run each case with, in turn ('0.0001,0': "
+                         "the pause after the pose and none, the same minutes); empty: the node's default")
     ap.add_argument('--echo-child', type=int, default=None, help=argparse.SUPPRESS)
     ap.add_argument('--echo-prefix', default='', help=argparse.SUPPRESS)
     a = ap.parse_args()
@@ -683,7 +696,11 @@ def main() -> int:
     if not ways or any(w not in WAYS for w in ways):
         ap.error(f'--ways {a.ways!r}: each must be one of {", ".join(WAYS)}')
     if a.trace:
-        return traced(a.seconds, a.domain, a.trace_dir, ways)
+        try:
+            yields = tuple(float(y) for y in a.pose_yield_s.split(',') if y.strip()) or (None,)
+        except ValueError:
+            ap.error(f'--pose-yield-s {a.pose_yield_s!r}: comma-separated seconds expected')
+        return traced(a.seconds, a.domain, a.trace_dir, ways, yields)
     from multistring_sim.physics.simulation import STEPPERS
     bad = [x for x in a.tick_steppers.split(',') if x.strip() not in STEPPERS]
     if bad or not a.tick_steppers.strip():
