@@ -293,7 +293,8 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
     outputs = WAYS[way]['outputs']
     sim = SimulatorProcess(params, domain_id=domain, use_sim_time=False, outputs=outputs) if trace_path is None \
         else TracedSimulatorProcess(params, trace_path, domain_id=domain, use_sim_time=False, outputs=outputs)
-    echo_proc = _start_echo(domain, ECHO_PREFIX) if paired else None
+    echo_trace = None if trace_path is None else trace_path + '.echo.json'
+    echo_proc = _start_echo(domain, ECHO_PREFIX, echo_trace) if paired else None
     try:
         sim.start()  # leaves nothing running if it fails
     except BaseException:
@@ -394,6 +395,15 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
         print(f'{"  the echo, interleaved":44s}                latency p50 {out["echo_p50_ms"]:6.2f} ms  p99 '
               f'{out["echo_p99_ms"]:6.2f} ms  max {out["echo_max_ms"]:6.2f} ms | {len(elat)} of '
               f'{max(0, len(echo_sent) - 100)} echoed', flush=True)
+        if echo_trace is not None and os.path.exists(echo_trace):
+            with open(echo_trace) as f:
+                rx = dict(json.load(f))  # the probe's stamp (= its send time) -> taken in the echo
+            legs = {'in': sorted(rx[x] - x for x in echo_sent[100:] if x in rx and x in echo_got),
+                    'take+write+out': sorted(echo_got[x] - rx[x] for x in echo_sent[100:] if x in rx and x in echo_got)}
+            out['echo_legs_ms'] = {k: (v[len(v) // 2] * 1e-6, v[int(0.99 * (len(v) - 1))] * 1e-6)  # type: ignore[assignment]
+                                   for k, v in legs.items() if v}
+            print('    the echo\'s legs (p50 / p99): ' + ', '.join(
+                f'{k} {a:.3f} / {b:.3f} ms' for k, (a, b) in out['echo_legs_ms'].items()), flush=True)  # type: ignore[attr-defined]
     return out
 
 
@@ -401,10 +411,11 @@ def run_case(label: str, publish_hz: float, sway_f: float | None, seconds: float
 ECHO_PREFIX = 'echo/'
 
 
-def _start_echo(domain: int, prefix: str) -> Any:
+def _start_echo(domain: int, prefix: str, trace: str | None = None) -> Any:
+    """``trace``: the echo writes there, when it stops, each sample's (stamp ns, wall ns its take returned)."""
     import subprocess
     return subprocess.Popen([sys.executable, os.path.abspath(__file__), '--echo-child', str(domain),
-                             '--echo-prefix', prefix])
+                             '--echo-prefix', prefix] + ([] if trace is None else ['--echo-trace', trace]))
 
 
 def _stop_echo(proc: Any) -> None:
@@ -461,8 +472,10 @@ def _echo_probe(node: Any, prefix: str, got: dict[int, int], timeout_s: float = 
     raise RuntimeError(f'the echo did not answer within {timeout_s:g} s')
 
 
-def echo_child(domain: int, prefix: str = '') -> int:
-    """The echo process: take every support/accel sample, write a PoseStamped with its header at once."""
+def echo_child(domain: int, prefix: str = '', trace: str | None = None) -> int:
+    """The echo process: take every support/accel sample, write a PoseStamped with its header at once.
+    ``trace``: a JSON file written at the stop, each sample's (stamp ns, wall ns when its take returned)."""
+    from array import array
     import signal
 
     from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
@@ -481,11 +494,20 @@ def echo_child(domain: int, prefix: str = '') -> int:
     stop = []
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
     signal.signal(signal.SIGINT, lambda *_: stop.append(1))
+    rx = array('q')
+    now = time.time_ns
     while not stop:
         ws.wait(50_000_000)
-        for m in r.take(N=64):
+        got = r.take(N=64)
+        t = now()
+        for m in got:
             if hasattr(m, 'header'):
                 w.write(P(header=m.header))
+                if trace is not None:
+                    rx.extend((m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec, t))
+    if trace is not None:
+        with open(trace, 'w') as f:
+            json.dump([rx[i:i + 2].tolist() for i in range(0, len(rx), 2)], f)
     return 0
 
 
@@ -689,9 +711,10 @@ def main() -> int:
                          "the pause after the pose and none, the same minutes); empty: the node's default")
     ap.add_argument('--echo-child', type=int, default=None, help=argparse.SUPPRESS)
     ap.add_argument('--echo-prefix', default='', help=argparse.SUPPRESS)
+    ap.add_argument('--echo-trace', default=None, help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.echo_child is not None:
-        return echo_child(a.echo_child, a.echo_prefix)
+        return echo_child(a.echo_child, a.echo_prefix, a.echo_trace)
     ways = tuple(w.strip() for w in a.ways.split(',') if w.strip())
     if not ways or any(w not in WAYS for w in ways):
         ap.error(f'--ways {a.ways!r}: each must be one of {", ".join(WAYS)}')
