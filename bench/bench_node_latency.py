@@ -475,8 +475,8 @@ def _echo_probe(node: Any, prefix: str, got: dict[int, int], timeout_s: float = 
 def echo_child(domain: int, prefix: str = '', trace: str | None = None) -> int:
     """The echo process: take every support/accel sample, write a PoseStamped with its header at once.
     ``trace``: a JSON file written at the stop, each sample's (stamp ns, wall ns when its take returned)."""
-    from array import array
     import signal
+    from array import array
 
     from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
     from cyclonedds.pub import DataWriter
