@@ -740,26 +740,27 @@ class SimulatorNode:
             return
         if self._pre_clock:
             self._flush_pre_clock(now)
-        self._take(take(msg, now))
+        self._take(take(msg, now), now)
 
     def _flush_pre_clock(self, now: int) -> None:
         while self._pre_clock:
             take, msg = self._pre_clock.popleft()
-            self._take(take(msg, now))
+            self._take(take(msg, now), now)
 
-    def _take(self, out: Accepted | Rejected | None) -> None:
+    def _take(self, out: Accepted | Rejected | None, now: int) -> None:
+        """The conditioner's answer ``out`` to a sample received at ``now`` (the node clock read once per
+        sample, in the callback: the receive time, the clock a tick on input advances to)."""
         if out is None:
             return
         if isinstance(out, Rejected):
             note = '' if out.stamp_ns is None else \
-                time_base_mismatch(out.stamp_ns, self.node.now_ns(), self.node.use_sim_time)
+                time_base_mismatch(out.stamp_ns, now, self.node.use_sim_time)
             self._rejected_reason = out.reason + (f': {note}' if note else '')
             self._rejected_since_diag = True
             n = self.counts.rejected
             if n <= 5 or n % 100 == 0:
                 self.node.logger.warning(f'input rejected ({n} so far): {out.reason}')
             return
-        now = self.node.now_ns()
         stamp_ns = out.stamp_ns
         note = time_base_mismatch(stamp_ns, now, self.node.use_sim_time)
         if note and not self._clock_note:
@@ -790,7 +791,7 @@ class SimulatorNode:
         self._last_rx_ns = now
         if self._tick_on_input:
             self._last_input_tick_ns = now
-            self._do_tick(t_s)  # ns_to_s(stamp_ns - start): the sample's time
+            self._do_tick(t_s, now)  # ns_to_s(stamp_ns - start): the sample's time
         if self._stale_logged:
             self.node.logger.info('input resumed')
             self._stale_logged = False
@@ -876,10 +877,11 @@ class SimulatorNode:
             return
         self._do_tick()
 
-    def _do_tick(self, until_t_s: float | None = None) -> None:
-        """Advance to the node clock (to ``until_t_s`` when it is earlier: an input's time) and publish."""
+    def _do_tick(self, until_t_s: float | None = None, now_ns: int | None = None) -> None:
+        """Advance to the node clock (to ``until_t_s`` when it is earlier: an input's time) and publish;
+        ``now_ns``: the node clock already read (a tick on input: the sample's receive time)."""
         self._tick_count += 1
-        now = self.node.now_ns()
+        now = self.node.now_ns() if now_ns is None else now_ns
         c = self.config
         own_sea = self.own_sea
         if self._pre_clock and self._clock_valid(now):
