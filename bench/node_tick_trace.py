@@ -58,7 +58,7 @@ def install() -> dict[str, array]:
         finally:
             inputs.extend((s.sec * 1_000_000_000 + s.nanosec, rx, now()))
 
-    def _do_tick(self: Any, until_t_s: float | None = None) -> None:
+    def _do_tick(self: Any, until_t_s: float | None = None, now_ns: int | None = None) -> None:
         for i in range(len(cur)):
             cur[i] = -1
         cur[0] = int(until_t_s is not None)
@@ -66,7 +66,7 @@ def install() -> dict[str, array]:
         cur[2] = now()
         m0 = self.monitor.margins_computed if self.monitor is not None else 0
         try:
-            do_tick(self, until_t_s)
+            do_tick(self, until_t_s, now_ns)
         finally:
             cur[10] = now()
             cur[12] = (self.monitor.margins_computed if self.monitor is not None else 0) - m0
