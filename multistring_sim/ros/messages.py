@@ -120,7 +120,22 @@ _ZERO: Vec3 = (0.0, 0.0, 0.0)
 _POSE_FIELDS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ('PoseStamped', ('header', 'pose')), ('Header', ('stamp', 'frame_id')), ('Time', ('sec', 'nanosec')),
     ('Pose', ('position', 'orientation')), ('Point', ('x', 'y', 'z')), ('Quaternion', ('x', 'y', 'z', 'w')))
+#: The types of the other every-tick messages (:meth:`MessageBuilder.twist`, ``joint_state``, ``wrenches``, ``tf``)
+#: filled the same way, and their fields.
+_TICK_FIELDS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ('TwistStamped', ('header', 'twist')), ('Twist', ('linear', 'angular')), ('Vector3', ('x', 'y', 'z')),
+    ('JointState', ('header', 'name', 'position', 'velocity', 'effort')), ('WrenchStamped', ('header', 'wrench')),
+    ('Wrench', ('force', 'torque')), ('TFMessage', ('transforms',)),
+    ('TransformStamped', ('header', 'child_frame_id', 'transform')), ('Transform', ('translation', 'rotation')))
 _new_object = object.__new__
+
+
+def _filled_xyz(cls: Any, x: float, y: float, z: float) -> Any:
+    """A plain record ``cls`` (Vector3, Point) of x, y, z filled without its ``__init__``."""
+    out = _new_object(cls)
+    d = out.__dict__
+    d['x'], d['y'], d['z'] = x, y, z
+    return out
 
 
 def plain_record(cls: Any, names: tuple[str, ...]) -> bool:
@@ -130,6 +145,31 @@ def plain_record(cls: Any, names: tuple[str, ...]) -> bool:
     return (isinstance(cls, type) and dataclasses.is_dataclass(cls) and not cls.__dataclass_params__.frozen  # type: ignore[attr-defined]
             and tuple(f.name for f in dataclasses.fields(cls)) == names and not hasattr(cls, '__post_init__')
             and '__slots__' not in vars(cls) and '__dict__' in dir(cls))
+
+
+def record_maker(cls: Any) -> Any:
+    """What the builder makes a ``cls`` message with: for a plain record (:func:`plain_record` of its own
+    fields: the DDS and memory transports' classes) a maker with the constructor's keywords that, given
+    every field, fills a new instance's ``__dict__`` with them -- the constructor's message without its
+    ``__init__`` (one small function for every type, instead of one keyword ``__init__`` per type); given
+    fewer (a field left to its default), the constructor.  Any other class is itself: rclpy's (slots),
+    rosbags' (a ``__msgtype__`` field besides the ROS ones, which never start with ``_``)."""
+    if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)):
+        return cls
+    names = tuple(f.name for f in dataclasses.fields(cls))
+    if not plain_record(cls, names) or any(n.startswith('_') for n in names):
+        return cls
+    n = len(names)
+    new = _new_object
+
+    def make(**fields: Any) -> Any:
+        if len(fields) != n:
+            return cls(**fields)
+        out = new(cls)
+        out.__dict__ = fields
+        return out
+    make.__qualname__ = make.__name__ = f'record_maker({cls.__name__})'
+    return make
 
 
 def _snapshot(r: Report | Snapshot) -> Snapshot:
@@ -349,10 +389,14 @@ class MessageBuilder:
 
     def __init__(self, factory: MessageFactory, identity: Identity) -> None:
         self.T = {k: factory(v) for k, v in _TYPES.items()}
+        #: What each message is made with (:func:`record_maker`: the class, or a plain record's maker).
+        self.N = {k: record_maker(cls) for k, cls in self.T.items()}
         #: The classes of :meth:`pose`, in its order, and whether each is a plain record of exactly the ROS
         #: fields (the DDS transport's classes: :meth:`pose` then fills them without their ``__init__``).
         self._pose_types = tuple(self.T[k] for k, _ in _POSE_FIELDS)
         self._pose_plain = all(plain_record(self.T[k], names) for k, names in _POSE_FIELDS)
+        #: The same for the other every-tick messages (twist, joint_state, wrenches, tf).
+        self._tick_plain = self._pose_plain and all(plain_record(self.T[k], names) for k, names in _TICK_FIELDS)
         self._factory = factory
         self.id = identity
         self._all_to_load = identity.body is None and all(u is None for u in identity.uppers) and \
@@ -361,27 +405,39 @@ class MessageBuilder:
     # -- small parts ------------------------------------------------------------------------------
     def time(self, t_ns: int) -> Any:
         sec, nsec = divmod(int(t_ns), 1_000_000_000)
-        return self.T['Time'](sec=sec, nanosec=nsec)
+        return self.N['Time'](sec=sec, nanosec=nsec)
 
     def header(self, t_ns: int, frame_id: str | None = None) -> Any:
-        return self.T['Header'](stamp=self.time(t_ns), frame_id=self.id.frame_id if frame_id is None else frame_id)
+        return self.N['Header'](stamp=self.time(t_ns), frame_id=self.id.frame_id if frame_id is None else frame_id)
 
     def v3(self, v: Sequence[float]) -> Any:
-        return self.T['Vector3'](x=float(v[0]), y=float(v[1]), z=float(v[2]))
+        return self.N['Vector3'](x=float(v[0]), y=float(v[1]), z=float(v[2]))
 
     def point(self, v: Sequence[float]) -> Any:
-        return self.T['Point'](x=float(v[0]), y=float(v[1]), z=float(v[2]))
+        return self.N['Point'](x=float(v[0]), y=float(v[1]), z=float(v[2]))
 
     def identity_q(self) -> Any:
-        return self.T['Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)
+        return self.N['Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)
 
     def quaternion(self, xyzw: Sequence[float]) -> Any:
-        return self.T['Quaternion'](x=float(xyzw[0]), y=float(xyzw[1]), z=float(xyzw[2]), w=float(xyzw[3]))
+        return self.N['Quaternion'](x=float(xyzw[0]), y=float(xyzw[1]), z=float(xyzw[2]), w=float(xyzw[3]))
 
     def orientation(self, snap: Snapshot) -> Any:
         """The load's attitude in the support frame: a body's, identity for a point load."""
         body = _body_of(snap)
         return self.identity_q() if body is None else self.quaternion(ros_xyzw(body.orientation_wxyz))
+
+    def _filled_header(self, t_ns: int) -> Any:
+        """``header(t_ns)`` of plain records filled without their ``__init__`` (the every-tick messages')."""
+        sec, nsec = divmod(int(t_ns), 1_000_000_000)
+        T = self.T
+        t = _new_object(T['Time'])
+        d = t.__dict__
+        d['sec'], d['nanosec'] = sec, nsec
+        h = _new_object(T['Header'])
+        d = h.__dict__
+        d['stamp'], d['frame_id'] = t, self.id.frame_id
+        return h
 
     # -- every tick (from the snapshot alone: the node writes these before the rest of the report) ----
     def pose(self, t_ns: int, r: Report | Snapshot) -> Any:
@@ -419,24 +475,48 @@ class MessageBuilder:
     def twist(self, t_ns: int, r: Report | Snapshot) -> Any:
         """The load's velocity (a body's: its CoG's, and its angular velocity relative to the support
         frame in support axes), support frame."""
-        T = self.T
+        N = self.N
         snap = _snapshot(r)
         body = _body_of(snap)
         angular = _ZERO if body is None else body.angular_velocity_rps
-        return T['TwistStamped'](header=self.header(t_ns),
-                                 twist=T['Twist'](linear=self.v3(snap.velocity_mps), angular=self.v3(angular)))
+        if not self._tick_plain:
+            return N['TwistStamped'](header=self.header(t_ns),
+                                     twist=N['Twist'](linear=self.v3(snap.velocity_mps), angular=self.v3(angular)))
+        T = self.T
+        v3 = T['Vector3']
+        v = snap.velocity_mps
+        tw = _new_object(T['Twist'])
+        d = tw.__dict__
+        d['linear'] = _filled_xyz(v3, float(v[0]), float(v[1]), float(v[2]))
+        d['angular'] = _filled_xyz(v3, float(angular[0]), float(angular[1]), float(angular[2]))
+        out = _new_object(T['TwistStamped'])
+        d = out.__dict__
+        d['header'], d['twist'] = self._filled_header(t_ns), tw
+        return out
 
     def joint_state(self, t_ns: int, r: Report | Snapshot) -> Any:
         s = _snapshot(r).strings
-        return self.T['JointState'](header=self.header(t_ns), name=[x.name for x in s],
-                                    position=[float(x.length_m) for x in s], velocity=[float(x.rate_mps) for x in s],
-                                    effort=[float(x.tension_n) for x in s])
+        if not self._tick_plain:
+            return self.N['JointState'](header=self.header(t_ns), name=[x.name for x in s],
+                                        position=[float(x.length_m) for x in s],
+                                        velocity=[float(x.rate_mps) for x in s], effort=[float(x.tension_n) for x in s])
+        name, position, velocity, effort = [], [], [], []
+        for x in s:
+            name.append(x.name)
+            position.append(float(x.length_m))
+            velocity.append(float(x.rate_mps))
+            effort.append(float(x.tension_n))
+        out = _new_object(self.T['JointState'])
+        d = out.__dict__
+        d['header'], d['name'], d['position'], d['velocity'], d['effort'] = \
+            self._filled_header(t_ns), name, position, velocity, effort
+        return out
 
     def winch_state(self, t_ns: int, r: Report | Snapshot) -> Any:
         """``winch/state``: per winch, position = paid-out length m, velocity = line speed m/s (payout
         positive), effort = line tension N -- as ros2_control's joint_state_broadcaster reports joints."""
         w = _snapshot(r).winches
-        return self.T['JointState'](header=self.header(t_ns), name=[x.name for x in w],
+        return self.N['JointState'](header=self.header(t_ns), name=[x.name for x in w],
                                     position=[float(x.paid_out_m) for x in w],
                                     velocity=[float(x.line_speed_mps) for x in w],
                                     effort=[float(x.line_tension_n) for x in w])
@@ -444,64 +524,94 @@ class MessageBuilder:
     def wrenches(self, t_ns: int, r: Report | Snapshot) -> list[Any]:
         """The force each string exerts on its upper end (its anchor, or the hook above a sling): what
         a load cell there reads, support frame."""
-        T = self.T
+        N = self.N
         snap = _snapshot(r)
         if self._all_to_load:  # the point-load presets: anchor to load (the every-tick fast path)
             x = snap.position_m
             ends: Sequence[tuple[Sequence[float], Sequence[float]]] = [(a, x) for a in self.id.anchors_m]
         else:
             ends = string_ends_m(self.id, snap)
-        return [T['WrenchStamped'](header=self.header(t_ns), wrench=T['Wrench'](
-            force=self.v3(wrench_force_n(bottom, top, s.tension_n)), torque=self.v3(_ZERO)))
-            for s, (top, bottom) in zip(snap.strings, ends, strict=True)]
+        if not self._tick_plain:
+            return [N['WrenchStamped'](header=self.header(t_ns), wrench=N['Wrench'](
+                force=self.v3(wrench_force_n(bottom, top, s.tension_n)), torque=self.v3(_ZERO)))
+                for s, (top, bottom) in zip(snap.strings, ends, strict=True)]
+        T = self.T
+        stamped, wrench, v3 = T['WrenchStamped'], T['Wrench'], T['Vector3']
+        out = []
+        for s, (top, bottom) in zip(snap.strings, ends, strict=True):
+            f = wrench_force_n(bottom, top, s.tension_n)
+            w = _new_object(wrench)
+            d = w.__dict__
+            d['force'] = _filled_xyz(v3, float(f[0]), float(f[1]), float(f[2]))
+            d['torque'] = _filled_xyz(v3, 0.0, 0.0, 0.0)
+            m = _new_object(stamped)
+            d = m.__dict__
+            d['header'], d['wrench'] = self._filled_header(t_ns), w
+            out.append(m)
+        return out
 
     def margin(self, r: Report) -> Any:
-        return self.T['Float64'](data=float(r.margin))
+        return self.N['Float64'](data=float(r.margin))
 
     def tf(self, t_ns: int, r: Report | Snapshot) -> Any:
         """The load's pose as the transform ``frame_id`` -> ``load_frame_id`` (a body's attitude; a point
         load's axes are the support's), then each other free point (a hook) as ``frame_id`` ->
         ``<frame_id>_point_<name>`` (translation only)."""
-        T = self.T
+        N = self.N
         snap = _snapshot(r)
+        if self._tick_plain and not snap.points and _body_of(snap) is None:  # a point load, no other free point
+            T = self.T
+            x = snap.position_m
+            q = _new_object(T['Quaternion'])
+            d = q.__dict__
+            d['x'], d['y'], d['z'], d['w'] = 0.0, 0.0, 0.0, 1.0
+            tr = _new_object(T['Transform'])
+            d = tr.__dict__
+            d['translation'], d['rotation'] = _filled_xyz(T['Vector3'], float(x[0]), float(x[1]), float(x[2])), q
+            ts = _new_object(T['TransformStamped'])
+            d = ts.__dict__
+            d['header'], d['child_frame_id'], d['transform'] = self._filled_header(t_ns), self.id.load_frame_id, tr
+            out = _new_object(T['TFMessage'])
+            out.__dict__['transforms'] = [ts]
+            return out
         head = self.header(t_ns)
-        trs = [T['TransformStamped'](header=head, child_frame_id=self.id.load_frame_id,
-                                     transform=T['Transform'](translation=self.v3(snap.position_m),
+        trs = [N['TransformStamped'](header=head, child_frame_id=self.id.load_frame_id,
+                                     transform=N['Transform'](translation=self.v3(snap.position_m),
                                                               rotation=self.orientation(snap)))]
         for p in snap.points:
             if p.name != LOAD:
-                trs.append(T['TransformStamped'](
+                trs.append(N['TransformStamped'](
                     header=head, child_frame_id=point_frame_id(self.id.frame_id, p.name),
-                    transform=T['Transform'](translation=self.v3(p.position_m), rotation=self.identity_q())))
-        return T['TFMessage'](transforms=trs)
+                    transform=N['Transform'](translation=self.v3(p.position_m), rotation=self.identity_q())))
+        return N['TFMessage'](transforms=trs)
 
     def tf_static(self, t_ns: int) -> Any:
         """The anchors of the strings that hang from one, as fixed transforms ``frame_id`` ->
         ``<frame_id>_anchor_<name>``."""
-        T = self.T
-        trs = [T['TransformStamped'](header=self.header(t_ns),
+        N = self.N
+        trs = [N['TransformStamped'](header=self.header(t_ns),
                                      child_frame_id=anchor_frame_id(self.id.frame_id, self.id.names[i]),
-                                     transform=T['Transform'](translation=self.v3(self.id.anchors_m[i]),
+                                     transform=N['Transform'](translation=self.v3(self.id.anchors_m[i]),
                                                               rotation=self.identity_q()))
                for i in self.id.anchored]
-        return T['TFMessage'](transforms=trs)
+        return N['TFMessage'](transforms=trs)
 
     # -- water (a scenario with water: Snapshot.water is hydro's NodeWaterReading) ------------------
     def water_surface(self, t_ns: int, r: Report | Snapshot) -> Any:
         """``water/surface``: the free surface above (below) the load's reference point, support frame."""
         w = _snapshot(r).water  # type: ignore[attr-defined]
-        return self.T['PointStamped'](header=self.header(t_ns), point=self.point(w.surface_point_m))
+        return self.N['PointStamped'](header=self.header(t_ns), point=self.point(w.surface_point_m))
 
     def water_fraction(self, r: Report | Snapshot) -> Any:
         """``water/submerged_fraction``: the submerged volume over the load's volume, 0 .. 1."""
-        return self.T['Float64'](data=float(_snapshot(r).water.submerged_fraction))  # type: ignore[attr-defined]
+        return self.N['Float64'](data=float(_snapshot(r).water.submerged_fraction))  # type: ignore[attr-defined]
 
     def water_wrench(self, t_ns: int, r: Report | Snapshot) -> Any:
         """``water/wrench``: the hydrodynamic force on the load (buoyancy, Froude-Krylov, added mass on the
         water's acceleration, slamming, drag), support frame, at the load's reference point."""
-        T = self.T
+        N = self.N
         w = _snapshot(r).water  # type: ignore[attr-defined]
-        return T['WrenchStamped'](header=self.header(t_ns), wrench=T['Wrench'](force=self.v3(w.force_n),
+        return N['WrenchStamped'](header=self.header(t_ns), wrench=N['Wrench'](force=self.v3(w.force_n),
                                                                                torque=self.v3(_ZERO)))
 
     # -- slower -----------------------------------------------------------------------------------
@@ -509,57 +619,57 @@ class MessageBuilder:
         """RViz / Foxglove: the strings as lines from their upper to their lower end (green to red with
         tension / swl_n, grey when slack), the load (a body as its box or cylinder, else a sphere)
         and every other free point (a hook) as a small sphere."""
-        T = self.T
+        T, N = self.T, self.N
         M = T['Marker']
         snap = r.snapshot
         pts, cols = [], []
         for s, (top, bottom) in zip(snap.strings, string_ends_m(self.id, snap), strict=True):
             frac = min(1.0, max(0.0, s.tension_n / swl_n))
-            col = T['ColorRGBA'](r=frac, g=1.0 - frac, b=0.0, a=1.0) if s.taut else \
-                T['ColorRGBA'](r=0.5, g=0.5, b=0.5, a=0.6)
+            col = N['ColorRGBA'](r=frac, g=1.0 - frac, b=0.0, a=1.0) if s.taut else \
+                N['ColorRGBA'](r=0.5, g=0.5, b=0.5, a=0.6)
             pts += [self.point(top), self.point(bottom)]
             cols += [col, col]
         lines = M(header=self.header(t_ns), ns='strings', id=0, type=M.LINE_LIST, action=M.ADD,
-                  pose=T['Pose'](position=self.point((0, 0, 0)), orientation=self.identity_q()),
+                  pose=N['Pose'](position=self.point((0, 0, 0)), orientation=self.identity_q()),
                   scale=self.v3((0.01, 0.0, 0.0)), points=pts, colors=cols,
-                  color=T['ColorRGBA'](r=0.0, g=1.0, b=0.0, a=1.0))
+                  color=N['ColorRGBA'](r=0.0, g=1.0, b=0.0, a=1.0))
         out = [lines, self._load_marker(t_ns, snap)]
         k = 2
         for p in snap.points:
             if p.name == LOAD:
                 continue
             out.append(M(header=self.header(t_ns), ns='points', id=k, type=M.SPHERE, action=M.ADD,
-                         pose=T['Pose'](position=self.point(p.position_m), orientation=self.identity_q()),
-                         scale=self.v3((0.06, 0.06, 0.06)), color=T['ColorRGBA'](r=0.9, g=0.7, b=0.1, a=1.0)))
+                         pose=N['Pose'](position=self.point(p.position_m), orientation=self.identity_q()),
+                         scale=self.v3((0.06, 0.06, 0.06)), color=N['ColorRGBA'](r=0.9, g=0.7, b=0.1, a=1.0)))
             k += 1
         water = getattr(snap, 'water', None)
         if water is not None:
             out.append(self._water_marker(t_ns, water, k))
-        return T['MarkerArray'](markers=out)
+        return N['MarkerArray'](markers=out)
 
     def _water_marker(self, t_ns: int, water: Any, marker_id: int) -> Any:
         """The water surface around the load: a thin translucent square of side WATER_PATCH_M centred on
         the surface point, its z axis along the surface normal (the local tangent plane)."""
-        T = self.T
+        T, N = self.T, self.N
         M = T['Marker']
         q = quaternion_z_onto(water.surface_normal)
         return M(header=self.header(t_ns), ns='water', id=marker_id, type=M.CUBE, action=M.ADD,
-                 pose=T['Pose'](position=self.point(water.surface_point_m), orientation=self.quaternion(ros_xyzw(q))),
+                 pose=N['Pose'](position=self.point(water.surface_point_m), orientation=self.quaternion(ros_xyzw(q))),
                  scale=self.v3((WATER_PATCH_M, WATER_PATCH_M, 0.005)),
-                 color=T['ColorRGBA'](r=0.1, g=0.4, b=0.8, a=0.35))
+                 color=N['ColorRGBA'](r=0.1, g=0.4, b=0.8, a=0.35))
 
     def _load_marker(self, t_ns: int, snap: Snapshot) -> Any:
         """The load: a body's shape (BodySpec.shape: a box, or a cylinder -- RViz's along its z axis,
         turned onto the body's axis) centred on the body frame's origin ``x_cog - R cog``; a sphere
         of 0.1 m at a point load (and at a body without a shape, at its CoG)."""
-        T = self.T
+        T, N = self.T, self.N
         M = T['Marker']
         body, spec = _body_of(snap), self.id.body
         shape = None if spec is None or body is None else getattr(spec, 'shape', None)
-        colour = T['ColorRGBA'](r=0.2, g=0.4, b=1.0, a=1.0)
+        colour = N['ColorRGBA'](r=0.2, g=0.4, b=1.0, a=1.0)
         if shape is None:
             return M(header=self.header(t_ns), ns='load', id=1, type=M.SPHERE, action=M.ADD,
-                     pose=T['Pose'](position=self.point(snap.position_m), orientation=self.orientation(snap)),
+                     pose=N['Pose'](position=self.point(snap.position_m), orientation=self.orientation(snap)),
                      scale=self.v3((0.1, 0.1, 0.1)), color=colour)
         R = rotation_matrix(body.orientation_wxyz)
         c = spec.cog_m
@@ -573,17 +683,18 @@ class MessageBuilder:
         else:
             scale, kind = (float(shape.length_m), float(shape.width_m), float(shape.height_m)), M.CUBE
         return M(header=self.header(t_ns), ns='load', id=1, type=kind, action=M.ADD,
-                 pose=T['Pose'](position=self.point(origin), orientation=self.quaternion(ros_xyzw(q))),
+                 pose=N['Pose'](position=self.point(origin), orientation=self.quaternion(ros_xyzw(q))),
                  scale=self.v3(scale), color=colour)
 
     def status(self, t_ns: int, level: int, message: str, values: Sequence[tuple[str, str]]) -> Any:
         """A DiagnosticArray with the one status ``<node>: suspension``."""
-        T = self.T
+        T, N = self.T, self.N
         S = T['DiagnosticStatus']
         lv = (S.OK, S.WARN, S.ERROR)[level]
-        st = S(level=lv, name=self.id.status_name, message=message, hardware_id=self.id.hardware_id,
-               values=[T['KeyValue'](key=k, value=v) for k, v in values])
-        return T['DiagnosticArray'](header=self.header(t_ns, ''), status=[st])
+        st = N['DiagnosticStatus'](level=lv, name=self.id.status_name, message=message,
+                                   hardware_id=self.id.hardware_id,
+                                   values=[N['KeyValue'](key=k, value=v) for k, v in values])
+        return N['DiagnosticArray'](header=self.header(t_ns, ''), status=[st])
 
     def diagnostics(self, t_ns: int, r: Report) -> Any:
         return self.status(t_ns, r.level, r.message, r.values())
@@ -592,25 +703,26 @@ class MessageBuilder:
     def odometry(self, t_ns: int, sea_frame_id: str, s: SupportPose) -> Any:
         """``support/odom``: the support origin's pose in ``sea_frame_id`` (header) and its twist in the
         support frame (``child_frame_id`` = ``frame_id``, as nav_msgs/Odometry has it); covariances 0 (exact)."""
-        T = self.T
+        T, N = self.T, self.N
         if 'Odometry' not in T:  # built on first use: only a node that is its own sea needs nav_msgs
             for k, v in (('Odometry', ODOM_TYPE), ('PoseWithCovariance', 'geometry_msgs/msg/PoseWithCovariance'),
                          ('TwistWithCovariance', 'geometry_msgs/msg/TwistWithCovariance')):
                 T[k] = self._factory(v)
-        pose = T['Pose'](position=self.point(s.position_m), orientation=self.quaternion(s.orientation_xyzw))
-        twist = T['Twist'](linear=self.v3(s.velocity_mps), angular=self.v3(s.angular_velocity_rps))
-        return T['Odometry'](header=self.header(t_ns, sea_frame_id), child_frame_id=self.id.frame_id,
-                             pose=T['PoseWithCovariance'](pose=pose), twist=T['TwistWithCovariance'](twist=twist))
+                N[k] = record_maker(T[k])
+        pose = N['Pose'](position=self.point(s.position_m), orientation=self.quaternion(s.orientation_xyzw))
+        twist = N['Twist'](linear=self.v3(s.velocity_mps), angular=self.v3(s.angular_velocity_rps))
+        return N['Odometry'](header=self.header(t_ns, sea_frame_id), child_frame_id=self.id.frame_id,
+                             pose=N['PoseWithCovariance'](pose=pose), twist=N['TwistWithCovariance'](twist=twist))
 
     # -- inputs (the offline bag writes the support motion it was driven by) -----------------------
     def accel(self, t_ns: int, s: SupportState) -> Any:
-        T = self.T
-        return T['AccelStamped'](header=self.header(t_ns), accel=T['Accel'](linear=self.v3(s.linear_accel_mps2),
+        N = self.N
+        return N['AccelStamped'](header=self.header(t_ns), accel=N['Accel'](linear=self.v3(s.linear_accel_mps2),
                                                                             angular=self.v3(s.angular_accel_rps2)))
 
     def imu(self, t_ns: int, s: SupportState, orientation_xyzw: Sequence[float]) -> Any:
         q = orientation_xyzw
-        return self.T['Imu'](header=self.header(t_ns),
-                             orientation=self.T['Quaternion'](x=q[0], y=q[1], z=q[2], w=q[3]),
+        return self.N['Imu'](header=self.header(t_ns),
+                             orientation=self.N['Quaternion'](x=q[0], y=q[1], z=q[2], w=q[3]),
                              angular_velocity=self.v3(s.angular_velocity_rps),
                              linear_acceleration=self.v3(s.specific_force_mps2))
