@@ -272,12 +272,6 @@ def dop853_step(rhs: Rhs, args: tuple[Any, ...], t: float, y: Vec, f: Vec, h_abs
     return STEP_TOO_SMALL, t, h_abs, nfev
 
 
-@njit
-def _stage_row(K: Mat, Kx: Mat, j: int, i: int) -> float:
-    """Row j of scipy's K_extended (the step's stages, then the extra ones), column i."""
-    return float(K[j, i]) if j <= N_STAGES else float(Kx[j - N_STAGES - 1, i])
-
-
 @njit_inline
 def dop853_dense_prepare(rhs: Rhs, args: tuple[Any, ...], t_old: float, h: float, y_old: Vec, y_new: Vec,
                          K: Mat, Kx: Mat, Q: Mat) -> int:
@@ -289,8 +283,10 @@ def dop853_dense_prepare(rhs: Rhs, args: tuple[Any, ...], t_old: float, h: float
     for s in range(N_STAGES + 1, N_STAGES + 1 + N_EXTRA):
         for i in range(n):
             acc = 0.0
-            for j in range(s):
-                acc += _stage_row(K, Kx, j, i) * _A[s, j]
+            for j in range(N_STAGES + 1):  # K_extended's rows j < s: the step's stages, then the extra ones
+                acc += K[j, i] * _A[s, j]
+            for j in range(N_STAGES + 1, s):
+                acc += Kx[j - N_STAGES - 1, i] * _A[s, j]
             ytmp[i] = y_old[i] + acc * h
         rhs(t_old + _C[s] * h, ytmp, args, Kx[s - N_STAGES - 1])
     n_rows = N_STAGES + 1 + N_EXTRA
@@ -302,8 +298,10 @@ def dop853_dense_prepare(rhs: Rhs, args: tuple[Any, ...], t_old: float, h: float
         Q[2, i] = 2 * dy - h * (K[N_STAGES, i] + f_old)
         for r in range(INTERPOLATOR_POWER - 3):
             acc = 0.0
-            for j in range(n_rows):
-                acc += _D[r, j] * _stage_row(K, Kx, j, i)
+            for j in range(N_STAGES + 1):
+                acc += _D[r, j] * K[j, i]
+            for j in range(N_STAGES + 1, n_rows):
+                acc += _D[r, j] * Kx[j - N_STAGES - 1, i]
             Q[3 + r, i] = h * acc
     return N_EXTRA
 

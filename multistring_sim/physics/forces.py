@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from .jit import njit, plain
+from .jit import njit, njit_inline, plain
 from .lcp import solve_lcp_min_norm, solve_lcp_small
 from .model import ElasticStrings, Scenario
 
@@ -171,6 +171,10 @@ class Guard:
 # ---------------------------------------------------------------------------- compiled laws
 # Written in numba's nopython subset; every argument is indexable (arrays compiled, tuples and
 # lists as plain Python).  S: the packed rows; law: the law codes; m: the mass (kg).
+# The ones the kernel runs at every evaluation (accel_into, guard_values and the step end's) are
+# inlined into their compiled callers (``njit_inline``): a compiled call takes a reference to each
+# array argument and drops it again (an atomic add each way), which took a third of a short
+# kernel call (issue 12).
 
 @njit
 def wound_values(q: Any, t: Any) -> tuple[float, float, float, float, float]:
@@ -287,7 +291,7 @@ def rigid_min_norm(S: Any, m: Any, f: Any, x: Any, v: Any, idx: Any, nr: Any, T_
         T_out[p] = T[p]
 
 
-@njit
+@njit_inline
 def accel_into(S: Any, law: Any, m: Any, active: Any, na: Any, f: Any, x: Any, v: Any,
                acc: Any, tm: Any, ridx: Any, rtm: Any) -> None:
     """The load's acceleration (m/s^2, into acc) and the taut strings' tensions per unit mass
@@ -383,7 +387,7 @@ def guard_eps_of(law: Any, S: Any, g: Any, i: Any, direction: Any) -> Any:
     return 1e-9 * row[4] * 1e-6 if direction < 0 else 64 * EPS * row[3]
 
 
-@njit
+@njit_inline
 def guard_values(S: Any, law: Any, m: Any, active: Any, na: Any, taut: Any, f: Any, x: Any, v: Any,
                  acc: Any, tm: Any, ridx: Any, rtm: Any, out: Any) -> None:
     """Every string's guard value at one state (out[i] for string i; taut[i] != 0 for the taut
@@ -392,7 +396,7 @@ def guard_values(S: Any, law: Any, m: Any, active: Any, na: Any, taut: Any, f: A
     guards_given_tensions(S, law, taut, x, v, tm, out)
 
 
-@njit
+@njit_inline
 def guards_given_tensions(S: Any, law: Any, taut: Any, x: Any, v: Any, tm: Any, out: Any) -> None:
     """:func:`guard_values` when tm[:na] already holds the taut tensions per unit mass at (x, v)
     (an integrator's last evaluation was there)."""
@@ -405,7 +409,7 @@ def guards_given_tensions(S: Any, law: Any, taut: Any, x: Any, v: Any, tm: Any, 
             out[i] = slack_guard(law, S, i, x, v)
 
 
-@njit
+@njit_inline
 def peak_values(S: Any, law: Any, active: Any, na: Any, x: Any, v: Any, acc: Any, out: Any) -> None:
     """dT/dt of each taut string with a force law (out[k], ``active`` order; 0 for a rigid one): its
     downward zero is a tension maximum (not an event).  acc: the load's acceleration there."""
@@ -414,7 +418,7 @@ def peak_values(S: Any, law: Any, active: Any, na: Any, x: Any, v: Any, acc: Any
         out[k] = 0.0 if law[i] == LAW_RIGID else law_tension_rate(law, S, i, x, v, acc)
 
 
-@njit
+@njit_inline
 def step_tensions(S: Any, law: Any, m: Any, active: Any, na: Any, x: Any, v: Any, tm: Any, out: Any) -> None:
     """The taut strings' tensions (N) at a step end, as the peaks take them (out[k], ``active``
     order): m tm[k] for a rigid string (unclipped), T for a force law."""

@@ -85,7 +85,7 @@ from .forces import (
     wound_rows,
 )
 from .jit import njit, njit_inline
-from .kinematics import STATE_SIZE, apparent_accel, support_state
+from .kinematics import STATE_SIZE, _apparent, support_state
 
 #: Status of :func:`run_segment` (and of every model's segment wrapper).
 SEG_END = 0           # reached t_stop; y is the state there
@@ -486,15 +486,20 @@ def point_preamble(S: Any, law: Any, kind: int, params: Any, s12: Any, f: Any, t
     if S.shape[0] > law.shape[0]:
         wound_rows(S, law.shape[0], t)
     support_state(kind, params, t, s12)
-    apparent_accel(s12, x, v, f)
+    # (the support state's parts and the load's state as tuples of floats: no array views to count)
+    fx, fy, fz = _apparent((s12[0], s12[1], s12[2]), (s12[3], s12[4], s12[5]), (s12[6], s12[7], s12[8]),
+                           (s12[9], s12[10], s12[11]), x, v)
+    f[0] = fx
+    f[1] = fy
+    f[2] = fz
 
 
 @njit
 def model_rhs(t: float, y: Any, args: Any, out: Any) -> None:
     """dy/dt of the load in the mode of ``args`` (:func:`model_args`): [v, a]."""
     S, law, m, _, active, na, _, kind, params, s12, f, acc, tm, ridx, rtm = args
-    x = y[0:3]
-    v = y[3:6]
+    x = (y[0], y[1], y[2])
+    v = (y[3], y[4], y[5])
     point_preamble(S, law, kind, params, s12, f, t, x, v)
     accel_into(S, law, m, active, na, f, x, v, acc, tm, ridx, rtm)
     out[0] = y[3]
@@ -510,8 +515,8 @@ def guards_at(t: float, y: Any, args: Any, out: Any) -> None:
     """Every string's guard at (t, y) into out; args' acc and tm hold the acceleration and the
     taut tensions per unit mass there after."""
     S, law, m, _, active, na, taut, kind, params, s12, f, acc, tm, ridx, rtm = args
-    x = y[0:3]
-    v = y[3:6]
+    x = (y[0], y[1], y[2])
+    v = (y[3], y[4], y[5])
     point_preamble(S, law, kind, params, s12, f, t, x, v)
     guard_values(S, law, m, active, na, taut, f, x, v, acc, tm, ridx, rtm, out)
 
@@ -520,7 +525,7 @@ def guards_at(t: float, y: Any, args: Any, out: Any) -> None:
 def point_guards_given(args: Any, t: float, y: Any, out: Any) -> None:
     """The guards at the state of the last evaluation (its taut tensions per unit mass in args)."""
     S, law, _, _, _, _, taut, _, _, _, _, _, tm, _, _ = args
-    guards_given_tensions(S, law, taut, y[0:3], y[3:6], tm, out)
+    guards_given_tensions(S, law, taut, (y[0], y[1], y[2]), (y[3], y[4], y[5]), tm, out)
 
 
 @njit_inline
@@ -538,14 +543,14 @@ def point_guard_setup(args: Any, sides: Any, floor: Any) -> int:
 def point_tensions(args: Any, y: Any, out: Any) -> None:
     """The taut strings' tensions (N) at the state last evaluated (``forces.step_tensions``)."""
     S, law, m, _, active, na, _, _, _, _, _, _, tm, _, _ = args
-    step_tensions(S, law, m, active, na, y[0:3], y[3:6], tm, out)
+    step_tensions(S, law, m, active, na, (y[0], y[1], y[2]), (y[3], y[4], y[5]), tm, out)
 
 
 @njit_inline
 def point_peak_rates(args: Any, y: Any, out: Any) -> None:
     """dT/dt of the taut strings (``forces.peak_values``) at the state last evaluated."""
     S, law, _, _, active, na, _, _, _, _, _, acc, _, _, _ = args
-    peak_values(S, law, active, na, y[0:3], y[3:6], acc, out)
+    peak_values(S, law, active, na, (y[0], y[1], y[2]), (y[3], y[4], y[5]), acc, out)
 
 
 @njit_inline
