@@ -95,3 +95,48 @@ def test_the_free_v_switch_is_answered_in_closed_form():
 ])
 def test_undecided_problems_go_to_the_general_method(G, q, why):
     assert lcp._solve_small(G, q, 1e-12) is None, why
+
+
+def _plain_small_lcp(n, g11, g12, g21, g22, q1, q2, tol):
+    """``lcp._small_lcp`` as plain Python, the functions it calls plain too (jit.plain of each)."""
+    from multistring_sim.physics.jit import plain
+    names = ('_small_check', '_solve_one', '_solve_two', '_clear', '_solved', '_verdict', '_one_accepted')
+    saved = {name: getattr(lcp, name) for name in names}
+    try:
+        for name in names:
+            setattr(lcp, name, plain(saved[name]))
+        return plain(lcp._small_lcp)(n, g11, g12, g21, g22, q1, q2, tol)
+    finally:
+        for name, fn in saved.items():
+            setattr(lcp, name, fn)
+
+
+@pytest.mark.parametrize('seed', [4, 5])
+def test_compiled_closed_forms_equal_their_plain_python_to_the_bit(seed):
+    """The one- and two-string closed forms and their checks are compiled (numba, no fast-math): on
+    random problems -- near-ties with the margin, near-parallel pairs, zeros, huge and tiny entries,
+    a non-finite entry or tol, an asymmetric G -- the compiled call returns exactly the plain
+    Python's (check code, answered, z1, z2), and solve_lcp_small raises where the check fails."""
+    rng = np.random.default_rng(seed)
+    for _ in range(1500):
+        G, q, tol = _problem(rng)
+        n = len(q)
+        floats = lcp._small_floats(G.tolist(), q.tolist())
+        r = rng.uniform()
+        if r < 0.05:
+            floats = (*floats[:4], float(rng.choice([np.nan, np.inf, -np.inf])), floats[5])
+        elif r < 0.08:
+            tol = float(rng.choice([np.nan, -1.0, np.inf]))
+        elif r < 0.11 and n == 2:
+            floats = (floats[0], floats[1], floats[1] * (1.0 + 1e-6) + 1e-9, *floats[3:])
+        elif r < 0.2:  # a q right at the margin of lcp._clear
+            m = 2.0 * tol + lcp.MARGIN_RTOL * abs(floats[4])
+            floats = (*floats[:4], float(rng.choice([-1.0, 1.0])) * m * (1.0 + float(rng.uniform(-1e-15, 1e-15))),
+                      floats[5])
+        got = lcp._small_lcp(n, *floats, tol)
+        want = _plain_small_lcp(n, *floats, tol)
+        assert repr(got) == repr(want), (n, floats, tol)
+        if got[0]:
+            G2 = [[floats[0]]] if n == 1 else [[floats[0], floats[1]], [floats[2], floats[3]]]
+            with pytest.raises(ValueError):
+                lcp.solve_lcp_small(G2, [floats[4]] if n == 1 else [floats[4], floats[5]], tol)

@@ -47,8 +47,8 @@ share is at most tol (round-off on a string exactly at the boundary, w_i = 0 = z
 slack by a re-solve on the others.
 
 One and two strings (every impact and switch of a V) are answered in closed form first
-(``solve_lcp_small``: plain floats, no numpy call; callers with lists call it directly and go
-to the general method only when it returns None): G is then positive definite and (1) has exactly
+(``solve_lcp_small``: the floats in one compiled call, no numpy array; callers with lists call it
+directly and go to the general method only when it returns None): G is then positive definite and (1) has exactly
 one solution, on one of the 2^n bases the enumeration tries.  Each basis is classified as
 accepted (every sign it tests -- z_i on it, w_j off it -- clear of the band [-2 tol, 2 tol] by
 1e-8 of the terms, and its solve's residual below tol/4 and below any backward-stable solve's
@@ -101,6 +101,9 @@ from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
+
+from . import jit
+from .jit import njit
 
 FloatArray = NDArray[np.float64]
 
@@ -336,13 +339,55 @@ def _strings(warm_start: Sequence[int] | None, n: int) -> list[int]:
 
 
 def _check_small(G: Sequence[Sequence[float]], q: Sequence[float], tol: float) -> None:
-    values = [*q, *(g for row in G for g in row)]
-    if not all(math.isfinite(g) for g in values):
+    _raise_small(_small_check(len(q), *_small_floats(G, q), float(tol)), tol)
+
+
+def _small_floats(G: Sequence[Sequence[float]], q: Sequence[float]) -> tuple[float, float, float, float, float, float]:
+    """(g11, g12, g21, g22, q1, q2) of a problem of one or two strings (one string: g11 and q1, the rest 0)."""
+    if len(q) <= 1:
+        return (float(G[0][0]), 0.0, 0.0, 0.0, float(q[0]), 0.0) if len(q) else (0.0,) * 6
+    (g11, g12), (g21, g22) = G
+    return float(g11), float(g12), float(g21), float(g22), float(q[0]), float(q[1])
+
+
+#: :func:`_small_check`'s findings, in the order it looks: a non-finite entry, a bad tol, an asymmetric G.
+_BAD_VALUES = 1
+_BAD_TOL = 2
+_BAD_SYMMETRY = 3
+
+
+def _raise_small(code: int, tol: float) -> None:
+    """The ValueError of a finding of :func:`_small_check` (0: none)."""
+    if code == _BAD_VALUES:
         raise ValueError('G and q must be finite')
-    if not (math.isfinite(tol) and tol >= 0.0):
+    if code == _BAD_TOL:
         raise ValueError(f'tol must be a finite number >= 0, got {tol}')
-    if len(q) == 2 and abs(G[0][1] - G[1][0]) > 1e-12 * (1.0 + max(abs(g) for g in values[2:])):
+    if code == _BAD_SYMMETRY:
         raise ValueError('G must be symmetric (a Gram matrix)')
+
+
+@njit
+def _small_check(n: int, g11: float, g12: float, g21: float, g22: float, q1: float, q2: float, tol: float) -> int:
+    """The checks of :func:`solve_lcp_small` on the floats of :func:`_small_floats`: every entry
+    finite, tol finite and >= 0, G symmetric to 1e-12 (1 + max |g_ij|); the first failing one's
+    code, else 0."""
+    if n == 1:
+        finite = math.isfinite(q1) and math.isfinite(g11)
+    else:
+        finite = (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(g11) and math.isfinite(g12)
+                  and math.isfinite(g21) and math.isfinite(g22))
+    if not finite:
+        return _BAD_VALUES
+    if not (math.isfinite(tol) and tol >= 0.0):
+        return _BAD_TOL
+    if n == 2:
+        big = abs(g11)  # Python's max over the entries of G, in their order
+        for g in (g12, g21, g22):
+            if abs(g) > big:
+                big = abs(g)
+        if abs(g12 - g21) > 1e-12 * (1.0 + big):
+            return _BAD_SYMMETRY
+    return 0
 
 
 def _check_problem(G: FloatArray, q: FloatArray, tol: float) -> None:
@@ -373,68 +418,105 @@ _SMALL_RESIDUAL = 0.25
 _RESIDUAL_BOUND = 64.0 * float(np.finfo(np.float64).eps)
 
 
+@njit
 def _clear(value: float, size: float, tol: float) -> int:
     """+1 / -1 when ``value`` is above / below zero by more than the margin, else 0 (undecided)."""
     margin = 2.0 * tol + _SMALL_MARGIN_RTOL * size
     return 1 if value > margin else -1 if value < -margin else 0
 
 
-def _solve_one(g: float, q0: float, tol: float) -> list[float] | None:
-    """One string: z = 0 if q > 0, else -q / g (when both signs are clear)."""
+@njit
+def _solve_one(g: float, q0: float, tol: float) -> tuple[bool, float]:
+    """One string: z = 0 if q > 0, else -q / g (when both signs are clear): (answered, z)."""
     if not g > 0.0 or _clear(q0, abs(q0), tol) == 0:
-        return None
+        return False, 0.0
     if q0 > 0.0:
-        return [0.0]
+        return True, 0.0
     z0 = -q0 / g
     ok = _clear(z0, z0, tol) > 0 and _solved(abs(g * z0 + q0), g, z0, tol)
-    return [z0] if ok else None
+    return ok, z0 if ok else 0.0
 
 
+@njit
 def _solved(residual: float, g_size: float, z_size: float, tol: float) -> bool:
     """The solve on a basis leaves a residual below tol for every method: this one's is at most
     tol / 4 and any backward-stable solve's (the enumeration's lstsq) is below 64 eps |G| |z|."""
     return residual <= _SMALL_RESIDUAL * tol and _RESIDUAL_BOUND * g_size * z_size <= tol
 
 
-def _verdict(signs: Sequence[int], solved: bool) -> int:
-    """A basis of the enumeration: +1 accepted (every test clearly passes: the values in
-    ``signs`` clearly > 0 and ``solved``), -1 rejected (some value clearly < 0), 0 undecided."""
-    if min(signs) < 0:
+@njit
+def _verdict(sign1: int, sign2: int, solved: bool) -> int:
+    """A basis of the enumeration: +1 accepted (both tested values clearly > 0 and ``solved``),
+    -1 rejected (one clearly < 0), 0 undecided."""
+    low = sign2 if sign2 < sign1 else sign1
+    if low < 0:
         return -1
-    return 1 if min(signs) > 0 and solved else 0
+    return 1 if low > 0 and solved else 0
 
 
-def _solve_two(G: Sequence[Sequence[float]], q: Sequence[float], tol: float) -> list[float] | None:
+@njit
+def _solve_two(g11: float, g12: float, g22: float, q1: float, q2: float, tol: float) -> tuple[bool, float, float]:
     """Two strings: the one basis of {}, {1}, {2}, {1, 2} clearly accepted while every other
-    is clearly rejected (module doc); None otherwise."""
-    (g11, g12), (_, g22) = G
-    q1, q2 = q
+    is clearly rejected (module doc): (answered, z1, z2).  (Python's min and max of two floats
+    written out: the first unless the second is below / above it.)"""
     if not (g11 > 0.0 and g22 > 0.0):
-        return None
+        return False, 0.0, 0.0
     det = g11 * g22 - g12 * g12
     if not det >= _SMALL_DET_RTOL * g11 * g22:
-        return None
-    if _verdict((_clear(q1, abs(q1), tol), _clear(q2, abs(q2), tol)), True) > 0:
-        return [0.0, 0.0]   # the enumeration's first basis, of norm 0: nothing replaces it
+        return False, 0.0, 0.0
+    if _verdict(_clear(q1, abs(q1), tol), _clear(q2, abs(q2), tol), True) > 0:
+        return True, 0.0, 0.0   # the enumeration's first basis, of norm 0: nothing replaces it
     za, zb = -q1 / g11, -q2 / g22           # one string pulling: z_i = -q_i / g_ii
     wa, wb = g12 * za + q2, g12 * zb + q1   # ... and the other's w_j = g_ij z_i + q_j
     z1 = (g12 * q2 - g22 * q1) / det        # both pulling: z = -G^-1 q (Cramer; det >= 1e-6
     z2 = (g12 * q1 - g11 * q2) / det        # g11 g22 bounds the round-off)
     size = abs(z1) + abs(z2)
     g_size = g11 + g22 + 2.0 * abs(g12)
-    verdicts = (
-        -1 if min(q1, q2) < -2.0 * tol - _SMALL_MARGIN_RTOL * max(abs(q1), abs(q2)) else 0,
-        _verdict((_clear(za, abs(za), tol), _clear(wa, abs(g12 * za) + abs(q2), tol)),
-                 _solved(abs(g11 * za + q1), g11, abs(za), tol)),
-        _verdict((_clear(zb, abs(zb), tol), _clear(wb, abs(g12 * zb) + abs(q1), tol)),
-                 _solved(abs(g22 * zb + q2), g22, abs(zb), tol)),
-        _verdict((_clear(z1, size, tol), _clear(z2, size, tol)),
-                 _solved(max(abs(g11 * z1 + g12 * z2 + q1), abs(g12 * z1 + g22 * z2 + q2)),
-                         g_size, size, tol)))
-    if sorted(verdicts) != [-1, -1, -1, 1]:
-        return None
-    k = verdicts.index(1)
-    return [za, 0.0] if k == 1 else [0.0, zb] if k == 2 else [z1, z2]
+    q_low = q2 if q2 < q1 else q1
+    q_big = abs(q2) if abs(q2) > abs(q1) else abs(q1)
+    r1, r2 = abs(g11 * z1 + g12 * z2 + q1), abs(g12 * z1 + g22 * z2 + q2)
+    v0 = -1 if q_low < -2.0 * tol - _SMALL_MARGIN_RTOL * q_big else 0
+    v1 = _verdict(_clear(za, abs(za), tol), _clear(wa, abs(g12 * za) + abs(q2), tol),
+                  _solved(abs(g11 * za + q1), g11, abs(za), tol))
+    v2 = _verdict(_clear(zb, abs(zb), tol), _clear(wb, abs(g12 * zb) + abs(q1), tol),
+                  _solved(abs(g22 * zb + q2), g22, abs(zb), tol))
+    v3 = _verdict(_clear(z1, size, tol), _clear(z2, size, tol), _solved(r2 if r2 > r1 else r1, g_size, size, tol))
+    if not _one_accepted(v0, v1, v2, v3):
+        return False, 0.0, 0.0
+    if v1 == 1:
+        return True, za, 0.0
+    if v2 == 1:
+        return True, 0.0, zb
+    return True, z1, z2
+
+
+@njit
+def _one_accepted(v0: int, v1: int, v2: int, v3: int) -> bool:
+    """Exactly one of the four bases accepted and the three others rejected (the verdicts sorted
+    are -1, -1, -1, 1)."""
+    accepted = 0
+    rejected = 0
+    for v in (v0, v1, v2, v3):
+        if v == 1:
+            accepted += 1
+        elif v == -1:
+            rejected += 1
+    return accepted == 1 and rejected == 3
+
+
+@njit
+def _small_lcp(n: int, g11: float, g12: float, g21: float, g22: float, q1: float, q2: float, tol: float,
+               ) -> tuple[int, bool, float, float]:
+    """:func:`solve_lcp_small` on its floats in one compiled call: (:func:`_small_check`'s finding,
+    answered, z1, z2)."""
+    code = _small_check(n, g11, g12, g21, g22, q1, q2, tol)
+    if code != 0:
+        return code, False, 0.0, 0.0
+    if n == 1:
+        ok, z = _solve_one(g11, q1, tol)
+        return 0, ok, z, 0.0
+    ok, z1, z2 = _solve_two(g11, g12, g22, q1, q2, tol)
+    return 0, ok, z1, z2
 
 
 def solve_lcp_small(G: Sequence[Sequence[float]], q: Sequence[float], tol: float) -> list[float] | None:
@@ -454,15 +536,22 @@ def solve_lcp_small(G: Sequence[Sequence[float]], q: Sequence[float], tol: float
     n = len(q)
     if n not in (1, 2) or len(G) != n or any(len(row) != n for row in G):
         raise ValueError(f'solve_lcp_small: one or two strings, G n x n, got G {G} for q {q}')
-    _check_small(G, q, tol)
-    return _small_closed(G, q, tol)
+    code, ok, z1, z2 = _small_lcp(n, *_small_floats(G, q), float(tol))
+    if code:
+        _raise_small(code, tol)
+    if not ok:
+        return None
+    return [z1] if n == 1 else [z1, z2]
 
 
 def _small_closed(G: Sequence[Sequence[float]], q: Sequence[float], tol: float) -> list[float] | None:
     """:func:`solve_lcp_small` on a checked problem."""
     if len(q) == 1:
-        return _solve_one(float(G[0][0]), float(q[0]), tol)
-    return _solve_two(G, q, tol)
+        ok, z = _solve_one(float(G[0][0]), float(q[0]), float(tol))
+        return [z] if ok else None
+    (g11, g12), (_, g22) = G
+    ok, z1, z2 = _solve_two(float(g11), float(g12), float(g22), float(q[0]), float(q[1]), float(tol))
+    return [z1, z2] if ok else None
 
 
 def _solve_small(G: FloatArray, q: FloatArray, tol: float) -> FloatArray | None:
@@ -521,3 +610,13 @@ def _ill_conditioned(G: FloatArray, q: FloatArray, tol: float) -> FloatArray:
 
 
 solve_lcp_min_norm = solve_lcp_min_norm_active_set
+
+
+def _warm_up() -> None:
+    """Compile (or load) the closed forms of one and two strings ahead of the first impact."""
+    solve_lcp_small([[1.0]], [-1.0], 1e-12)
+    solve_lcp_small([[1.0, 0.5], [0.5, 1.0]], [-1.0, -1.0], 1e-12)
+    _small_closed([[1.0, 0.5], [0.5, 1.0]], [-1.0, -1.0], 1e-12)
+
+
+jit.on_warm_up('lcp', _warm_up)
