@@ -57,7 +57,7 @@ import json
 import math
 import time
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import Any, Protocol
 
 from ..errors import ConfigError
@@ -240,15 +240,43 @@ class Report:
         return out + list(self.extra_values)
 
 
+_REPORT_FIELDS = frozenset(f.name for f in fields(Report))
+_new_object = object.__new__
+
+
+def _filled_report(**values: Any) -> Report:
+    """``Report(**values)`` with every field given, filled directly (the frozen dataclass's ``__init__`` sets each
+    of its 20 fields through ``object.__setattr__``): the same record, for the monitor's every report."""
+    if values.keys() != _REPORT_FIELDS:
+        raise TypeError(f'Report fields: {sorted(values.keys() ^ _REPORT_FIELDS)} missing or unknown')
+    out: Report = _new_object(Report)
+    out.__dict__.update(values)
+    return out
+
+
+def _distance3(a: Sequence[float], b: Sequence[float]) -> float:
+    """|a - b| of two 3-vectors: ``sqrt(sum((p - r) ** 2 ...))`` term for term (the same double), no generator."""
+    if len(a) != 3 or len(b) != 3:
+        raise ValueError(f'3-vectors expected, got lengths {len(a)} and {len(b)}')
+    return math.sqrt((a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2 + (a[2] - b[2]) ** 2)
+
+
 def support_losses(snap: Snapshot, limits: AlertLimits, interval_peak_n: Mapping[str, float],
                    taut_at_rest: Sequence[str] | None = None) -> tuple[bool, list[str], list[str]]:
     """The losses of support a snapshot shows (each an ERROR of :func:`assess`, from the snapshot alone,
     never from the margin): ``(free flight, the strings taut at rest slack now, the strings above swl_n at
     any instant of the interval)``; ``taut_at_rest`` None: every string of the snapshot."""
-    held = set(s.name for s in snap.strings) if taut_at_rest is None else set(taut_at_rest)
     free = snap.mode == Mode.FREE_FLIGHT
-    slack = [s.name for s in snap.strings if s.name in held and not s.taut]
-    over = [s.name for s in snap.strings if max(s.tension_n, interval_peak_n.get(s.name, 0.0)) > limits.swl_n]
+    slack: list[str] = []
+    over: list[str] = []
+    swl_n = limits.swl_n
+    peak = interval_peak_n.get
+    for s in snap.strings:  # one pass (every report: the node's every tick)
+        name = s.name
+        if not s.taut and (taut_at_rest is None or name in taut_at_rest):
+            slack.append(name)
+        if max(s.tension_n, peak(name, 0.0)) > swl_n:
+            over.append(name)
     return free, slack, over
 
 
@@ -264,8 +292,8 @@ def assess(snap: Snapshot, margin: float, rest_point_m: Sequence[float], limits:
     off its rest point with every string taut at rest still taut (a swing) is a WARN.  ``taut_at_rest``
     None: every string of the snapshot counts as taut at rest (a slack one is then an ERROR); ``losses``: the
     snapshot's :func:`support_losses` when the caller has them."""
-    disp = math.sqrt(sum((p - r) ** 2 for p, r in zip(snap.position_m, rest_point_m, strict=True)))
-    speed = math.sqrt(sum((v - r) ** 2 for v, r in zip(snap.velocity_mps, rest_velocity_mps, strict=True)))
+    disp = _distance3(snap.position_m, rest_point_m)
+    speed = _distance3(snap.velocity_mps, rest_velocity_mps)
     left_rest = disp > limits.rest_tolerance_m or speed > limits.rest_speed_mps
     mode = snap.mode.value if snap.mode == Mode.FREE_FLIGHT or left_rest else Mode.REST.value
     errors: list[str] = []
@@ -318,6 +346,8 @@ class Monitor:
         #: (geometry, its strings taut at rest) of the latest report: a fixed geometry's set is found once
         #: (35 us a report for the V), a wound geometry (new each report) again each time.
         self._held: tuple[Any, tuple[str, ...]] | None = None
+        #: (simulation, its water at the load or None) of the latest report (:meth:`_water_of`).
+        self._water: tuple[Any, Any] | None = None
 
     def restart(self, simulation: SimulationLike) -> None:
         """Carry on after a restart of the simulation (after a failure or a clock re-anchor); the
@@ -392,7 +422,7 @@ class Monitor:
         attitude = None
         due = self.margin_due(snap.t_s) if fresh_margin is None else fresh_margin
         wound = self.wound_lengths(snap.t_s) if scen.winches else None
-        nw = getattr(getattr(sim, 'sim', sim), 'water', None)  # NetworkRun.sim: the NetworkSimulation's NodeWater
+        nw = self._water_of(sim)
         wr = getattr(snap, 'water', None)  # the snapshot's water at the load (NodeWaterReading)
         wet = nw is not None and wr is not None
         key = (support, None if wound is None else tuple(tuple(x) for x in wound), wr if wet else None)
@@ -434,11 +464,24 @@ class Monitor:
         free, slack, over = losses = support_losses(snap, self.limits, interval, held)
         errors, warns, mode, disp = assess(snap, margin, rest_point, self.limits, interval, rest_v, attitude, held,
                                            losses)
-        lost = ('free flight',) if free else tuple(f'slack {n}' for n in slack)
-        return Report(snap.t_s, snap, support, float(margin), self.limits.margin_warn, interval,
-                      sim.peak_tension_n, mode, disp, errors, warns, self.last_event, sim.events_total, behind_s,
-                      attitude=attitude, tilt_warn_deg=self.limits.tilt_warn_deg, margin_t_s=margin_t,
-                      support_lost=lost + tuple(f'above swl_n {n}' for n in over))
+        lost = [f'slack {n}' for n in slack] if not free else ['free flight']
+        for n in over:
+            lost.append(f'above swl_n {n}')
+        return _filled_report(
+            t_s=snap.t_s, snapshot=snap, support=support, margin=float(margin), margin_warn=self.limits.margin_warn,
+            interval_peak_n=interval, peak_n=sim.peak_tension_n, mode=mode, displacement_m=disp, errors=errors,
+            warnings=warns, last_event=self.last_event, events_total=sim.events_total, behind_s=behind_s,
+            extra_values=(), attitude=attitude, tilt_warn_deg=self.limits.tilt_warn_deg, support_lost=tuple(lost),
+            margin_t_s=margin_t)
+
+    def _water_of(self, sim: Any) -> Any:
+        """The simulation's water at the load (``NetworkRun.sim``: the NetworkSimulation's NodeWater), None
+        without; kept for the same simulation object (a point load's has neither attribute: two missed
+        lookups a report otherwise)."""
+        kept = self._water
+        if kept is None or kept[0] is not sim:
+            kept = self._water = (sim, getattr(getattr(sim, 'sim', sim), 'water', None))
+        return kept[1]
 
     def _taut_at_rest(self, geometry: Any) -> tuple[str, ...]:
         """``statics.taut_at_rest(geometry)``, kept for the same geometry object (a Geometry is frozen)."""
