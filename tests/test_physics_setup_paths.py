@@ -434,3 +434,34 @@ def test_held_subset_statics_are_the_lcps_answer_after_a_release():
             assert fast[i] == pytest.approx(want[i], rel=1e-12)
         taken += 1
     assert taken >= 50
+
+
+@pytest.mark.parametrize('strings', ['rigid_v', 'rigid_four', 'elastic_four'])
+def test_the_compiled_taut_accel_is_accel_tensions_to_the_bit(strings):
+    """``Simulation._accel_tensions`` with the kernel's buffers (``point_call.taut_accel``, the compiled
+    ``forces.accel_into``) returns exactly the plain ``forces.accel_tensions``: every taut set of the
+    V and of the four-string load (rigid: one or two strings in closed form, a near-parallel pair and
+    three or four strings on the plain path; elastic), random states, a rotating support."""
+    from multistring_sim.physics.kinematics import FunctionSupport
+    rng = np.random.default_rng(11)
+    motion = FunctionSupport(lambda t: (0.7 * math.sin(3 * t), -0.4, 0.2 * t), lambda t: (0.0, 0.1 * t, 0.05))
+    geo = geometry.two_string(30.0, 1.0) if strings == 'rigid_v' else geometry.four_string(2.0, 2.0, 1.0)
+    law = ElasticStrings(2e7, 0.05) if strings == 'elastic_four' else RigidStrings(0.0)
+    sim = Simulation(Scenario(geo, 500.0, law), motion)
+    assert sim._kernel is None  # (a Python motion: the scipy path; the buffers made as the kernel's first call does)
+    sim._make_kernel()
+    n = len(geo.strings)
+    compiled = 0
+    for trial in range(400):
+        active = tuple(i for i in range(n) if rng.uniform() < 0.6)
+        x = (np.array(sim._x) + rng.normal(scale=1e-3, size=3)).tolist()
+        if trial % 50 == 0 and n == 2:  # both strings through nearly the same point: a near-parallel pair
+            x = [0.0, 1e-7, -5.0]
+        v = rng.normal(size=3).tolist()
+        t = float(rng.uniform(0.0, 5.0))
+        sim._active = active
+        want = forces.accel_tensions(sim._strings, motion.state(t).apparent_accel_mps2(x, v), x, v, active)
+        got = sim._accel_tensions(t, x, v)
+        assert repr(got) == repr(want), (active, x, v, t)
+        compiled += sim._kernel.taut_accel is not None
+    assert compiled == (400 if simmod.jit.ENABLED else 0)

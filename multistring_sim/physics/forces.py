@@ -293,13 +293,14 @@ def rigid_min_norm(S: Any, m: Any, f: Any, x: Any, v: Any, idx: Any, nr: Any, T_
 
 @njit_inline
 def accel_into(S: Any, law: Any, m: Any, active: Any, na: Any, f: Any, x: Any, v: Any,
-               acc: Any, tm: Any, ridx: Any, rtm: Any) -> None:
+               acc: Any, tm: Any, ridx: Any, rtm: Any) -> bool:
     """The load's acceleration (m/s^2, into acc) and the taut strings' tensions per unit mass
     (m/s^2, into tm[:na], ``active`` order) under the apparent acceleration f.
 
     The strings with a force law pull with max(0, T) first; the rigid taut strings then take the
     rest as constraint forces: one in closed form, two in closed form unless parallel, more by
-    the minimum-norm solve.  ridx, rtm: work arrays of length >= na."""
+    the minimum-norm solve.  ridx, rtm: work arrays of length >= na.  Returns whether the
+    minimum-norm solve was taken."""
     ax, ay, az = f[0], f[1], f[2]
     n = acc  # the unit vector lives in acc until the end
     nr = 0
@@ -336,7 +337,8 @@ def accel_into(S: Any, law: Any, m: Any, active: Any, na: Any, f: Any, x: Any, v
             tm[ridx[1]] = t2
             ax, ay, az = ax - t1 * n1x - t2 * n[0], ay - t1 * n1y - t2 * n[1], az - t1 * n1z - t2 * n[2]
             nr = 0
-    if nr > 0:  # three or more, or a parallel pair: minimum norm
+    min_norm = nr > 0
+    if min_norm:  # three or more, or a parallel pair: minimum norm
         for p in range(nr):
             ridx[p] = active[ridx[p]]
         rigid_min_norm(S, m, (ax, ay, az), x, v, ridx, nr, rtm)
@@ -355,6 +357,7 @@ def accel_into(S: Any, law: Any, m: Any, active: Any, na: Any, f: Any, x: Any, v
     acc[0] = ax
     acc[1] = ay
     acc[2] = az
+    return min_norm
 
 
 @njit

@@ -247,6 +247,20 @@ def end_tensions(S: Any, law: Any, mass_kg: float, active: Any, na: int, end_row
 
 
 @njit
+def taut_accel(fb: Any, ib: Any, bb: Any, idx: Any, na: int, f0: float, f1: float, f2: float, x0: float, x1: float,
+               x2: float, v0: float, v1: float, v2: float) -> bool:
+    """``forces.accel_into`` of the strings idx[:na] at the state (x, v) under the apparent
+    acceleration f, on the buffers' strings as they are (no winch rows written), into the model's
+    scratch acc and tm (``_KernelState.acc``, ``.tm``): the same function on the same floats as
+    ``forces.accel_tensions``' plain Python.  False when it took the minimum-norm solve (three or
+    more rigid strings, a parallel pair: numba's lstsq is not numpy's to the bit; the caller then
+    solves in Python)."""
+    S, law, _, _, model, _, _, _, _ = packed_views(fb, ib, bb)
+    _, _, acc, tm, ridx, rtm = model
+    return not accel_into(S, law, fb[0], idx, na, (f0, f1, f2), (x0, x1, x2), (v0, v1, v2), acc, tm, ridx, rtm)
+
+
+@njit
 def run_packed(fb: Any, ib: Any, bb: Any, params: Any, end_row: Any, kind: int, t0: float, x0: float, x1: float,
                x2: float, v0: float, v1: float, v2: float, t_stop: float, h0: float, max_step: float, rtol: float,
                atol: float, evals_left: int, flags: int, guard_dt: float = math.inf,

@@ -958,9 +958,21 @@ class Simulation:
         return Mode.REST if (self._fixed or self._at_rest) else Mode.SWING  # at_rest: v == 0
 
     def _accel_tensions(self, t: float, x: Sequence[float], v: Sequence[float]) -> tuple[list[float], list[float]]:
-        """Load acceleration and the taut strings' tensions per unit mass (in ``_active`` order)."""
-        return forces.accel_tensions(self._sv(t), self._support(t).apparent_accel_mps2(x, v), x, v,
-                                     self._active)
+        """Load acceleration and the taut strings' tensions per unit mass (in ``_active`` order):
+        ``forces.accel_tensions``, or with the kernel's buffers made (strings not on winches) the same
+        function compiled on the same floats (``point_call.taut_accel``; ~8 us less at an event)."""
+        sv = self._sv(t)
+        f = self._support(t).apparent_accel_mps2(x, v)
+        ks = self._kernel
+        if ks is not None and ks.taut_accel is not None and not self._wound:
+            active = self._active
+            idx = ks.min_norm_idx
+            for k, i in enumerate(active):
+                idx[k] = i
+            fb, ib, bb = ks.buffers
+            if ks.taut_accel(fb, ib, bb, idx, len(active), f[0], f[1], f[2], x[0], x[1], x[2], v[0], v[1], v[2]):
+                return ks.acc.tolist(), ks.tm[:len(active)].tolist()
+        return forces.accel_tensions(sv, f, x, v, self._active)
 
     def _rhs(self, t: float, y: np.ndarray) -> list[float]:
         self._evals_left -= 1
@@ -1874,7 +1886,10 @@ class _KernelState:
         self.ib = ib
         #: Views of the buffers: the strings' rows (writable: the wound strings' rows), the taut
         #: set and flags, the end's tensions, the state, the segment's peaks.
-        self.rows, _, self.active, self.taut, _, _, self.end_tensions, self.y, self.peaks = point_call.views(fb, ib, bb)
+        (self.rows, _, self.active, self.taut, model, _, self.end_tensions, self.y,
+         self.peaks) = point_call.views(fb, ib, bb)
+        #: The model's scratch acceleration and tensions per unit mass (``point_call.taut_accel``'s results).
+        self.acc, self.tm = model[2], model[3]
         #: What the end's tensions depend on (``Simulation._end_request``), the support row of a
         #: request without one.
         self.end_token: tuple[Any, Any] | None = None
@@ -1892,6 +1907,10 @@ class _KernelState:
         #: arrays :meth:`params` and ``Simulation._end_request`` pass), Python floats and ints.
         self.run = jit.entry_point(point_call.run_packed, (fb, ib, bb, self.no_row, self.no_row, 0, *[0.0] * 12,
                                                            0, 0, 0.0))
+        #: ``point_call.taut_accel``'s machine code for these buffers (None when not compiled: the
+        #: plain Python of ``forces.accel_tensions`` on tuples is the faster then).
+        self.taut_accel = (jit.entry_point(point_call.taut_accel, (fb, ib, bb, self.min_norm_idx, 0, *[0.0] * 9))
+                           if jit.ENABLED else None)
 
     def set_wound(self, quads: Sequence[Sequence[float]]) -> None:
         """The wound strings' rows of the stretch in progress (``forces.Q_*``)."""
