@@ -465,3 +465,47 @@ def test_the_compiled_taut_accel_is_accel_tensions_to_the_bit(strings):
         assert repr(got) == repr(want), (active, x, v, t)
         compiled += sim._kernel.taut_accel is not None
     assert compiled == (400 if simmod.jit.ENABLED else 0)
+
+
+def test_the_compiled_tension_lcp_is_rigid_tensions_to_the_bit():
+    """``Simulation._small_lcp_compiled`` (``point_call.taut_tension_lcp``: the tension LCP of one or two
+    rigid strings in closed form, compiled) equals ``forces.rigid_tensions(..., lcp=True)`` to the bit
+    wherever it answers, and declines (None) only where the closed form does (a string at the margin:
+    the general method decides): random states of the V and of pairs of the four-string load."""
+    from multistring_sim.physics.kinematics import FunctionSupport
+    rng = np.random.default_rng(12)
+    motion = FunctionSupport(lambda t: (0.7 * math.sin(3 * t), -0.4, 0.2 * t), lambda t: (0.0, 0.1 * t, 0.05))
+    answered = declined = 0
+    for geo in (geometry.two_string(30.0, 1.0), geometry.four_string(2.0, 2.0, 1.0)):
+        sim = Simulation(Scenario(geo, 2.0, RigidStrings(0.0)), motion)
+        sim._make_kernel()
+        n = len(geo.strings)
+        for trial in range(300):
+            active = [i for i in range(n) if rng.uniform() < 0.5][:2] or [int(rng.integers(n))]
+            x = (np.array(sim._x) + rng.normal(scale=1e-3, size=3)).tolist()
+            v = rng.normal(scale=0.3, size=3).tolist()
+            f = list(motion.state(float(rng.uniform(0.0, 5.0))).apparent_accel_mps2(x, v))
+            if trial % 10 == 0:  # a string's tension at the margin of the closed form's tolerance band
+                f = [0.0, 0.0, 0.0]
+                v = [0.0, 0.0, 0.0]
+            want = forces.rigid_tensions(sim._strings, f, x, v, active, True)
+            got = sim._small_lcp_compiled(f, x, v, active)
+            if got is None:
+                declined += 1
+                assert simmod.lcp.solve_lcp_small(*_tension_problem(sim, f, x, v, active)) is None
+            else:
+                answered += 1
+                assert repr(got) == repr(want), (active, x, v, f)
+    assert answered > 400 if simmod.jit.ENABLED else answered == 0
+
+
+def _tension_problem(sim, f, x, v, active):
+    """The tension LCP (G, q, tol) of ``forces.rigid_tensions`` for the strings ``active``."""
+    s = sim._strings
+    ns, b = [], []
+    for i in active:
+        n = [0.0, 0.0, 0.0]
+        b.append(s.mass_kg * forces._rigid_b_py(s.rows, i, f, x, v, n))
+        ns.append(n)
+    tol = 1e-10 * (s.mass_kg * (abs(s.gravity_mps2) + max(abs(c) for c in b) / s.mass_kg + 1.0))
+    return [[forces.dot(p, q) for q in ns] for p in ns], [-c for c in b], tol

@@ -620,3 +620,7 @@ def _warm_up() -> None:
 
 
 jit.on_warm_up('lcp', _warm_up)
+
+
+#: :func:`_small_lcp` for compiled callers (``point_call.taut_tension_lcp``).
+small_lcp = _small_lcp

@@ -38,10 +38,11 @@ from typing import Any
 import numpy as np
 
 from .dop853 import INTERPOLATOR_POWER, N_EXTRA, N_STAGES, dop853_proposed_step
-from .forces import LAW_RIGID, N_COLS, accel_into, law_tension
+from .forces import LAW_RIGID, N_COLS, _rigid_b, accel_into, law_tension
 from .jit import njit, plain
 from .kernel import N_STATE, SEG_END, run_segment
 from .kinematics import STATE_SIZE, apparent_accel
+from .lcp import small_lcp
 
 _N_COLS = N_COLS
 
@@ -258,6 +259,38 @@ def taut_accel(fb: Any, ib: Any, bb: Any, idx: Any, na: int, f0: float, f1: floa
     S, law, _, _, model, _, _, _, _ = packed_views(fb, ib, bb)
     _, _, acc, tm, ridx, rtm = model
     return not accel_into(S, law, fb[0], idx, na, (f0, f1, f2), (x0, x1, x2), (v0, v1, v2), acc, tm, ridx, rtm)
+
+
+@njit
+def taut_tension_lcp(fb: Any, ib: Any, bb: Any, idx: Any, na: int, f0: float, f1: float, f2: float, x0: float,
+                     x1: float, x2: float, v0: float, v1: float, v2: float) -> tuple[bool, float, float]:
+    """``forces.rigid_tensions(..., lcp=True)`` of one or two rigid strings idx[:na] (not wound) on the
+    buffers' strings: b_i = m (n_i . f + (|v|^2 - (n_i . v)^2) / r_i), G_ij = n_i . n_j, its tolerance
+    and the closed form ``lcp.small_lcp`` on those floats, as the plain Python takes them.  Returns
+    (answered, T1, T2) (N); not answered where the closed form declines or a check fails (the
+    caller then solves in Python, the general method or the check's error)."""
+    S, _, _, _, model, _, _, _, _ = packed_views(fb, ib, bb)
+    acc = model[2]  # scratch for each unit vector
+    m = fb[0]
+    f = (f0, f1, f2)
+    x = (x0, x1, x2)
+    v = (v0, v1, v2)
+    b1 = m * _rigid_b(S, idx[0], f, x, v, acc)
+    n1x, n1y, n1z = acc[0], acc[1], acc[2]
+    if na == 1:
+        big = abs(b1)
+        tol = 1e-10 * (m * (abs(fb[1]) + big / m + 1.0))
+        code, ok, z1, _ = small_lcp(1, n1x * n1x + n1y * n1y + n1z * n1z, 0.0, 0.0, 0.0, -b1, 0.0, tol)
+        return code == 0 and ok, z1, 0.0
+    b2 = m * _rigid_b(S, idx[1], f, x, v, acc)
+    n2x, n2y, n2z = acc[0], acc[1], acc[2]
+    big = abs(b2) if abs(b2) > abs(b1) else abs(b1)  # Python's max(|b1|, |b2|)
+    tol = 1e-10 * (m * (abs(fb[1]) + big / m + 1.0))
+    g12 = n1x * n2x + n1y * n2y + n1z * n2z
+    g21 = n2x * n1x + n2y * n1y + n2z * n1z
+    code, ok, z1, z2 = small_lcp(2, n1x * n1x + n1y * n1y + n1z * n1z, g12, g21, n2x * n2x + n2y * n2y + n2z * n2z,
+                                 -b1, -b2, tol)
+    return code == 0 and ok, z1, z2
 
 
 @njit

@@ -798,7 +798,9 @@ class Simulation:
             if not lcp and jit.ENABLED:
                 out = self._min_norm_compiled(t, f, x, v, active)
             else:
-                out = forces.rigid_tensions(self._sv(t), f, x, v, active, lcp)
+                out = self._small_lcp_compiled(f, x, v, active) if lcp and len(active) <= 2 else None
+                if out is None:
+                    out = forces.rigid_tensions(self._sv(t), f, x, v, active, lcp)
         self._tension_memo = (key, out)
         return dict(out)
 
@@ -902,6 +904,23 @@ class Simulation:
             forces.wound_rows(ks.rows, self._n, t)
         forces.rigid_min_norm(ks.rows, self._m, buf[0:3], buf[3:6], buf[6:9], idx, nr, T)
         return {i: float(T[k]) for k, i in enumerate(active)}
+
+    def _small_lcp_compiled(self, f: Sequence[float], x: Sequence[float], v: Sequence[float],
+                            active: Sequence[int]) -> dict[int, float] | None:
+        """``forces.rigid_tensions(..., lcp=True)`` of one or two strings (not wound) compiled on the
+        kernel's buffers (``point_call.taut_tension_lcp``: the same floats, ~7 us less at an event),
+        None where its closed form declines (the plain path then: the general method, or the error)."""
+        ks = self._kernel
+        if ks is None or ks.tension_lcp is None or self._wound:
+            return None
+        idx = ks.min_norm_idx
+        for k, i in enumerate(active):
+            idx[k] = i
+        fb, ib, bb = ks.buffers
+        ok, T1, T2 = ks.tension_lcp(fb, ib, bb, idx, len(active), f[0], f[1], f[2], x[0], x[1], x[2], v[0], v[1], v[2])
+        if not ok:
+            return None
+        return {active[0]: T1} if len(active) == 1 else {active[0]: T1, active[1]: T2}
 
     def _elastic_tension(self, t: float, i: int, x: Sequence[float], v: Sequence[float]) -> float:
         return forces.elastic_tension(self._sv(t), i, x, v)
@@ -1911,6 +1930,9 @@ class _KernelState:
         #: plain Python of ``forces.accel_tensions`` on tuples is the faster then).
         self.taut_accel = (jit.entry_point(point_call.taut_accel, (fb, ib, bb, self.min_norm_idx, 0, *[0.0] * 9))
                            if jit.ENABLED else None)
+        #: ``point_call.taut_tension_lcp``'s (the same arguments), None when not compiled.
+        self.tension_lcp = (jit.entry_point(point_call.taut_tension_lcp, (fb, ib, bb, self.min_norm_idx, 0,
+                                                                          *[0.0] * 9)) if jit.ENABLED else None)
 
     def set_wound(self, quads: Sequence[Sequence[float]]) -> None:
         """The wound strings' rows of the stretch in progress (``forces.Q_*``)."""
