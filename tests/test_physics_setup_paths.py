@@ -509,3 +509,39 @@ def _tension_problem(sim, f, x, v, active):
         ns.append(n)
     tol = 1e-10 * (s.mass_kg * (abs(s.gravity_mps2) + max(abs(c) for c in b) / s.mass_kg + 1.0))
     return [[forces.dot(p, q) for q in ns] for p in ns], [-c for c in b], tol
+
+
+@pytest.mark.parametrize('restitution', [0.0, 0.6])
+def test_the_compiled_impulse_problem_and_crease_part_are_the_plain_ones_to_the_bit(restitution):
+    """``Simulation._impulse_compiled`` (``point_call.impulse_lcp``) gives ``impacts.impulse_problem``'s
+    (restitution taken, unit vectors, approach speeds, impulses) to the bit wherever its closed form
+    answers (None only where the plain closed form declines too), and ``_across_compiled``
+    (``point_call.crease_part``) gives ``impacts.across_crease`` to the bit, for random states of the V
+    and of pairs of the four-string load, chatter (slow approaches) included."""
+    from multistring_sim.physics import impacts
+    from multistring_sim.physics.kinematics import FixedSupport
+    rng = np.random.default_rng(13)
+    answered = crossed = 0
+    for geo in (geometry.two_string(30.0, 1.0), geometry.four_string(2.0, 2.0, 1.0)):
+        sim = Simulation(Scenario(geo, 2.0, RigidStrings(restitution)), FixedSupport())
+        sim._make_kernel()
+        n = len(geo.strings)
+        for _ in range(300):
+            cand = sorted({int(rng.integers(n)) for _ in range(int(rng.integers(1, 3)))})
+            sim._x = (np.array(sim._x) + rng.normal(scale=1e-3, size=3)).tolist()
+            sim._v = (rng.normal(size=3) * 10.0 ** rng.uniform(-4, 0)).tolist()
+            got = sim._impulse_compiled(cand)
+            want = impacts.impulse_problem(sim._strings, sim._impact_law, sim._x, sim._v, cand)
+            if got is not None:
+                answered += 1
+                assert repr(got) == repr(want), (cand, sim._x, sim._v)
+            elif simmod.jit.ENABLED:
+                G = [[forces.dot(a, b) / 2.0 for b in want[1]] for a in want[1]]
+                q = [-a - want[0] * max(a, 0.0) for a in want[2]]
+                assert simmod.lcp.solve_lcp_small(G, q, 1e-12 * (1.0 + max(abs(a) for a in want[2]))) is None
+            if len(cand) == 2:
+                across = sim._across_compiled(cand)
+                if across is not None:
+                    crossed += 1
+                    assert repr(across) == repr(impacts.across_crease(sim._strings, sim._x, sim._v, cand))
+    assert (answered > 400 and crossed > 100) if simmod.jit.ENABLED else answered == crossed == 0

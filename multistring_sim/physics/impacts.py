@@ -31,7 +31,8 @@ from .forces import COL_RATE, Strings, Vec, dot, unit
 from .lcp import solve_lcp_min_norm, solve_lcp_small
 
 #: Two crease normals this far from parallel are solved in closed form (module doc of ``lcp``).
-_CREASE_DET_RTOL = 1e-6
+CREASE_DET_RTOL = 1e-6
+_CREASE_DET_RTOL = CREASE_DET_RTOL
 
 
 @dataclass(frozen=True)
@@ -54,13 +55,35 @@ class Impulse:
     after_mps: float
 
 
+#: The impulse problem's parts (restitution taken, unit vectors N, approach speeds nv, impulses P).
+Solved = tuple[float, list[Vec], list[float], list[float]]
+
+
 def impulse(s: Strings, law: ImpactLaw, x: Sequence[float], v: Sequence[float], cand: Sequence[int],
-            new_string: int | None, any_taut_before: bool) -> Impulse:
+            new_string: int | None, any_taut_before: bool, solved: Solved | None = None) -> Impulse:
     """Solve the impulse LCP over ``cand`` (the strings at full length) at the state (x, v-).
 
     Plain floats throughout (a handful of strings: numpy's per-call cost would dominate); G is
-    exactly symmetric (each n_i . n_j is summed in the same order both ways).
+    exactly symmetric (each n_i . n_j is summed in the same order both ways).  ``solved``: the
+    problem's parts as :func:`impulse_problem` gives them, computed already (the simulation's
+    compiled twin of it, ``point_call.impulse_lcp``).
     """
+    r, N, nv, P = impulse_problem(s, law, x, v, cand) if solved is None else solved
+    v_plus = _after_impulses(v, N, P, s.mass_kg)
+    before = math.sqrt(dot(v, v))
+    after = math.sqrt(dot(v_plus, v_plus))
+    if law.lossless_switch and r == 0.0 and any_taut_before and after > 0.0:
+        # Thesis Sec. II.A idealisation: the switch turns the velocity without loss.
+        v_plus = [c * (before / after) for c in v_plus]
+        after = math.sqrt(dot(v_plus, v_plus))
+    hit = new_string if new_string is not None else cand[max(range(len(nv)), key=nv.__getitem__)]
+    return Impulse(v_plus, hit, before, after)
+
+
+def impulse_problem(s: Strings, law: ImpactLaw, x: Sequence[float], v: Sequence[float], cand: Sequence[int],
+                    ) -> Solved:
+    """The impulse LCP over ``cand`` at (x, v-) and its solution: (the restitution taken -- a chatter's
+    is 0 --, the strings' unit vectors, their approach speeds, the impulses)."""
     r = law.restitution
     m = s.mass_kg
     N = [unit(s, i, x)[0] for i in cand]
@@ -76,15 +99,7 @@ def impulse(s: Strings, law: ImpactLaw, x: Sequence[float], v: Sequence[float], 
     q = [-a - r * max(a, 0.0) for a in nv]
     G = [[dot(a, b) / m for b in N] for a in N]
     P = _solve(G, q, 1e-12 * (1.0 + max(abs(a) for a in nv)))
-    v_plus = _after_impulses(v, N, P, m)
-    before = math.sqrt(dot(v, v))
-    after = math.sqrt(dot(v_plus, v_plus))
-    if law.lossless_switch and r == 0.0 and any_taut_before and after > 0.0:
-        # Thesis Sec. II.A idealisation: the switch turns the velocity without loss.
-        v_plus = [c * (before / after) for c in v_plus]
-        after = math.sqrt(dot(v_plus, v_plus))
-    hit = new_string if new_string is not None else cand[max(range(len(nv)), key=nv.__getitem__)]
-    return Impulse(v_plus, hit, before, after)
+    return r, N, nv, P
 
 
 def _solve(G: list[list[float]], q: list[float], tol: float) -> list[float]:

@@ -38,7 +38,8 @@ from typing import Any
 import numpy as np
 
 from .dop853 import INTERPOLATOR_POWER, N_EXTRA, N_STAGES, dop853_proposed_step
-from .forces import LAW_RIGID, N_COLS, _rigid_b, accel_into, law_tension
+from .forces import COL_RATE, LAW_RIGID, N_COLS, _rigid_b, accel_into, law_tension, string_unit
+from .impacts import CREASE_DET_RTOL
 from .jit import njit, plain
 from .kernel import N_STATE, SEG_END, run_segment
 from .kinematics import STATE_SIZE, apparent_accel
@@ -291,6 +292,77 @@ def taut_tension_lcp(fb: Any, ib: Any, bb: Any, idx: Any, na: int, f0: float, f1
     code, ok, z1, z2 = small_lcp(2, n1x * n1x + n1y * n1y + n1z * n1z, g12, g21, n2x * n2x + n2y * n2y + n2z * n2z,
                                  -b1, -b2, tol)
     return code == 0 and ok, z1, z2
+
+
+@njit
+def impulse_lcp(fb: Any, ib: Any, bb: Any, idx: Any, na: int, restitution: float, chatter_mps: float, x0: float,
+                x1: float, x2: float, v0: float, v1: float, v2: float,
+                ) -> tuple[bool, float, float, float, float, float, float, float, float, float, float, float]:
+    """The impulse problem of ``impacts.impulse`` over one or two strings idx[:na] (not wound) on the
+    buffers' strings, on the same floats as its plain Python: the unit vectors n_i, the approach speeds
+    n_i . v - L'_i, the restitution (a chatter's: 0), q, G = N N^T / m and the closed form
+    ``lcp.small_lcp``.  Returns (answered, n1 (3), n2 (3), nv1, nv2, P1, P2, the restitution taken);
+    not answered where the closed form declines or a check fails (the caller then solves in Python)."""
+    S, _, _, _, model, _, _, _, _ = packed_views(fb, ib, bb)
+    n = model[2]  # scratch
+    m = fb[0]
+    x = (x0, x1, x2)
+    string_unit(S, idx[0], x, n)
+    n1x, n1y, n1z = n[0], n[1], n[2]
+    a1 = n1x * v0 + n1y * v1 + n1z * v2 - S[idx[0], COL_RATE]
+    n2x = n2y = n2z = a2 = 0.0
+    top = a1  # Python's max(nv)
+    if na == 2:
+        string_unit(S, idx[1], x, n)
+        n2x, n2y, n2z = n[0], n[1], n[2]
+        a2 = n2x * v0 + n2y * v1 + n2z * v2 - S[idx[1], COL_RATE]
+        if a2 > a1:
+            top = a2
+    r = restitution
+    if r * top < chatter_mps:
+        r = 0.0
+    q1 = -a1 - r * (0.0 if a1 < 0.0 else a1)  # Python's max(a, 0.0)
+    q2 = -a2 - r * (0.0 if a2 < 0.0 else a2)
+    big = abs(a1)
+    if na == 2 and abs(a2) > big:
+        big = abs(a2)
+    tol = 1e-12 * (1.0 + big)
+    g11 = (n1x * n1x + n1y * n1y + n1z * n1z) / m
+    if na == 1:
+        code, ok, z1, _ = small_lcp(1, g11, 0.0, 0.0, 0.0, q1, 0.0, tol)
+        return code == 0 and ok, n1x, n1y, n1z, 0.0, 0.0, 0.0, a1, 0.0, z1, 0.0, r
+    g12 = (n1x * n2x + n1y * n2y + n1z * n2z) / m
+    g21 = (n2x * n1x + n2y * n1y + n2z * n1z) / m
+    g22 = (n2x * n2x + n2y * n2y + n2z * n2z) / m
+    code, ok, z1, z2 = small_lcp(2, g11, g12, g21, g22, q1, q2, tol)
+    return code == 0 and ok, n1x, n1y, n1z, n2x, n2y, n2z, a1, a2, z1, z2, r
+
+
+@njit
+def crease_part(fb: Any, ib: Any, bb: Any, i: int, j: int, x0: float, x1: float, x2: float, v0: float, v1: float,
+                v2: float) -> tuple[bool, float, float, float]:
+    """``impacts.across_crease`` of the strings (i, j) on the buffers' strings: the part of v in the
+    span of their unit vectors by ``impacts.span_part``'s closed form (Cramer's rule on the 2 x 2 normal
+    equations), on the same floats.  Returns (answered, du); not answered where span_part would take
+    least squares (nearly parallel strings)."""
+    S, _, _, _, model, _, _, _, _ = packed_views(fb, ib, bb)
+    n = model[2]  # scratch
+    x = (x0, x1, x2)
+    string_unit(S, i, x, n)
+    ax, ay, az = n[0], n[1], n[2]
+    string_unit(S, j, x, n)
+    bx, by, bz = n[0], n[1], n[2]
+    g11 = ax * ax + ay * ay + az * az
+    g12 = ax * bx + ay * by + az * bz
+    g22 = bx * bx + by * by + bz * bz
+    det = g11 * g22 - g12 * g12
+    if not det >= CREASE_DET_RTOL * g11 * g22:
+        return False, 0.0, 0.0, 0.0
+    b1 = ax * v0 + ay * v1 + az * v2
+    b2 = bx * v0 + by * v1 + bz * v2
+    c1 = (g22 * b1 - g12 * b2) / det
+    c2 = (g11 * b2 - g12 * b1) / det
+    return True, c1 * ax + c2 * bx, c1 * ay + c2 * by, c1 * az + c2 * bz
 
 
 @njit

@@ -1627,7 +1627,7 @@ class Simulation:
     def _impact(self, cand: list[int], new_string: int | None) -> int:
         """One impulse over the strings at full length; Zeno chains taken to their limit."""
         imp = impulses.impulse(self._sv(self._t), self._impact_law, self._x, self._v, cand, new_string,
-                               bool(self._active))
+                               bool(self._active), self._impulse_compiled(cand))
         hit, before, after = imp.hit, imp.before_mps, imp.after_mps
         self._v = imp.v_plus
         self._emit(EventKind.IMPACT, hit, before, after)
@@ -1653,6 +1653,38 @@ class Simulation:
             self._last_impact = None
         return hit
 
+    def _impulse_compiled(self, cand: Sequence[int]) -> impulses.Solved | None:
+        """``impacts.impulse_problem`` over one or two strings (not wound) compiled on the kernel's
+        buffers (``point_call.impulse_lcp``: the same floats), None where its closed form declines
+        (``impulse`` then solves it in Python: the general method, or the check's error)."""
+        ks = self._kernel
+        if ks is None or ks.impulse_lcp is None or self._wound or not 0 < len(cand) <= 2:
+            return None
+        idx = ks.min_norm_idx
+        for k, i in enumerate(cand):
+            idx[k] = i
+        fb, ib, bb = ks.buffers
+        x, v, law = self._x, self._v, self._impact_law
+        (ok, n1x, n1y, n1z, n2x, n2y, n2z, nv1, nv2, P1, P2, r) = ks.impulse_lcp(
+            fb, ib, bb, idx, len(cand), law.restitution, law.chatter_speed_mps, x[0], x[1], x[2], v[0], v[1], v[2])
+        if not ok:
+            return None
+        if len(cand) == 1:
+            return r, [[n1x, n1y, n1z]], [nv1], [P1]
+        return r, [[n1x, n1y, n1z], [n2x, n2y, n2z]], [nv1, nv2], [P1, P2]
+
+    def _across_compiled(self, pair: Sequence[int]) -> list[float] | None:
+        """``impacts.across_crease`` of two strings (not wound) compiled on the kernel's buffers
+        (``point_call.crease_part``: span_part's closed form on the same floats), None where span_part
+        takes least squares (nearly parallel strings) or there is no pair."""
+        ks = self._kernel
+        if ks is None or ks.crease_part is None or self._wound or len(pair) != 2:
+            return None
+        fb, ib, bb = ks.buffers
+        x, v = self._x, self._v
+        ok, d0, d1, d2 = ks.crease_part(fb, ib, bb, pair[0], pair[1], x[0], x[1], x[2], v[0], v[1], v[2])
+        return [d0, d1, d2] if ok else None
+
     def _crease_limit(self, cand: list[int], prev: int) -> bool:
         """Two strings catching the load in turn while it keeps moving along the crease where
         their spheres meet: the speed across the crease falls geometrically, the speed along it
@@ -1660,7 +1692,9 @@ class Simulation:
         the load sliding along the crease (no time shift: the tail lasts ~1e-6 s, so the position
         error is below 1e-10 m)."""
         pair = sorted({*cand, prev})
-        across = impulses.across_crease(self._strings, self._x, self._v, pair)
+        across = self._across_compiled(pair)
+        if across is None:
+            across = impulses.across_crease(self._strings, self._x, self._v, pair)
         if math.sqrt(_dot(across, across)) >= self.settings.zeno_speed_mps:
             return False
         self._x, _ = self._project(self._x, self._v, pair)
@@ -1930,6 +1964,12 @@ class _KernelState:
         #: plain Python of ``forces.accel_tensions`` on tuples is the faster then).
         self.taut_accel = (jit.entry_point(point_call.taut_accel, (fb, ib, bb, self.min_norm_idx, 0, *[0.0] * 9))
                            if jit.ENABLED else None)
+        #: ``point_call.impulse_lcp``'s (the restitution and chatter speed after na), None when not compiled.
+        self.impulse_lcp = (jit.entry_point(point_call.impulse_lcp, (fb, ib, bb, self.min_norm_idx, 0, *[0.0] * 8))
+                            if jit.ENABLED else None)
+        #: ``point_call.crease_part``'s, None when not compiled.
+        self.crease_part = (jit.entry_point(point_call.crease_part, (fb, ib, bb, 0, 0, *[0.0] * 6))
+                            if jit.ENABLED else None)
         #: ``point_call.taut_tension_lcp``'s (the same arguments), None when not compiled.
         self.tension_lcp = (jit.entry_point(point_call.taut_tension_lcp, (fb, ib, bb, self.min_norm_idx, 0,
                                                                           *[0.0] * 9)) if jit.ENABLED else None)
