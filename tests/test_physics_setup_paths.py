@@ -545,3 +545,33 @@ def test_the_compiled_impulse_problem_and_crease_part_are_the_plain_ones_to_the_
                     crossed += 1
                     assert repr(across) == repr(impacts.across_crease(sim._strings, sim._x, sim._v, cand))
     assert (answered > 400 and crossed > 100) if simmod.jit.ENABLED else answered == crossed == 0
+
+
+def test_the_compiled_candidates_are_onto_full_length_and_outward_to_the_bit():
+    """``Simulation._candidates`` (``point_call.full_length``: the strings at full length, the load
+    projected onto them, the speeds outward along them) gives what ``_onto_full_length`` and
+    ``_outward`` give in Python -- the same strings, position and speeds to the bit, the position
+    list kept when not projected -- for random states near the spheres of the V and the four-string
+    load (one, two and three or four strings at full length: the last in Python)."""
+    from multistring_sim.physics.kinematics import FixedSupport
+    rng = np.random.default_rng(14)
+    compiled = 0
+    for geo in (geometry.two_string(30.0, 1.0), geometry.four_string(2.0, 2.0, 1.0)):
+        sim = Simulation(Scenario(geo, 2.0, RigidStrings(0.0)), FixedSupport())
+        sim._make_kernel()
+        rest = list(sim._x)
+        for trial in range(300):
+            x = (np.array(rest) + rng.normal(size=3) * 10.0 ** rng.uniform(-16, -8)).tolist()
+            if trial % 7 == 0:
+                x = (np.array(rest) * (1.0 - 1e-7)).tolist()  # inside every sphere: no string at full length
+            v = rng.normal(size=3).tolist()
+            sim._x, sim._v = x, v
+            cand, outward = sim._candidates()
+            x_c = sim._x
+            sim._x, sim._v = x, v
+            cand_p = sim._onto_full_length()
+            want = (cand_p, sim._outward(cand_p), sim._x)
+            assert repr((cand, outward, x_c)) == repr(want), (x, v)
+            assert (x_c is x) == (sim._x is x)
+            compiled += sim._kernel.full_length is not None and len(cand) <= 2
+    assert compiled > 300 if simmod.jit.ENABLED else compiled == 0

@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from .dop853 import INTERPOLATOR_POWER, N_EXTRA, N_STAGES, dop853_proposed_step
-from .forces import COL_RATE, LAW_RIGID, N_COLS, _rigid_b, accel_into, law_tension, string_unit
+from .forces import COL_RATE, LAW_RIGID, N_COLS, _rigid_b, accel_into, law_tension, string_gap, string_unit
 from .impacts import CREASE_DET_RTOL
 from .jit import njit, plain
 from .kernel import N_STATE, SEG_END, run_segment
@@ -363,6 +363,41 @@ def crease_part(fb: Any, ib: Any, bb: Any, i: int, j: int, x0: float, x1: float,
     c1 = (g22 * b1 - g12 * b2) / det
     c2 = (g11 * b2 - g12 * b1) / det
     return True, c1 * ax + c2 * bx, c1 * ay + c2 * by, c1 * az + c2 * bz
+
+
+@njit
+def full_length(fb: Any, ib: Any, bb: Any, cand: Any, outward: Any, tol_m: float, x0: float, x1: float, x2: float,
+                v0: float, v1: float, v2: float) -> tuple[bool, int, bool, float, float, float]:
+    """``Simulation._onto_full_length`` then ``_outward`` for rigid strings not wound, on the buffers'
+    strings and the same floats: the strings with gap >= -tol_m into cand (ascending), x projected
+    onto their spheres (``project_taut``) when there is one or any is off its sphere by 1e-15 or more,
+    the load's speed outward along each (n_i . v at the projected x) into outward.  Returns (done,
+    count, projected, x); not done (nothing to keep) where the projection needs the least-squares
+    Gauss-Newton (three or more strings, a nearly parallel pair): the caller then does it in Python."""
+    S, law, _, _, model, _, _, y, _ = packed_views(fb, ib, bb)
+    n = model[2]  # scratch
+    x = (x0, x1, x2)
+    nc = 0
+    worst = 0.0
+    for i in range(law.shape[0]):
+        gap = string_gap(S, i, x)
+        if gap >= -tol_m:
+            cand[nc] = i
+            nc += 1
+            if abs(gap) > worst:  # Python's max(worst, |gap|)
+                worst = abs(gap)
+    projected = nc == 1 or (nc > 0 and worst >= 1e-15)
+    if projected:
+        if nc > 2:
+            return False, nc, False, x0, x1, x2
+        y[0], y[1], y[2], y[3], y[4], y[5] = x0, x1, x2, v0, v1, v2
+        if not project_taut(S, cand, nc, y):
+            return False, nc, False, x0, x1, x2
+        x = (y[0], y[1], y[2])
+    for k in range(nc):
+        string_unit(S, cand[k], x, n)
+        outward[k] = n[0] * v0 + n[1] * v1 + n[2] * v2
+    return True, nc, projected, x[0], x[1], x[2]
 
 
 @njit

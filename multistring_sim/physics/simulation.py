@@ -715,9 +715,9 @@ class Simulation:
         if self._wound:
             return self._project_wound(x, v, active)
         if len(active) <= 2:  # one sphere radially, two in closed form: the kernel's own projection
-            y = np.array([*x, *v])
-            if point_call.project_taut(self._strings.packed[0], np.array(active, dtype=np.int64), len(active), y):
-                return y[0:3].tolist(), y[3:6].tolist()
+            small = self._project_small(x, v, active)
+            if small is not None:
+                return small
         elif not any(v) and all(abs(self._gap(i, x)) < 1e-15 for i in active):
             return x, v  # on every sphere already, not moving (a load at rest)
         xa = np.array(x)
@@ -736,6 +736,22 @@ class Simulation:
         va = np.array(v)
         va = va - J.T @ np.linalg.lstsq(J @ J.T, J @ va, rcond=1e-12)[0]
         return xa.tolist(), va.tolist()
+
+    def _project_small(self, x: Vec, v: Vec, active: Sequence[int]) -> tuple[Vec, Vec] | None:
+        """``point_call.project_taut`` onto one or two strings (its machine code on the kernel state's
+        scratch once the buffers are made); None where its closed form refuses (nearly parallel)."""
+        ks = self._kernel
+        if ks is not None and ks.project is not None:
+            y, idx = ks.project_y, ks.min_norm_idx
+            y[0], y[1], y[2] = x
+            y[3], y[4], y[5] = v
+            for k, i in enumerate(active):
+                idx[k] = i
+            ok = ks.project(self._strings.packed[0], idx, len(active), y)
+        else:
+            y = np.array([*x, *v])
+            ok = point_call.project_taut(self._strings.packed[0], np.array(active, dtype=np.int64), len(active), y)
+        return (y[0:3].tolist(), y[3:6].tolist()) if ok else None
 
     def _project_wound(self, x: Vec, v: Vec, active: Sequence[int]) -> tuple[Vec, Vec]:
         """:meth:`_project` with rest lengths L_i(t) and rates L'_i(t) (now): x on the spheres
@@ -1545,9 +1561,8 @@ class Simulation:
             return
         impacted: set[int] = set()
         for _ in range(self.settings.max_events_per_instant):
-            cand = self._onto_full_length()
+            cand, outward = self._candidates()
             speed = math.sqrt(_dot(self._v, self._v))
-            outward = self._outward(cand)
             if any(u > SPEED_TOL_MPS for u in outward.values()):
                 impacted.add(self._impact(cand, new_string))
                 new_string = None
@@ -1562,6 +1577,24 @@ class Simulation:
             return
         raise SimulationError(f'more than {self.settings.max_events_per_instant} events at one instant',
                               self._t, self._state_repr())
+
+    def _candidates(self) -> tuple[list[int], dict[int, float]]:
+        """:meth:`_onto_full_length`, then :meth:`_outward` of those strings: compiled on the kernel's
+        buffers where the strings are not wound (``point_call.full_length``: the same floats), in
+        Python where it declines (a projection by least squares) or there are no buffers."""
+        ks = self._kernel
+        if ks is not None and ks.full_length is not None and not self._wound:
+            x, v = self._x, self._v
+            fb, ib, bb = ks.buffers
+            done, nc, projected, x0, x1, x2 = ks.full_length(fb, ib, bb, ks.cand, ks.cand_outward, TAUT_TOL_M,
+                                                             x[0], x[1], x[2], v[0], v[1], v[2])
+            if done:
+                cand = ks.cand[:nc].tolist()
+                if projected:
+                    self._x = [x0, x1, x2]
+                return cand, dict(zip(cand, ks.cand_outward[:nc].tolist(), strict=True))
+        cand = self._onto_full_length()
+        return cand, self._outward(cand)
 
     def _onto_full_length(self) -> list[int]:
         """:meth:`_at_full_length`, with x projected onto those strings' spheres.  On two or more
@@ -1967,6 +2000,17 @@ class _KernelState:
         #: ``point_call.impulse_lcp``'s (the restitution and chatter speed after na), None when not compiled.
         self.impulse_lcp = (jit.entry_point(point_call.impulse_lcp, (fb, ib, bb, self.min_norm_idx, 0, *[0.0] * 8))
                             if jit.ENABLED else None)
+        #: ``point_call.project_taut``'s for the strings' rows (``strings.packed``), the taut set in
+        #: ``min_norm_idx`` and the state in ``project_y``; None when not compiled.
+        self.project_y = np.zeros(6)
+        self.project = (jit.entry_point(point_call.project_taut, (S, self.min_norm_idx, 0, self.project_y))
+                        if jit.ENABLED else None)
+        #: ``point_call.full_length``'s (the strings at full length and the speeds outward along them
+        #: into ``cand`` and ``cand_outward``), None when not compiled.
+        self.cand = np.zeros(max(n, 1), dtype=np.int64)
+        self.cand_outward = np.zeros(max(n, 1))
+        self.full_length = (jit.entry_point(point_call.full_length, (fb, ib, bb, self.cand, self.cand_outward,
+                                                                     *[0.0] * 7)) if jit.ENABLED else None)
         #: ``point_call.crease_part``'s, None when not compiled.
         self.crease_part = (jit.entry_point(point_call.crease_part, (fb, ib, bb, 0, 0, *[0.0] * 6))
                             if jit.ENABLED else None)
