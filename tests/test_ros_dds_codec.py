@@ -190,3 +190,59 @@ def test_the_spin_drops_and_counts_malformed_samples_and_hands_on_the_rest() -> 
     assert len(got) == td._TAKE_BATCH // 2 + 1 and sub.malformed == td._TAKE_BATCH // 2 + 1
     assert all(m.header.frame_id == 'support' and isinstance(m.sample_info, Info) for m in got)
     assert len(warnings) == 1 and 'mass/pose' in warnings[0] and 'PoseStamped' in warnings[0]
+
+
+_FLAT = ('geometry_msgs/msg/PoseStamped', 'geometry_msgs/msg/TwistStamped', 'geometry_msgs/msg/WrenchStamped',
+         'geometry_msgs/msg/TransformStamped', 'geometry_msgs/msg/AccelStamped', 'geometry_msgs/msg/PointStamped',
+         'sensor_msgs/msg/Imu', 'std_msgs/msg/Float64', 'rosgraph_msgs/msg/Clock', 'std_msgs/msg/String')
+
+
+def test_the_one_pack_serializer_writes_what_the_appending_one_does() -> None:
+    """A type whose layout depends only on its strings' lengths (no sequence) is written with one pack of a
+    layout kept per tuple of those lengths: the appending serializer's bytes for every string length 0 .. 40
+    (every alignment residue after it, unicode too) and random values; a type with a sequence appends."""
+    rng = random.Random(5)
+    for name in _FLAT:
+        cls = td.msg_type(name)
+        flat = td._flat_serializer(cls)
+        assert flat is not None and td._top_serializer(cls) is flat
+        for n in range(41):
+            msg = _message(rng, cls)
+            for f in ('header', 'child_frame_id', 'data'):
+                if f == 'header' and hasattr(msg, 'header'):
+                    msg.header.frame_id = ('é' if n % 3 == 0 else 'f') * n
+                elif f == 'child_frame_id' and hasattr(msg, f):
+                    msg.child_frame_id = 'c' * (40 - n)
+                elif f == 'data' and isinstance(getattr(msg, f, None), str):
+                    msg.data = '日' * n
+            assert flat(msg) == td._appending_serializer(cls)(msg) == msg.generic_serialize(), (name, n)
+    for name in ('sensor_msgs/msg/JointState', 'tf2_msgs/msg/TFMessage', 'diagnostic_msgs/msg/DiagnosticArray'):
+        assert td._flat_serializer(td.msg_type(name)) is None
+
+
+def test_the_one_pack_serializer_refuses_what_the_appending_one_does() -> None:
+    cls = td.msg_type('geometry_msgs/msg/PoseStamped')
+    flat, appending = td._flat_serializer(cls), td._appending_serializer(cls)
+    assert flat is not None
+    for bad in ('x', None):
+        msg = cls()
+        msg.pose.position.x = bad
+        for ser in (flat, appending):
+            with pytest.raises(struct.error):
+                ser(msg)
+    msg = cls()
+    msg.header.frame_id = 5
+    for ser in (flat, appending):
+        with pytest.raises(AttributeError):
+            ser(msg)
+
+
+def test_the_one_pack_serializer_keeps_a_bounded_number_of_layouts() -> None:
+    cls = td.msg_type('geometry_msgs/msg/TransformStamped')
+    flat = td._flat_serializer(cls)
+    assert flat is not None
+    msg = cls()
+    for n in range(td._FLAT_LAYOUTS + 50):
+        msg.header.frame_id, msg.child_frame_id = 'a' * (n % 300), 'b' * (n // 300)
+        assert flat(msg) == msg.generic_serialize()
+    assert len(flat.__globals__['_layouts']) == td._FLAT_LAYOUTS

@@ -474,8 +474,102 @@ def _serializer(cls: Any) -> Callable[[bytearray, Any], None]:
     return _compile('ser', 'b, m', g.lines or ['    pass'], 'None', g.consts)  # type: ignore[no-any-return]
 
 
+def _flat_items(t: tuple[str, Any], expr: str, out: list[tuple[str, Any, str]]) -> bool:
+    """The fields of ``t`` in wire order as (kind, desc, expression) into ``out``; False when a sequence or an
+    array of strings or structs makes the layout depend on more than the strings' lengths."""
+    kind, d = t
+    if kind in ('prim', 'bytes', 'string') or (kind == 'array' and d[0][0] == 'prim'):
+        out.append((kind, d, expr))
+        return True
+    if kind == 'struct':
+        return all(_flat_items(ft, f'{expr}.{fname}', out) for fname, ft in _struct_fields(d))
+    return False
+
+
+#: Most layouts a flat serializer keeps (one per tuple of its strings' encoded lengths).
+_FLAT_LAYOUTS = 256
+
+
+def _flat_layout(items: list[tuple[str, Any, str]], lengths: tuple[int, ...]) -> struct.Struct:
+    """The whole message as one ``struct.Struct`` (the encapsulation header, then the body: every primitive
+    aligned to its size, at most 8, from the body's start; a string as uint32 length + 1, its bytes and a NUL)
+    for the strings' encoded ``lengths`` -- byte for byte what :func:`_gen_write` writes."""
+    fmt, pos, k = ['<4s'], 0, iter(lengths)
+    for kind, d, _ in items:
+        if kind == 'bytes':
+            fmt.append(f'{d}s')
+            pos += d
+            continue
+        if kind == 'string':
+            code, size, count = 'I', 4, 1
+        elif kind == 'prim':
+            (code, size), count = d, 1
+        else:  # an array of primitives
+            (_, (code, size)), count = d
+        pad = (-pos) % min(size, 8) if size > 1 else 0
+        fmt.append(f'{pad}x{count}{code}' if pad else f'{count}{code}')
+        pos += pad + count * size
+        if kind == 'string':
+            n = next(k) + 1
+            fmt.append(f'{n}s')  # the bytes and the NUL ('s' pads with NUL)
+            pos += n
+    return struct.Struct(''.join(fmt))
+
+
+@functools.cache
+def _flat_serializer(cls: Any) -> Callable[[Any], bytes] | None:
+    """``serialize(m)`` of a type whose layout depends only on its strings' lengths (no sequence): one
+    ``pack`` of a layout kept per tuple of those lengths, instead of appending each run to a bytearray
+    (~2x faster; the same bytes, the same refusals); None for any other type."""
+    items: list[tuple[str, Any, str]] = []
+    if not _flat_items(('struct', cls), 'm', items):
+        return None
+    lines, vals, strings, consts = [], ['_H'], [], {'_H': _CDR_LE_HEADER, '_struct': struct}
+    for i, (kind, d, expr) in enumerate(items):
+        if kind == 'prim':
+            vals.append(expr)
+        elif kind == 'array':
+            vals.append(f'*{expr}')
+        elif kind == 'bytes':
+            lines.append(f'    _b{i} = bytes({expr})')
+            lines.append(f'    if len(_b{i}) != {d}: raise ValueError("Incorrectly sized array.")')
+            vals.append(f'_b{i}')
+        else:
+            if d:
+                lines.append(f'    if len({expr}) > {d}: raise ValueError("String longer than bound.")')
+            lines.append(f'    _e{i} = {expr}.encode("utf-8")')
+            vals += [f'len(_e{i}) + 1', f'_e{i}']
+            strings.append(f'len(_e{i})')
+    if not strings:
+        consts['_s'] = _flat_layout(items, ())
+        lines.append(f'    return _s.pack({", ".join(vals)})')
+        return _compile('serialize', 'm', lines, 'None', consts)  # type: ignore[no-any-return]
+    layouts: dict[tuple[int, ...], struct.Struct] = {}
+
+    def layout(key: tuple[int, ...]) -> struct.Struct:
+        s = _flat_layout(items, key)
+        if len(layouts) < _FLAT_LAYOUTS:
+            layouts[key] = s
+        return s
+    consts.update(_layouts=layouts, _layout=layout)
+    lines.append(f'    _k = ({", ".join(strings)},)')
+    lines.append('    _s = _layouts.get(_k)')
+    lines.append('    if _s is None:')
+    lines.append('        _s = _layout(_k)')
+    lines.append(f'    return _s.pack({", ".join(vals)})')
+    return _compile('serialize', 'm', lines, 'None', consts)  # type: ignore[no-any-return]
+
+
 @functools.cache
 def _top_serializer(cls: Any) -> Callable[[Any], bytes]:
+    """``serialize(m)``: the encapsulation header and the XCDR1 body -- :func:`_flat_serializer`'s one pack
+    where the type allows it, else :func:`_appending_serializer`."""
+    return _flat_serializer(cls) or _appending_serializer(cls)
+
+
+@functools.cache
+def _appending_serializer(cls: Any) -> Callable[[Any], bytes]:
+    """``serialize(m)`` appending each run of fields to a bytearray (any type)."""
     g = _Codegen({})
     g.emit(f'b = bytearray({_CDR_LE_HEADER!r})')
     _gen_write(g, ('struct', cls), 'm')
