@@ -1,0 +1,117 @@
+"""The simulator node's physics advance split into ticks with and without an event, in process.
+
+    python bench/bench_node_advance.py [--case 1.3|0.8|sea] [--inputs 3000] [--dump FILE] [--compare FILE]
+
+A ``SimulatorNode`` on the DDS transport under sim time (1 kHz physics: the guard interval 1 ms, 100 Hz
+inputs, the inputs of ``bench_node_latency.scenario``) is fed each input and then ticked at its time --
+the node's input -> advance path with the sample's time as the target, as a tick on input has it -- and
+every ``Simulation.advance_to`` is timed with ``time.perf_counter_ns`` (the collector frozen and off).
+It prints p50 / p90 / p99 of the advances without an event and p50 / p90 / max of those with one
+(case ``1.3``: the V swung above its limit, ~1 % of the ticks have a string going slack or taut; they
+set the node's p99).  The clock is the sim clock, so the run is deterministic: ``--dump`` writes every
+advance's target and snapshot (``repr``: events included, to the last bit), ``--compare`` checks a dump
+of another tree (e.g. a worktree of HEAD, run with that tree's copy of this file) against this run's
+and says whether they are identical.  The first 200 advances are warm-up (not in the figures).
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import os
+import pickle
+import sys
+import time
+from typing import Any
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import bench_node_latency as lat  # noqa: E402
+
+WARM = 200
+
+
+def _quantile(v: list[int], q: float) -> float:
+    return v[min(len(v) - 1, int(q * len(v)))] / 1e3 if v else float('nan')
+
+
+def run(case: str, n: int, domain: int) -> list[tuple[float, int, Any]]:
+    """(target, ns, snapshot) of every advance_to of ``n`` ticks of the node under sim time."""
+    from multistring_sim.physics import simulation
+    from multistring_sim.ros.simulator_node import SimulatorNode
+    from multistring_sim.ros.transport_dds import DdsNode, msg_type
+    sway = None if case == 'sea' else float(case)
+    base, kind, inputs = lat.scenario(sway, n + 2)
+    node = DdsNode('simulator', domain_id=domain, loopback=True, parameter_overrides={
+        'use_sim_time': True, **base, 'physics_rate_hz': 1000.0, 'publish_rate_hz': 100.0, 'input_timeout_s': 5.0,
+        'swl_n': 1e6, 'diagnostics_rate_hz': 1.0})
+    rec: list[tuple[float, int, Any]] = []
+    advance_to = simulation.Simulation.advance_to
+    pc = time.perf_counter_ns
+
+    def timed(self: Any, t_s: float) -> Any:
+        t0 = pc()
+        snap = advance_to(self, t_s)
+        rec.append((t_s, pc() - t0, snap))
+        return snap
+
+    simulation.Simulation.advance_to = timed  # type: ignore[method-assign]
+    try:
+        app = SimulatorNode(node)
+        cls = msg_type('geometry_msgs/msg/AccelStamped' if kind == 'accel' else 'sensor_msgs/msg/Imu')
+        take = app.on_accel if kind == 'accel' else app.on_imu
+        msgs = [cls.deserialize(lat.input_message(cls, kind, inputs[j], node.time_msg(j * 10_000_000)).serialize())
+                for j in range(n + 1)]
+        take(msgs[0])
+        gc.collect()
+        gc.freeze()
+        gc.disable()
+        try:
+            for k in range(1, n + 1):
+                take(msgs[k])
+                node._clock_ns = k * 10_000_000
+                app.tick()
+        finally:
+            gc.enable()
+    finally:
+        simulation.Simulation.advance_to = advance_to  # type: ignore[method-assign]
+        node.destroy()
+    return rec
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    ap.add_argument('--case', default='1.3', help="the V's sway factor (a number) or 'sea'")
+    ap.add_argument('--inputs', type=int, default=3000, help='ticks (the first 200 are warm-up)')
+    ap.add_argument('--domain', type=int, default=83)
+    ap.add_argument('--dump', help='write every advance (target, repr of its snapshot) to this file')
+    ap.add_argument('--compare', help="another tree's --dump of the same case and inputs: identical?")
+    a = ap.parse_args()
+    rec = run(a.case, a.inputs, a.domain)
+    ev = sorted(ns for _, ns, s in rec[WARM:] if s.events)
+    ne = sorted(ns for _, ns, s in rec[WARM:] if not s.events)
+    from multistring_sim.physics import simulation
+    print(f'node advance_to, case {a.case}, {len(rec)} advances (sim time, 1 kHz physics, 100 Hz inputs), '
+          f'{os.path.dirname(os.path.dirname(simulation.__file__))}; load average {os.getloadavg()[0]:.2f}')
+    print(f'  no event  n={len(ne):5d}  p50 {_quantile(ne, 0.5):7.1f}  p90 {_quantile(ne, 0.9):7.1f}  '
+          f'p99 {_quantile(ne, 0.99):7.1f} us')
+    print(f'  event     n={len(ev):5d}  p50 {_quantile(ev, 0.5):7.1f}  p90 {_quantile(ev, 0.9):7.1f}  '
+          f'max {_quantile(ev, 1.0):7.1f} us')
+    dump = [(t, repr(s)) for t, _, s in rec]
+    if a.dump:
+        with open(a.dump, 'wb') as f:
+            pickle.dump(dump, f)
+    if a.compare:
+        with open(a.compare, 'rb') as f:
+            other = pickle.load(f)
+        diff = [k for k, (x, y) in enumerate(zip(dump, other, strict=False)) if x != y]
+        same = not diff and len(dump) == len(other)
+        print(f'  against {a.compare}: ' + ('identical (targets, states, tensions, events)' if same else
+                                           f'DIFFERENT from advance {diff[0] if diff else min(len(dump), len(other))}'))
+        return 0 if same else 1
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
