@@ -492,7 +492,8 @@ def test_the_compiled_tension_lcp_is_rigid_tensions_to_the_bit():
             got = sim._small_lcp_compiled(f, x, v, active)
             if got is None:
                 declined += 1
-                assert simmod.lcp.solve_lcp_small(*_tension_problem(sim, f, x, v, active)) is None
+                if simmod.jit.ENABLED:  # (not compiled: never taken)
+                    assert simmod.lcp.solve_lcp_small(*_tension_problem(sim, f, x, v, active)) is None
             else:
                 answered += 1
                 assert repr(got) == repr(want), (active, x, v, f)
