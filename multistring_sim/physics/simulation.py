@@ -1257,9 +1257,16 @@ class Simulation:
         if moved and self._at_rest:
             self._at_rest = False
         vals = peaks.tolist()
+        peak, report, snap = self._peak, self._report_peak, self._snap_peak
         for i in self._active:
-            if vals[i] > -math.inf:
-                self._note_peak(i, vals[i])
+            T = vals[i]
+            if T > -math.inf:  # _note_peak's three peaks, inline
+                if T > peak[i]:
+                    peak[i] = T
+                if T > report[i]:
+                    report[i] = T
+                if T > snap[i]:
+                    snap[i] = T
 
     def _kernel_failure(self, status: int, t: float, y: Sequence[float]) -> SimulationError:
         if status == kernel.SEG_OVER_BUDGET:
