@@ -1259,14 +1259,14 @@ class Simulation:
         vals = peaks.tolist()
         peak, report, snap = self._peak, self._report_peak, self._snap_peak
         for i in self._active:
-            T = vals[i]
-            if T > -math.inf:  # _note_peak's three peaks, inline
-                if T > peak[i]:
-                    peak[i] = T
-                if T > report[i]:
-                    report[i] = T
-                if T > snap[i]:
-                    snap[i] = T
+            tension = vals[i]
+            if tension > -math.inf:  # _note_peak's three peaks, inline
+                if tension > peak[i]:
+                    peak[i] = tension
+                if tension > report[i]:
+                    report[i] = tension
+                if tension > snap[i]:
+                    snap[i] = tension
 
     def _kernel_failure(self, status: int, t: float, y: Sequence[float]) -> SimulationError:
         if status == kernel.SEG_OVER_BUDGET:
