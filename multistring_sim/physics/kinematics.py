@@ -692,7 +692,8 @@ class SampledSupport:
             lo, hi, p = ts[-1], math.inf, linear_params(self._rows[-1], None, ts[-1])
         else:
             lo, hi = ts[k - 1], ts[k]
-            p, end = _interval_entry()(lo, hi, self._rows[k - 1], self._rows[k])
+            p, end = np.empty(LINEAR_SIZE), np.empty(STATE_SIZE)
+            _interval_entry()(lo, hi, self._rows[k - 1], self._rows[k], p, end)
             if k == n - 1 and self._last_row is None:  # the interval to the last sample (a node's every tick):
                 self._last_row = end  # its row there, kept (one made already stays: the same object)
         self._segment = (lo, hi, p)
@@ -740,16 +741,15 @@ class SampledSupport:
 
 
 @njit
-def _interval_and_end(t0: float, t1: float, r0: Any, r1: Any) -> tuple[np.ndarray, np.ndarray]:
-    """The MOTION_LINEAR parameters of the interval [t0, t1] between the state rows ``r0`` and ``r1``
-    (:func:`linear_interval`) and the row at ``t1`` as the hold there evaluates it (``r1 + 0.0``): two
-    fresh arrays from two tuples of 12 floats in one call (a sampled support's every sample)."""
-    p = np.empty(LINEAR_SIZE)
+def _interval_and_end(t0: float, t1: float, r0: Any, r1: Any, p: np.ndarray, end: np.ndarray) -> None:
+    """Into ``p`` (LINEAR_SIZE) the MOTION_LINEAR parameters of the interval [t0, t1] between the state rows
+    ``r0`` and ``r1`` (:func:`linear_interval`) and into ``end`` (STATE_SIZE) the row at ``t1`` as the hold
+    there evaluates it (``r1 + 0.0``), from two tuples of 12 floats in one call (a sampled support's every
+    sample).  The caller makes the two arrays (``np.empty``): a compiled function returning arrays boxes each
+    on the way back, a Python-level unpickle of its type every call (1.1 -> 0.6 us a call, warm)."""
     linear_interval(t0, t1, r0, r1, p)
-    end = np.empty(STATE_SIZE)
     for i in range(STATE_SIZE):
         end[i] = r1[i] + 0.0
-    return p, end
 
 
 _ZERO_ROW = (0.0,) * STATE_SIZE
@@ -758,10 +758,11 @@ _entry: list[Any] = []
 
 def _interval_entry() -> Any:
     """:func:`_interval_and_end` without numba's type dispatch (``jit.entry_point``: its arguments are
-    always two floats and two tuples of 12 floats, as ``SampledSupport.append`` makes the rows), made
-    once."""
+    always two floats, two tuples of 12 floats, as ``SampledSupport.append`` makes the rows, and two fresh
+    float64 arrays of ``np.empty``), made once."""
     if not _entry:
-        _entry.append(jit.entry_point(_interval_and_end, (0.0, 1.0, _ZERO_ROW, _ZERO_ROW)))
+        _entry.append(jit.entry_point(_interval_and_end, (0.0, 1.0, _ZERO_ROW, _ZERO_ROW, np.empty(LINEAR_SIZE),
+                                                          np.empty(STATE_SIZE))))
     return _entry[0]
 
 
