@@ -50,6 +50,19 @@ def test_each_input_gives_one_pose_stamped_with_it_exactly_as_the_core_advanced_
     node.destroy()
 
 
+def _deliver_at_rest(node: MemoryNode, count: int, period_ns: int) -> None:
+    """``count`` support/accel samples of a support at rest, one a period from the system clock's start, each
+    received 0.3 ms after its stamp and spun at once."""
+    A = msg_type('geometry_msgs/msg/AccelStamped')
+    for k in range(count):
+        m = A()
+        m.header.frame_id = 'support'
+        m.header.stamp = node.time_msg(DEFAULT_SYSTEM_START_NS + k * period_ns)
+        node.system_clock_ns = DEFAULT_SYSTEM_START_NS + k * period_ns + 300_000
+        node.deliver('support/accel', m)
+        node.spin_once()
+
+
 def test_the_timer_ticks_only_after_two_publish_periods_without_a_sample() -> None:
     """A sample a little late is waited for: within two publish periods of the latest sample the timer does not
     tick (after one, its tick on the held sample ran just ahead of the late sample and kept it waiting); after
@@ -58,16 +71,9 @@ def test_the_timer_ticks_only_after_two_publish_periods_without_a_sample() -> No
         'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'physics_rate_hz': 1000.0, 'publish_rate_hz': 100.0,
         'publish_on_input': True, 'swl_n': 1e6})
     app = SimulatorNode(node)
-    A = msg_type('geometry_msgs/msg/AccelStamped')
     start = DEFAULT_SYSTEM_START_NS
     period = 10_000_000
-    for k in range(5):
-        m = A()
-        m.header.frame_id = 'support'
-        m.header.stamp = node.time_msg(start + k * period)
-        node.system_clock_ns = start + k * period + 300_000
-        node.deliver('support/accel', m)
-        node.spin_once()
+    _deliver_at_rest(node, 5, period)
     last_rx = start + 4 * period + 300_000
     ticks = app._tick_count
     assert ticks == 5  # one per sample
@@ -99,15 +105,8 @@ def _pose_then_twist_gaps_s(yield_s: float, timer_ticks: int = 0) -> tuple[list[
             publish(msg)  # type: ignore[operator]
             written.append((name, time.perf_counter()))
         pub.publish = recorded
-    A = msg_type('geometry_msgs/msg/AccelStamped')
     start, period = DEFAULT_SYSTEM_START_NS, 10_000_000
-    for k in range(4):
-        m = A()
-        m.header.frame_id = 'support'
-        m.header.stamp = node.time_msg(start + k * period)
-        node.system_clock_ns = start + k * period + 300_000
-        node.deliver('support/accel', m)
-        node.spin_once()
+    _deliver_at_rest(node, 4, period)
     on_input = len(written)
     for j in range(timer_ticks):
         node.advance_clock_to(start + (5 + j) * period + 300_000)
