@@ -306,23 +306,13 @@ class SupportConditioner:
         if self.input_kind != ACCEL_INPUT:
             counts.ignored += 1
             return None
-        h = msg.header
-        st = h.stamp
-        t_ns = int(st.sec) * 1_000_000_000 + int(st.nanosec)
-        exp = self.expected_frame_id
-        last = self.last_stamp_ns
-        tol = self.limits.future_tolerance_s
-        memo = self._tol_ns  # (tol, its ns): _tolerance_ns
         a = msg.accel
         v = a.linear
         lin = (float(v.x), float(v.y), float(v.z))
         v = a.angular
         dw = (float(v.x), float(v.y), float(v.z))
-        if ((exp is None or str(h.frame_id) == exp)
-                and _isfinite(lin[0] + lin[1] + lin[2] + dw[0] + dw[1] + dw[2])  # finite sum: each finite
-                and (last is None or t_ns > last)
-                and (now_ns is None or tol is None
-                     or t_ns <= now_ns + (memo[1] if memo[0] == tol else self._tolerance_ns(tol)))):
+        t_ns = self._header_ns(msg.header, now_ns)
+        if t_ns is not None and _isfinite(lin[0] + lin[1] + lin[2] + dw[0] + dw[1] + dw[2]):  # each finite
             prev = self._prev
             gap = self.history_gap_ns
             if prev is None or (gap is not None and t_ns - prev[0] > gap):
@@ -335,10 +325,8 @@ class SupportConditioner:
             lim = self.limits
             if (_sqrt(lin[0] * lin[0] + lin[1] * lin[1] + lin[2] * lin[2]) <= lim.max_accel_mps2  # _norm's
                     and _sqrt(dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2]) <= lim.max_angular_accel_rps2):
-                self.last_stamp_ns = t_ns
-                self._prev = (t_ns, w, dw)
                 counts.accepted += 1
-                return _accepted(t_ns, support_state(lin, w, dw, (0.0, 0.0, -self.g_mps2)))
+                return self._accept(t_ns, support_state(lin, w, dw, (0.0, 0.0, -self.g_mps2)))
         return self._count(self.accel(accel_values(msg), now_ns))
 
     def take_imu(self, msg: Any, now_ns: int | None = None) -> Accepted | Rejected | None:
@@ -351,13 +339,6 @@ class SupportConditioner:
         if self.input_kind != IMU_INPUT:
             counts.ignored += 1
             return None
-        h = msg.header
-        st = h.stamp
-        t_ns = int(st.sec) * 1_000_000_000 + int(st.nanosec)
-        exp = self.expected_frame_id
-        last = self.last_stamp_ns
-        tol = self.limits.future_tolerance_s
-        memo = self._tol_ns  # (tol, its ns): _tolerance_ns
         v = msg.linear_acceleration
         f = (float(v.x), float(v.y), float(v.z))
         v = msg.angular_velocity
@@ -370,13 +351,11 @@ class SupportConditioner:
         total = f[0] + f[1] + f[2] + w[0] + w[1] + w[2]
         if given:
             total += qx + qy + qz + qw
-        if ((exp is None or str(h.frame_id) == exp)
+        t_ns = self._header_ns(msg.header, now_ns)
+        if (t_ns is not None
                 and _isfinite(total)  # finite sum: each finite
                 and (not given or abs(_sqrt(qx * qx + qy * qy + qz * qz + qw * qw) - 1.0)
-                     <= UNIT_QUATERNION_TOLERANCE)  # _norm's sum, in its order
-                and (last is None or t_ns > last)
-                and (now_ns is None or tol is None
-                     or t_ns <= now_ns + (memo[1] if memo[0] == tol else self._tolerance_ns(tol)))):
+                     <= UNIT_QUATERNION_TOLERANCE)):  # _norm's sum, in its order
             g = self.g_mps2
             grav = gravity_from_quaternion(qx, qy, qz, qw, g) if given else (0.0, 0.0, -g)
             acc = (f[0] + grav[0], f[1] + grav[1], f[2] + grav[2])
@@ -392,11 +371,28 @@ class SupportConditioner:
             if (_sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2]) <= lim.max_accel_mps2  # _norm's
                     and _sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) <= lim.max_angular_rate_rps
                     and _sqrt(dw[0] * dw[0] + dw[1] * dw[1] + dw[2] * dw[2]) <= lim.max_angular_accel_rps2):
-                self.last_stamp_ns = t_ns
-                self._prev = (t_ns, w, dw)
                 counts.accepted += 1
-                return _accepted(t_ns, support_state(acc, w, dw, grav))
+                return self._accept(t_ns, support_state(acc, w, dw, grav))
         return self._count(self.imu(imu_values(msg), now_ns))
+
+    def _header_ns(self, h: Any, now_ns: int | None) -> int | None:
+        """The fast path's header checks (take_accel / take_imu): the stamp in ns when the frame is the expected
+        one, the stamp after the newest sample and not beyond the future tolerance; else None (the sample then
+        goes through :meth:`accel` / :meth:`imu`, which name the reason)."""
+        exp = self.expected_frame_id
+        if exp is not None and str(h.frame_id) != exp:
+            return None
+        st = h.stamp
+        t_ns = int(st.sec) * 1_000_000_000 + int(st.nanosec)
+        last = self.last_stamp_ns
+        if last is not None and t_ns <= last:
+            return None
+        tol = self.limits.future_tolerance_s
+        if now_ns is not None and tol is not None:
+            memo = self._tol_ns  # (tol, its ns): _tolerance_ns
+            if t_ns > now_ns + (memo[1] if memo[0] == tol else self._tolerance_ns(tol)):
+                return None
+        return t_ns
 
     def _count(self, out: Accepted | Rejected) -> Accepted | Rejected:
         if isinstance(out, Rejected):
@@ -455,9 +451,10 @@ class SupportConditioner:
         return p
 
     def _accept(self, t_ns: int, state: SupportState) -> Accepted:
+        """The sample becomes the newest and the rate history's last point (counted by the caller)."""
         self.last_stamp_ns = t_ns
         self._prev = (t_ns, state.angular_velocity_rps, state.angular_accel_rps2)
-        return Accepted(t_ns, state)
+        return _accepted(t_ns, state)
 
     def accel(self, s: AccelValues, now_ns: int | None = None) -> Accepted | Rejected:
         """Check an AccelStamped's values; accepted ones advance the ordering and the angular integral."""

@@ -444,32 +444,22 @@ class MessageBuilder:
         """The load's pose: the first message of a tick, on the input -> pose path.  A point load's on
         the plain records of the DDS and memory transports is filled without their ``__init__`` (the
         same message); any other through the constructors (``header``, ``point``, ``orientation``)."""
-        stamped, header, time, pose, point, quaternion = self._pose_types
+        stamped, _header, _time, pose, point, quaternion = self._pose_types
         snap = r.snapshot if isinstance(r, Report) else r
         x = snap.position_m
         if not self._pose_plain or _body_of(snap) is not None:
             return stamped(header=self.header(t_ns),
                            pose=pose(position=self.point(x), orientation=self.orientation(snap)))
-        sec, nsec = divmod(int(t_ns), 1_000_000_000)
         new = _new_object
-        t = new(time)
-        d = t.__dict__
-        d['sec'], d['nanosec'] = sec, nsec
-        h = new(header)
-        d = h.__dict__
-        d['stamp'], d['frame_id'] = t, self.id.frame_id
         q = new(quaternion)
         d = q.__dict__
         d['x'], d['y'], d['z'], d['w'] = 0.0, 0.0, 0.0, 1.0
-        p = new(point)
-        d = p.__dict__
-        d['x'], d['y'], d['z'] = float(x[0]), float(x[1]), float(x[2])
         ps = new(pose)
         d = ps.__dict__
-        d['position'], d['orientation'] = p, q
+        d['position'], d['orientation'] = _filled_xyz(point, float(x[0]), float(x[1]), float(x[2])), q
         out = new(stamped)
         d = out.__dict__
-        d['header'], d['pose'] = h, ps
+        d['header'], d['pose'] = self._filled_header(t_ns), ps
         return out
 
     def twist(self, t_ns: int, r: Report | Snapshot) -> Any:
