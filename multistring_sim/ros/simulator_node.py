@@ -552,7 +552,6 @@ class SimulatorNode:
         self.config = declare_parameters(node)
         c = self.config
         self.runtime = RuntimeConfig.from_parameters(node.parameters(), c.publish_rate_hz)
-        self._pose_yield_s = self.runtime.pose_yield_s
         rt = self.runtime
         node.add_on_set_parameters_callback(self._on_parameters)
         self._g = c.scenario.gravity_mps2
@@ -943,8 +942,9 @@ class SimulatorNode:
         stamp = self._stamp_ns(snap.t_s)
         b = self.messages
         self.pub_pose.publish(b.pose(stamp, snap))
-        if until_t_s is not None and self._pose_yield_s > 0.0:
-            time.sleep(self._pose_yield_s)  # the core to a pose reader woken on it, before the other outputs
+        pause_s = self.runtime.pose_yield_s
+        if until_t_s is not None and pause_s > 0.0:
+            time.sleep(pause_s)  # the core to a pose reader woken on it, before the other outputs
         self.pub_twist.publish(b.twist(stamp, snap))
         self.pub_state.publish(b.joint_state(stamp, snap))
         if self.winches is not None:
