@@ -8,8 +8,11 @@ first, as a take would -- and the steps of each input's path are timed with ``ti
 by wrapping them at class level (the node's code unchanged): the conditioner's ``take_accel`` /
 ``take_imu``, ``SimulatorNode._do_tick``, ``Monitor.advance``, ``Simulation.advance_to``, the compiled
 kernel call (``Simulation._run_kernel``, with its evaluation count), ``Simulation.snapshot`` and the
-first ``DdsPublisher.publish`` (the pose).  It prints p50 / p90 / p99 of each part and of the whole
-(start -> pose written), and the kernel calls' evaluation counts.  No transport wake or wire is in
+first ``DdsPublisher.publish`` (the pose); after the pose, the builds of the other every-tick messages
+(``MessageBuilder.twist``, ``joint_state``, ``wrenches``, ``tf``), ``Monitor.report`` and the callback's
+return.  It prints p50 / p90 / p99 of each part and of the whole (start -> pose written; pose written ->
+callback returns), and the kernel calls' evaluation counts.  The node's pause after the pose
+(``pose_yield_s``) is set to 0 here: these are CPU costs.  No transport wake or wire is in
 these figures (``bench_dds_transport.py`` has the transport's share, ``bench_node_latency.py`` the
 whole path between processes); the process is not idle between inputs (it waits in a busy loop), so
 these are the node's own CPU costs on the path, warm.  Case ``0.8``: the V swayed at 0.8 x its limit
@@ -39,7 +42,10 @@ PARTS = (('start', 'cond0', 'callback -> conditioner'), ('cond0', 'cond1', 'cond
          ('kern0', 'kern1', 'kernel call'), ('kern1', 'snap0', 'kernel -> snapshot'),
          ('snap0', 'snap1', 'snapshot'), ('snap1', 'madv1', 'snapshot -> Monitor.advance returns'),
          ('madv1', 'pub0', 'pose build'), ('pub0', 'pub1', 'pose publish (serialize + write)'),
-         ('start', 'pub1', 'start -> pose written'))
+         ('start', 'pub1', 'start -> pose written'),
+         ('tw0', 'tw1', 'after the pose: twist build'), ('js0', 'js1', 'after the pose: joint_state build'),
+         ('wr0', 'wr1', 'after the pose: wrenches build'), ('tf0', 'tf1', 'after the pose: tf build'),
+         ('rep0', 'rep1', 'after the pose: Monitor.report'), ('pub1', 'end', 'pose written -> callback returns'))
 
 
 def _wrap(cls: type, name: str, key: str, marks: dict[str, int], counts: list[int] | None = None) -> None:
@@ -66,13 +72,13 @@ def main() -> int:
     a = ap.parse_args()
     from multistring_sim.app import conditioner, monitor
     from multistring_sim.physics import simulation
-    from multistring_sim.ros import simulator_node, transport_dds
+    from multistring_sim.ros import messages, simulator_node, transport_dds
     sway = None if a.case == 'sea' else float(a.case)
     warm = 300
     base, kind, inputs = lat.scenario(sway, warm + a.inputs)
     node = transport_dds.DdsNode('simulator', domain_id=a.domain, loopback=True, parameter_overrides={
         'use_sim_time': False, **base, 'physics_rate_hz': 1000.0, 'publish_rate_hz': 100.0, 'input_timeout_s': 5.0,
-        'publish_on_input': True, 'swl_n': 1e6, 'diagnostics_rate_hz': 1.0})
+        'publish_on_input': True, 'swl_n': 1e6, 'diagnostics_rate_hz': 1.0, 'pose_yield_s': 0.0})
     try:
         app = simulator_node.SimulatorNode(node)
         marks: dict[str, int] = {}
@@ -85,6 +91,9 @@ def main() -> int:
         _wrap(simulation.Simulation, '_run_kernel', 'kern', marks, nfev)
         _wrap(simulation.Simulation, 'snapshot', 'snap', marks)
         _wrap(transport_dds.DdsPublisher, 'publish', 'pub', marks)
+        for name, key in (('twist', 'tw'), ('joint_state', 'js'), ('wrenches', 'wr'), ('tf', 'tf')):
+            _wrap(messages.MessageBuilder, name, key, marks)
+        _wrap(monitor.Monitor, 'report', 'rep', marks)
         msg_type = transport_dds.msg_type
         cls = msg_type('geometry_msgs/msg/AccelStamped' if kind == 'accel' else 'sensor_msgs/msg/Imu')
         take = app.on_accel if kind == 'accel' else app.on_imu
@@ -102,6 +111,7 @@ def main() -> int:
             marks.clear()
             marks['start'] = time.perf_counter_ns()
             take(m)
+            marks['end'] = time.perf_counter_ns()
             if j >= warm:
                 rows.append(dict(marks))
     finally:
