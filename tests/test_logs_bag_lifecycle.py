@@ -152,3 +152,62 @@ def test_full_disk_gives_a_clear_error_and_keeps_what_was_written(tmp_path):
     assert len(records) > 500
     repair_bag(saved)  # with room again, the bag is completed
     assert len(read_bag(saved)) == len(records)
+
+
+SECOND_SIGNAL = textwrap.dedent("""
+    import os, signal, sys
+    from multistring_sim.logs.bag_writer import BagWriter, close_on_signals
+    from multistring_sim.logs.bag_reader import read_bag
+    from multistring_sim.logs.samples import CONTRACT_TOPICS, contract_messages
+    (topic, type_name), = list(CONTRACT_TOPICS.items())[:1]
+    pid, n = os.getpid(), 0
+    OWN = (os.sep + 'bag_writer.py', os.sep + 'threading.py')  # the handler's own code and the stdlib's locks
+    while True:  # the second signal at instruction n of the first handler's run, for every n
+        writer = BagWriter(f'{sys.argv[1]}/bag{n}')
+        writer.add_topic(topic, type_name)
+        writer.write(topic, contract_messages(0, 1)[topic], 1)
+        stop = close_on_signals(writer)
+        handler, count, fired = signal.getsignal(signal.SIGINT), [0], [False]
+
+        def opcodes(frame, event, arg):
+            if not frame.f_code.co_filename.endswith(OWN):  # yaml, mcap, ...: their own instructions untried
+                return None
+            frame.f_trace_opcodes = True
+            if event == 'opcode':
+                if count[0] == n and not fired[0]:
+                    fired[0] = True
+                    os.kill(pid, signal.SIGINT)  # its handler runs inside this one, at the next check
+                count[0] += 1
+            return opcodes
+
+        def first(signum, frame):
+            signal.signal(signal.SIGINT, handler)  # the second signal runs the handler itself
+            sys.settrace(opcodes)
+            try:
+                handler(signum, frame)
+            finally:
+                sys.settrace(None)
+
+        signal.signal(signal.SIGINT, first)
+        os.kill(pid, signal.SIGINT)
+        assert stop.is_set() and writer.closed, n
+        assert len(read_bag(f'{sys.argv[1]}/bag{n}')) == 1, n  # complete: metadata, summary, the message
+        if not fired[0]:  # n past the first handler's last instruction: every point was tried
+            break
+        n += 1
+    print('POINTS', n, flush=True)
+""")
+
+
+def test_a_second_signal_at_any_instruction_of_the_first_handler_neither_hangs_nor_spoils_the_bag(tmp_path):
+    """launch sends SIGINT twice ~50 ms apart: on a loaded machine the second can arrive while the
+    first's handler still runs, and Python runs the handler again inside it.  Its old
+    ``threading.Event.set`` deadlocked there (a plain Lock held by the same thread)."""
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    try:
+        r = subprocess.run([sys.executable, '-c', SECOND_SIGNAL, str(tmp_path)], env=env, capture_output=True,
+                           text=True, timeout=120)
+    except subprocess.TimeoutExpired as exc:
+        raise AssertionError(f'a second signal inside the handler hung the writer: {exc.stderr!r}') from None
+    assert r.returncode == 0, r.stderr
+    assert int(r.stdout.split('POINTS')[1]) > 50, r.stdout  # the close's whole run was covered

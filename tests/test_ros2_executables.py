@@ -34,7 +34,7 @@ pytestmark = pytest.mark.dds
 def _env(domain_id: int | str) -> dict[str, str]:
     return dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get('PYTHONPATH', ''),
                 ROS_DOMAIN_ID=str(domain_id), MULTISTRING_SIM_DDS_LOOPBACK='1',
-                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONFAULTHANDLER='1')  # see _finish
 
 
 def _cmd(node: str, *ros_args: str, transport: str = TRANSPORT) -> list[str]:
@@ -100,6 +100,24 @@ def _wait_for(proc: subprocess.Popen, text: str, timeout_s: float = 60.0) -> str
     raise AssertionError(f'{text!r} not logged; stderr: {"".join(seen)}')
 
 
+def _finish(proc: subprocess.Popen, head: str, timeout_s: float = 30.0) -> str:
+    """The rest of the stopping process's stderr, with ``head`` before it.  A process that does not exit
+    within ``timeout_s`` is sent SIGABRT (``PYTHONFAULTHANDLER`` prints every thread's Python stack) and
+    the failure shows where it hung, not only that it did."""
+    try:
+        _, rest = proc.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGABRT)
+        try:
+            _, rest = proc.communicate(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            _, rest = proc.communicate()
+        raise AssertionError(f'no exit within {timeout_s} s of the stop; its stderr, stacks last:\n{head}{rest}') \
+            from None
+    return head + rest
+
+
 def test_recorder_stops_cleanly_on_two_sigints_and_logs_its_summary_once(tmp_path, dds_domain_id):
     """launch delivers SIGINT twice ~50 ms apart: still exit 0, the bag complete, one summary."""
     proc = subprocess.Popen(_cmd('recorder', '-p', f'bag_path:={tmp_path / "bag"}'), env=_env(dds_domain_id),
@@ -109,8 +127,7 @@ def test_recorder_stops_cleanly_on_two_sigints_and_logs_its_summary_once(tmp_pat
     proc.send_signal(signal.SIGINT)
     time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
-    _, rest = proc.communicate(timeout=30)
-    err = head + rest
+    err = _finish(proc, head)
     assert proc.returncode == 0, err
     assert err.count('recorded 0 messages into') == 1, err
     assert 'Failed to publish log message' not in err
@@ -125,8 +142,8 @@ def test_simulator_exits_0_on_two_sigints(dds_domain_id):
     proc.send_signal(signal.SIGINT)
     time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
-    _, rest = proc.communicate(timeout=30)
-    assert proc.returncode == 0, head + rest
+    err = _finish(proc, head)
+    assert proc.returncode == 0, err
 
 
 @pytest.mark.skipif(__import__('importlib').util.find_spec('rclpy') is not None, reason='rclpy imports here')

@@ -647,14 +647,33 @@ class _Guard:
             w.close()
 
 
-def close_on_signals(writer: BagWriter,
-                     signals: Iterable[int] = (signal.SIGINT, signal.SIGTERM)) -> threading.Event:
-    """Make SIGINT/SIGTERM close ``writer`` cleanly; returns an Event set when one arrived.
+class SignalFlag:
+    """A flag a signal handler sets and a loop reads: a plain attribute, no lock.  (A
+    ``threading.Event`` deadlocks here: its ``set`` holds a plain Lock, and a second signal whose
+    handler runs inside the first one's ``set`` waits for its own thread forever -- cpython gh-126434's
+    class.)"""
 
-    Call from the main thread.  The handler does not raise, so a write it interrupts completes
-    (the close follows it); loops should stop when the event is set or ``writer.closed``.
+    __slots__ = ('_set',)
+
+    def __init__(self) -> None:
+        self._set = False
+
+    def set(self) -> None:
+        self._set = True
+
+    def is_set(self) -> bool:
+        return self._set
+
+
+def close_on_signals(writer: BagWriter,
+                     signals: Iterable[int] = (signal.SIGINT, signal.SIGTERM)) -> SignalFlag:
+    """Make SIGINT/SIGTERM close ``writer`` cleanly; returns a flag set when one arrived.
+
+    Call from the main thread.  The handler does not raise and takes no lock another call of it may
+    hold (a second signal runs it inside the first), so a write it interrupts completes (the close
+    follows it); loops should stop when the flag is set or ``writer.closed``.
     """
-    stop = threading.Event()
+    stop = SignalFlag()
 
     def handler(signum: int, frame: object) -> None:
         stop.set()

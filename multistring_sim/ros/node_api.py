@@ -323,6 +323,13 @@ class Node(ABC):
         self._values: dict[str, Any] = {}
         self._param_callbacks: list[ParameterCallback] = []
         self._shutdown = threading.Event()
+        #: Set by the stop signals' handler (:meth:`_on_stop_signal`): a plain attribute, no lock taken.
+        #: Python runs a signal's handler in the main thread between two of its bytecodes -- also inside
+        #: the previous handler, when a second signal (launch sends two SIGINTs ~50 ms apart) arrives
+        #: while that one is still running.  A handler calling ``Event.set`` there, inside the first
+        #: call's ``with self._cond`` (a plain Lock), would wait for its own thread forever: the
+        #: class of deadlock of cpython gh-126434.  ``ok`` reads both.
+        self._stop_signalled = False
 
     # -- names ----------------------------------------------------------------------------------
     @property
@@ -451,7 +458,7 @@ class Node(ABC):
         return self.msg_type('builtin_interfaces/msg/Time')(sec=sec, nanosec=nsec)
 
     def ok(self) -> bool:
-        return not self._shutdown.is_set()
+        return not (self._stop_signalled or self._shutdown.is_set())
 
     def request_shutdown(self) -> None:
         self._shutdown.set()
@@ -467,11 +474,22 @@ class Node(ABC):
         while time.monotonic() < end:
             self._spin_once(min(0.01, max(0.0, end - time.monotonic())))
 
+    def _on_stop_signal(self, signum: int, frame: object) -> None:
+        """SIGINT / SIGTERM: stop spinning.  Takes no lock (see ``_stop_signalled``): it may run
+        inside any code of the main thread, itself included."""
+        self._stop_signalled = True
+        self._wake()
+
+    def _install_stop_handlers(self) -> None:
+        """SIGINT and SIGTERM stop :meth:`spin` (main thread only: Python's rule for handlers)."""
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, self._on_stop_signal)
+
     def spin(self, install_signal_handlers: bool = True) -> None:
         """Run callbacks until shutdown is requested (SIGINT, SIGTERM or ``request_shutdown``)."""
-        if install_signal_handlers and threading.current_thread() is threading.main_thread():
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                signal.signal(sig, lambda *_: self.request_shutdown())
+        if install_signal_handlers:
+            self._install_stop_handlers()
         while self.ok():
             self._spin_once(0.05)
 

@@ -24,9 +24,7 @@ callback first take every sample already received on the node's subscriptions
 from __future__ import annotations
 
 import importlib
-import signal
 import sys
-import threading
 from collections.abc import Callable
 from typing import Any
 
@@ -218,9 +216,8 @@ class RclpyNode(Node):
     def spin(self, install_signal_handlers: bool = True) -> None:
         """Spin until SIGINT/SIGTERM (the node's handlers, as on DDS), an external shutdown or
         ``request_shutdown``; the context stays valid until ``destroy``."""
-        if install_signal_handlers and threading.current_thread() is threading.main_thread():
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                signal.signal(sig, lambda *_: self.request_shutdown())
+        if install_signal_handlers:
+            self._install_stop_handlers()
         try:
             while self.ok() and rclpy.ok():
                 self._executor.spin_once(timeout_sec=0.1)
