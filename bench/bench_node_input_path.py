@@ -1,22 +1,28 @@
 """The simulator node's input -> pose path split into its parts, in process.
 
-    python bench/bench_node_input_path.py [--case 0.8|sea] [--inputs 1100]
+    python bench/bench_node_input_path.py [--case 0.8|sea] [--inputs 1100] [--idle-s 0.0097]
 
-A ``SimulatorNode`` on the DDS transport (system clock, ``publish_on_input``, 1 kHz physics, 100 Hz
-inputs paced on the wall clock) is fed its input messages directly -- each serialized and decoded
-first, as a take would -- and the steps of each input's path are timed with ``time.perf_counter_ns``
-by wrapping them at class level (the node's code unchanged): the conditioner's ``take_accel`` /
-``take_imu``, ``SimulatorNode._do_tick``, ``Monitor.advance``, ``Simulation.advance_to``, the compiled
-kernel call (``Simulation._run_kernel``, with its evaluation count), ``Simulation.snapshot`` and the
-first ``DdsPublisher.publish`` (the pose); after the pose, the builds of the other every-tick messages
+A ``SimulatorNode`` on the DDS transport (system clock, ``publish_on_input``, 1 kHz physics, 100 Hz inputs
+paced on the wall clock) is fed its input messages directly -- each serialized and decoded first, as a take
+would -- and the steps of each input's path are timed with ``time.perf_counter_ns`` by wrapping them at class
+level (the node's code unchanged): the conditioner's ``take_accel`` / ``take_imu``,
+``SimulatorNode._do_tick``, ``Monitor.advance``, ``Simulation.advance_to``, the compiled kernel call
+(``Simulation._run_kernel``, with its evaluation count), ``Simulation.snapshot`` and the first
+``DdsPublisher.publish`` (the pose; where the node writes its pose in one call, ``SimulatorNode._write_pose``,
+that call: its "pose publish" then holds the build, and the sums "callback -> _do_tick" and "advance returns
+-> pose written" compare trees); after the pose, the builds of the other every-tick messages
 (``MessageBuilder.twist``, ``joint_state``, ``wrenches``, ``tf``), ``Monitor.report`` and the callback's
-return.  It prints p50 / p90 / p99 of each part and of the whole (start -> pose written; pose written ->
-callback returns), and the kernel calls' evaluation counts.  The node's pause after the pose
-(``pose_yield_s``) is set to 0 here: these are CPU costs.  No transport wake or wire is in
-these figures (``bench_dds_transport.py`` has the transport's share, ``bench_node_latency.py`` the
-whole path between processes); the process is not idle between inputs (it waits in a busy loop), so
-these are the node's own CPU costs on the path, warm.  Case ``0.8``: the V swayed at 0.8 x its limit
-(support/accel); ``sea``: the elastic four-string in the irregular sea (support/imu).
+return. It prints p50 / p90 / p99 of each part and of the whole (start -> pose written; pose written ->
+callback returns), and the kernel calls' evaluation counts. The node's pause after the pose (``pose_yield_s``)
+is set to 0 here: these are CPU costs. No transport wake or wire is in these figures
+(``bench_dds_transport.py`` has the transport's share, ``bench_node_latency.py`` the whole path between
+processes). By default the process is not idle between inputs (it waits in a busy loop): these are the node's
+own CPU costs on the path, warm. ``--idle-s S``: it sleeps ``S`` (``time.sleep``; less when the input is due
+sooner) before each input instead, then waits in the busy loop for the input's due time if any is left, as the
+real node idles between its 100 Hz inputs: the path's costs COLD (on this VM, code and data touched after a
+~10 ms idle run 2-4x slower; ``--idle-s 0.0097`` is the real node's). Each input's message is decoded, and the
+garbage collector run (once, before the first input measured), before the pause. Case ``0.8``: the V swayed at
+0.8 x its limit (support/accel); ``sea``: the elastic four-string in the irregular sea (support/imu).
 """
 
 from __future__ import annotations
@@ -42,6 +48,7 @@ PARTS = (('start', 'cond0', 'callback -> conditioner'), ('cond0', 'cond1', 'cond
          ('kern0', 'kern1', 'kernel call'), ('kern1', 'snap0', 'kernel -> snapshot'),
          ('snap0', 'snap1', 'snapshot'), ('snap1', 'madv1', 'snapshot -> Monitor.advance returns'),
          ('madv1', 'pub0', 'pose build'), ('pub0', 'pub1', 'pose publish (serialize + write)'),
+         ('start', 'tick0', 'sum: callback -> _do_tick'), ('madv1', 'pub1', 'sum: advance returns -> pose written'),
          ('start', 'pub1', 'start -> pose written'),
          ('tw0', 'tw1', 'after the pose: twist build'), ('js0', 'js1', 'after the pose: joint_state build'),
          ('wr0', 'wr1', 'after the pose: wrenches build'), ('tf0', 'tf1', 'after the pose: tf build'),
@@ -69,6 +76,8 @@ def main() -> int:
     ap.add_argument('--case', default='0.8', help="the V's sway factor (a number) or 'sea'")
     ap.add_argument('--inputs', type=int, default=1100, help='inputs measured (after 300 of warm-up)')
     ap.add_argument('--domain', type=int, default=79)
+    ap.add_argument('--idle-s', type=float, default=0.0,
+                    help='sleep this long before each input (the real node idles ~0.0097 s between inputs: cold)')
     a = ap.parse_args()
     from multistring_sim.app import conditioner, monitor
     from multistring_sim.physics import simulation
@@ -90,24 +99,39 @@ def main() -> int:
         _wrap(simulation.Simulation, 'advance_to', 'sadv', marks)
         _wrap(simulation.Simulation, '_run_kernel', 'kern', marks, nfev)
         _wrap(simulation.Simulation, 'snapshot', 'snap', marks)
-        _wrap(transport_dds.DdsPublisher, 'publish', 'pub', marks)
+        if hasattr(app, '_write_pose'):  # the pose written in one call (MessageBuilder.pose_writer): its build too
+            holder = type('PoseWrite', (), {'write': staticmethod(app._write_pose)})
+            _wrap(holder, 'write', 'pub', marks)
+            app._write_pose = holder.write  # type: ignore[method-assign]
+        else:
+            _wrap(transport_dds.DdsPublisher, 'publish', 'pub', marks)
         for name, key in (('twist', 'tw'), ('joint_state', 'js'), ('wrenches', 'wr'), ('tf', 'tf')):
             _wrap(messages.MessageBuilder, name, key, marks)
         _wrap(monitor.Monitor, 'report', 'rep', marks)
         msg_type = transport_dds.msg_type
         cls = msg_type('geometry_msgs/msg/AccelStamped' if kind == 'accel' else 'sensor_msgs/msg/Imu')
         take = app.on_accel if kind == 'accel' else app.on_imu
+        idle_s = a.idle_s
         t0 = time.time_ns()
         rows = []
+        late_ns = 0
+        slept: list[int] = []
         for j in range(warm + a.inputs):
             due = t0 + j * 10_000_000
             m = cls.deserialize(lat.input_message(cls, kind, inputs[j], node.time_msg(due)).serialize())
-            while time.time_ns() < due:
-                pass
             if j == warm:
                 gc.collect()
                 gc.freeze()
                 del nfev[:]
+            if idle_s > 0.0:  # the pause, never past the input's due time (the inputs stay at 100 Hz)
+                s0 = time.perf_counter_ns()
+                time.sleep(min(idle_s, max(0.0, (due - time.time_ns()) * 1e-9)))
+                if j >= warm:
+                    slept.append(time.perf_counter_ns() - s0)
+            while time.time_ns() < due:
+                pass
+            if j >= warm:
+                late_ns = max(late_ns, time.time_ns() - due)
             marks.clear()
             marks['start'] = time.perf_counter_ns()
             take(m)
@@ -118,6 +142,11 @@ def main() -> int:
         node.destroy()
     print(f'simulator node input -> pose in process, case {a.case}, {a.inputs} inputs at 100 Hz, 1 kHz physics, '
           f'publish_on_input; load average {os.getloadavg()[0]:.2f}')
+    if idle_s > 0.0:
+        slept.sort()
+        print(f'  idle before each input: up to {idle_s:g} s (to the input\'s due time), slept p50 '
+              f'{slept[len(slept) // 2] / 1e6:.2f} ms, p1 {slept[len(slept) // 100] / 1e6:.2f} ms; latest input '
+              f'{late_ns / 1e6:.2f} ms after its due time')
     for m0, m1, label in PARTS:
         v = sorted(r[m1] - r[m0] for r in rows if m0 in r and m1 in r)
         if v:
