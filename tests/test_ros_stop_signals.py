@@ -28,9 +28,10 @@ SCRIPT = textwrap.dedent('''
     if transport == 'memory':
         from multistring_sim.ros.memory_transport import MemoryNode
         node = MemoryNode('stop_test')
-    else:
-        from multistring_sim.ros.transport_dds import DdsNode
-        node = DdsNode('stop_test', loopback=True)
+    else:  # as the executables make theirs
+        from multistring_sim.ros.args import parse_command_line
+        from multistring_sim.ros.runtime import create_node
+        node = create_node(parse_command_line(['--transport', transport]), 'stop_test')
     node._install_stop_handlers()  # what spin() installs
     assert signal.getsignal(signal.SIGINT) == node._on_stop_signal
     with node._shutdown._cond:  # the lock Event.set holds: as if inside the first handler's set()
@@ -43,12 +44,14 @@ SCRIPT = textwrap.dedent('''
 ''')
 
 
-@pytest.mark.parametrize('transport', ['memory', 'dds'])
+@pytest.mark.parametrize('transport', ['memory', 'dds', 'rclpy'])
 @pytest.mark.parametrize('sig', ['SIGINT', 'SIGTERM'])
 def test_a_stop_signal_inside_the_shutdown_events_lock_stops_the_node_and_does_not_hang(transport, sig,
                                                                                       dds_domain_id):
     if transport == 'dds':
         pytest.importorskip('cyclonedds', reason='the DDS transport needs the cyclonedds package')
+    if transport == 'rclpy':
+        pytest.importorskip('rclpy', reason='the rclpy transport needs a sourced ROS 2 Jazzy environment')
     env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get('PYTHONPATH', ''),
                ROS_DOMAIN_ID=str(dds_domain_id), MULTISTRING_SIM_DDS_LOOPBACK='1')
     try:
