@@ -7,6 +7,7 @@ import math
 import pytest
 
 from multistring_sim.app.conditioner import (
+    SIM_TIME_STAMP_LIMIT_NS,
     AccelValues,
     Accepted,
     ImuValues,
@@ -105,6 +106,20 @@ def test_time_base_mismatch_names_the_fix_both_ways():
     assert 'use_sim_time:=false' in time_base_mismatch(wall, 12 * 10**9, use_sim_time=True)
     assert time_base_mismatch(wall, wall, use_sim_time=False) == ''
     assert time_base_mismatch(12 * 10**9, 0, use_sim_time=True) == ''  # no /clock yet: no judgement
+
+
+def test_a_stamp_on_the_clocks_side_of_the_sim_time_limit_is_never_a_time_base_mismatch():
+    """The node skips time_base_mismatch when the stamp and its clock are on the same side of
+    SIM_TIME_STAMP_LIMIT_NS (simulator_node._take): it gives '' there, either clock; across the limit it
+    is what it says."""
+    limit = SIM_TIME_STAMP_LIMIT_NS
+    near = (0, 1, 12 * 10**9, limit - 1, limit, limit + 1, 1_700_000_000 * 10**9, 2**63 - 1)
+    for stamp in near:
+        for now in near:
+            for sim in (False, True):
+                if (stamp < limit) == (now < limit):
+                    assert time_base_mismatch(stamp, now, sim) == '', (stamp, now, sim)
+    assert time_base_mismatch(limit - 1, limit, False) != '' and time_base_mismatch(limit, limit - 1, True) != ''
 
 
 def test_bad_limits_and_input_are_refused_by_name():

@@ -246,3 +246,57 @@ def test_the_one_pack_serializer_keeps_a_bounded_number_of_layouts() -> None:
         msg.header.frame_id, msg.child_frame_id = 'a' * (n % 300), 'b' * (n // 300)
         assert flat(msg) == msg.generic_serialize()
     assert len(flat.__globals__['_layouts']) == td._FLAT_LAYOUTS
+
+
+def test_the_fixed_string_writer_writes_what_publish_writes_and_declines_what_it_cannot() -> None:
+    """_fixed_string_writer: the numbers of a flat type in wire order, its strings fixed, one pack padded to 4
+    bytes -- publish's bytes for every flat type of the contract with random values and every frame length
+    0 .. 12; the same struct refusals; a sink's negative answer raised; None for a type with a sequence or a
+    byte array, a string not given, a path that is not a string field, a string beyond its bound."""
+    rng = random.Random(11)
+    for name in _FLAT:
+        cls = td.msg_type(name)
+        items: list[tuple[str, Any, str]] = []
+        assert td._flat_items(('struct', cls), 'm', items)
+        for n in range(13):
+            msg = _message(rng, cls)
+            strings = {}
+            for kind, _, expr in items:
+                if kind == 'string':
+                    path = expr[2:]
+                    obj = msg
+                    for part in path.split('.')[:-1]:
+                        obj = getattr(obj, part)
+                    setattr(obj, path.split('.')[-1], ('é' if n % 2 else 'f') * n)
+                    strings[path] = getattr(obj, path.split('.')[-1])
+            numbers = []
+            for kind, _, expr in items:
+                if kind != 'string':
+                    v = eval(expr, {'m': msg})  # noqa: S307 - a field path of the type above
+                    numbers += list(v) if kind == 'array' else [v]
+            got: list[bytes] = []
+            write = td._fixed_string_writer(cls, strings, lambda b, got=got: got.append(b) or 0)
+            assert write is not None, name
+            write(*numbers)
+            want = msg.serialize()
+            assert got == [want + bytes(-len(want) % 4)], (name, n)
+    pose = td.msg_type('geometry_msgs/msg/PoseStamped')
+    write = td._fixed_string_writer(pose, {'header.frame_id': 'support'}, lambda b: 0)
+    assert write is not None
+    with pytest.raises(struct.error):
+        write(2**31, 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)  # sec beyond int32, as publish refuses it
+    with pytest.raises(struct.error):
+        write(0, 0, 'x', 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+    failing = td._fixed_string_writer(pose, {'header.frame_id': 'support'}, lambda b: -3, 'in the writer')
+    assert failing is not None
+    with pytest.raises(td.DDSException):
+        failing(0, 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+    sink = lambda b: 0  # noqa: E731
+    assert td._fixed_string_writer(td.msg_type('sensor_msgs/msg/JointState'), {'header.frame_id': 'a'}, sink) is None
+    assert td._fixed_string_writer(pose, {}, sink) is None  # the frame not given
+    assert td._fixed_string_writer(pose, {'header.frame_id': 'a', 'pose.position.x': 'b'}, sink) is None
+    assert td._fixed_string_writer(pose, {'header.frame_id': 'a', 'nowhere': 'b'}, sink) is None
+    assert td._fixed_string_writer(td.msg_type('unique_identifier_msgs/msg/UUID'), {}, sink) is None  # uint8[16]
+    field_type = td.msg_type('type_description_interfaces/msg/FieldType')  # string<=255 nested_type_name
+    assert td._fixed_string_writer(field_type, {'nested_type_name': 'x' * 255}, sink) is not None
+    assert td._fixed_string_writer(field_type, {'nested_type_name': 'x' * 256}, sink) is None

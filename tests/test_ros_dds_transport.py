@@ -474,6 +474,34 @@ def test_publish_puts_the_bytes_of_cyclonedds_and_rosbags_on_the_wire():
         rx.destroy()
 
 
+def test_the_fixed_string_writer_puts_publishs_bytes_on_the_wire():
+    """DdsPublisher.fixed_string_writer (the node's pose, MessageBuilder.pose_writer): what a reader takes is
+    what publish of the same message puts there; None for another class than the writer's."""
+    domain = allocate_domain_id()
+    tx = DdsNode('fixed_tx', domain_id=domain, loopback=True)
+    rx = DdsNode('fixed_rx', domain_id=domain, loopback=True)
+    try:
+        P = msg_type('geometry_msgs/msg/PoseStamped')
+        pub = tx.create_publisher('geometry_msgs/msg/PoseStamped', 'mass/pose')
+        sub = rx.create_subscription('geometry_msgs/msg/PoseStamped', 'mass/pose', lambda m: None)
+        _wait_matched(pub)
+        write = pub.fixed_string_writer(P, {'header.frame_id': 'support_ü'})
+        assert write is not None
+        assert pub.fixed_string_writer(msg_type('geometry_msgs/msg/TwistStamped'), {'header.frame_id': 'a'}) is None
+        msg = P()
+        msg.header.frame_id = 'support_ü'
+        msg.header.stamp.sec, msg.header.stamp.nanosec = 1_700_000_000, 123_456_789
+        msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = 0.25, -0.0, -3.5
+        write(1_700_000_000, 123_456_789, 0.25, -0.0, -3.5, 0.0, 0.0, 0.0, 1.0)
+        pub.publish(msg)
+        (fixed, info), (published, _) = _take_raw_until(sub, 2)
+        assert info.valid_data and fixed == published
+        assert P.deserialize(fixed) == msg
+    finally:
+        tx.destroy()
+        rx.destroy()
+
+
 def test_a_malformed_sample_on_the_wire_is_counted_and_reported_and_the_others_handed_on(caplog):
     """Bytes that do not decode as the reader's type (written raw under its topic: a frame_id that is
     not UTF-8) never reach the callback: the subscription counts them and the node logs the first,

@@ -68,3 +68,60 @@ def test_a_body_pose_carries_its_attitude_through_the_constructors():
     m = DDS.pose(10**9, SimpleNamespace(position_m=(0.1, 0.2, -3.0), bodies=(body,)))
     q = m.pose.orientation
     assert (q.x, q.y, q.z, q.w) == (0.0, 0.0, math.sin(half), math.cos(half))
+
+
+class _Recording:
+    """A publisher recording the bytes it writes: ``publish`` as the DDS publisher serializes and pads a
+    message, and (``fixed``) the DDS transport's fixed-string writer on a recording sink."""
+
+    def __init__(self, fixed: bool) -> None:
+        self.wire: list[bytes] = []
+        self.published: list[object] = []
+        if fixed:
+            self.fixed_string_writer = lambda cls, strings: transport_dds._fixed_string_writer(
+                cls, strings, self._sink)
+
+    def _sink(self, data: bytes) -> int:
+        self.wire.append(data)
+        return 0
+
+    def publish(self, msg) -> None:
+        self.published.append(msg)
+        data = msg.serialize()
+        self._sink(data + bytes(-len(data) % 4))
+
+
+frames = st.one_of(st.sampled_from(['support', '', 'a', 'abcd', 'frame_ü', '日本']), st.text(max_size=12))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, (2**31 - 1) * 10**9 + 999_999_999), st.tuples(coordinates, coordinates, coordinates), frames)
+def test_the_pose_writer_writes_the_poses_bytes_without_the_message(t_ns, x, frame):
+    """MessageBuilder.pose_writer on a publisher with a fixed-string writer (DDS) packs a point load's pose
+    straight from the snapshot: byte for byte what publish(pose(...)) writes, for any stamp, position
+    (-0.0, subnormals) and frame; publish is not called."""
+    b = MessageBuilder(transport_dds.msg_type, Identity.of(frame, 'load', 'sim: suspension', '/sim', SCENARIO))
+    snap = SimpleNamespace(position_m=x, bodies=())
+    fast, ref = _Recording(True), _Recording(False)
+    b.pose_writer(fast)(t_ns, snap)
+    ref.publish(b.pose(t_ns, snap))
+    assert fast.published == [] and fast.wire == ref.wire and len(ref.wire) == 1
+
+
+def test_the_pose_writer_publishes_a_body_pose_and_on_other_publishers_the_message():
+    """A body's pose (its attitude), a publisher without a fixed-string writer (the memory transport, rclpy)
+    and a publisher whose publish is replaced after the writer was made (a test, a trace): publish(pose(...))."""
+    half = math.radians(15.0)
+    body = SimpleNamespace(orientation_wxyz=(math.cos(half), 0.0, 0.0, math.sin(half)))
+    body_snap = SimpleNamespace(position_m=(0.1, 0.2, -3.0), bodies=(body,))
+    point_snap = SimpleNamespace(position_m=(0.1, 0.2, -3.0), bodies=())
+    pub = _Recording(True)
+    write = DDS.pose_writer(pub)
+    write(10**9, body_snap)
+    assert pub.published == [DDS.pose(10**9, body_snap)] and len(pub.wire) == 1
+    plain = _Recording(False)
+    write = MEMORY.pose_writer(plain)
+    seen: list[object] = []
+    plain.publish = seen.append  # type: ignore[method-assign]
+    write(10**9, point_snap)
+    assert seen == [MEMORY.pose(10**9, point_snap)]

@@ -187,16 +187,6 @@ class Rejected:
     stamp_ns: int | None = None
 
 
-def _accepted(stamp_ns: int, state: SupportState) -> Accepted:
-    """``Accepted(stamp_ns, state)`` filled directly (without the frozen dataclass's ``__init__``): the
-    same record, for the input path."""
-    out: Accepted = _new_object(Accepted)
-    fields = out.__dict__
-    fields['stamp_ns'] = stamp_ns
-    fields['state'] = state
-    return out
-
-
 _new_object = object.__new__
 
 
@@ -451,10 +441,16 @@ class SupportConditioner:
         return p
 
     def _accept(self, t_ns: int, state: SupportState) -> Accepted:
-        """The sample becomes the newest and the rate history's last point (counted by the caller)."""
+        """The sample becomes the newest and the rate history's last point (counted by the caller):
+        ``Accepted(t_ns, state)``, filled directly (without the frozen dataclass's ``__init__``: the same
+        record, for the input path)."""
         self.last_stamp_ns = t_ns
         self._prev = (t_ns, state.angular_velocity_rps, state.angular_accel_rps2)
-        return _accepted(t_ns, state)
+        out: Accepted = _new_object(Accepted)
+        fields = out.__dict__
+        fields['stamp_ns'] = t_ns
+        fields['state'] = state
+        return out
 
     def accel(self, s: AccelValues, now_ns: int | None = None) -> Accepted | Rejected:
         """Check an AccelStamped's values; accepted ones advance the ordering and the angular integral."""

@@ -462,6 +462,27 @@ class MessageBuilder:
         d['header'], d['pose'] = self._filled_header(t_ns), ps
         return out
 
+    def pose_writer(self, publisher: Any) -> Callable[[int, Snapshot], None]:
+        """``write(t_ns, snap)``: ``publisher.publish(self.pose(t_ns, snap))`` in one call.  Where the publisher
+        writes a message of the pose's class from its numbers with its frame fixed (the DDS transport's
+        ``DdsPublisher.fixed_string_writer``), a point load's pose is written so, straight from the snapshot:
+        no message object, the same bytes (tests/test_ros_messages_filled.py); a body's (its attitude), or on
+        any other publisher, through :meth:`pose`."""
+        pose = self.pose
+        fixed = getattr(publisher, 'fixed_string_writer', None)
+        write = None if fixed is None else fixed(self.T['PoseStamped'], {'header.frame_id': self.id.frame_id})
+        if write is None:  # (the publisher's publish looked up at each write: a test or a trace may wrap it)
+            return lambda t_ns, snap: publisher.publish(pose(t_ns, snap))
+
+        def write_pose(t_ns: int, snap: Snapshot) -> None:
+            if getattr(snap, 'bodies', ()):  # _body_of: a body's attitude
+                publisher.publish(pose(t_ns, snap))
+                return
+            x = snap.position_m
+            sec, nsec = divmod(int(t_ns), 1_000_000_000)  # _filled_header's
+            write(sec, nsec, float(x[0]), float(x[1]), float(x[2]), 0.0, 0.0, 0.0, 1.0)  # identity_q's
+        return write_pose
+
     def twist(self, t_ns: int, r: Report | Snapshot) -> Any:
         """The load's velocity (a body's: its CoG's, and its angular velocity relative to the support
         frame in support axes), support frame."""

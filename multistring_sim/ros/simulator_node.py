@@ -127,7 +127,15 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..app import schema
-from ..app.conditioner import Accepted, InputLimits, Rejected, SupportConditioner, ns_to_s, time_base_mismatch
+from ..app.conditioner import (
+    SIM_TIME_STAMP_LIMIT_NS,
+    Accepted,
+    InputLimits,
+    Rejected,
+    SupportConditioner,
+    ns_to_s,
+    time_base_mismatch,
+)
 from ..app.monitor import ERROR, WARN, AlertLimits, Monitor, Report
 from ..app.offline import make_simulation
 from ..app.scenario import load_scenario_mapping, scenario_from_mapping
@@ -589,6 +597,8 @@ class SimulatorNode:
             c.frame_id, rt.load_frame_id, f'{node.name}: {STATUS_NAME}', node.fully_qualified_name, c.scenario))
         q = DEFAULT_QOS
         self.pub_pose = node.create_publisher('geometry_msgs/msg/PoseStamped', 'mass/pose', q)
+        #: The pose written in one call (MessageBuilder.pose_writer: on DDS packed straight from the snapshot).
+        self._write_pose = self.messages.pose_writer(self.pub_pose)
         self.pub_twist = node.create_publisher('geometry_msgs/msg/TwistStamped', 'mass/twist', q)
         self.pub_state = node.create_publisher('sensor_msgs/msg/JointState', 'strings/state', q)
         self.pub_wrench = [node.create_publisher(WRENCH_TYPE, f'strings/{n}/wrench', q) for n in geo.names]
@@ -734,8 +744,8 @@ class SimulatorNode:
                                          'node drives the support from its scenario (input scenario)')
             return
         now = self.node.now_ns()
-        if not self._clock_valid(now):  # under use_sim_time before the first /clock: judged once it comes
-            self._pre_clock.append((take, msg))
+        if now == 0 and not self._clock_valid(now):  # under use_sim_time before the first /clock: judged once
+            self._pre_clock.append((take, msg))  # it comes (a clock that reads 0 only then)
             return
         if self._pre_clock:
             self._flush_pre_clock(now)
@@ -761,7 +771,9 @@ class SimulatorNode:
                 self.node.logger.warning(f'input rejected ({n} so far): {out.reason}')
             return
         stamp_ns = out.stamp_ns
-        note = time_base_mismatch(stamp_ns, now, self.node.use_sim_time)
+        # stamp and clock on the same side of the limit: the same time base (time_base_mismatch gives '' then)
+        note = '' if (stamp_ns < SIM_TIME_STAMP_LIMIT_NS) == (now < SIM_TIME_STAMP_LIMIT_NS) else \
+            time_base_mismatch(stamp_ns, now, self.node.use_sim_time)
         if note and not self._clock_note:
             self.node.logger.warning(note)
         self._clock_note = note
@@ -780,7 +792,7 @@ class SimulatorNode:
             t_s = ns_to_s(stamp_ns - start)
             if self._failure:
                 self._restart(t_s, out.state, f'after {self._failure}')
-            elif t_s - self._target_t_s(now) > self.runtime.catch_up_limit_s:
+            elif t_s - ns_to_s(now - self.lag_ns - start) > self.runtime.catch_up_limit_s:  # _target_t_s(now)
                 ahead = t_s - self._target_t_s(now)
                 self._restart(t_s, out.state, None)
                 self._reanchor(now, t_s, f'input {ahead:.3f} s ahead of the node clock')
@@ -893,21 +905,22 @@ class SimulatorNode:
             self._stale_logged = True
         if self.sim is None and own_sea and self._clock_valid(now):
             self._start_own_sea(now)
-        sim, monitor = self.sim, self.monitor
-        if sim is None or monitor is None or self.start_ns is None:
+        sim, monitor, start_ns = self.sim, self.monitor, self.start_ns
+        if sim is None or monitor is None or start_ns is None:
             waiting = '/clock' if own_sea else f'input on support/{c.input}'
             self._publish_status(now, WARN, f'waiting for {waiting}', [('mode', 'waiting')])
             return
-        if self._failure and own_sea and self._clock_valid(now):  # no input to wait for: restart now; from
-            # rest when the last good state failed again at once (the same state would fail on every tick)
-            self._restart(max(sim.t_s, self._target_t_s(now)), None, f'after {self._failure}',
-                          from_rest=self._failed_again)
         if self._failure:
-            self._publish_status(now, ERROR, self._failure + '; waiting for the next good input to restart',
-                                 [('mode', 'failed')])
-            return
+            if own_sea and self._clock_valid(now):  # no input to wait for: restart now; from rest when the
+                # last good state failed again at once (the same state would fail on every tick)
+                self._restart(max(sim.t_s, self._target_t_s(now)), None, f'after {self._failure}',
+                              from_rest=self._failed_again)
+            if self._failure:
+                self._publish_status(now, ERROR, self._failure + '; waiting for the next good input to restart',
+                                     [('mode', 'failed')])
+                return
         sim_t = sim.t_s
-        target = self._target_t_s(now)
+        target = ns_to_s(now - self.lag_ns - start_ns)  # _target_t_s(now)
         gap = target - sim_t
         catch_up_s = self.runtime.catch_up_limit_s
         if own_sea and abs(gap) > catch_up_s:  # a clock jump, a stalled process
@@ -940,8 +953,8 @@ class SimulatorNode:
         # The snapshot's messages first (the input -> pose latency), then the report's (margin,
         # alerts), /tf, markers, /diagnostics and the bookkeeping.
         stamp = self._stamp_ns(snap.t_s)
+        self._write_pose(stamp, snap)
         b = self.messages
-        self.pub_pose.publish(b.pose(stamp, snap))
         pause_s = self.runtime.pose_yield_s
         if until_t_s is not None and pause_s > 0.0:
             time.sleep(pause_s)  # the core to a pose reader woken on it, before the other outputs

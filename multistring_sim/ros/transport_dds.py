@@ -560,6 +560,51 @@ def _flat_serializer(cls: Any) -> Callable[[Any], bytes] | None:
     return _compile('serialize', 'm', lines, 'None', consts)  # type: ignore[no-any-return]
 
 
+def _fixed_string_writer(cls: Any, strings: Mapping[str, str], sink: Callable[[bytes], int],
+                         failure: str = 'Occurred while writing sample') -> Callable[..., None] | None:
+    """``write(*numbers)``: ``sink`` of the bytes :meth:`DdsPublisher.publish` writes for a ``cls`` whose
+    string fields are ``strings`` (each by its dotted path, ``'header.frame_id'``) and whose other fields
+    are ``numbers`` in wire order (each primitive, each item of an array) -- one pack of a layout made
+    here, the strings' bytes in it, the payload padded to 4 bytes as ``publish`` pads it; a negative answer
+    of ``sink`` raises as ``publish``'s write does (``DDSException(ret, failure)``).  None for a type that is
+    not flat (a sequence, a byte array), a string not given (or given for a field that is not a string), or
+    one beyond its bound."""
+    items: list[tuple[str, Any, str]] = []
+    if not _flat_items(('struct', cls), 'm', items) or any(kind == 'bytes' for kind, _, _ in items):
+        return None
+    paths = {expr[2:]: kind for kind, _, expr in items}
+    if any(paths.get(path) != 'string' for path in strings):
+        return None
+    args: list[str] = []
+    vals, lengths, consts = ['_H'], [], {'_H': _CDR_LE_HEADER, '_sink': sink}
+    for i, (kind, d, expr) in enumerate(items):
+        name = expr[2:].replace('.', '_')
+        if kind == 'prim':
+            args.append(name)
+            vals.append(name)
+        elif kind == 'array':
+            names = [f'{name}_{j}' for j in range(d[1])]
+            args += names
+            vals += names
+        else:  # a string: fixed
+            text = strings.get(expr[2:])
+            if text is None:
+                return None
+            encoded = text.encode('utf-8')
+            if d and len(text) > d:
+                return None
+            consts[f'_e{i}'] = encoded
+            vals += [str(len(encoded) + 1), f'_e{i}']
+            lengths.append(len(encoded))
+    layout = _flat_layout(items, tuple(lengths))
+    consts['_s'] = struct.Struct(layout.format + f'{-layout.size % 4}x')
+    lines = [f'    ret = _sink(_s.pack({", ".join(vals)}))',
+             '    if ret < 0:',
+             '        raise _DDSException(ret, _failure)']
+    consts.update(_DDSException=DDSException, _failure=failure)
+    return _compile('write', ', '.join(args), lines, 'None', consts)  # type: ignore[no-any-return]
+
+
 @functools.cache
 def _top_serializer(cls: Any) -> Callable[[Any], bytes]:
     """``serialize(m)``: the encapsulation header and the XCDR1 body -- :func:`_flat_serializer`'s one pack
@@ -845,6 +890,17 @@ class DdsPublisher:
         ret = ddspy_write(self._writer._ref, data)
         if ret < 0:
             raise DDSException(ret, f'Occurred while writing sample in {self._writer!r}')
+
+    def fixed_string_writer(self, cls: Any, strings: Mapping[str, str]) -> Callable[..., None] | None:
+        """``write(*numbers)``: ``publish`` of a message of class ``cls`` whose string fields are ``strings``
+        (by dotted path) and whose other fields are ``numbers`` in wire order, without the message object --
+        the same bytes on the wire (one pack, ``ddspy_write``), for a message written every tick (the node's
+        pose); None where ``publish`` would not take the compiled path (``cls`` not the writer's class, a
+        big-endian host) or the type's layout depends on more than its strings (:func:`_fixed_string_writer`)."""
+        if self._serialize is None or cls is not self._cls:
+            return None
+        return _fixed_string_writer(self._cls, strings, functools.partial(ddspy_write, self._writer._ref),
+                                    f'Occurred while writing sample in {self._writer!r}')
 
     @property
     def gid(self) -> bytes:
