@@ -137,3 +137,66 @@ def test_pose_yield_s_outside_0_to_10_ms_is_refused_naming_it() -> None:
         with pytest.raises(ConfigError, match='pose_yield_s'):
             SimulatorNode(MemoryNode('simulator', parameter_overrides={
                 'geometry.alpha_deg': 30.0, 'publish_on_input': True, 'pose_yield_s': bad}))
+
+
+def _on_input_node() -> tuple[MemoryNode, SimulatorNode]:
+    node = MemoryNode('simulator', parameter_overrides={
+        'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'physics_rate_hz': 1000.0, 'publish_rate_hz': 100.0,
+        'publish_on_input': True, 'swl_n': 1e6})
+    return node, SimulatorNode(node)
+
+
+def _spin_at(node: MemoryNode, t_ns: int) -> int:
+    """The clock moved to ``t_ns`` and one spin: the callbacks it ran (here only timers: nothing is queued)."""
+    node.system_clock_ns = t_ns
+    return node.spin_once()
+
+
+def test_the_timer_is_a_fallback_that_never_fires_while_inputs_flow() -> None:
+    """publish_on_input: each tick on input re-arms the timer ON_INPUT_TIMER_PERIODS publish periods ahead, so with
+    a sample every period it never fires (before, it woke the node every period and returned at once); the clock
+    looked at every quarter period between the samples."""
+    node, app = _on_input_node()
+    period = 10_000_000
+    fired = 0
+    for k in range(20):
+        _deliver_at_rest_one(node, k, period)
+        for q in (1, 2, 3):
+            fired += _spin_at(node, DEFAULT_SYSTEM_START_NS + k * period + 300_000 + q * period // 4)
+    assert fired == 0 and app._tick_count == 20
+    node.destroy()
+
+
+def _deliver_at_rest_one(node: MemoryNode, k: int, period_ns: int) -> None:
+    A = msg_type('geometry_msgs/msg/AccelStamped')
+    m = A()
+    m.header.frame_id = 'support'
+    m.header.stamp = node.time_msg(DEFAULT_SYSTEM_START_NS + k * period_ns)
+    node.system_clock_ns = DEFAULT_SYSTEM_START_NS + k * period_ns + 300_000
+    node.deliver('support/accel', m)
+    assert node.spin_once() == 1  # the sample's callback, no timer
+
+
+def test_the_fallback_ticks_exactly_two_periods_after_the_last_input_then_each_period_until_the_next() -> None:
+    """No sample for ON_INPUT_TIMER_PERIODS publish periods: the first timer tick exactly then (not somewhere in
+    [2, 3) periods), then one a period; the next sample re-arms the timer (no tick until two periods after it)."""
+    from multistring_sim.ros.simulator_node import ON_INPUT_TIMER_PERIODS
+    node, app = _on_input_node()
+    period = 10_000_000
+    for k in range(5):
+        _deliver_at_rest_one(node, k, period)
+    rx = DEFAULT_SYSTEM_START_NS + 4 * period + 300_000
+    fallback = ON_INPUT_TIMER_PERIODS * period
+    step = period // 40
+    assert sum(_spin_at(node, t) for t in range(rx + step, rx + fallback, step)) == 0
+    ticks = app._tick_count
+    assert _spin_at(node, rx + fallback) == 1 and app._tick_count == ticks + 1
+    assert _spin_at(node, rx + fallback + period - 1) == 0
+    for j in (1, 2, 3):
+        assert _spin_at(node, rx + fallback + j * period) == 1 and app._tick_count == ticks + 1 + j
+    _deliver_at_rest_one(node, 9, period)  # the input resumes (its stamp after the ticks on the held sample)
+    rx2 = DEFAULT_SYSTEM_START_NS + 9 * period + 300_000
+    ticks = app._tick_count
+    assert sum(_spin_at(node, t) for t in range(rx2 + step, rx2 + fallback, step)) == 0
+    assert _spin_at(node, rx2 + fallback) == 1 and app._tick_count == ticks + 1
+    node.destroy()

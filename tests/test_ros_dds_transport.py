@@ -428,6 +428,35 @@ def test_timers_under_sim_time_restart_after_the_clock_jumps_back():
         node.destroy()
 
 
+def test_restart_timer_puts_the_next_call_a_new_period_from_now_then_every_period():
+    """Node.restart_timer (the simulator's publish_on_input fallback): the next call period_s from the timer
+    clock's now (/clock here), then every period_s; a call due before the restart is not made."""
+    domain = allocate_domain_id()
+    node = DdsNode('timers', domain_id=domain, loopback=True, parameter_overrides={'use_sim_time': True})
+    Clock = msg_type('rosgraph_msgs/msg/Clock')
+    calls = []
+    try:
+        timer = node.create_timer(0.01, lambda: calls.append(node.now_ns()))
+
+        def clock(t_ns):
+            node._on_clock(Clock(clock=node.time_msg(t_ns)))
+            node._spin_once(0.0)
+        clock(5_000_000)
+        node.restart_timer(timer, 0.02)
+        assert (timer.period_ns, timer.next_ns) == (20_000_000, 25_000_000)
+        for t in range(6_000_000, 25_000_000, 1_000_000):  # the old period's 10 ms passes: no call
+            clock(t)
+        assert calls == []
+        clock(25_000_000)
+        clock(45_000_000)
+        node.restart_timer(timer, 0.01)
+        clock(50_000_000)
+        clock(55_000_000)
+        assert calls == [25_000_000, 45_000_000, 55_000_000]
+    finally:
+        node.destroy()
+
+
 def _wait_matched(pub, n=1, timeout_s=10.0):
     deadline = time.monotonic() + timeout_s
     while pub.matched_count() < n and time.monotonic() < deadline:

@@ -88,3 +88,37 @@ def test_read_only_nan_parameter_declares_on_rclpy(rclpy_node):
     node = rclpy_node()
     assert math.isnan(node.declare_parameter('strings.axial_stiffness_n', math.nan, read_only=True))
     assert math.isnan(node._ros.get_parameter('strings.axial_stiffness_n').value)
+
+
+def test_restart_timer_gives_the_rclpy_timer_its_new_period_from_now(rclpy_node):
+    """RclpyNode.restart_timer (the simulator's publish_on_input fallback): the rclpy timer's period becomes
+    period_s and its next call is period_s from now (reset), not the old period's."""
+    node = rclpy_node()
+    calls = []
+    timer = node.create_timer(0.01, lambda: calls.append(1))
+    node.restart_timer(timer, 0.5)
+    assert timer.timer_period_ns == 500_000_000
+    assert 0.4 < timer.time_until_next_call() * 1e-9 <= 0.5
+    _spin_for(node, 0.1)  # the old 10 ms period would have called it ~10 times
+    assert calls == []
+    node.restart_timer(timer, 0.01)
+    assert timer.timer_period_ns == 10_000_000
+    _spin_for(node, 0.1)
+    assert len(calls) >= 3
+
+
+def _spin_for(node, seconds):
+    import time
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        node._spin_once(0.005)
+
+
+@pytest.mark.skipif(os.environ.get('RMW_IMPLEMENTATION', 'rmw_cyclonedds_cpp') not in
+                    ('rmw_cyclonedds_cpp', 'rmw_fastrtps_cpp'), reason='needs a DDS rmw')
+def test_simulator_on_rclpy_with_publish_on_input_carries_mg_over_two_cos_alpha():
+    """publish_on_input on rclpy: the ticks on input re-arm the rclpy timer (restart_timer) and the node runs."""
+    params = {'geometry.alpha_deg': 30.0, 'mass_kg': 2.0, 'publish_on_input': True}
+    with running_simulator(params, domain_id=allocate_domain_id(), transport='rclpy') as sim:
+        ticks = sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.2)
+    assert ticks[-1].tensions_n['s1'] == pytest.approx(2.0 * 9.81 / (2 * math.cos(math.radians(30))), rel=1e-9)

@@ -41,7 +41,7 @@ from rosbags.interfaces import Nodetype
 
 from ..errors import ConfigError
 from ..logs.schemas import JAZZY
-from .node_api import DEFAULT_QOS, USE_SIM_TIME, Logger, Node, QoS, as_qos, stamp_ns
+from .node_api import DEFAULT_QOS, USE_SIM_TIME, Logger, Node, QoS, Timer, as_qos, stamp_ns
 
 #: A plausible wall-clock start (2026-12-15T00:00:00Z) for the manual system clock, ns.
 DEFAULT_SYSTEM_START_NS = 1_797_292_800_000_000_000
@@ -196,17 +196,6 @@ class MemoryBus:
             subs[:] = [s for s in subs if s.node is not node]
 
 
-class _Timer:
-    def __init__(self, period_ns: int, callback: Callable[[], None], now_ns: int) -> None:
-        self.period_ns = period_ns
-        self.callback = callback
-        self.next_ns = now_ns + period_ns
-        self.cancelled = False
-
-    def cancel(self) -> None:
-        self.cancelled = True
-
-
 class MemoryNode(Node):
     """A node whose topics live on a :class:`MemoryBus` and whose clock the caller moves."""
 
@@ -218,7 +207,7 @@ class MemoryNode(Node):
         self.log_lines: list[tuple[str, str]] = []
         self._logger = _Logger(self.fully_qualified_name.lstrip('/').replace('/', '.'), self.log_lines)
         self._queue: deque[tuple[_Subscription, Any]] = deque()
-        self._timers: list[_Timer] = []
+        self._timers: list[Timer] = []
         self._destroyed = False
         self._ready = threading.Event()
         self.system_clock_ns = int(system_start_ns)
@@ -253,12 +242,15 @@ class MemoryNode(Node):
         self.bus._add_subscription(s)
         return s
 
-    def create_timer(self, period_s: float, callback: Callable[[], None]) -> _Timer:
+    def create_timer(self, period_s: float, callback: Callable[[], None]) -> Timer:
         if not (isinstance(period_s, (int, float)) and period_s > 0):
             raise ConfigError('timer period_s', period_s, 'a period > 0 s')
-        t = _Timer(round(period_s * 1e9), callback, self.now_ns())
+        t = Timer(round(period_s * 1e9), callback, self.now_ns())
         self._timers.append(t)
         return t
+
+    def restart_timer(self, timer: Timer, period_s: float) -> None:
+        timer.restart(round(period_s * 1e9), self.now_ns())
 
     def now_ns(self) -> int:
         return self._clock_ns if self._sim_time else self.system_clock_ns
@@ -301,7 +293,7 @@ class MemoryNode(Node):
         """A message arriving on ``topic`` (resolved like the node's own names) from outside."""
         self.bus.publish(self.resolve_topic(topic), msg)
 
-    def _due_timers(self) -> list[_Timer]:
+    def _due_timers(self) -> list[Timer]:
         now = self.now_ns()
         return [t for t in self._timers if not t.cancelled and now >= t.next_ns]
 

@@ -306,6 +306,25 @@ def stamp_ns(stamp: Any) -> int:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
+class Timer:
+    """The timer of a transport that runs its own (DDS, memory): ``callback`` every ``period_ns`` of the
+    transport's timer clock, the first at ``now_ns + period_ns``; the transport calls it when due."""
+
+    def __init__(self, period_ns: int, callback: Callable[[], None], now_ns: int) -> None:
+        self.period_ns = period_ns
+        self.callback = callback
+        self.next_ns = now_ns + period_ns
+        self.cancelled = False
+
+    def cancel(self) -> None:
+        self.cancelled = True
+
+    def restart(self, period_ns: int, now_ns: int) -> None:
+        """The next call ``period_ns`` after ``now_ns``, then every ``period_ns``."""
+        self.period_ns = period_ns
+        self.next_ns = now_ns + period_ns
+
+
 class Node(ABC):
     """What a node implementation may use; ``transport_dds`` and ``transport_rclpy`` provide it.
 
@@ -435,6 +454,11 @@ class Node(ABC):
 
     @abstractmethod
     def create_timer(self, period_s: float, callback: Callable[[], None]) -> object: ...
+
+    def restart_timer(self, timer: Any, period_s: float) -> None:
+        """A timer of :meth:`create_timer`: its next call ``period_s`` from now, then every ``period_s``
+        (each transport's; not abstract so that a parameter-only node of a test need not have it)."""
+        raise NotImplementedError(f'{type(self).__name__}.restart_timer')
 
     @abstractmethod
     def now_ns(self) -> int:

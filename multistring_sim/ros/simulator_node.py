@@ -632,6 +632,12 @@ class SimulatorNode:
         self._tick_count = 0
         self._tick_on_input = c.publish_on_input and not node.use_sim_time and not c.own_sea
         self._last_input_tick_ns: int | None = None
+        #: publish_on_input: the timer is a fallback -- each tick on input re-arms it to fire
+        #: ON_INPUT_TIMER_PERIODS publish periods after that input (so it never fires while inputs flow);
+        #: its tick then puts it back on the publish period (True in between).
+        self._timer_rearmed = False
+        self._publish_period_s = 1.0 / c.publish_rate_hz
+        self._fallback_s = ON_INPUT_TIMER_PERIODS * self._publish_period_s
         node.logger.info(
             f'simulator: {geo.preset} ({", ".join(geo.names)}), {c.scenario.mass_kg:g} kg, '
             f'{type(c.scenario.strings).__name__}, input {self._input_name}, physics {c.physics_rate_hz:g} Hz, '
@@ -803,6 +809,8 @@ class SimulatorNode:
         if self._tick_on_input:
             self._last_input_tick_ns = now
             self._do_tick(t_s, now)  # ns_to_s(stamp_ns - start): the sample's time
+            self.node.restart_timer(self._timer, self._fallback_s)  # the fallback, after the outputs
+            self._timer_rearmed = True
         if self._stale_logged:
             self.node.logger.info('input resumed')
             self._stale_logged = False
@@ -882,10 +890,14 @@ class SimulatorNode:
     # -- output tick ------------------------------------------------------------------------------
     def tick(self) -> None:
         """The publish timer's callback (with ``publish_on_input``: only after ``ON_INPUT_TIMER_PERIODS``
-        publish periods without a sample)."""
-        if self._tick_on_input and self._last_input_tick_ns is not None and \
-                self.node.now_ns() - self._last_input_tick_ns < ON_INPUT_TIMER_PERIODS * self.config.publish_period_ns:
-            return
+        publish periods without a sample -- the timer, re-armed by each tick on input, fires then, and is put
+        back on the publish period here; the check below holds for a timer due in the same spin as a sample)."""
+        if self._tick_on_input and self._last_input_tick_ns is not None:
+            if self.node.now_ns() - self._last_input_tick_ns < ON_INPUT_TIMER_PERIODS * self.config.publish_period_ns:
+                return
+            if self._timer_rearmed:  # no sample for ON_INPUT_TIMER_PERIODS periods: ticks at the publish rate
+                self._timer_rearmed = False
+                self.node.restart_timer(self._timer, self._publish_period_s)
         self._do_tick()
 
     def _do_tick(self, until_t_s: float | None = None, now_ns: int | None = None) -> None:

@@ -68,6 +68,7 @@ from .node_api import (
     Node,
     ParameterSpec,
     QoS,
+    Timer,
     as_qos,
     descriptor_fields,
     same_value,
@@ -997,17 +998,6 @@ def _user_data_value(qos: Any, key: str) -> str | None:
     return None
 
 
-class _Timer:
-    def __init__(self, period_ns: int, callback: Callable[[], None], now_ns: int) -> None:
-        self.period_ns = period_ns
-        self.callback = callback
-        self.next_ns = now_ns + period_ns
-        self.cancelled = False
-
-    def cancel(self) -> None:
-        self.cancelled = True
-
-
 PARAMETER_SERVICES = (
     ('describe_parameters', 'rcl_interfaces/srv/DescribeParameters'),
     ('get_parameters', 'rcl_interfaces/srv/GetParameters'),
@@ -1097,7 +1087,7 @@ class DdsNode(Node):
         self._topics: dict[str, Topic[Any]] = {}
         self._writers: list[DdsPublisher] = []
         self._subs: list[_Subscription] = []
-        self._timers: list[_Timer] = []
+        self._timers: list[Timer] = []
         self._waitset = WaitSet(self._dp)
         #: attach value -> (kind, creation order, subscription or service) of each attached condition
         self._dispatch: dict[int, tuple[int, int, Any]] = {}
@@ -1353,12 +1343,15 @@ class DdsNode(Node):
         self._publish_parameter_event(changed=list(changes.items()))
         return Result(successful=True, reason='')
 
-    def create_timer(self, period_s: float, callback: Callable[[], None]) -> _Timer:
+    def create_timer(self, period_s: float, callback: Callable[[], None]) -> Timer:
         if not (isinstance(period_s, (int, float)) and period_s > 0):
             raise ConfigError('timer period_s', period_s, 'a period > 0 s')
-        t = _Timer(round(period_s * 1e9), callback, self._timer_now_ns())
+        t = Timer(round(period_s * 1e9), callback, self._timer_now_ns())
         self._timers.append(t)
         return t
+
+    def restart_timer(self, timer: Timer, period_s: float) -> None:
+        timer.restart(round(period_s * 1e9), self._timer_now_ns())
 
     def _announce(self) -> None:
         """Publish this participant's node and its endpoints on ros_discovery_info."""

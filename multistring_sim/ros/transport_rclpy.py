@@ -169,6 +169,12 @@ class RclpyNode(Node):
             callback()
         return self._ros.create_timer(period_s, on_timer)
 
+    def restart_timer(self, timer: Any, period_s: float) -> None:
+        ns = round(period_s * 1e9)
+        if timer.timer_period_ns != ns:
+            timer.timer_period_ns = ns  # rcl_timer_exchange_period: from the next call on
+        timer.reset()  # the next call one period from now
+
     def take_inputs(self) -> None:
         """Run the callbacks of every sample already received on the node's subscriptions (at most
         one queue depth each), in the order they were created, as the DDS transport's spin does
