@@ -1,6 +1,6 @@
 """The simulator node's physics advance split into ticks with and without an event, in process.
 
-    python bench/bench_node_advance.py [--case 1.3|0.8|sea] [--inputs 3000] [--dump FILE] [--compare FILE]
+    python bench/bench_node_advance.py [--case 1.3|0.8|sea] [--inputs 3000] [--idle-s S] [--dump FILE] [--compare FILE]
 
 A ``SimulatorNode`` on the DDS transport under sim time (1 kHz physics: the guard interval 1 ms, 100 Hz
 inputs, the inputs of ``bench_node_latency.scenario``) is fed each input and then ticked at its time --
@@ -12,6 +12,11 @@ set the node's p99).  The clock is the sim clock, so the run is deterministic: `
 advance's target and snapshot (``repr``: events included, to the last bit), ``--compare`` checks a dump
 of another tree (e.g. a worktree of HEAD, run with that tree's copy of this file) against this run's
 and says whether they are identical.  The first 200 advances are warm-up (not in the figures).
+
+``--idle-s S`` sleeps S seconds (``time.sleep``) before each tick, as the real node idles ~10 ms between
+its 100 Hz inputs: on this VM everything a tick touches runs ~3x slower after such an idle (caches and
+TLB refilled), so ``--idle-s 0.0097`` gives the advance as the node sees it (cold); 0 (the default):
+ticked back to back (warm).  The sleep is outside the timed call; the results do not depend on it.
 """
 
 from __future__ import annotations
@@ -36,8 +41,9 @@ def _quantile(v: list[int], q: float) -> float:
     return v[min(len(v) - 1, int(q * len(v)))] / 1e3 if v else float('nan')
 
 
-def run(case: str, n: int, domain: int) -> list[tuple[float, int, Any]]:
-    """(target, ns, snapshot) of every advance_to of ``n`` ticks of the node under sim time."""
+def run(case: str, n: int, domain: int, idle_s: float = 0.0) -> list[tuple[float, int, Any]]:
+    """(target, ns, snapshot) of every advance_to of ``n`` ticks of the node under sim time, each
+    after ``idle_s`` seconds of sleep."""
     from multistring_sim.physics import simulation
     from multistring_sim.ros.simulator_node import SimulatorNode
     from multistring_sim.ros.transport_dds import DdsNode, msg_type
@@ -49,6 +55,7 @@ def run(case: str, n: int, domain: int) -> list[tuple[float, int, Any]]:
     rec: list[tuple[float, int, Any]] = []
     advance_to = simulation.Simulation.advance_to
     pc = time.perf_counter_ns
+    sleep = time.sleep
 
     def timed(self: Any, t_s: float) -> Any:
         t0 = pc()
@@ -69,6 +76,8 @@ def run(case: str, n: int, domain: int) -> list[tuple[float, int, Any]]:
         gc.disable()
         try:
             for k in range(1, n + 1):
+                if idle_s > 0.0:
+                    sleep(idle_s)
                 take(msgs[k])
                 node._clock_ns = k * 10_000_000
                 app.tick()
@@ -85,15 +94,20 @@ def main() -> int:
     ap.add_argument('--case', default='1.3', help="the V's sway factor (a number) or 'sea'")
     ap.add_argument('--inputs', type=int, default=3000, help='ticks (the first 200 are warm-up)')
     ap.add_argument('--domain', type=int, default=83)
+    ap.add_argument('--idle-s', type=float, default=0.0,
+                    help='sleep this long (s) before each tick, as the node idles between inputs (0.0097: cold)')
     ap.add_argument('--dump', help='write every advance (target, repr of its snapshot) to this file')
     ap.add_argument('--compare', help="another tree's --dump of the same case and inputs: identical?")
     a = ap.parse_args()
-    rec = run(a.case, a.inputs, a.domain)
+    if not (a.idle_s >= 0.0 and a.idle_s < 1.0):
+        ap.error(f'--idle-s {a.idle_s}: expected a time in [0, 1) s')
+    rec = run(a.case, a.inputs, a.domain, a.idle_s)
     ev = sorted(ns for _, ns, s in rec[WARM:] if s.events)
     ne = sorted(ns for _, ns, s in rec[WARM:] if not s.events)
     from multistring_sim.physics import simulation
     print(f'node advance_to, case {a.case}, {len(rec)} advances (sim time, 1 kHz physics, 100 Hz inputs), '
-          f'{os.path.dirname(os.path.dirname(simulation.__file__))}; load average {os.getloadavg()[0]:.2f}')
+          f'{os.path.dirname(os.path.dirname(simulation.__file__))}; idle {a.idle_s * 1e3:g} ms before each tick; '
+          f'load average {os.getloadavg()[0]:.2f}')
     print(f'  no event  n={len(ne):5d}  p50 {_quantile(ne, 0.5):7.1f}  p90 {_quantile(ne, 0.9):7.1f}  '
           f'p99 {_quantile(ne, 0.99):7.1f} us')
     print(f'  event     n={len(ev):5d}  p50 {_quantile(ev, 0.5):7.1f}  p90 {_quantile(ev, 0.9):7.1f}  '
