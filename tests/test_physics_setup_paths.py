@@ -186,9 +186,10 @@ def _packed_to_the_bit(sim, scen, params, kind, S, law, taut, args9, y0, guard_d
             ib[2] = len(sim._active)
             fn = point_call.run_packed
             if how == 'entry':
-                fn = jit.entry_point(fn, (fb, ib, bb, params, np.zeros(0), kind, *[0.0] * 12, 0, 0, 0.0))
+                fn = jit.entry_point(fn, (fb, ib, bb, params, np.zeros(0), kind, *[0.0] * 12, 0, 0, 0.0, 0.0, 0.0,
+                                          simmod._NO_ROW, simmod._NO_ROW))
             res = fn(fb, ib, bb, params, np.zeros(0), kind, 0.01, *y0, 0.05, 0.0, 0.05, 1e-13, 1e-13, 10**6, 0,
-                     guard_dt)
+                     guard_dt, 0.0, 0.0, simmod._NO_ROW, simmod._NO_ROW)
             y[:], peaks[:] = res[9:], views[8]
         else:
             full = kernel.model_args(*args9)

@@ -692,7 +692,7 @@ class SampledSupport:
             lo, hi, p = ts[-1], math.inf, linear_params(self._rows[-1], None, ts[-1])
         else:
             lo, hi = ts[k - 1], ts[k]
-            p, end = np.empty(LINEAR_SIZE), np.empty(STATE_SIZE)
+            p, end = interval_arrays()
             _interval_entry()(lo, hi, self._rows[k - 1], self._rows[k], p, end)
             if k == n - 1 and self._last_row is None:  # the interval to the last sample (a node's every tick):
                 self._last_row = end  # its row there, kept (one made already stays: the same object)
@@ -754,6 +754,21 @@ def _interval_and_end(t0: float, t1: float, r0: Any, r1: Any, p: np.ndarray, end
 
 _ZERO_ROW = (0.0,) * STATE_SIZE
 _entry: list[Any] = []
+#: Unused pairs of (parameters, end row) arrays for intervals (:func:`interval_arrays`).
+_interval_pool: list[tuple[np.ndarray, np.ndarray]] = []
+_POOL_BLOCK = 64
+
+
+def interval_arrays() -> tuple[np.ndarray, np.ndarray]:
+    """Two fresh float64 arrays (LINEAR_SIZE, STATE_SIZE), uninitialised, for an interval's MOTION_LINEAR
+    parameters and its end row (:func:`_interval_and_end` fills them): rows of two blocks made 64 at a time
+    (C-contiguous, writable, aligned, each handed out once), as ``np.empty`` makes them but without two
+    numpy calls per interval -- a node makes one every tick, and after its idle each numpy call it makes
+    costs microseconds."""
+    pool = _interval_pool
+    if not pool:
+        pool.extend(zip(np.empty((_POOL_BLOCK, LINEAR_SIZE)), np.empty((_POOL_BLOCK, STATE_SIZE)), strict=True))
+    return pool.pop()
 
 
 def _interval_entry() -> Any:

@@ -27,7 +27,13 @@ Python they replace (``tests/test_physics_setup_paths.py`` checks both to the bi
   string tensions the snapshot reports there (:func:`end_tensions`: ``Simulation._tensions`` for
   the elastic laws, and for one or two taut rigid strings -- far from parallel -- under the
   support state ``end_row`` the simulation's motion has at t_stop), into the buffer's last
-  ``n`` floats (``end_view``); the call's last result says whether they were taken.
+  ``n`` floats (``end_view``); the call's last result says whether they were taken;
+* ``INTERVAL``: first of all, a ``SampledSupport``'s interval between two samples, the
+  MOTION_LINEAR parameters into ``params`` and the row at its end into ``end_row``
+  (``kinematics._interval_and_end`` on the same floats: the rows ``r0`` at ``lo`` and ``r1`` at
+  ``hi``), so that a node's every tick makes the interval of its new sample and runs the segment
+  in one compiled call (a call less: on this machine the cost of a tick after the node's idle is
+  set by how much distinct code it runs).
 """
 
 from __future__ import annotations
@@ -42,14 +48,16 @@ from .forces import COL_RATE, LAW_RIGID, N_COLS, _rigid_b, accel_into, law_tensi
 from .impacts import CREASE_DET_RTOL
 from .jit import njit, plain
 from .kernel import N_STATE, SEG_END, run_segment
-from .kinematics import STATE_SIZE, apparent_accel
+from .kinematics import STATE_SIZE, _interval_and_end, apparent_accel
 from .lcp import small_lcp
 
 _N_COLS = N_COLS
 
-#: ``run_packed``'s flags: project onto the taut rigid strings first; take the end's tensions.
+#: ``run_packed``'s flags: project onto the taut rigid strings first; take the end's tensions; make the
+#: motion's parameters (and the support row at the end) from two sample rows first.
 PROJECT = 1
 END_TENSIONS = 2
+INTERVAL = 4
 #: ``run_packed``'s status when PROJECT could not be done in closed form (nothing was run).
 UNPROJECTED = -1
 
@@ -403,7 +411,7 @@ def full_length(fb: Any, ib: Any, bb: Any, cand: Any, outward: Any, tol_m: float
 @njit
 def run_packed(fb: Any, ib: Any, bb: Any, params: Any, end_row: Any, kind: int, t0: float, x0: float, x1: float,
                x2: float, v0: float, v1: float, v2: float, t_stop: float, h0: float, max_step: float, rtol: float,
-               atol: float, evals_left: int, flags: int, guard_dt: float = math.inf,
+               atol: float, evals_left: int, flags: int, guard_dt: float, lo: float, hi: float, r0: Any, r1: Any,
                ) -> tuple[int, float, float, int, int, float, bool, float, bool, float, float, float, float, float,
                           float]:
     """``kernel.run_segment`` from the state (x, v) at t0 on the model of ``kernel.model_args`` --
@@ -416,7 +424,10 @@ def run_packed(fb: Any, ib: Any, bb: Any, params: Any, end_row: Any, kind: int, 
     measure for the next call's first; whether the end's tensions were taken (``flags``: see the
     module doc; ``end_row``: the support state at t_stop, 12 floats, for rigid strings); and the
     state at the returned time (6 floats).  ``guard_dt``: the guard interval (s; inf: none,
-    ``kernel.segment_loop``).  ``UNPROJECTED``: nothing was run."""
+    ``kernel.segment_loop``).  ``UNPROJECTED``: nothing was run (but the INTERVAL's arrays, made
+    first).  ``lo, hi, r0, r1``: the INTERVAL's times and rows (12 floats each; unused without it)."""
+    if flags & INTERVAL:
+        _interval_and_end(lo, hi, r0, r1, params, end_row)
     S, law, active, taut, model, work, end_T, y, peaks = packed_views(fb, ib, bb)
     mass_kg = fb[0]
     na = ib[2]

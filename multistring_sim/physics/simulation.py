@@ -67,7 +67,7 @@ from scipy.integrate import DOP853
 from scipy.optimize import brentq
 
 from ..errors import ConfigError, SimulationError
-from . import forces, jit, kernel, lcp, point_call
+from . import forces, jit, kernel, kinematics, lcp, point_call
 from . import impacts as impulses
 from . import winch as winches
 from .events import CrossingDetector, Dense, first_event, located_maxima
@@ -273,6 +273,10 @@ class Simulation:
         #: The tensions of the current state and what they depend on (``_current_tensions``).
         self._now_memo: tuple[Any, ...] | None = None
         self._full_memo: tuple[Vec, tuple[int, ...]] | None = None  # (x, strings at full length there)
+        #: The first kernel segment of an advance_to run ahead (``_sampled_segment``), for the general
+        #: path to go on from when it did not end the call (``_integrate_segment_kernel`` takes it).
+        self._taken: tuple[Any, ...] | None = None
+        self._tick_settings: tuple[Any, ...] = (None,)  # (``_settings_of_ticks``, made on first use)
         if self._elastic and scenario.initial_position_m in (None, geo.rest_point_m) and not any(self._v):
             self._x = self._elastic_equilibrium(self._x)
         self._start()
@@ -351,6 +355,13 @@ class Simulation:
         resolved; the simulation is then left exactly as it was before the call, and
         :meth:`restart_from` or :meth:`reset_to_rest` carry on from a state of the caller's choice.
         """
+        if type(self.motion) is SampledSupport and not self._drive_list:  # a node's every tick
+            out = self._sampled_segment(t_s)
+            if out is not None:
+                snap = self._sampled_end(t_s, out)
+                if snap is not None:
+                    return snap
+                self._taken = out  # an event (or else): the general path below goes on from this segment
         if not math.isfinite(t_s):
             raise ConfigError('t_s', t_s, 'a finite time')
         if t_s < self._t - 1e-12:
@@ -373,7 +384,103 @@ class Simulation:
                 drive.forget_before(self._t)  # a live node's drives stay bounded
             return self.snapshot()
         finally:
-            self._in_call, self._state_memo, self._horizon = False, None, -math.inf
+            self._in_call, self._state_memo, self._horizon, self._taken = False, None, -math.inf, None
+
+    def _sampled_segment(self, t_s: float) -> tuple[Any, ...] | None:
+        """The first kernel segment of ``advance_to(t_s)`` run ahead, exactly as the general path
+        runs it, where that segment is the whole call's: a SampledSupport (no winch) advanced from
+        within its last interval to its last sample's time (no breakpoint inside), no plastic chain
+        pending, not held, the kernel stepping, rigid strings on at most two taut strings (projected
+        in the kernel, the end's tensions taken there) or elastic ones.  ``run_packed``'s result, or
+        None (nothing run, nothing changed but caches) where the general path does something else first."""
+        motion: SampledSupport = self.motion  # type: ignore[assignment]
+        ts = motion._t
+        t0 = self._t
+        kc = self._tick_settings
+        if kc[0] is not self.settings:
+            kc = self._tick_settings = self._settings_of_ticks()
+        active = self._active
+        if (len(ts) < 2 or ts[-1] != t_s or not ts[-2] <= t0 < t_s or t_s > t0 + kc[1]
+                or self._pending_rest is not None or self._fixed or len(active) > kc[2]):
+            return None
+        # What _advance, _advance_smooth (no closed-form flow: a SampledSupport is VARYING),
+        # _integrate_segment, _integrate_segment_kernel and _run_kernel do up to run_packed's call:
+        self._evals_left = self._evals_budget = int(16 * (kc[3] + kc[4] * (t_s - t0)))
+        first = self._first_step(t_s, None)
+        ks = self._kernel if self._kernel is not None else self._make_kernel()
+        if active != ks._key:
+            ks.set_taut(active)
+        return self._sampled_run(ks, motion, t0, t_s, first, kc)
+
+    def _sampled_run(self, ks: _KernelState, motion: SampledSupport, t0: float, t_s: float, first: float,
+                     kc: tuple[Any, ...]) -> tuple[Any, ...] | None:
+        """:meth:`_sampled_segment`'s kernel call: the motion's form on [t0, t_s] -- its last interval
+        [ts[-2], t_s) (``SampledSupport.compiled`` -> ``_params_at``), made by this very call
+        (``point_call.INTERVAL``) into fresh arrays the motion keeps, unless kept already -- and
+        ``_end_request``'s flags and row (rigid: the motion's ``state_row`` at t_s, its end row)."""
+        ts, rows = motion._t, motion._rows
+        rigid = bool(self._active) and not self._elastic
+        flags = point_call.END_TENSIONS | point_call.PROJECT if rigid else point_call.END_TENSIONS
+        seg = motion._segment
+        lo, hi = ts[-2], ts[-1]
+        if seg is None or seg[1] != hi:  # (the interval ending at the last sample is the last one)
+            params, end_row = kinematics.interval_arrays()
+            flags |= point_call.INTERVAL
+            motion._segment = (lo, hi, params)  # as _params_at keeps them (filled by the call)
+            if motion._last_row is None:
+                motion._last_row = end_row
+        else:
+            params, end_row = seg[2], motion._last_sample_row() if rigid else ks.no_row
+        self._form = (kinematics.MOTION_LINEAR, params)
+        ks.end_token = (motion.state_row, motion._last_sample_row()) if rigid else None
+        x0, x1, x2 = self._x
+        v0, v1, v2 = self._v
+        fb, ib, bb = ks.buffers
+        args = (fb, ib, bb, params, end_row, kinematics.MOTION_LINEAR, t0, x0, x1, x2, v0, v1, v2, t_s, first,
+                kc[5], kc[6], kc[7], self._evals_left, flags, kc[8], lo, hi, rows[-2], rows[-1])
+        out: tuple[Any, ...] | None = ks.run(*args) if jit.ENABLED else self._plain_run(ks, motion, args)
+        return None if out is None or out[0] == point_call.UNPROJECTED else out
+
+    def _plain_run(self, ks: _KernelState, motion: SampledSupport, args: tuple[Any, ...]) -> tuple[Any, ...] | None:
+        """``run_packed`` as plain Python (numba off), as quiet as the general path; None on an error
+        there (the general path then takes it as it does), the motion's interval unkept."""
+        try:
+            with self._quiet:
+                return ks.run(*args)  # type: ignore[no-any-return]
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError):
+            motion._segment = motion._last_row = None  # maybe unfilled: made again when asked for
+            return None
+
+    def _settings_of_ticks(self) -> tuple[Any, ...]:
+        """:meth:`_sampled_segment`'s settings: the settings object they are of, the reprojection
+        interval, the most taut strings it takes (none, -1, where the kernel does not step these
+        segments: ``_compiles``, no string wound; rigid two: the kernel projects on two at most),
+        the work bound's two terms, the largest step, the tolerances and the guard interval as the
+        kernel takes it (``guard_dt_s``)."""
+        st = self.settings
+        most = -1 if not self._compiles or self._wound else self._n if self._elastic else 2
+        return (st, st.reproject_interval_s, most, st.max_steps_base, st.max_steps_per_s, st.max_step_s, st.rtol,
+                st.atol, st.guard_dt_s)
+
+    def _sampled_end(self, t_s: float, out: tuple[Any, ...]) -> Snapshot | None:
+        """``advance_to``'s end after :meth:`_sampled_segment`'s segment when it reached t_s with no
+        event, a finite state and the end's tensions taken: the general path's state changes
+        (_integrate_segment_kernel's, the end of _advance and advance_to) and its snapshot; else None
+        (nothing changed)."""
+        (status, t, h, nfev, _, _, moved, h_next, ended, y0, y1, y2, y3, y4, y5) = out
+        if status != kernel.SEG_END or not ended or not math.isfinite(t + y0 + y1 + y2 + y3 + y4 + y5):
+            return None  # (a non-finite state: the general path raises)
+        self._evals_left -= nfev
+        ks = self._kernel
+        assert ks is not None
+        self._take_kernel_peaks(ks.peaks, moved)
+        if h:
+            self._h = h_next if h_next > 0.0 else h
+        x, v = [y0, y1, y2], [y3, y4, y5]
+        self._t, self._x, self._v = t_s, x, v
+        tensions: list[float] = ks.end_tensions.tolist()
+        self._now_memo = (t, x, v, self._active, self._fixed, self._wq, ks.end_token, tensions, self.motion)
+        return self._snapshot_of(tensions)
 
     def _advance(self, t_s: float) -> None:
         """Smooth stretches between the motion's breakpoints, within the call's work bound."""
@@ -522,9 +629,12 @@ class Simulation:
 
     def snapshot(self) -> Snapshot:
         """The current state, taking the events accumulated since the last snapshot."""
+        return self._snapshot_of(self._current_tensions())
+
+    def _snapshot_of(self, tensions: Sequence[float]) -> Snapshot:
+        """:meth:`snapshot` with the current state's tensions (``_current_tensions``)."""
         events = tuple(self._pending)
         self._pending = []
-        tensions = self._current_tensions()
         snap_peak = self._snap_peak
         x0, x1, x2 = self._x
         v0, v1, v2 = self._v
@@ -1179,8 +1289,13 @@ class Simulation:
             t_seg_end = min(t_seg_end, self._t + 16.0 * max_step)  # a retry covers the step that needed it
         first = self._first_step(t_seg_end, max_step)
         ks = self._kernel if self._kernel is not None else self._make_kernel()
-        (status, t, h, nfev, k, retry, moved, h_next, ended, y0, y1, y2, y3, y4, y5) = self._run_kernel(
-            ks, t_seg_end, t_end, first, st.max_step_s if not max_step else min(st.max_step_s, max_step))
+        out = self._taken  # the segment advance_to ran ahead (_sampled_segment): this very one
+        if out is None:
+            out = self._run_kernel(ks, t_seg_end, t_end, first, st.max_step_s if not max_step
+                                   else min(st.max_step_s, max_step))
+        else:
+            self._taken = None
+        (status, t, h, nfev, k, retry, moved, h_next, ended, y0, y1, y2, y3, y4, y5) = out
         self._evals_left -= nfev
         if status >= kernel.SEG_STEP_TOO_SMALL:
             raise self._kernel_failure(status, t, [y0, y1, y2, y3, y4, y5])
@@ -1225,7 +1340,7 @@ class Simulation:
             x0, x1, x2 = self._x
             v0, v1, v2 = self._v
             out = ks.run(fb, ib, bb, params, end_row, kind, self._t, x0, x1, x2, v0, v1, v2, t_seg_end, first,
-                         max_step, st.rtol, st.atol, self._evals_left, flags, st.guard_dt_s)
+                         max_step, st.rtol, st.atol, self._evals_left, flags, st.guard_dt_s, 0.0, 0.0, _NO_ROW, _NO_ROW)
             if out[0] != point_call.UNPROJECTED:
                 break
             # two strings too near parallel for the closed form: the least-squares projection
@@ -1909,6 +2024,9 @@ def _event(t_s: float, kind: EventKind, string: str | None, before: float, after
 #: ``Simulation._form`` of a stretch whose compiled form is made when a segment needs it.
 _PENDING_FORM: tuple[int, np.ndarray] = (-1, np.zeros(0))
 
+#: ``run_packed``'s sample rows where it makes no interval (no ``point_call.INTERVAL``).
+_NO_ROW = (0.0,) * kinematics.STATE_SIZE
+
 #: The motions whose ``state_row`` arrays the kernel takes unchecked (float64, C, writable, fresh).
 _OWN_ROWS: frozenset[type] = frozenset({SampledSupport})
 
@@ -1999,7 +2117,7 @@ class _KernelState:
         #: ``point_call.run_packed`` for these buffers, float64 parameters and support rows (the
         #: arrays :meth:`params` and ``Simulation._end_request`` pass), Python floats and ints.
         self.run = jit.entry_point(point_call.run_packed, (fb, ib, bb, self.no_row, self.no_row, 0, *[0.0] * 12,
-                                                           0, 0, 0.0))
+                                                           0, 0, 0.0, 0.0, 0.0, _NO_ROW, _NO_ROW))
         #: ``point_call.taut_accel``'s machine code for these buffers (None when not compiled: the
         #: plain Python of ``forces.accel_tensions`` on tuples is the faster then).
         self.taut_accel = (jit.entry_point(point_call.taut_accel, (fb, ib, bb, self.min_norm_idx, 0, *[0.0] * 9))
