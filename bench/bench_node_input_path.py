@@ -89,9 +89,9 @@ def main() -> int:
         'use_sim_time': False, **base, 'physics_rate_hz': 1000.0, 'publish_rate_hz': 100.0, 'input_timeout_s': 5.0,
         'publish_on_input': True, 'swl_n': 1e6, 'diagnostics_rate_hz': 1.0, 'pose_yield_s': 0.0})
     try:
-        app = simulator_node.SimulatorNode(node)
         marks: dict[str, int] = {}
         nfev: list[int] = []
+        # (wrapped before the node is made: it binds the conditioner's take methods into its input callbacks)
         _wrap(conditioner.SupportConditioner, 'take_accel', 'cond', marks)
         _wrap(conditioner.SupportConditioner, 'take_imu', 'cond', marks)
         _wrap(simulator_node.SimulatorNode, '_do_tick', 'tick', marks)
@@ -99,15 +99,16 @@ def main() -> int:
         _wrap(simulation.Simulation, 'advance_to', 'sadv', marks)
         _wrap(simulation.Simulation, '_run_kernel', 'kern', marks, nfev)
         _wrap(simulation.Simulation, 'snapshot', 'snap', marks)
-        if hasattr(app, '_write_pose'):  # the pose written in one call (MessageBuilder.pose_writer): its build too
-            holder = type('PoseWrite', (), {'write': staticmethod(app._write_pose)})
-            _wrap(holder, 'write', 'pub', marks)
-            app._write_pose = holder.write  # type: ignore[method-assign]
-        else:
-            _wrap(transport_dds.DdsPublisher, 'publish', 'pub', marks)
         for name, key in (('twist', 'tw'), ('joint_state', 'js'), ('wrenches', 'wr'), ('tf', 'tf')):
             _wrap(messages.MessageBuilder, name, key, marks)
         _wrap(monitor.Monitor, 'report', 'rep', marks)
+        app = simulator_node.SimulatorNode(node)
+        if hasattr(app, '_write_pose'):  # the pose written in one call (MessageBuilder.pose_writer): its build too
+            holder = type('PoseWrite', (), {'write': staticmethod(app._write_pose)})
+            _wrap(holder, 'write', 'pub', marks)
+            app._write_pose = holder.write
+        else:
+            _wrap(transport_dds.DdsPublisher, 'publish', 'pub', marks)
         msg_type = transport_dds.msg_type
         cls = msg_type('geometry_msgs/msg/AccelStamped' if kind == 'accel' else 'sensor_msgs/msg/Imu')
         take = app.on_accel if kind == 'accel' else app.on_imu
@@ -119,9 +120,10 @@ def main() -> int:
         for j in range(warm + a.inputs):
             due = t0 + j * 10_000_000
             m = cls.deserialize(lat.input_message(cls, kind, inputs[j], node.time_msg(due)).serialize())
-            if j == warm:
+            if j == warm - 50:  # (50 inputs before the first measured: the pause after the collection made up)
                 gc.collect()
                 gc.freeze()
+            if j == warm:
                 del nfev[:]
             if idle_s > 0.0:  # the pause, never past the input's due time (the inputs stay at 100 Hz)
                 s0 = time.perf_counter_ns()

@@ -118,6 +118,7 @@ clock_reanchors, physics_restarts).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import gc
 import math
 import time
@@ -568,6 +569,10 @@ class SimulatorNode:
         self.conditioner = SupportConditioner('accel' if c.own_sea else c.input, self._g, c.expected_input_frame,
                                               rt.limits, history_gap_s=rt.catch_up_limit_s)
         self.counts = self.conditioner.counts
+        #: The input callbacks (the subscriptions'): _on_input with the conditioner's take bound once (a call
+        #: and a bound method less a sample than a method calling _on_input).
+        self.on_accel: Callable[[Any], None] = functools.partial(self._on_input, self.conditioner.take_accel)
+        self.on_imu: Callable[[Any], None] = functools.partial(self._on_input, self.conditioner.take_imu)
         self.support = SampledSupport(gravity_mps2=self._g)
         #: What make_simulation gives (Simulation | NetworkRun; the monitor's protocol, typed Any there).
         self.sim: Any = None
@@ -735,12 +740,6 @@ class SimulatorNode:
         self.node.logger.warning(self._reanchor_note)
 
     # -- inputs -----------------------------------------------------------------------------------
-    def on_accel(self, msg: Any) -> None:
-        self._on_input(self.conditioner.take_accel, msg)
-
-    def on_imu(self, msg: Any) -> None:
-        self._on_input(self.conditioner.take_imu, msg)
-
     def _on_input(self, take: Callable[[Any, int | None], Accepted | Rejected | None], msg: Any) -> None:
         if self.own_sea:  # input scenario: the support is the scenario's; samples arriving are counted, not used
             self.counts.received += 1
