@@ -4,9 +4,9 @@
 
 Runs ``multistring_sim.ros.simulator_node.main`` unchanged, with the node's steps wrapped at class level
 (no change to the node's code): each input's arrival in the node's callback (``_on_input``), each tick
-(``_do_tick``: on an input or on the timer), the core's advance (``Monitor.advance``), the pose's publish
-called and returned (``pose_write``, ``pose``: the transport's ``publish`` on ``mass/pose``, serialize and
-write), the report (the margin's computation counted),
+(``_do_tick``: on an input or on the timer), the core's advance (``Monitor.advance``), the pose's write
+called and returned (``pose_write``, ``pose``: the node's ``MessageBuilder.pose_writer`` write, or the
+transport's ``publish`` on ``mass/pose``: serialize and write), the report (the margin's computation counted),
 the markers' and ``/diagnostics``' builds, and every collection of Python's cyclic garbage collector
 (``gc.callbacks``: its generation and duration).  The wall clock is ``time.time_ns`` (the bench's send and
 arrival clock).  The trace is kept in ``array('q')`` (no object the collector tracks) and written as JSON
@@ -106,6 +106,19 @@ def install() -> dict[str, array]:
 
     from multistring_sim.ros.transport_dds import DdsPublisher
     wrap_publish(DdsPublisher)
+    pose_writer = getattr(MessageBuilder, 'pose_writer', None)
+    if pose_writer is not None:  # the node's one-call pose write (made once, at the node's start)
+        def _pose_writer(self: Any, publisher: Any) -> Any:
+            write = pose_writer(self, publisher)
+
+            def _write(t_ns: int, snap: Any) -> None:
+                cur[I_WRITE] = now()  # (wrap_publish then skips a body's pose, written through publish)
+                try:
+                    write(t_ns, snap)
+                finally:
+                    cur[I_POSE] = now()
+            return _write
+        MessageBuilder.pose_writer = _pose_writer  # type: ignore[method-assign]
     if '--transport' in sys.argv and sys.argv[sys.argv.index('--transport') + 1:][:1] == ['rclpy']:
         from multistring_sim.ros.transport_rclpy import _Publisher
         wrap_publish(_Publisher)
