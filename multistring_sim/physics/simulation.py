@@ -273,9 +273,6 @@ class Simulation:
         #: The tensions of the current state and what they depend on (``_current_tensions``).
         self._now_memo: tuple[Any, ...] | None = None
         self._full_memo: tuple[Vec, tuple[int, ...]] | None = None  # (x, strings at full length there)
-        #: The first kernel segment of an advance_to run ahead (``_sampled_segment``), for the general
-        #: path to go on from when it did not end the call (``_integrate_segment_kernel`` takes it).
-        self._taken: tuple[Any, ...] | None = None
         self._tick_settings: tuple[Any, ...] = (None,)  # (``_settings_of_ticks``, made on first use)
         if self._elastic and scenario.initial_position_m in (None, geo.rest_point_m) and not any(self._v):
             self._x = self._elastic_equilibrium(self._x)
@@ -355,13 +352,13 @@ class Simulation:
         resolved; the simulation is then left exactly as it was before the call, and
         :meth:`restart_from` or :meth:`reset_to_rest` carry on from a state of the caller's choice.
         """
-        if type(self.motion) is SampledSupport and not self._drive_list:  # a node's every tick
+        out = None  # the call's first kernel segment, run ahead on a node's every tick
+        if type(self.motion) is SampledSupport and not self._drive_list:
             out = self._sampled_segment(t_s)
             if out is not None:
                 snap = self._sampled_end(t_s, out)
                 if snap is not None:
                     return snap
-                self._taken = out  # an event (or else): the general path below goes on from this segment
         if not math.isfinite(t_s):
             raise ConfigError('t_s', t_s, 'a finite time')
         if t_s < self._t - 1e-12:
@@ -371,7 +368,10 @@ class Simulation:
         try:
             try:
                 with self._quiet:  # numpy's over/invalid/divide ignored: non-finite numbers are checked
-                    self._advance(t_s)
+                    if out is None:
+                        self._advance(t_s)
+                    else:  # an event (or else): the general path goes on from that segment
+                        self._advance_taken(t_s, out)
             except SimulationError:
                 self._restore(saved)
                 raise
@@ -384,7 +384,7 @@ class Simulation:
                 drive.forget_before(self._t)  # a live node's drives stay bounded
             return self.snapshot()
         finally:
-            self._in_call, self._state_memo, self._horizon, self._taken = False, None, -math.inf, None
+            self._in_call, self._state_memo, self._horizon = False, None, -math.inf
 
     def _sampled_segment(self, t_s: float) -> tuple[Any, ...] | None:
         """The first kernel segment of ``advance_to(t_s)`` run ahead, exactly as the general path
@@ -467,20 +467,22 @@ class Simulation:
         event, a finite state and the end's tensions taken: the general path's state changes
         (_integrate_segment_kernel's, the end of _advance and advance_to) and its snapshot; else None
         (nothing changed)."""
-        (status, t, h, nfev, _, _, moved, h_next, ended, y0, y1, y2, y3, y4, y5) = out
+        (status, t, _, _, _, _, _, _, ended, y0, y1, y2, y3, y4, y5) = out
         if status != kernel.SEG_END or not ended or not math.isfinite(t + y0 + y1 + y2 + y3 + y4 + y5):
             return None  # (a non-finite state: the general path raises)
-        self._evals_left -= nfev
         ks = self._kernel
         assert ks is not None
-        self._take_kernel_peaks(ks.peaks, moved)
-        if h:
-            self._h = h_next if h_next > 0.0 else h
-        x, v = [y0, y1, y2], [y3, y4, y5]
-        self._t, self._x, self._v = t_s, x, v
-        tensions: list[float] = ks.end_tensions.tolist()
-        self._now_memo = (t, x, v, self._active, self._fixed, self._wq, ks.end_token, tensions, self.motion)
-        return self._snapshot_of(tensions)
+        self._take_segment(ks, out, t_s, t_s)
+        memo = self._now_memo
+        assert memo is not None
+        return self._snapshot_of(memo[7])  # the end's tensions (the memo's, as _current_tensions reads them)
+
+    def _advance_taken(self, t_s: float, out: tuple[Any, ...]) -> None:
+        """:meth:`_advance` to t_s from the first segment of its one smooth stretch, run already
+        (``_sampled_segment``: no breakpoint, winch, pending chain inside; not held)."""
+        self._horizon = t_s
+        self._advance_smooth(t_s, out)
+        self._check_state()
 
     def _advance(self, t_s: float) -> None:
         """Smooth stretches between the motion's breakpoints, within the call's work bound."""
@@ -1134,8 +1136,9 @@ class Simulation:
         """Classify the initial state: which strings are taut, impacts if moving outward."""
         self._resolve(self._t, initial=True)
 
-    def _advance_smooth(self, t_end: float) -> None:
-        """Integrate the current mode up to ``t_end`` (no motion breakpoint inside)."""
+    def _advance_smooth(self, t_end: float, taken: tuple[Any, ...] | None = None) -> None:
+        """Integrate the current mode up to ``t_end`` (no motion breakpoint inside); ``taken``: the
+        first kernel segment's ``run_packed`` result, run already (``_advance_taken``)."""
         guard_count = 0
         stalled = 0  # passes of this loop in a row that did not advance the time
         while self._t < t_end:
@@ -1153,8 +1156,12 @@ class Simulation:
                 self._advance_fixed(t_end)
                 stalled = stalled + 1 if self._t <= t_before else 0
                 continue
-            flow = self._closed_form_flow()
-            event = self._closed_form_segment(flow, t_end) if flow is not None else self._integrate_segment(t_end)
+            if taken is not None:
+                assert self._kernel is not None
+                event, taken = self._take_segment(self._kernel, taken, t_end, t_end), None
+            else:
+                flow = self._closed_form_flow()
+                event = self._closed_form_segment(flow, t_end) if flow is not None else self._integrate_segment(t_end)
             retries = 0
             while isinstance(event, float):  # a step too long to see a guard's excursion: shorten it
                 retries += 1
@@ -1289,12 +1296,15 @@ class Simulation:
             t_seg_end = min(t_seg_end, self._t + 16.0 * max_step)  # a retry covers the step that needed it
         first = self._first_step(t_seg_end, max_step)
         ks = self._kernel if self._kernel is not None else self._make_kernel()
-        out = self._taken  # the segment advance_to ran ahead (_sampled_segment): this very one
-        if out is None:
-            out = self._run_kernel(ks, t_seg_end, t_end, first, st.max_step_s if not max_step
-                                   else min(st.max_step_s, max_step))
-        else:
-            self._taken = None
+        out = self._run_kernel(ks, t_seg_end, t_end, first, st.max_step_s if not max_step
+                               else min(st.max_step_s, max_step))
+        return self._take_segment(ks, out, t_seg_end, t_end)
+
+    def _take_segment(self, ks: _KernelState, out: tuple[Any, ...], t_seg_end: float, t_end: float,
+                      ) -> tuple[float, int] | float | None:
+        """The state, peaks, step size and end tensions of a kernel segment's result ``out``
+        (``run_packed``'s, to t_seg_end <= t_end), and its event handled; returns as
+        :meth:`_integrate_segment_kernel` does."""
         (status, t, h, nfev, k, retry, moved, h_next, ended, y0, y1, y2, y3, y4, y5) = out
         self._evals_left -= nfev
         if status >= kernel.SEG_STEP_TOO_SMALL:
