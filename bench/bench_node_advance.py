@@ -1,6 +1,7 @@
 """The simulator node's physics advance split into ticks with and without an event, in process.
 
     python bench/bench_node_advance.py [--case 1.3|0.8|sea] [--inputs 3000] [--idle-s S] [--dump FILE] [--compare FILE]
+    python bench/bench_node_advance.py --against TREE [--case ...] [--inputs ...] [--idle-s 0.0097]
 
 A ``SimulatorNode`` on the DDS transport under sim time (1 kHz physics: the guard interval 1 ms, 100 Hz
 inputs, the inputs of ``bench_node_latency.scenario``) is fed each input and then ticked at its time --
@@ -17,14 +18,23 @@ and says whether they are identical.  The first 200 advances are warm-up (not in
 its 100 Hz inputs: on this VM everything a tick touches runs ~3x slower after such an idle (caches and
 TLB refilled), so ``--idle-s 0.0097`` gives the advance as the node sees it (cold); 0 (the default):
 ticked back to back (warm).  The sleep is outside the timed call; the results do not depend on it.
+
+``--against TREE`` measures this tree and another (e.g. a worktree of HEAD, with this file copied into it)
+paired: one worker process per tree (this file, ``--worker``), ticked alternately by this process -- one
+tree's tick, ``idle_s / 2`` of sleep, the other's, ``idle_s / 2`` -- so each idles ``idle_s`` between its
+own ticks and both run in the same seconds of a machine whose speed drifts by tens of percent within
+minutes (sequential A/B runs do not agree to better than that); it prints both trees' figures and this
+tree's ratios to the other's.
 """
 
 from __future__ import annotations
 
 import argparse
 import gc
+import json
 import os
 import pickle
+import subprocess
 import sys
 import time
 from typing import Any
@@ -41,9 +51,10 @@ def _quantile(v: list[int], q: float) -> float:
     return v[min(len(v) - 1, int(q * len(v)))] / 1e3 if v else float('nan')
 
 
-def run(case: str, n: int, domain: int, idle_s: float = 0.0) -> list[tuple[float, int, Any]]:
+def run(case: str, n: int, domain: int, idle_s: float = 0.0, worker: bool = False) -> list[tuple[float, int, Any]]:
     """(target, ns, snapshot) of every advance_to of ``n`` ticks of the node under sim time, each
-    after ``idle_s`` seconds of sleep."""
+    after ``idle_s`` seconds of sleep, or (``worker``) when a byte comes on stdin (a byte written to
+    stdout after each tick, and one when ready)."""
     from multistring_sim.physics import simulation
     from multistring_sim.ros.simulator_node import SimulatorNode
     from multistring_sim.ros.transport_dds import DdsNode, msg_type
@@ -74,19 +85,79 @@ def run(case: str, n: int, domain: int, idle_s: float = 0.0) -> list[tuple[float
         gc.collect()
         gc.freeze()
         gc.disable()
+        read, write = sys.stdin.buffer.read, sys.stdout.buffer.write
+        flush = sys.stdout.buffer.flush
+        if worker:
+            write(b'r')
+            flush()
         try:
             for k in range(1, n + 1):
-                if idle_s > 0.0:
+                if worker:
+                    read(1)
+                elif idle_s > 0.0:
                     sleep(idle_s)
                 take(msgs[k])
                 node._clock_ns = k * 10_000_000
                 app.tick()
+                if worker:
+                    write(b't')
+                    flush()
         finally:
             gc.enable()
     finally:
         simulation.Simulation.advance_to = advance_to  # type: ignore[method-assign]
         node.destroy()
     return rec
+
+
+def _figures(label: str, rec: list[tuple[float, int, int]]) -> tuple[str, tuple[float, ...]]:
+    """The line of one tree's no-event and event advances (rec: target, ns, events) and its p50s / p99s."""
+    ev = sorted(ns for _, ns, e in rec[WARM:] if e)
+    ne = sorted(ns for _, ns, e in rec[WARM:] if not e)
+    q = (_quantile(ne, 0.5), _quantile(ne, 0.99), _quantile(ev, 0.5), _quantile(ev, 0.99))
+    return (f'  {label}\n'
+            f'    no event  n={len(ne):5d}  p50 {q[0]:7.1f}  p90 {_quantile(ne, 0.9):7.1f}  p99 {q[1]:7.1f} us\n'
+            f'    event     n={len(ev):5d}  p50 {q[2]:7.1f}  p90 {_quantile(ev, 0.9):7.1f}  p99 {q[3]:7.1f}  '
+            f'max {_quantile(ev, 1.0):7.1f} us'), q
+
+
+def paired(a: argparse.Namespace) -> int:
+    """``--against``: this tree and a.against ticked alternately (see the module doc)."""
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    trees = [here, os.path.abspath(a.against)]
+    procs = [subprocess.Popen([sys.executable, os.path.join(tree, 'bench', 'bench_node_advance.py'), '--worker',
+                               '--case', a.case, '--inputs', str(a.inputs), '--domain', str(a.domain + j)],
+                              cwd=tree, stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+             for j, tree in enumerate(trees)]
+    for p in procs:
+        assert p.stdin is not None and p.stdout is not None
+        if p.stdout.read(1) != b'r':
+            raise SystemExit(f'{p.args}: no worker there (copy this file into that tree)')
+    half = a.idle_s / 2.0
+    for _ in range(a.inputs):
+        for p in procs:
+            assert p.stdin is not None and p.stdout is not None
+            t_next = time.perf_counter() + half
+            p.stdin.write(b't')
+            p.stdin.flush()
+            p.stdout.read(1)
+            rest = t_next - time.perf_counter()
+            if rest > 0.0:
+                time.sleep(rest)
+    recs = []
+    for p in procs:
+        out, _ = p.communicate()
+        recs.append(json.loads(out.decode().strip().splitlines()[-1]))
+    print(f'node advance_to, case {a.case}, {a.inputs} ticks per tree (sim time, 1 kHz physics, 100 Hz inputs), '
+          f'paired: the trees ticked alternately, each idle {a.idle_s * 1e3:g} ms between its own ticks; '
+          f'load average {os.getloadavg()[0]:.2f}, {time.strftime("%H:%M:%S")}')
+    figs = [_figures(tree, rec) for tree, rec in zip(trees, recs, strict=True)]
+    for line, _ in figs:
+        print(line)
+    (h, o) = figs[0][1], figs[1][1]
+    print(f'  {trees[0]} / {trees[1]}: no event p50 {h[0] / o[0]:.2f}  p99 {h[1] / o[1]:.2f};  '
+          f'event p50 {h[2] / o[2]:.2f}  p99 {h[3] / o[3]:.2f}')
+    return 0
 
 
 def main() -> int:
@@ -98,10 +169,17 @@ def main() -> int:
                     help='sleep this long (s) before each tick, as the node idles between inputs (0.0097: cold)')
     ap.add_argument('--dump', help='write every advance (target, repr of its snapshot) to this file')
     ap.add_argument('--compare', help="another tree's --dump of the same case and inputs: identical?")
+    ap.add_argument('--against', metavar='TREE', help='measure this tree and TREE paired (alternate ticks)')
+    ap.add_argument('--worker', action='store_true', help=argparse.SUPPRESS)
     a = ap.parse_args()
     if not (a.idle_s >= 0.0 and a.idle_s < 1.0):
         ap.error(f'--idle-s {a.idle_s}: expected a time in [0, 1) s')
-    rec = run(a.case, a.inputs, a.domain, a.idle_s)
+    if a.against:
+        return paired(a)
+    rec = run(a.case, a.inputs, a.domain, a.idle_s, a.worker)
+    if a.worker:
+        sys.stdout.write(json.dumps([(t, ns, len(s.events)) for t, ns, s in rec]) + '\n')
+        return 0
     ev = sorted(ns for _, ns, s in rec[WARM:] if s.events)
     ne = sorted(ns for _, ns, s in rec[WARM:] if not s.events)
     from multistring_sim.physics import simulation
