@@ -745,8 +745,10 @@ def _interval_and_end(t0: float, t1: float, r0: Any, r1: Any, p: np.ndarray, end
     """Into ``p`` (LINEAR_SIZE) the MOTION_LINEAR parameters of the interval [t0, t1] between the state rows
     ``r0`` and ``r1`` (:func:`linear_interval`) and into ``end`` (STATE_SIZE) the row at ``t1`` as the hold
     there evaluates it (``r1 + 0.0``), from two tuples of 12 floats in one call (a sampled support's every
-    sample).  The caller makes the two arrays (``np.empty``): a compiled function returning arrays boxes each
-    on the way back, a Python-level unpickle of its type every call (1.1 -> 0.6 us a call, warm)."""
+    sample).  The caller makes the two arrays (:func:`interval_arrays`): a compiled function returning arrays
+    boxes each on the way back, a Python-level unpickle of its type every call (1.1 -> 0.6 us a call, warm).
+    ``point_call.run_packed`` calls it too (its INTERVAL flag: a node's tick makes the interval in its kernel
+    call)."""
     linear_interval(t0, t1, r0, r1, p)
     for i in range(STATE_SIZE):
         end[i] = r1[i] + 0.0
