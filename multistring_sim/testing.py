@@ -107,6 +107,28 @@ def release_domain_id(domain_id: int) -> None:
         f.close()
 
 
+def stop_process(proc: subprocess.Popen[str], sig: int | None = signal.SIGINT,
+                 timeout_s: float = 30.0) -> tuple[str, str, bool]:
+    """Stop ``proc`` (send ``sig`` if it still runs; None: only wait) and collect its output:
+    ``(stdout, stderr, hung)``.  A process that has not exited within ``timeout_s`` is sent SIGABRT --
+    with ``PYTHONFAULTHANDLER`` set in its environment (:meth:`SimulatorProcess.env` sets it) Python
+    prints every thread's stack to stderr first, so the output names where it hung -- and killed if that
+    did not end it within 15 s; ``hung`` is then True.  Its pipes must be ``text=True``."""
+    if sig is not None and proc.poll() is None:
+        proc.send_signal(sig)
+    try:
+        out, err = proc.communicate(timeout=timeout_s)
+        return out or '', err or '', False
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGABRT)
+    try:
+        out, err = proc.communicate(timeout=15.0)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, err = proc.communicate()
+    return out or '', err or '', True
+
+
 class SimulatorTimeoutError(AssertionError):
     """An expected output did not arrive in time (the message says which, and the node's stderr)."""
 
@@ -263,7 +285,7 @@ class SimulatorProcess:
         root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
         # ROS_AUTOMATIC_DISCOVERY_RANGE keeps an rclpy (Jazzy) simulator on localhost too
         return dict(os.environ, ROS_DOMAIN_ID=str(self.domain_id), MULTISTRING_SIM_DDS_LOOPBACK='1',
-                    ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+                    ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONFAULTHANDLER='1',  # stop_process's stacks
                     PYTHONPATH=root + os.pathsep + os.environ.get('PYTHONPATH', ''))
 
     def start(self) -> SimulatorProcess:

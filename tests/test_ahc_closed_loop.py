@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 import os
-import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -26,7 +25,7 @@ import pytest
 
 from multistring_sim.logs.bag_reader import read_bag
 from multistring_sim.ros.node_api import stamp_ns
-from multistring_sim.testing import SimulatorProcess
+from multistring_sim.testing import SimulatorProcess, stop_process
 from tests.dds_domains import allocate_domain_id
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
@@ -58,7 +57,8 @@ def heave_accel_mps2(t: float) -> float:
 
 def _env(domain: int) -> dict[str, str]:
     return dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get('PYTHONPATH', ''),
-                ROS_DOMAIN_ID=str(domain), MULTISTRING_SIM_DDS_LOOPBACK='1', ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+                ROS_DOMAIN_ID=str(domain), MULTISTRING_SIM_DDS_LOOPBACK='1', ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+                PYTHONFAULTHANDLER='1')  # stop_process's stacks
 
 
 def _start(argv: list[str], domain: int) -> subprocess.Popen:
@@ -67,14 +67,9 @@ def _start(argv: list[str], domain: int) -> subprocess.Popen:
 
 
 def _stop(proc: subprocess.Popen, what: str) -> str:
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-    try:
-        _, err = proc.communicate(timeout=30)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        _, err = proc.communicate()
-    assert proc.returncode == 0, f'{what} exited {proc.returncode}: {err[-3000:]}'
+    _, err, hung = stop_process(proc)
+    assert not hung and proc.returncode == 0, \
+        f'{what} exited {proc.returncode}{" (hung: its stacks last)" if hung else ""}: {err[-3000:]}'
     return err
 
 

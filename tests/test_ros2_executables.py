@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 
 from multistring_sim.ros.args import TRANSPORT_ENV
+from multistring_sim.testing import stop_process
 
 REPO = Path(__file__).resolve().parents[1]
 TRANSPORT = os.environ.get(TRANSPORT_ENV, 'dds') or 'dds'
@@ -34,7 +35,7 @@ pytestmark = pytest.mark.dds
 def _env(domain_id: int | str) -> dict[str, str]:
     return dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get('PYTHONPATH', ''),
                 ROS_DOMAIN_ID=str(domain_id), MULTISTRING_SIM_DDS_LOOPBACK='1',
-                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONFAULTHANDLER='1')  # see _finish
+                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONFAULTHANDLER='1')  # stop_process's stacks
 
 
 def _cmd(node: str, *ros_args: str, transport: str = TRANSPORT) -> list[str]:
@@ -100,21 +101,11 @@ def _wait_for(proc: subprocess.Popen, text: str, timeout_s: float = 60.0) -> str
     raise AssertionError(f'{text!r} not logged; stderr: {"".join(seen)}')
 
 
-def _finish(proc: subprocess.Popen, head: str, timeout_s: float = 30.0) -> str:
-    """The rest of the stopping process's stderr, with ``head`` before it.  A process that does not exit
-    within ``timeout_s`` is sent SIGABRT (``PYTHONFAULTHANDLER`` prints every thread's Python stack) and
-    the failure shows where it hung, not only that it did."""
-    try:
-        _, rest = proc.communicate(timeout=timeout_s)
-    except subprocess.TimeoutExpired:
-        proc.send_signal(signal.SIGABRT)
-        try:
-            _, rest = proc.communicate(timeout=15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            _, rest = proc.communicate()
-        raise AssertionError(f'no exit within {timeout_s} s of the stop; its stderr, stacks last:\n{head}{rest}') \
-            from None
+def _finish(proc: subprocess.Popen, head: str) -> str:
+    """``head`` and the rest of the stopping process's stderr; a process that does not exit within 30 s
+    fails the test with every thread's stack (``stop_process``), not only the fact that it hung."""
+    _, rest, hung = stop_process(proc, None)
+    assert not hung, f'no exit within 30 s of the stop; its stderr, stacks last:\n{head}{rest}'
     return head + rest
 
 

@@ -99,14 +99,13 @@ def live_demo(cfg: Any, duration_s: float, domain_id: int | None, out: str | Non
 
 
 def _live_demo_in(cfg: Any, duration_s: float, domain_id: int | None, work: Any) -> int:
-    import signal
     import subprocess
     import sys
     import time
 
     import yaml
 
-    from ..testing import SimulatorProcess, SimulatorTimeoutError
+    from ..testing import SimulatorProcess, SimulatorTimeoutError, stop_process
     from .analyze_cmd import analyze_bag
 
     bag = work / 'live_bag'
@@ -137,16 +136,11 @@ def _live_demo_in(cfg: Any, duration_s: float, domain_id: int | None, work: Any)
                                   angular=lambda t: motion.state(t).angular_accel_rps2)
             sim.spin(0.5)
         finally:
-            if rec.poll() is None:
-                rec.send_signal(signal.SIGINT)
-            try:
-                _, err = rec.communicate(timeout=30)
-            except subprocess.TimeoutExpired:
-                rec.kill()
-                _, err = rec.communicate()
+            _, err, hung = stop_process(rec)
     wall = time.monotonic() - t0
     if rec.returncode != 0:
-        print(f'live part failed: recorder exit code {rec.returncode}: {err[-2000:]}')
+        print(f'live part failed: recorder exit code {rec.returncode}'
+              f'{" (no exit within 30 s of SIGINT: its stacks last)" if hung else ""}: {err[-2000:]}')
         return 1
     print(f'live: {len(ticks)} simulator ticks in {wall:.1f} s wall; recorder: '
           + (err.strip().splitlines()[-1] if err.strip() else 'no output'))
