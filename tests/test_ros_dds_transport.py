@@ -1,5 +1,6 @@
 """The Cyclone DDS transport is wire-compatible with ROS 2 Jazzy (real processes, loopback)."""
 
+import functools
 import os
 import subprocess
 import sys
@@ -398,19 +399,21 @@ def test_destroy_deletes_every_entity_once_children_first():
         live.destroy()
 
 
+def _clock_to(node, t_ns):
+    """/clock at ``t_ns`` delivered to ``node`` (under sim time), and its due timers run."""
+    node._on_clock(msg_type('rosgraph_msgs/msg/Clock')(clock=node.time_msg(t_ns)))
+    node._spin_once(0.0)
+
+
 def test_timers_under_sim_time_restart_after_the_clock_jumps_back():
     """As rcl: /clock going back makes a timer whose last call is now ahead start afresh from the
     new time (one period later), instead of staying silent until the clock passes the old time."""
     domain = allocate_domain_id()
     node = DdsNode('timers', domain_id=domain, loopback=True, parameter_overrides={'use_sim_time': True})
-    Clock = msg_type('rosgraph_msgs/msg/Clock')
     calls = []
     try:
         timer = node.create_timer(0.1, lambda: calls.append(node.now_ns()))
-
-        def clock(t_ns):
-            node._on_clock(Clock(clock=node.time_msg(t_ns)))
-            node._spin_once(0.0)
+        clock = functools.partial(_clock_to, node)
         for k in range(1, 11):
             clock(k * 50_000_000)  # 0.05 .. 0.5 s: calls at 0.1, 0.2, ..., 0.5
         assert calls == [k * 100_000_000 for k in range(1, 6)]
@@ -433,14 +436,10 @@ def test_restart_timer_puts_the_next_call_a_new_period_from_now_then_every_perio
     clock's now (/clock here), then every period_s; a call due before the restart is not made."""
     domain = allocate_domain_id()
     node = DdsNode('timers', domain_id=domain, loopback=True, parameter_overrides={'use_sim_time': True})
-    Clock = msg_type('rosgraph_msgs/msg/Clock')
     calls = []
     try:
         timer = node.create_timer(0.01, lambda: calls.append(node.now_ns()))
-
-        def clock(t_ns):
-            node._on_clock(Clock(clock=node.time_msg(t_ns)))
-            node._spin_once(0.0)
+        clock = functools.partial(_clock_to, node)
         clock(5_000_000)
         node.restart_timer(timer, 0.02)
         assert (timer.period_ns, timer.next_ns) == (20_000_000, 25_000_000)
