@@ -1,6 +1,6 @@
 """The Cyclone DDS transport is wire-compatible with ROS 2 Jazzy (real processes, loopback)."""
 
-import functools
+import contextlib
 import os
 import subprocess
 import sys
@@ -399,21 +399,27 @@ def test_destroy_deletes_every_entity_once_children_first():
         live.destroy()
 
 
-def _clock_to(node, t_ns):
-    """/clock at ``t_ns`` delivered to ``node`` (under sim time), and its due timers run."""
-    node._on_clock(msg_type('rosgraph_msgs/msg/Clock')(clock=node.time_msg(t_ns)))
-    node._spin_once(0.0)
+@contextlib.contextmanager
+def _sim_time_timer(period_s):
+    """(node, timer, the node clock at each of its calls, ``clock(t_ns)``: /clock at t_ns delivered and the due
+    timers run) of a DDS node under sim time, destroyed after."""
+    node = DdsNode('timers', domain_id=allocate_domain_id(), loopback=True, parameter_overrides={'use_sim_time': True})
+    Clock = msg_type('rosgraph_msgs/msg/Clock')
+    calls = []
+
+    def clock(t_ns):
+        node._on_clock(Clock(clock=node.time_msg(t_ns)))
+        node._spin_once(0.0)
+    try:
+        yield node, node.create_timer(period_s, lambda: calls.append(node.now_ns())), calls, clock
+    finally:
+        node.destroy()
 
 
 def test_timers_under_sim_time_restart_after_the_clock_jumps_back():
     """As rcl: /clock going back makes a timer whose last call is now ahead start afresh from the
     new time (one period later), instead of staying silent until the clock passes the old time."""
-    domain = allocate_domain_id()
-    node = DdsNode('timers', domain_id=domain, loopback=True, parameter_overrides={'use_sim_time': True})
-    calls = []
-    try:
-        timer = node.create_timer(0.1, lambda: calls.append(node.now_ns()))
-        clock = functools.partial(_clock_to, node)
+    with _sim_time_timer(0.1) as (node, timer, calls, clock):
         for k in range(1, 11):
             clock(k * 50_000_000)  # 0.05 .. 0.5 s: calls at 0.1, 0.2, ..., 0.5
         assert calls == [k * 100_000_000 for k in range(1, 6)]
@@ -427,19 +433,12 @@ def test_timers_under_sim_time_restart_after_the_clock_jumps_back():
         assert calls[-1] == 120_000_000 and len(calls) == 7
         clock(150_000_000)  # a step forward is no jump back: nothing reset
         assert timer.next_ns == 220_000_000
-    finally:
-        node.destroy()
 
 
 def test_restart_timer_puts_the_next_call_a_new_period_from_now_then_every_period():
     """Node.restart_timer (the simulator's publish_on_input fallback): the next call period_s from the timer
     clock's now (/clock here), then every period_s; a call due before the restart is not made."""
-    domain = allocate_domain_id()
-    node = DdsNode('timers', domain_id=domain, loopback=True, parameter_overrides={'use_sim_time': True})
-    calls = []
-    try:
-        timer = node.create_timer(0.01, lambda: calls.append(node.now_ns()))
-        clock = functools.partial(_clock_to, node)
+    with _sim_time_timer(0.01) as (node, timer, calls, clock):
         clock(5_000_000)
         node.restart_timer(timer, 0.02)
         assert (timer.period_ns, timer.next_ns) == (20_000_000, 25_000_000)
@@ -452,8 +451,6 @@ def test_restart_timer_puts_the_next_call_a_new_period_from_now_then_every_perio
         clock(50_000_000)
         clock(55_000_000)
         assert calls == [25_000_000, 45_000_000, 55_000_000]
-    finally:
-        node.destroy()
 
 
 def _wait_matched(pub, n=1, timeout_s=10.0):
