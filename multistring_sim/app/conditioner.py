@@ -242,6 +242,8 @@ def time_base_mismatch(stamp_ns: int, now_ns: int, use_sim_time: bool) -> str:
     Simulated time starts near 0 (``/clock``); wall-clock time is more than 31 years after the epoch.
     """
     stamp_sim = stamp_ns < SIM_TIME_STAMP_LIMIT_NS
+    if stamp_sim == (now_ns < SIM_TIME_STAMP_LIMIT_NS):  # the same side of the limit (every sample of a node)
+        return ''
     if not use_sim_time and now_ns >= SIM_TIME_STAMP_LIMIT_NS and stamp_sim:
         return (f'input stamped {stamp_ns * 1e-9:.3f} s looks like simulated time (/clock) while the node runs '
                 'on the system clock: start the node with use_sim_time:=true')

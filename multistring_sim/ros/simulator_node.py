@@ -128,15 +128,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..app import schema
-from ..app.conditioner import (
-    SIM_TIME_STAMP_LIMIT_NS,
-    Accepted,
-    InputLimits,
-    Rejected,
-    SupportConditioner,
-    ns_to_s,
-    time_base_mismatch,
-)
+from ..app.conditioner import Accepted, InputLimits, Rejected, SupportConditioner, ns_to_s, time_base_mismatch
 from ..app.monitor import ERROR, WARN, AlertLimits, Monitor, Report
 from ..app.offline import make_simulation
 from ..app.scenario import load_scenario_mapping, scenario_from_mapping
@@ -776,9 +768,7 @@ class SimulatorNode:
                 self.node.logger.warning(f'input rejected ({n} so far): {out.reason}')
             return
         stamp_ns = out.stamp_ns
-        # stamp and clock on the same side of the limit: the same time base (time_base_mismatch gives '' then)
-        note = '' if (stamp_ns < SIM_TIME_STAMP_LIMIT_NS) == (now < SIM_TIME_STAMP_LIMIT_NS) else \
-            time_base_mismatch(stamp_ns, now, self.node.use_sim_time)
+        note = time_base_mismatch(stamp_ns, now, self.node.use_sim_time)
         if note and not self._clock_note:
             self.node.logger.warning(note)
         self._clock_note = note
@@ -797,7 +787,7 @@ class SimulatorNode:
             t_s = ns_to_s(stamp_ns - start)
             if self._failure:
                 self._restart(t_s, out.state, f'after {self._failure}')
-            elif t_s - ns_to_s(now - self.lag_ns - start) > self.runtime.catch_up_limit_s:  # _target_t_s(now)
+            elif t_s - self._target_t_s(now) > self.runtime.catch_up_limit_s:
                 ahead = t_s - self._target_t_s(now)
                 self._restart(t_s, out.state, None)
                 self._reanchor(now, t_s, f'input {ahead:.3f} s ahead of the node clock')
@@ -916,8 +906,8 @@ class SimulatorNode:
             self._stale_logged = True
         if self.sim is None and own_sea and self._clock_valid(now):
             self._start_own_sea(now)
-        sim, monitor, start_ns = self.sim, self.monitor, self.start_ns
-        if sim is None or monitor is None or start_ns is None:
+        sim, monitor = self.sim, self.monitor
+        if sim is None or monitor is None or self.start_ns is None:
             waiting = '/clock' if own_sea else f'input on support/{c.input}'
             self._publish_status(now, WARN, f'waiting for {waiting}', [('mode', 'waiting')])
             return
@@ -931,7 +921,7 @@ class SimulatorNode:
                                      [('mode', 'failed')])
                 return
         sim_t = sim.t_s
-        target = ns_to_s(now - self.lag_ns - start_ns)  # _target_t_s(now)
+        target = self._target_t_s(now)
         gap = target - sim_t
         catch_up_s = self.runtime.catch_up_limit_s
         if own_sea and abs(gap) > catch_up_s:  # a clock jump, a stalled process
