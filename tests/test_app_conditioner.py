@@ -109,9 +109,9 @@ def test_time_base_mismatch_names_the_fix_both_ways():
 
 
 def test_a_stamp_on_the_clocks_side_of_the_sim_time_limit_is_never_a_time_base_mismatch():
-    """The node skips time_base_mismatch when the stamp and its clock are on the same side of
-    SIM_TIME_STAMP_LIMIT_NS (simulator_node._take): it gives '' there, either clock; across the limit it
-    is what it says."""
+    """A stamp and a clock on the same side of SIM_TIME_STAMP_LIMIT_NS (every sample of a running node:
+    time_base_mismatch's early return) are never a mismatch, either clock; across the limit it is what it
+    says."""
     limit = SIM_TIME_STAMP_LIMIT_NS
     near = (0, 1, 12 * 10**9, limit - 1, limit, limit + 1, 1_700_000_000 * 10**9, 2**63 - 1)
     for stamp in near:
