@@ -190,3 +190,34 @@ def test_this_file_passes_with_numba_disabled():
     out = subprocess.run([sys.executable, '-m', 'pytest', '-q', '-p', 'no:cacheprovider', __file__], cwd=ROOT,
                          env=env, capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
+
+
+def test_a_failure_after_the_tick_paths_segment_leaves_the_simulation_as_before():
+    from multistring_sim.errors import SimulationError
+    fast, general, _ = _pair(_v(initial_velocity_mps=(0.3, 0.0, 0.0)))
+    amp = 1.3 * G * math.tan(math.radians(30.0))
+    failed = 0
+    for k in range(200 if not NESTED else 80):
+        t = 0.01 * k
+        for sim in (fast, general):
+            sim.motion.append(t, _sway(k, amp))  # type: ignore[attr-defined]
+        before = fast.checkpoint()
+        handle = fast._handle_guard
+
+        def broken(i: int, direction: int) -> None:
+            raise SimulationError('broken on purpose', fast._t, fast._state_repr())
+
+        fast._handle_guard = broken  # type: ignore[method-assign]
+        try:
+            snap = fast.advance_to(t)  # no event: the tick as it is
+        except SimulationError:
+            failed += 1
+            assert fast.checkpoint() == before  # the event tick's segment (run ahead) left no trace
+            snap = None
+        finally:
+            fast._handle_guard = handle  # type: ignore[method-assign]
+        if snap is None:
+            snap = fast.advance_to(t)  # and again, as if the failure had not been
+        assert repr(snap) == repr(general.advance_to(t))
+        _same(fast, general)
+    assert failed > 0
