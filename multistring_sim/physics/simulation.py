@@ -431,8 +431,8 @@ class Simulation:
                 motion._last_row = end_row
         else:
             params, end_row = seg[2], motion._last_sample_row() if rigid else ks.no_row
-        self._form = (kinematics.MOTION_LINEAR, params)
-        ks.end_token = (motion.state_row, motion._last_sample_row()) if rigid else None
+        # (the row state_row(t_s) gives: _last_row, made or kept above; self._form: _advance_taken's)
+        ks.end_token = (motion.state_row, motion._last_row) if rigid else None
         x0, x1, x2 = self._x
         v0, v1, v2 = self._v
         fb, ib, bb = ks.buffers
@@ -480,6 +480,9 @@ class Simulation:
     def _advance_taken(self, t_s: float, out: tuple[Any, ...]) -> None:
         """:meth:`_advance` to t_s from the first segment of its one smooth stretch, run already
         (``_sampled_segment``: no breakpoint, winch, pending chain inside; not held)."""
+        motion: SampledSupport = self.motion  # type: ignore[assignment]
+        assert motion._segment is not None
+        self._form = (kinematics.MOTION_LINEAR, motion._segment[2])  # the stretch's (_sampled_run's interval)
         self._horizon = t_s
         self._advance_smooth(t_s, out)
         self._check_state()
