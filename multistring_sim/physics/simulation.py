@@ -352,6 +352,10 @@ class Simulation:
         resolved; the simulation is then left exactly as it was before the call, and
         :meth:`restart_from` or :meth:`reset_to_rest` carry on from a state of the caller's choice.
         """
+        if not math.isfinite(t_s):
+            raise ConfigError('t_s', t_s, 'a finite time')
+        if t_s < self._t - 1e-12:
+            raise ConfigError('t_s', t_s, f'a time >= the simulation time {self._t}')
         out = None  # the call's first kernel segment, run ahead on a node's every tick
         if type(self.motion) is SampledSupport and not self._drive_list:
             out = self._sampled_segment(t_s)
@@ -359,10 +363,6 @@ class Simulation:
                 snap = self._sampled_end(t_s, out)
                 if snap is not None:
                     return snap
-        if not math.isfinite(t_s):
-            raise ConfigError('t_s', t_s, 'a finite time')
-        if t_s < self._t - 1e-12:
-            raise ConfigError('t_s', t_s, f'a time >= the simulation time {self._t}')
         saved = self._save()
         self._in_call = True  # the motion cannot change until the call returns: its states may be kept
         try:
