@@ -10,6 +10,7 @@ from multistring_sim.ros.node_api import (
     SENSOR_DATA_QOS,
     ParameterSpec,
     QoS,
+    Timers,
     as_qos,
     resolve_topic,
 )
@@ -143,3 +144,42 @@ def test_a_declared_nan_set_to_itself_is_no_change():
     assert math.isnan(checked['strings.axial_stiffness_n'])
     with pytest.raises(ConfigError):
         node.check_parameter_changes({'strings.axial_stiffness_n': 2e7})
+
+
+def test_timers_refuse_a_bad_period_naming_it():
+    timers = Timers()
+    for bad in (0, -1.0, float('nan'), '0.1', None):
+        with pytest.raises(ConfigError, match='timer period_s'):
+            timers.create(bad, lambda: None, 0)  # type: ignore[arg-type]
+    assert timers == []
+
+
+def test_timers_skip_missed_periods_on_their_phase_and_honour_a_cancel_between_calls():
+    calls: list[str] = []
+    timers = Timers()
+    a = timers.create(0.010, lambda: calls.append('a'), now_ns=1_000)  # due at 10_001_000, then every 10 ms
+    b = timers.create(0.004, lambda: (calls.append('b'), a.cancel()), now_ns=0)  # due at 4_000_000
+    assert timers.next_ns(default_ns=-1) == 4_000_000
+    now = 35_000_000  # b missed 4, 8, ..., 32 ms; a missed 10.001, 20.001, 30.001 ms
+    due = timers.due(now)
+    assert due == [a, b]
+    assert timers.fire(a, now) and b.next_ns == 4_000_000
+    assert a.next_ns == 40_001_000  # the phase kept: one call, the next on the grid past now
+    assert timers.fire(b, now) and b.next_ns == 36_000_000 and a.cancelled
+    assert not timers.fire(a, 50_000_000) and calls == ['a', 'b']  # cancelled: no more calls
+    assert timers.due(50_000_000) == [b] and timers.next_ns(default_ns=-1) == 36_000_000
+    assert not timers.fire(b, 35_999_999)  # not due yet
+    assert Timers().next_ns(default_ns=7) == 7
+
+
+def test_timers_restart_from_the_clock_that_jumped_back_as_rcl_does():
+    timers = Timers()
+    t = timers.create(0.010, lambda: None, now_ns=100_000_000)  # last call (or creation) 100 ms, next 110 ms
+    timers.clock_moved(100_000_000, 105_000_000)  # forward: nothing changes
+    assert t.next_ns == 110_000_000
+    timers.clock_moved(105_000_000, 100_000_000)  # back, but the last call (100 ms) is not in the future
+    assert t.next_ns == 110_000_000
+    timers.clock_moved(100_000_000, 20_000_000)  # back past the last call: the period afresh from now
+    assert t.next_ns == 30_000_000
+    timers.restart(t, 0.002, now_ns=21_000_000)
+    assert (t.period_ns, t.next_ns) == (2_000_000, 23_000_000)

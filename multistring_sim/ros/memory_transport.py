@@ -41,7 +41,7 @@ from rosbags.interfaces import Nodetype
 
 from ..errors import ConfigError
 from ..logs.schemas import JAZZY
-from .node_api import DEFAULT_QOS, USE_SIM_TIME, Logger, Node, QoS, Timer, as_qos, stamp_ns
+from .node_api import DEFAULT_QOS, USE_SIM_TIME, Logger, Node, QoS, Timer, Timers, as_qos, stamp_ns
 
 #: A plausible wall-clock start (2026-12-15T00:00:00Z) for the manual system clock, ns.
 DEFAULT_SYSTEM_START_NS = 1_797_292_800_000_000_000
@@ -207,7 +207,7 @@ class MemoryNode(Node):
         self.log_lines: list[tuple[str, str]] = []
         self._logger = _Logger(self.fully_qualified_name.lstrip('/').replace('/', '.'), self.log_lines)
         self._queue: deque[tuple[_Subscription, Any]] = deque()
-        self._timers: list[Timer] = []
+        self._timers = Timers()
         self._destroyed = False
         self._ready = threading.Event()
         self.system_clock_ns = int(system_start_ns)
@@ -243,32 +243,19 @@ class MemoryNode(Node):
         return s
 
     def create_timer(self, period_s: float, callback: Callable[[], None]) -> Timer:
-        if not (isinstance(period_s, (int, float)) and period_s > 0):
-            raise ConfigError('timer period_s', period_s, 'a period > 0 s')
-        t = Timer(round(period_s * 1e9), callback, self.now_ns())
-        self._timers.append(t)
-        return t
+        return self._timers.create(period_s, callback, self.now_ns())
 
     def restart_timer(self, timer: Timer, period_s: float) -> None:
-        timer.restart(round(period_s * 1e9), self.now_ns())
+        self._timers.restart(timer, period_s, self.now_ns())
 
     def now_ns(self) -> int:
         return self._clock_ns if self._sim_time else self.system_clock_ns
 
     def _on_clock(self, msg: Any) -> None:
         now = stamp_ns(msg.clock)
-        self._restart_timers_if_back(self._clock_ns, now)
+        self._timers.clock_moved(self._clock_ns, now)
         self._clock_ns = now
         self._clock_updated = True
-
-    def _restart_timers_if_back(self, before_ns: int, now_ns: int) -> None:
-        """The clock went from ``before_ns`` to ``now_ns``: when that is back, each timer whose last call
-        is now in the future starts its period afresh from ``now_ns`` (rcl's rule on a ROS time jump)."""
-        if now_ns >= before_ns:
-            return
-        for t in self._timers:
-            if now_ns < t.next_ns - t.period_ns:
-                t.next_ns = now_ns + t.period_ns
 
     def _enqueue(self, sub: _Subscription, msg: Any) -> None:
         if not self._destroyed:
@@ -294,8 +281,7 @@ class MemoryNode(Node):
         self.bus.publish(self.resolve_topic(topic), msg)
 
     def _due_timers(self) -> list[Timer]:
-        now = self.now_ns()
-        return [t for t in self._timers if not t.cancelled and now >= t.next_ns]
+        return self._timers.due(self.now_ns())
 
     def spin_once(self) -> int:
         """Run the queued callbacks, then the due timers; returns how many callbacks ran."""
@@ -309,13 +295,11 @@ class MemoryNode(Node):
             return n
         self._clock_updated = False
         now = self.now_ns()
-        for t in self._due_timers():
-            missed = (now - t.next_ns) // t.period_ns
-            t.next_ns += (missed + 1) * t.period_ns
-            t.callback()
-            n += 1
-            if not self.ok():
-                break
+        for t in self._timers.due(now):
+            if self._timers.fire(t, now):
+                n += 1
+                if not self.ok():
+                    break
         return n
 
     def advance_clock_to(self, t_ns: int) -> None:
@@ -323,7 +307,7 @@ class MemoryNode(Node):
         if self._sim_time:
             self._clock_pub.publish(self.msg_type('rosgraph_msgs/msg/Clock')(clock=self.time_msg(t_ns)))
         else:
-            self._restart_timers_if_back(self.system_clock_ns, int(t_ns))
+            self._timers.clock_moved(self.system_clock_ns, int(t_ns))
             self.system_clock_ns = int(t_ns)
         self.spin_once()
 

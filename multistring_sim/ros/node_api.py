@@ -325,6 +325,51 @@ class Timer:
         self.next_ns = now_ns + period_ns
 
 
+class Timers(list[Timer]):
+    """The timers of a transport that runs its own (DDS, memory), on its timer clock (the caller gives
+    its reading): created and re-armed with the same refusals, run with rcl's rules -- missed periods
+    skipped with the phase kept, and on a clock that jumped back each timer whose last call is now in the
+    future started afresh."""
+
+    def create(self, period_s: float, callback: Callable[[], None], now_ns: int) -> Timer:
+        if not (isinstance(period_s, (int, float)) and period_s > 0):
+            raise ConfigError('timer period_s', period_s, 'a period > 0 s')
+        t = Timer(round(period_s * 1e9), callback, now_ns)
+        self.append(t)
+        return t
+
+    @staticmethod
+    def restart(timer: Timer, period_s: float, now_ns: int) -> None:
+        timer.restart(round(period_s * 1e9), now_ns)
+
+    def next_ns(self, default_ns: int) -> int:
+        """When the first live timer is due (``default_ns`` without one)."""
+        return min((t.next_ns for t in self if not t.cancelled), default=default_ns)
+
+    def due(self, now_ns: int) -> list[Timer]:
+        return [t for t in self if not t.cancelled and now_ns >= t.next_ns]
+
+    @staticmethod
+    def fire(t: Timer, now_ns: int) -> bool:
+        """Call ``t`` when it is still due at ``now_ns`` (its next call put past ``now_ns``, on its phase):
+        whether it ran."""
+        if t.cancelled or now_ns < t.next_ns:
+            return False
+        missed = (now_ns - t.next_ns) // t.period_ns
+        t.next_ns += (missed + 1) * t.period_ns  # rcl: skip missed periods, keep the phase
+        t.callback()
+        return True
+
+    def clock_moved(self, before_ns: int, now_ns: int) -> None:
+        """The clock went from ``before_ns`` to ``now_ns``: when that is back, each timer whose last call
+        is now in the future starts its period afresh from ``now_ns`` (rcl's rule on a ROS time jump)."""
+        if now_ns >= before_ns:
+            return
+        for t in self:
+            if now_ns < t.next_ns - t.period_ns:
+                t.next_ns = now_ns + t.period_ns
+
+
 class Node(ABC):
     """What a node implementation may use; ``transport_dds`` and ``transport_rclpy`` provide it.
 

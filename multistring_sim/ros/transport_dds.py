@@ -69,6 +69,7 @@ from .node_api import (
     ParameterSpec,
     QoS,
     Timer,
+    Timers,
     as_qos,
     descriptor_fields,
     same_value,
@@ -1087,7 +1088,7 @@ class DdsNode(Node):
         self._topics: dict[str, Topic[Any]] = {}
         self._writers: list[DdsPublisher] = []
         self._subs: list[_Subscription] = []
-        self._timers: list[Timer] = []
+        self._timers = Timers()
         self._waitset = WaitSet(self._dp)
         #: attach value -> (kind, creation order, subscription or service) of each attached condition
         self._dispatch: dict[int, tuple[int, int, Any]] = {}
@@ -1344,14 +1345,10 @@ class DdsNode(Node):
         return Result(successful=True, reason='')
 
     def create_timer(self, period_s: float, callback: Callable[[], None]) -> Timer:
-        if not (isinstance(period_s, (int, float)) and period_s > 0):
-            raise ConfigError('timer period_s', period_s, 'a period > 0 s')
-        t = Timer(round(period_s * 1e9), callback, self._timer_now_ns())
-        self._timers.append(t)
-        return t
+        return self._timers.create(period_s, callback, self._timer_now_ns())
 
     def restart_timer(self, timer: Timer, period_s: float) -> None:
-        timer.restart(round(period_s * 1e9), self._timer_now_ns())
+        self._timers.restart(timer, period_s, self._timer_now_ns())
 
     def _announce(self) -> None:
         """Publish this participant's node and its endpoints on ros_discovery_info."""
@@ -1375,12 +1372,7 @@ class DdsNode(Node):
 
     def _on_clock(self, msg: Any) -> None:
         now = stamp_ns(msg.clock)
-        if now < self._clock_ns:
-            # ROS time jumped back: as rcl does, each timer whose last call is now in the future
-            # starts its period afresh from the new time (not silent until the clock passes the old)
-            for t in self._timers:
-                if now < t.next_ns - t.period_ns:
-                    t.next_ns = now + t.period_ns
+        self._timers.clock_moved(self._clock_ns, now)  # back: not silent until the clock passes the old
         self._clock_ns = now
 
     # -- executor -------------------------------------------------------------------------------
@@ -1397,7 +1389,7 @@ class DdsNode(Node):
         timeout_ns = int(timeout_s * 1e9)
         if not self._sim_time and self._timers:
             now = time.monotonic_ns()
-            nxt = min((t.next_ns for t in self._timers if not t.cancelled), default=now + timeout_ns)
+            nxt = self._timers.next_ns(now + timeout_ns)
             timeout_ns = max(0, min(timeout_ns, nxt - now))
         ws, triggered = self._waitset, self._triggered
         n = ws._waitset_wait(ws._ref, triggered, len(triggered), max(0, timeout_ns))
@@ -1446,7 +1438,7 @@ class DdsNode(Node):
 
     def _run_timers(self) -> None:
         now = self._timer_now_ns()
-        due = [t for t in self._timers if not t.cancelled and now >= t.next_ns]
+        due = self._timers.due(now)
         if not due:
             return
         # Samples that arrived after the waitset answered (the spin looked only at what had
@@ -1457,12 +1449,7 @@ class DdsNode(Node):
             if s.condition.is_triggered():
                 self._drain(s)
         for t in due:
-            if t.cancelled or now < t.next_ns:
-                continue
-            missed = (now - t.next_ns) // t.period_ns
-            t.next_ns += (missed + 1) * t.period_ns  # rcl: skip missed periods, keep the phase
-            t.callback()
-            if not self.ok():
+            if self._timers.fire(t, now) and not self.ok():
                 return
 
     def _drain(self, s: _Subscription) -> None:
