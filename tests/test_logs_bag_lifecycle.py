@@ -19,6 +19,7 @@ from multistring_sim.errors import BagError
 from multistring_sim.logs.bag_reader import BagReader, file_is_complete, read_bag
 from multistring_sim.logs.repair import repair_bag
 from multistring_sim.logs.samples import CONTRACT_TOPICS
+from multistring_sim.testing import stop_process
 
 REPO = Path(__file__).resolve().parents[1]
 CHUNK_INTERVAL_S = 0.05
@@ -59,7 +60,7 @@ WRITER = textwrap.dedent(f"""
 
 
 def _start(bag: Path) -> subprocess.Popen:
-    env = dict(os.environ, PYTHONPATH=str(REPO))
+    env = dict(os.environ, PYTHONPATH=str(REPO), PYTHONFAULTHANDLER='1')  # stop_process: a hang's stacks
     proc = subprocess.Popen([sys.executable, '-c', WRITER, str(bag)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env=env)
     assert proc.stdout is not None
@@ -74,9 +75,8 @@ def _start(bag: Path) -> subprocess.Popen:
 def test_stop_signal_mid_write_leaves_a_complete_bag(tmp_path, sig):
     bag = tmp_path / 'stopped'
     proc = _start(bag)
-    proc.send_signal(sig)
-    out, err = proc.communicate(timeout=30)
-    assert proc.returncode == 0, err
+    out, err, hung = stop_process(proc, sig, 30.0)
+    assert not hung and proc.returncode == 0, err
     n = int(out.split('DONE')[1])
     assert n >= ON_DISK
     assert file_is_complete(bag / 'stopped_0.mcap')

@@ -31,6 +31,7 @@ from multistring_sim.logs.samples import CONTRACT_TOPICS, contract_messages  # n
 from multistring_sim.logs.schemas import JAZZY  # noqa: E402
 from multistring_sim.ros.node_api import DEFAULT_QOS  # noqa: E402
 from multistring_sim.ros.transport_dds import DdsNode, msg_type  # noqa: E402
+from multistring_sim.testing import stop_process  # noqa: E402
 from tests.dds_domains import allocate_domain_id  # noqa: E402
 from tests.logs_helpers import plain  # noqa: E402
 
@@ -63,7 +64,8 @@ def to_dds(obj):
 
 def start_recorder(bag: Path, domain: int, *extra: str) -> subprocess.Popen:
     env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get('PYTHONPATH', ''),
-               ROS_DOMAIN_ID=str(domain), MULTISTRING_SIM_DDS_LOOPBACK='1', ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+               ROS_DOMAIN_ID=str(domain), MULTISTRING_SIM_DDS_LOOPBACK='1', ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONFAULTHANDLER='1')  # a hang found by stop_process prints every thread's stack
     cmd = [sys.executable, '-m', 'multistring_sim.ros.recorder_node', '--transport', TRANSPORT, '--ros-args',
            '-r', '__ns:=/lars', '-p', f'bag_path:={bag}', '-p', 'string_names:=[s1, s2, s3, s4]', *extra]
     return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -146,9 +148,8 @@ def test_recorder_takes_10_topics_at_1khz_for_10s_without_loss(tmp_path):
     finally:
         node.destroy()
     print(f'recorder CPU {recorder_cpu_s:.1f} s since start')
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
-    assert proc.returncode == 0, err
+    out, err, hung = stop_process(proc, signal.SIGINT, 60.0)
+    assert not hung and proc.returncode == 0, err
     print(f'published {cycles} cycles of {len(pubs)} topics in {elapsed_s:.2f} s '
           f'({cycles / elapsed_s:.0f} Hz), {blocked} writes blocked by back-pressure')
 
@@ -174,8 +175,8 @@ def test_recorder_takes_10_topics_at_1khz_for_10s_without_loss(tmp_path):
 
 def test_recorder_refuses_a_bad_topic_entry_with_exit_code_2(tmp_path):
     proc = start_recorder(tmp_path / 'bad', 92, '-p', 'extra_topics:=[odd:no_pkg/msg/Nothing]')
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 2
+    _, err, hung = stop_process(proc, None, 60.0)
+    assert not hung and proc.returncode == 2, err
     assert 'extra_topics' in err and 'no_pkg/msg/Nothing' in err
     assert not (tmp_path / 'bad').exists()
 
@@ -212,9 +213,8 @@ def test_recorder_stores_the_published_cdr_bytes_and_times(tmp_path, raw):
     proc = start_recorder(bag, domain, '-p', f'raw_samples:={str(raw).lower()}')
     before_ns = time.time_ns()
     sent = publish_some(domain, proc, topics, 200, 400.0)
-    proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 0, err
+    _, err, hung = stop_process(proc, signal.SIGTERM, 60.0)
+    assert not hung and proc.returncode == 0, err
     assert ('raw CDR samples' in err) == (raw and TRANSPORT == 'dds')  # rclpy hands over decoded messages
     records = read_bag(bag, decode=False)
     for topic in topics:
@@ -270,8 +270,8 @@ def test_recorder_on_an_unwritable_path_exits_1_naming_it(tmp_path):
     blocker = tmp_path / 'a_file'
     blocker.write_text('not a directory')
     proc = start_recorder(blocker / 'bag', 92)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 1
+    _, err, hung = stop_process(proc, None, 60.0)
+    assert not hung and proc.returncode == 1, err
     assert f'{blocker}/bag' in err and 'cannot create' in err
 
 
@@ -305,8 +305,8 @@ def test_recorder_on_a_full_disk_stops_with_a_clear_error_and_keeps_the_bag(tmp_
             time.sleep(0.001)
     finally:
         node.destroy()
-    out, err = proc.communicate(timeout=60)
-    assert 'EXIT 1' in out, (out, err[-3000:])
+    out, err, hung = stop_process(proc, None, 60.0)
+    assert not hung and 'EXIT 1' in out, (out, err[-3000:])
     assert f'{disk}/bag/bag_0.mcap: cannot write' in err and 'disk full' in err
     kept = read_bag(saved, allow_truncated=True)
     assert len(kept) > 20 and {r.topic for r in kept} == {'/lars/markers'}

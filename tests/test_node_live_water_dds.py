@@ -40,7 +40,7 @@ from multistring_sim.physics.hydro import S_A, S_A33, S_B, S_CDV, S_G, S_H, S_RH
 from multistring_sim.ros.args import TRANSPORT_ENV
 from multistring_sim.ros.node_api import stamp_ns
 from multistring_sim.ros.offline_bag import BagOptions, write_simulation_bag
-from multistring_sim.testing import SimulatorProcess
+from multistring_sim.testing import SimulatorProcess, stop_process
 from tests.test_node_live_water import splash_in_the_wave_zone
 
 TRANSPORT = os.environ.get(TRANSPORT_ENV, 'dds') or 'dds'
@@ -231,9 +231,8 @@ def test_the_recorder_records_the_live_water_topics_and_with_extra_topics_the_su
                 after = step(sim, START_NS + k * PERIOD_NS, after).t_ns
             sim.spin(1.0)
         finally:
-            rec.send_signal(signal.SIGINT)
-            _, err = rec.communicate(timeout=60)
-        assert rec.returncode == 0, err
+            _, err, hung = stop_process(rec, signal.SIGINT, 60.0)
+        assert not hung and rec.returncode == 0, err
     by_topic: dict[str, list] = {}
     for r in read_bag(bag):
         by_topic.setdefault(r.topic, []).append(r.message)

@@ -21,7 +21,7 @@ import yaml
 
 from multistring_sim.logs.bag_reader import read_bag
 from multistring_sim.ros.args import TRANSPORT_ENV
-from multistring_sim.testing import SimulatorProcess
+from multistring_sim.testing import SimulatorProcess, stop_process
 
 REPO = Path(__file__).resolve().parents[1]
 DAVIT = str(REPO / 'config' / 'davit_rescue_boat_lowering.yaml')
@@ -66,9 +66,8 @@ def test_a_network_run_is_recorded_with_every_string_tf_and_the_latched_tf_stati
             ticks = sim.run_accel(lambda t: (0.0, 0.0, 0.0), until_s=0.25, from_s=0.05)
             sim.spin(1.0)
         finally:
-            rec.send_signal(signal.SIGINT)
-            _, rest = rec.communicate(timeout=60)
-        assert rec.returncode == 0, head + rest
+            _, rest, hung = stop_process(rec, signal.SIGINT, 60.0)
+        assert not hung and rec.returncode == 0, head + rest
     records = read_bag(bag)
     by_topic: dict[str, list] = {}
     for r in records:
