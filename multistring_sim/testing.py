@@ -582,7 +582,9 @@ def _compile_physics_once() -> None:
     after every edit of ``physics/``; cached, the process loads it in well under a second."""
     global _physics_compiled
     if not _physics_compiled:
+        from .app.offline import load_network
         from .physics import jit, simulation  # noqa: F401 - simulation registers the kernel's warm-up
+        load_network()  # and the network's core (the davit, a body, water): a node compiling it would time out
         jit.warm_up()
         _physics_compiled = True
 

@@ -4,6 +4,8 @@ for its first input."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from multistring_sim.physics import jit
@@ -85,3 +87,45 @@ def test_the_simulator_process_reports_its_compiled_physics_while_waiting_for_in
         assert tk.values['physics_cache'] == jit.status()['cache']
         assert float(tk.values['physics_warm_up_s']) >= 0.0
     assert all('physics_warm_up_s' not in tk.values for tk in ticks if tk.values['mode'] != 'waiting')
+
+
+@pytest.mark.parametrize('network', [True, False])
+def test_a_scenario_on_the_network_core_has_its_modules_warmed_after_the_parameters_before_any_publisher(
+        monkeypatch, network):
+    """The network's core is imported when the first input makes the simulation: uncached, its compile would
+    hold that input for about a minute (76 s on a new machine), so the node warms it at start when its
+    parameters say the scenario needs it (a davit's hook network) -- once, after the parameters, before it is
+    on the graph -- and reports it with the rest; a point load's scenario does not pay for it."""
+    import multistring_sim.ros.simulator_node as sn
+    from multistring_sim.app import offline
+    events: list[str] = []
+    monkeypatch.setattr(jit, '_warm_ups', [('probe', lambda: events.append('warm_up probe'))])
+
+    def load_network():
+        jit.on_warm_up('network', lambda: events.append('warm_up network'))
+    monkeypatch.setattr(sn, 'load_network', load_network)
+    davit = Path(__file__).resolve().parents[1] / 'config' / 'davit_rescue_boat_lowering.yaml'
+    params = {'scenario_file': str(davit)} if network else V30
+    node = MemoryNode('simulator', parameter_overrides={'use_sim_time': True, 'diagnostics_rate_hz': EVERY_TICK,
+                                                        **params}, bus=MemoryBus())
+    create_publisher, declare_parameter = node.create_publisher, node.declare_parameter
+    monkeypatch.setattr(node, 'declare_parameter',
+                        lambda name, *a, **k: (events.append('parameter'), declare_parameter(name, *a, **k))[1])
+    monkeypatch.setattr(node, 'create_publisher',
+                        lambda *a, **k: (events.append('publisher'), create_publisher(*a, **k))[1])
+    app = SimulatorNode(node)
+    assert offline.network_needed(app.config.scenario, app.config.water) is network
+    compact = [e for i, e in enumerate(events) if i == 0 or e != events[i - 1]]
+    if network:
+        assert compact == ['warm_up probe', 'parameter', 'warm_up network', 'publisher']
+        assert list(app._warm_up_s) == ['probe', 'network']
+    else:
+        assert compact == ['warm_up probe', 'parameter', 'publisher'] and list(app._warm_up_s) == ['probe']
+    lines = [text for _, text in node.log_lines if 'warm-up' in text]
+    assert len(lines) == 1 + network and ('network 0.0' in lines[-1]) is network
+
+
+def test_load_network_registers_the_network_cores_warm_ups():
+    from multistring_sim.app.offline import load_network
+    load_network()
+    assert {'network', 'hydro'} <= {name for name, _ in jit._warm_ups}

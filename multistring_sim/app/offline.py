@@ -202,9 +202,20 @@ def make_simulation(scenario: Any, motion: Any, settings: IntegratorSettings, wa
     load's :class:`~multistring_sim.physics.simulation.Simulation`, or a :class:`NetworkRun` for a network
     with free points, a rigid-body load (``Scenario.body``) or water at the load (``water``: motion/water.py's
     ``NodeWater``, ``ScenarioConfig.water``; a point load in water is a one-node network)."""
-    if scenario.geometry.points or scenario.body is not None or water is not None:
+    if network_needed(scenario, water):
         return NetworkRun(scenario, motion, settings, water)
     return Simulation(scenario, motion, settings)
+
+
+def network_needed(scenario: Any, water: Any = None) -> bool:
+    """Whether :func:`make_simulation` makes a :class:`NetworkRun` of ``scenario`` (and ``water``)."""
+    return bool(scenario.geometry.points) or scenario.body is not None or water is not None
+
+
+def load_network() -> None:
+    """Import the network's core (imported when the first :class:`NetworkRun` is made): its compiled
+    modules register their warm-ups, so that ``jit.warm_up`` compiles or loads them ahead of that."""
+    from ..physics import network  # noqa: F401 - its modules register their warm-ups with jit
 
 
 def simulation_reports(cfg: Any, duration_s: float, publish_rate_hz: float,

@@ -22,7 +22,7 @@ import functools
 import hashlib
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from typing import Any, TypeVar, cast
 
 F = TypeVar('F', bound=Callable[..., Any])
@@ -165,10 +165,13 @@ def on_warm_up(name: str, fn: Callable[[], object]) -> None:
     _warm_ups.append((name, fn))
 
 
-def warm_up() -> dict[str, float]:
-    """Compile or load every registered module ahead of use; the seconds each took."""
+def warm_up(skip: Collection[str] = ()) -> dict[str, float]:
+    """Compile or load every registered module ahead of use (but those named in ``skip``: warmed
+    already); the seconds each took."""
     out: dict[str, float] = {}
     for name, fn in list(_warm_ups):
+        if name in skip:
+            continue
         t0 = time.perf_counter()
         fn()
         out[name] = time.perf_counter() - t0

@@ -130,7 +130,7 @@ from typing import Any
 from ..app import schema
 from ..app.conditioner import Accepted, InputLimits, Rejected, SupportConditioner, ns_to_s, time_base_mismatch
 from ..app.monitor import ERROR, WARN, AlertLimits, Monitor, Report
-from ..app.offline import make_simulation
+from ..app.offline import load_network, make_simulation, network_needed
 from ..app.scenario import load_scenario_mapping, scenario_from_mapping
 from ..app.schema import unflatten
 from ..errors import ConfigError
@@ -548,10 +548,14 @@ class SimulatorNode:
 
     def __init__(self, node: Node) -> None:
         self.node = node
-        #: Compiled physics status and warm-up time, on each /diagnostics while waiting for the first input.
-        self._startup_values = self._warm_up()  # first: building the scenario calls compiled code too
+        #: The physics' warm-up, seconds by module (on each /diagnostics while waiting for the first input).
+        self._warm_up_s: dict[str, float] = {}
+        self._warm_up()  # first: building the scenario calls compiled code too
         self.config = declare_parameters(node)
         c = self.config
+        if network_needed(c.scenario, c.water):  # its core too, before the first input makes it (uncached,
+            load_network()  # its compile would hold that input for a minute)
+            self._warm_up()
         self.runtime = RuntimeConfig.from_parameters(node.parameters(), c.publish_rate_hz)
         rt = self.runtime
         node.add_on_set_parameters_callback(self._on_parameters)
@@ -655,20 +659,25 @@ class SimulatorNode:
         return WinchCommandGate([w.name for w in winches], [w.speed_limit_mps for w in winches], timeout_s,
                                 future_tolerance_s)
 
-    def _warm_up(self) -> list[tuple[str, str]]:
+    def _warm_up(self) -> None:
         """Compile (or load from numba's cache) the physics before the node declares its parameters
         (the scenario's support motion is built with compiled code) or creates any publisher or
-        subscription, so that the first input is served at once; logged at INFO, and the values that
-        ``/diagnostics`` carries while the node waits for its first input (the first status, and the
-        later ones for a reader that matched after it; never on the simulation's outputs, which
-        depend on the inputs only)."""
-        seconds = jit.warm_up()
-        total_s = sum(seconds.values())
+        subscription, so that the first input is served at once -- and again, once the parameters say
+        that the scenario needs the network's core, its modules (those not warmed yet); logged at INFO."""
+        seconds = jit.warm_up(skip=self._warm_up_s)
+        self._warm_up_s.update(seconds)
         status = jit.status()
         modules = ', '.join(f'{name} {s:.3f} s' for name, s in seconds.items()) or 'nothing registered'
         self.node.logger.info(f'physics: compiled {status["compiled"]} (numba {status["numba"]}, cache '
-                              f'{status["cache"]}), warm-up {total_s:.3f} s ({modules})')
-        return [*((f'physics_{k}', str(v)) for k, v in status.items()), ('physics_warm_up_s', f'{total_s:.6f}'),
+                              f'{status["cache"]}), warm-up {sum(seconds.values()):.3f} s ({modules})')
+
+    def _startup_values(self) -> list[tuple[str, str]]:
+        """The values that ``/diagnostics`` carries while the node waits for its first input (the first
+        status, and the later ones for a reader that matched after it; never on the simulation's outputs,
+        which depend on the inputs only): the compiled physics' status and its warm-up's seconds."""
+        seconds = self._warm_up_s
+        return [*((f'physics_{k}', str(v)) for k, v in jit.status().items()),
+                ('physics_warm_up_s', f'{sum(seconds.values()):.6f}'),
                 *((f'physics_warm_up_s.{name}', f'{s:.6f}') for name, s in seconds.items())]
 
     # -- parameters -------------------------------------------------------------------------------
@@ -1043,7 +1052,7 @@ class SimulatorNode:
         if self._diag_gate.due(now, level):
             if self._rejected_since_diag:
                 message += f'; input rejected: {self._rejected_reason}'
-            startup = self._startup_values if self.sim is None else []  # not on a run's outputs: wall time
+            startup = self._startup_values() if self.sim is None else []  # not on a run's outputs: wall time
             self.pub_diag.publish(self.messages.status(now, level, message,
                                                        values + self._input_values(now) + startup))
             self._published_diagnostics()
