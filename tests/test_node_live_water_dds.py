@@ -221,11 +221,27 @@ def test_the_recorder_records_the_live_water_topics_and_with_extra_topics_the_su
         cmd = [sys.executable, '-m', 'multistring_sim.ros.recorder_node', '--transport', sim.transport, '--ros-args',
                '-p', f'bag_path:={bag}', '-p', f'scenario_file:={scenario}',
                '-p', 'extra_topics:=[support/odom:nav_msgs/msg/Odometry, support/mru:sensor_msgs/msg/Imu]']
+        from cyclonedds.builtin import BuiltinDataReader, BuiltinTopicDcpsSubscription
+        subs = BuiltinDataReader(sim._node._dp, BuiltinTopicDcpsSubscription)
+        readers: dict[str, set[bytes]] = {}  # topic -> reader keys, the harness's own among them
+
+        def discovered() -> dict[str, set[bytes]]:
+            for r in subs.take(N=500):
+                readers.setdefault(r.topic_name, set()).add(r.key.bytes)
+            return readers
+        sim.spin(0.2)
+        before = {t: set(k) for t, k in discovered().items()}
         rec = subprocess.Popen(cmd, env=sim.env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
-            end = time.monotonic() + 60.0
-            while sim.input_subscriber_count() < 2 and time.monotonic() < end:
-                sim.spin(0.05)  # the recorder's support/accel reader matched: the rest match alike
+            # the recorder's reader of each topic the test counts, seen on the graph (its readers do not all
+            # match at once: with support/accel matched, the water topics' first 10 ticks were missed once
+            # the node no longer compiled the network core at its first tick), then time for the node's
+            # writers to match them as the harness did
+            recorded = ('water/surface', 'water/submerged_fraction', 'water/wrench', 'support/odom', 'support/mru')
+            sim.wait_for(lambda: sim.input_subscriber_count() >= 2 and all(
+                discovered().get(f'rt/{t}', set()) - before.get(f'rt/{t}', set()) for t in recorded),
+                "the recorder's readers of " + ', '.join(recorded), timeout_s=60.0)
+            sim.spin(0.5)
             after = START_NS - 1
             for k in range(31):
                 after = step(sim, START_NS + k * PERIOD_NS, after).t_ns
