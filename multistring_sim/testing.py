@@ -343,7 +343,8 @@ class SimulatorProcess:
         if self.winch_names and (self.pub_winch_command.matched_count() < 1
                                  or self.pub_winch_brake.matched_count() < 1):
             return False
-        return all(len(s.reader.get_matched_publications()) >= 1 for s in self._subs)
+        from .ros.transport_dds import matched_count
+        return all(matched_count(s.reader) >= 1 for s in self._subs)
 
     def input_subscriber_count(self) -> int:
         """How many readers (the simulator, a recorder, ...) match the harness's ``support/accel``."""

@@ -119,7 +119,8 @@ def test_the_live_water_topics_match_the_offline_run_to_the_integrators_toleranc
     with SimulatorProcess({'scenario_file': str(scenario), **PARAMS}, start_timeout_s=90.0,
                           step_timeout_s=60.0) as sim:
         subs = [sim._node.create_subscription(types[t], t, got[t].append, 1000) for t in got]
-        sim.wait_for(lambda: all(len(s.reader.get_matched_publications()) >= 1 for s in subs), 'the water topics')
+        from multistring_sim.ros.transport_dds import matched_count
+        sim.wait_for(lambda: all(matched_count(s.reader) >= 1 for s in subs), 'the water topics')
         rng = random.Random(15)
         k = 0
         last = step(sim, START_NS, START_NS - 1).t_ns

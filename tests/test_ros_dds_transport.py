@@ -10,7 +10,16 @@ import time
 import pytest
 
 from multistring_sim.ros.node_api import stamp_ns
-from multistring_sim.ros.transport_dds import DdsNode, MalformedSample, msg_type, to_rosbags, type_hash, typestore
+from multistring_sim.ros.transport_dds import (
+    DdsNode,
+    MalformedSample,
+    matched_count,
+    matched_handles,
+    msg_type,
+    to_rosbags,
+    type_hash,
+    typestore,
+)
 from tests.dds_domains import allocate_domain_id
 
 pytestmark = pytest.mark.dds
@@ -306,7 +315,7 @@ def test_parameter_services_answer_in_rmw_cyclonedds_wire_format():
         w = DataWriter(client._dp, Topic(client._dp, f'rq/crane/simulator/{service}Request', Req), qos=qos)
         r = DataReader(client._dp, Topic(client._dp, f'rr/crane/simulator/{service}Reply', Rep), qos=qos)
         end = time.monotonic() + 10
-        while (not w.get_matched_subscriptions() or not r.get_matched_publications()) and time.monotonic() < end:
+        while (not matched_count(w) or not matched_count(r)) and time.monotonic() < end:
             node.spin_some(0.01)
         handle = w.get_instance_handle() % 2**64  # the writer's instance handle, unsigned as rmw keeps it
         w.write(Req(client_guid=handle, sequence_number=7, **fields))
@@ -672,3 +681,73 @@ def test_a_sample_that_came_after_the_waitset_answered_is_taken_before_a_due_tim
     finally:
         node.destroy()
         peer.destroy()
+
+
+def test_matched_counts_and_handles_of_writers_and_readers():
+    from cyclonedds.pub import DataWriter
+    from cyclonedds.sub import DataReader
+    from cyclonedds.topic import Topic
+
+    from multistring_sim.ros.node_api import DEFAULT_QOS
+    from multistring_sim.ros.transport_dds import dds_qos
+    node = DdsNode('matched', domain_id=allocate_domain_id(), loopback=True)
+    try:
+        dp, F = node._dp, msg_type('std_msgs/msg/Float64')
+        topic = Topic(dp, 'rt/matched', F)
+        w = DataWriter(dp, topic, qos=dds_qos(DEFAULT_QOS))
+        assert matched_count(w) == 0 and matched_handles(w) == []
+        readers = [DataReader(dp, topic, qos=dds_qos(DEFAULT_QOS)) for _ in range(3)]
+        end = time.monotonic() + 10.0
+        while matched_count(w) < 3 and time.monotonic() < end:
+            time.sleep(0.01)
+        assert matched_count(w) == 3
+        assert sorted(matched_handles(w)) == sorted(w.get_matched_subscriptions())
+        assert [matched_count(r) for r in readers] == [1, 1, 1]
+        assert matched_handles(readers[0]) == readers[0].get_matched_publications()
+    finally:
+        node.destroy()
+
+
+def test_matched_handles_ask_again_when_a_peer_matches_between_the_count_and_the_fill(monkeypatch):
+    """cyclonedds-python counts, then fills an array of that count and indexes past it when the C call
+    answers a larger count (a reader matched in between): IndexError; ``matched_handles`` asks again with
+    room for it, and gives what fit after ``_MATCHED_TRIES`` answers that kept growing."""
+    from cyclonedds.pub import DataWriter
+    from cyclonedds.topic import Topic
+
+    from multistring_sim.ros import transport_dds
+    node = DdsNode('matched', domain_id=allocate_domain_id(), loopback=True)
+    try:
+        w = DataWriter(node._dp, Topic(node._dp, 'rt/matched', msg_type('std_msgs/msg/Float64')))
+        sizes: list[int] = []
+        matched = [2]
+
+        def racing(ref, handles, size):  # dds_get_matched_subscriptions with one more match at each fill
+            sizes.append(size)
+            if handles is None:
+                return matched[0]
+            matched[0] += 1 if len(sizes) <= 2 else 0
+            for i in range(min(size, matched[0])):
+                handles[i] = 100 + i
+            return matched[0]
+        monkeypatch.setattr(w, '_get_matched_subscriptions', racing)
+        with pytest.raises(IndexError):
+            w.get_matched_subscriptions()  # the library's own: the count of the first call, 3 answered
+        sizes.clear()
+        matched[0] = 2
+        assert matched_handles(w) == [100, 101, 102] and sizes == [0, 2, 3]  # asked again with room for 3
+        assert matched_count(w) == 3
+
+        def growing(ref, handles, size):  # a peer more at every call: what fits after the last try
+            if handles is None:
+                return 1
+            for i in range(size):
+                handles[i] = i
+            return size + 1
+        monkeypatch.setattr(w, '_get_matched_subscriptions', growing)
+        assert matched_handles(w) == list(range(transport_dds._MATCHED_TRIES))
+        monkeypatch.setattr(w, '_get_matched_subscriptions', lambda ref, h, n: -1)
+        with pytest.raises(transport_dds.DDSException):
+            matched_count(w)
+    finally:
+        node.destroy()

@@ -45,7 +45,7 @@ from cyclonedds.core import (
 from cyclonedds.domain import Domain, DomainParticipant
 from cyclonedds.idl import make_idl_struct
 from cyclonedds.idl import types as T  # noqa: N812
-from cyclonedds.internal import InvalidSample
+from cyclonedds.internal import InvalidSample, dds_c_t
 from cyclonedds.pub import DataWriter, Publisher
 from cyclonedds.sub import DataReader, Subscriber
 from cyclonedds.topic import Topic
@@ -909,7 +909,7 @@ class DdsPublisher:
         return self._writer.guid.bytes
 
     def matched_count(self) -> int:
-        return len(self._writer.get_matched_subscriptions())
+        return matched_count(self._writer)
 
     def wait_for_acks(self, timeout_s: float) -> bool:
         """Block until every matched reliable reader holds what was written (True), or ``timeout_s``
@@ -920,6 +920,49 @@ class DdsPublisher:
             return False
         except DDSException:  # the writer or its participant is gone
             return False
+
+
+#: How often :func:`matched_handles` asks again while peers keep matching between its two calls.
+_MATCHED_TRIES = 4
+
+
+def _matched_call(entity: DataWriter[Any] | DataReader[Any]) -> Callable[..., int]:
+    # dds_get_matched_subscriptions / _publications (entity, handles, size): the number matched now
+    call: Callable[..., int] = entity._get_matched_subscriptions if isinstance(entity, DataWriter) else \
+        entity._get_matched_publications
+    return call
+
+
+def matched_count(entity: DataWriter[Any] | DataReader[Any]) -> int:
+    """How many readers a writer (writers a reader) matches now, in one call: cyclonedds-python's
+    ``get_matched_subscriptions`` / ``get_matched_publications`` count, then fill an array of that
+    count, and index past it when a peer matches between the two calls (the C call answers how many
+    match, not how many it filled): an ``IndexError`` -- seen in the demo as the recorder's readers
+    matched, and possible in the node's service replies as a ``ros2 param`` client appears."""
+    n = int(_matched_call(entity)(entity._ref, None, 0))
+    if n < 0:
+        raise DDSException(n, f'Occurred when getting the number of matched endpoints of {entity!r}')
+    return n
+
+
+def matched_handles(entity: DataWriter[Any] | DataReader[Any]) -> list[int]:
+    """The instance handles of the endpoints ``entity`` matches now (see :func:`matched_count`: asked
+    again, at most ``_MATCHED_TRIES`` times, with room for those that matched meanwhile; then the ones
+    that fit)."""
+    call = _matched_call(entity)
+    n = matched_count(entity)
+    handles: Any = ()
+    for _ in range(_MATCHED_TRIES):
+        if n == 0:
+            return []
+        handles = (dds_c_t.instance_handle * n)()
+        got = int(call(entity._ref, ctypes.cast(handles, ctypes.POINTER(dds_c_t.instance_handle)), n))
+        if got < 0:
+            raise DDSException(got, f'Occurred when getting the matched endpoints of {entity!r}')
+        if got <= n:
+            return [int(h) for h in handles[:got]]
+        n = got
+    return [int(h) for h in handles]
 
 
 class MalformedSample:
@@ -1233,7 +1276,7 @@ class DdsNode(Node):
             return
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
-            for h in service.writer.get_matched_subscriptions():
+            for h in matched_handles(service.writer):
                 try:
                     if _user_data_value(_endpoint_qos(service.writer.get_matched_subscription_data(h)),
                                         'clientid') == client:
