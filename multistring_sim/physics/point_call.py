@@ -47,8 +47,8 @@ from .dop853 import INTERPOLATOR_POWER, N_EXTRA, N_STAGES, dop853_proposed_step
 from .forces import COL_RATE, LAW_RIGID, N_COLS, _rigid_b, accel_into, law_tension, string_gap, string_unit
 from .impacts import CREASE_DET_RTOL
 from .jit import njit, plain
-from .kernel import N_STATE, SEG_END, run_segment
-from .kinematics import STATE_SIZE, _interval_and_end, apparent_accel
+from .kernel import N_STATE, SEG_END, SEG_EVENT, run_segment
+from .kinematics import STATE_SIZE, _interval_and_end, apparent_accel, support_state
 from .lcp import small_lcp
 
 _N_COLS = N_COLS
@@ -58,6 +58,9 @@ _N_COLS = N_COLS
 PROJECT = 1
 END_TENSIONS = 2
 INTERVAL = 4
+#: ``run_packed``'s flag: at an event (``SEG_EVENT``, before the segment's end), the taut rigid strings'
+#: tensions there into the end's tensions (:func:`event_tensions`); the result's ``ended`` says they were.
+EVENT_TENSIONS = 8
 #: ``run_packed``'s status when PROJECT could not be done in closed form (nothing was run).
 UNPROJECTED = -1
 
@@ -257,6 +260,33 @@ def end_tensions(S: Any, law: Any, mass_kg: float, active: Any, na: int, end_row
 
 
 @njit
+def event_tensions(S: Any, law: Any, mass_kg: float, active: Any, na: int, kind: int, params: Any, t: float, y: Any,
+                   model: Any, out: Any) -> bool:
+    """What ``Simulation._record_peaks`` notes at an event instant t of a segment on rigid strings, on the
+    same floats: the support state of the form (kind, params) at t (``kinematics.support_state``, as
+    ``evaluate_state`` gives it the simulation), the apparent acceleration at the state y
+    (``apparent_accel``), ``forces.accel_into`` of the taut strings active[:na] and m tm of each into
+    out[active[k]] (unclamped: the peaks take them as they are; the other entries untouched).  False
+    (nothing written) where the support state is not finite (the simulation's own check raises) or
+    accel_into took the minimum-norm solve (three or more strings, a parallel pair: solved in Python)."""
+    s12, f3, acc, tm, ridx, rtm = model
+    support_state(kind, params, t, s12)
+    total = 0.0
+    for c in range(STATE_SIZE):
+        total += s12[c] * 0.0
+    if total != 0.0:  # (a nan or an infinity: x * 0.0 is nan there)
+        return False
+    x = y[0:3]
+    v = y[3:6]
+    apparent_accel(s12, x, v, f3)
+    if accel_into(S, law, mass_kg, active, na, f3, x, v, acc, tm, ridx, rtm):
+        return False
+    for k in range(na):
+        out[active[k]] = tm[k] * mass_kg
+    return True
+
+
+@njit
 def taut_accel(fb: Any, ib: Any, bb: Any, idx: Any, na: int, f0: float, f1: float, f2: float, x0: float, x1: float,
                x2: float, v0: float, v1: float, v2: float) -> bool:
     """``forces.accel_into`` of the strings idx[:na] at the state (x, v) under the apparent
@@ -347,6 +377,32 @@ def impulse_lcp(fb: Any, ib: Any, bb: Any, idx: Any, na: int, restitution: float
 
 
 @njit
+def impulse_taken(fb: Any, ib: Any, bb: Any, idx: Any, na: int, restitution: float, chatter_mps: float, x0: float,
+                  x1: float, x2: float, v0: float, v1: float, v2: float,
+                  ) -> tuple[bool, float, float, float, float, float, float, int]:
+    """``impacts.impulse`` after :func:`impulse_lcp`'s problem, on the same floats: v+ = v- - sum_k P_k n_k / m
+    (the sum from 0 in the strings' order, as Python's ``sum`` takes it), |v-|, |v+| (``forces.dot``'s
+    order) and the position in idx of the string with the largest approach speed (the first of equals).
+    Returns (answered, v+ (3), before, after, the restitution taken, that position); not answered where
+    impulse_lcp is not (the caller solves in Python).  The lossless switch's rescaling is the caller's."""
+    (ok, n1x, n1y, n1z, n2x, n2y, n2z, a1, a2, P1, P2, r) = impulse_lcp(fb, ib, bb, idx, na, restitution, chatter_mps,
+                                                                       x0, x1, x2, v0, v1, v2)
+    if not ok:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, r, 0
+    m = fb[0]
+    s0, s1, s2 = 0.0 + P1 * n1x, 0.0 + P1 * n1y, 0.0 + P1 * n1z
+    k = 0
+    if na == 2:
+        s0, s1, s2 = s0 + P2 * n2x, s1 + P2 * n2y, s2 + P2 * n2z
+        if a2 > a1:
+            k = 1
+    w0, w1, w2 = v0 - s0 / m, v1 - s1 / m, v2 - s2 / m
+    before = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    after = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    return True, w0, w1, w2, before, after, r, k
+
+
+@njit
 def crease_part(fb: Any, ib: Any, bb: Any, i: int, j: int, x0: float, x1: float, x2: float, v0: float, v1: float,
                 v2: float) -> tuple[bool, float, float, float]:
     """``impacts.across_crease`` of the strings (i, j) on the buffers' strings: the part of v in the
@@ -408,6 +464,116 @@ def full_length(fb: Any, ib: Any, bb: Any, cand: Any, outward: Any, tol_m: float
     return True, nc, projected, x[0], x[1], x[2]
 
 
+#: :func:`settle_pass`'s outcomes: the taut set settled; the candidates only (the caller goes on from them);
+#: not even those (``full_length`` declined: the caller takes them in Python).
+SETTLED = 0
+CANDIDATES = 1
+NO_CANDIDATES = 2
+#: ... or the impulse of a string moving outward taken (:func:`impulse_taken` over the candidates).
+IMPULSE = 3
+
+
+@njit
+def settle_pass(fb: Any, ib: Any, bb: Any, cand: Any, outward: Any, idx: Any, tol_m: float, speed_tol: float,
+                released: int, kind: int, params: Any, t: float, x0: float, x1: float, x2: float, v0: float,
+                v1: float, v2: float, restitution: float, chatter_mps: float,
+                ) -> tuple[int, int, bool, int, int, int, float, float, float, float, float, float, float, float]:
+    """One pass of ``Simulation._resolve`` over rigid strings not wound that settles, in one call on the
+    same floats as the Python it stands for: :func:`full_length` (the strings at full length into cand,
+    the load projected onto them, the speeds outward along them into outward); with none of those
+    above speed_tol, the strings kept (outward >= -speed_tol, not ``released``: -1 none) into idx, their
+    tension LCP (:func:`taut_tension_lcp` under the apparent acceleration at the support state of the
+    form (kind, params) at t, as ``_rigid_tensions`` takes it from ``evaluate_state``), the taut set (the
+    kept strings with T > 0) and the state put on it (:func:`project_taut`, as ``_settle``'s projection).
+
+    Where a string moves outward (above speed_tol) the pass is ``_resolve``'s impact instead: the
+    impulse over the candidates (:func:`impulse_taken`, restitution and chatter speed as
+    ``ImpactLaw``'s) at the projected x.
+
+    Returns (outcome, candidates' count, whether full_length projected, taut count, the taut strings
+    (-1 unused), their tensions T (N), x, v): SETTLED with x, v the state after the settling
+    projection (the candidates' x where none is taut); IMPULSE with x the candidates', v = v+, the
+    taut count's place the position in cand of the string hit (impulse_taken's), the first taut
+    string's 1 where the restitution taken is 0 (else 0), the tensions' |v-| and |v+|; CANDIDATES
+    (the candidates and their x only) where more than two are kept or move outward, the support
+    state is not finite, the LCP's, the impulse's or the projection's closed form declines;
+    NO_CANDIDATES where full_length did not answer."""
+    done, nc, projected, x0, x1, x2 = full_length(fb, ib, bb, cand, outward, tol_m, x0, x1, x2, v0, v1, v2)
+    if not done:
+        return NO_CANDIDATES, nc, False, 0, -1, -1, 0.0, 0.0, x0, x1, x2, v0, v1, v2
+    for k in range(nc):
+        if outward[k] > speed_tol:
+            return _impulse_pass(fb, ib, bb, cand, nc, projected, restitution, chatter_mps, x0, x1, x2, v0, v1, v2)
+    nk = 0
+    for k in range(nc):
+        if outward[k] >= -speed_tol and cand[k] != released:
+            if nk == 2:
+                return CANDIDATES, nc, projected, 0, -1, -1, 0.0, 0.0, x0, x1, x2, v0, v1, v2
+            idx[nk] = cand[k]
+            nk += 1
+    if nk == 0:
+        return SETTLED, nc, projected, 0, -1, -1, 0.0, 0.0, x0, x1, x2, v0, v1, v2
+    return _kept_pass(fb, ib, bb, idx, nk, nc, projected, kind, params, t, x0, x1, x2, v0, v1, v2)
+
+
+@njit
+def _impulse_pass(fb: Any, ib: Any, bb: Any, cand: Any, nc: int, projected: bool, restitution: float,
+                  chatter_mps: float, x0: float, x1: float, x2: float, v0: float, v1: float, v2: float,
+                  ) -> tuple[int, int, bool, int, int, int, float, float, float, float, float, float, float, float]:
+    """:func:`settle_pass` where a candidate moves outward: IMPULSE, or CANDIDATES (see there)."""
+    if nc <= 2:
+        ok, w0, w1, w2, before, after, r, kh = impulse_taken(fb, ib, bb, cand, nc, restitution, chatter_mps,
+                                                             x0, x1, x2, v0, v1, v2)
+        if ok:
+            return IMPULSE, nc, projected, kh, 1 if r == 0.0 else 0, -1, before, after, x0, x1, x2, w0, w1, w2
+    return CANDIDATES, nc, projected, 0, -1, -1, 0.0, 0.0, x0, x1, x2, v0, v1, v2
+
+
+@njit
+def _kept_pass(fb: Any, ib: Any, bb: Any, idx: Any, nk: int, nc: int, projected: bool, kind: int, params: Any,
+               t: float, x0: float, x1: float, x2: float, v0: float, v1: float, v2: float,
+               ) -> tuple[int, int, bool, int, int, int, float, float, float, float, float, float, float, float]:
+    """:func:`settle_pass` over the nk (1 or 2) strings kept, idx[:nk]: SETTLED, or CANDIDATES (see there)."""
+    S, _, _, _, model, _, _, y, _ = packed_views(fb, ib, bb)
+    s12, f3 = model[0], model[1]
+    support_state(kind, params, t, s12)
+    total = 0.0
+    for c in range(STATE_SIZE):
+        total += s12[c] * 0.0
+    if total != 0.0:  # (a nan or an infinity: x * 0.0 is nan there)
+        return CANDIDATES, nc, projected, 0, -1, -1, 0.0, 0.0, x0, x1, x2, v0, v1, v2
+    apparent_accel(s12, (x0, x1, x2), (v0, v1, v2), f3)
+    ok, T1, T2 = taut_tension_lcp(fb, ib, bb, idx, nk, f3[0], f3[1], f3[2], x0, x1, x2, v0, v1, v2)
+    if not ok:
+        return CANDIDATES, nc, projected, 0, -1, -1, 0.0, 0.0, x0, x1, x2, v0, v1, v2
+    na, a0, a1, Ta0, Ta1 = _taut_of(idx, nk, T1, T2)
+    if na == 0:
+        return SETTLED, nc, projected, 0, -1, -1, 0.0, 0.0, x0, x1, x2, v0, v1, v2
+    idx[0] = a0  # (two taut: idx[:2] as kept)
+    y[0], y[1], y[2], y[3], y[4], y[5] = x0, x1, x2, v0, v1, v2
+    if not project_taut(S, idx, na, y):
+        return CANDIDATES, nc, projected, 0, -1, -1, 0.0, 0.0, x0, x1, x2, v0, v1, v2
+    return SETTLED, nc, projected, na, a0, a1, Ta0, Ta1, y[0], y[1], y[2], y[3], y[4], y[5]
+
+
+@njit
+def _taut_of(idx: Any, nk: int, T1: float, T2: float) -> tuple[int, int, int, float, float]:
+    """The kept strings idx[:nk] with a positive tension (``_resolve``'s taut set, in their order):
+    (count, the strings (-1 unused), their tensions)."""
+    na = 0
+    a0 = a1 = -1
+    Ta0 = Ta1 = 0.0
+    if T1 > 0.0:
+        a0, Ta0, na = idx[0], T1, 1
+    if nk == 2 and T2 > 0.0:
+        if na == 0:
+            a0, Ta0 = idx[1], T2
+        else:
+            a1, Ta1 = idx[1], T2
+        na += 1
+    return na, a0, a1, Ta0, Ta1
+
+
 @njit
 def run_packed(fb: Any, ib: Any, bb: Any, params: Any, end_row: Any, kind: int, t0: float, x0: float, x1: float,
                x2: float, v0: float, v1: float, v2: float, t_stop: float, h0: float, max_step: float, rtol: float,
@@ -422,8 +588,9 @@ def run_packed(fb: Any, ib: Any, bb: Any, params: Any, end_row: Any, kind: int, 
     the last accepted one when the segment reached t_stop (``dop853.dop853_proposed_step`` on its
     stages; else 0): the last step was cut short to end at t_stop, so its own length is no
     measure for the next call's first; whether the end's tensions were taken (``flags``: see the
-    module doc; ``end_row``: the support state at t_stop, 12 floats, for rigid strings); and the
-    state at the returned time (6 floats).  ``guard_dt``: the guard interval (s; inf: none,
+    module doc; at an event with EVENT_TENSIONS: whether the event's were, :func:`event_tensions`;
+    ``end_row``: the support state at t_stop, 12 floats, for rigid strings); and the state at the
+    returned time (6 floats).  ``guard_dt``: the guard interval (s; inf: none,
     ``kernel.segment_loop``).  ``UNPROJECTED``: nothing was run (but the INTERVAL's arrays, made
     first).  ``lo, hi, r0, r1``: the INTERVAL's times and rows (12 floats each; unused without it)."""
     if flags & INTERVAL:
@@ -447,5 +614,7 @@ def run_packed(fb: Any, ib: Any, bb: Any, params: Any, end_row: Any, kind: int, 
             h_next = dop853_proposed_step(work[0], h_last, y, rtol, atol)
         if flags & END_TENSIONS and t == t_stop:
             ended = end_tensions(S, law, mass_kg, active, na, end_row, y, model, end_T)
+    elif status == SEG_EVENT and flags & EVENT_TENSIONS and na > 0 and t < t_stop:
+        ended = event_tensions(S, law, mass_kg, active, na, kind, params, t, y, model, end_T)
     return status, t, h_last, nfev, k, retry, moved, h_next, ended, y[0], y[1], y[2], y[3], y[4], y[5]
 

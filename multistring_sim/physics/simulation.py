@@ -421,6 +421,8 @@ class Simulation:
         ts, rows = motion._t, motion._rows
         rigid = bool(self._active) and not self._elastic
         flags = point_call.END_TENSIONS | point_call.PROJECT if rigid else point_call.END_TENSIONS
+        if rigid and jit.ENABLED:  # (numba off: the peaks' plain Python, as the general path takes them)
+            flags |= point_call.EVENT_TENSIONS
         seg = motion._segment
         lo, hi = ts[-2], ts[-1]
         if seg is None or seg[1] != hi:  # (the interval ending at the last sample is the last one)
@@ -1144,6 +1146,7 @@ class Simulation:
         first kernel segment's ``run_packed`` result, run already (``_advance_taken``)."""
         guard_count = 0
         stalled = 0  # passes of this loop in a row that did not advance the time
+        ticked = taken is not None  # the call's first segment taken on the tick path: its next ones too
         while self._t < t_end:
             t_before = self._t
             if stalled > self.settings.max_events_per_instant:
@@ -1159,9 +1162,10 @@ class Simulation:
                 self._advance_fixed(t_end)
                 stalled = stalled + 1 if self._t <= t_before else 0
                 continue
-            if taken is not None:
+            run = self._next_run(taken, ticked, t_end)
+            if run is not None:
                 assert self._kernel is not None
-                event, taken = self._take_segment(self._kernel, taken, t_end, t_end), None
+                event, taken = self._take_segment(self._kernel, run, t_end, t_end), None
             else:
                 flow = self._closed_form_flow()
                 event = self._closed_form_segment(flow, t_end) if flow is not None else self._integrate_segment(t_end)
@@ -1177,6 +1181,34 @@ class Simulation:
             guard_count += 1
             if guard_count > 100000:
                 raise SimulationError('more than 100000 events in one smooth stretch', self._t, self._state_repr())
+
+    def _next_run(self, taken: tuple[Any, ...] | None, ticked: bool, t_end: float) -> tuple[Any, ...] | None:
+        """The kernel segment :meth:`_advance_smooth` takes next: the tick path's first (``taken``, run
+        already), on the tick path the next one (:meth:`_continued_run`), or None (the general path's)."""
+        if taken is not None or not ticked:
+            return taken
+        return self._continued_run(t_end)
+
+    def _continued_run(self, t_end: float) -> tuple[Any, ...] | None:
+        """After the tick path's first segment (and its event), the next kernel segment of the same call as
+        :meth:`_sampled_segment` runs it (``_sampled_run``: the interval kept, the end's row the motion's
+        own) where it is what ``_integrate_segment`` would run: the segment to t_end in one (within the
+        reprojection interval), the kernel stepping at most kc[2] taut strings (no closed-form flow: a
+        SampledSupport is VARYING; no Python projection first), compiled; else None (nothing changed but
+        caches: the general path runs it)."""
+        motion: SampledSupport = self.motion  # type: ignore[assignment]
+        kc = self._tick_settings
+        active = self._active
+        t0 = self._t
+        if (not jit.ENABLED or kc[0] is not self.settings or t_end > t0 + kc[1] or len(active) > kc[2]
+                or motion._segment is None):  # (numba off: the general path's plain run, inside its quiet floats)
+            return None
+        first = self._first_step(t_end, None)
+        ks = self._kernel
+        assert ks is not None
+        if active != ks._key:
+            ks.set_taut(active)
+        return self._sampled_run(ks, motion, t0, t_end, first, kc)
 
     def _closed_form_flow(self) -> PlanarPendulumFlow | None:
         """The exact pendulum flow when it applies: rigid, one taut string, support at rest, planar swing."""
@@ -1317,15 +1349,18 @@ class Simulation:
             # at the segment's end: the controller's next step (the last one was cut to end there)
             self._h = h_next if h_next > 0.0 else h
         self._t, self._x, self._v = t, [y0, y1, y2], [y3, y4, y5]
+        if status == kernel.SEG_EVENT:
+            if ended:  # the event's tensions, taken by the kernel (run_packed's EVENT_TENSIONS)
+                self._event_peaks(ks.end_tensions.tolist())
+            else:
+                self._record_peaks(t, self._x, self._v)
+            self._handle_guard(k, -1 if k in self._active else +1)
+            return (t, k)
         if ended:  # the snapshot's tensions there, taken by the kernel (``_current_tensions``)
             self._now_memo = (t, self._x, self._v, self._active, self._fixed, self._wq, ks.end_token,
                               ks.end_tensions.tolist(), self.motion)
         if status == kernel.SEG_RETRY:
             return float(retry)
-        if status == kernel.SEG_EVENT:
-            self._record_peaks(t, self._x, self._v)
-            self._handle_guard(k, -1 if k in self._active else +1)
-            return (t, k)
         if t_seg_end >= t_end:
             self._t = t_end
         return None
@@ -1517,6 +1552,22 @@ class Simulation:
         for i, tm in zip(self._active, self._accel_tensions(t, x, v)[1], strict=True):
             self._note_peak(i, tm * m)
 
+    def _event_peaks(self, vals: list[float]) -> None:
+        """:meth:`_record_peaks` at an event instant of rigid taut strings whose tensions the kernel took
+        there (``point_call.event_tensions``: the same floats, m tm per string in ``vals``)."""
+        v = self._v
+        if self._at_rest and _dot(v, v) > REST_SPEED_MPS ** 2:
+            self._at_rest = False
+        peak, report, snap = self._peak, self._report_peak, self._snap_peak
+        for i in self._active:
+            tension = vals[i]  # _note_peak's three peaks, inline
+            if tension > peak[i]:
+                peak[i] = tension
+            if tension > report[i]:
+                report[i] = tension
+            if tension > snap[i]:
+                snap[i] = tension
+
     def _note_peak(self, i: int, tension_n: float) -> None:
         """A tension string i carries at some instant: the total, report and snapshot peaks."""
         if tension_n > self._peak[i]:
@@ -1696,28 +1747,101 @@ class Simulation:
             return
         impacted: set[int] = set()
         for _ in range(self.settings.max_events_per_instant):
-            cand, outward = self._candidates()
-            speed = math.sqrt(_dot(self._v, self._v))
-            if any(u > SPEED_TOL_MPS for u in outward.values()):
-                impacted.add(self._impact(cand, new_string))
-                new_string = None
-                continue  # re-classify after the impulse
-            # No string extending: the taut set is the force LCP over the strings not retracting.
-            keep = [i for i in cand if outward[i] >= -SPEED_TOL_MPS and i not in released]
-            T = self._rigid_tensions(self._t, self._x, self._v, keep, lcp=True) if keep else {}
-            active = tuple(i for i in keep if T[i] > 0.0)
-            if not initial:
-                self._emit_set_change(set(self._active), active, impacted, released, speed)
-            self._settle(active, T, speed, initial)
-            return
+            new_string, settled = self._resolve_pass(new_string, initial, released, impacted)
+            if settled:
+                return
         raise SimulationError(f'more than {self.settings.max_events_per_instant} events at one instant',
                               self._t, self._state_repr())
 
-    def _candidates(self) -> tuple[list[int], dict[int, float]]:
+    def _resolve_pass(self, new_string: int | None, initial: bool, released: Sequence[int], impacted: set[int],
+                      ) -> tuple[int | None, bool]:
+        """One pass of :meth:`_resolve` on rigid strings: an impulse (the string that hit into ``impacted``;
+        returns (None, False): re-classify after it), or the taut set settled (returns (new_string, True));
+        in one compiled call where :meth:`_settle_pass` answers."""
+        passed = self._settle_pass(released)
+        outcome = point_call.NO_CANDIDATES if passed is None else passed[0]
+        if passed is not None and outcome == point_call.SETTLED:
+            self._settled(passed, impacted, released, initial)
+            return new_string, True
+        if passed is not None and outcome == point_call.IMPULSE:
+            impacted.add(self._impact(self._passed_candidates(passed), new_string, passed))
+            return None, False
+        cand, outward = self._candidates(passed)
+        speed = math.sqrt(_dot(self._v, self._v))
+        if any(u > SPEED_TOL_MPS for u in outward.values()):
+            impacted.add(self._impact(cand, new_string))
+            return None, False
+        # No string extending: the taut set is the force LCP over the strings not retracting.
+        keep = [i for i in cand if outward[i] >= -SPEED_TOL_MPS and i not in released]
+        T = self._rigid_tensions(self._t, self._x, self._v, keep, lcp=True) if keep else {}
+        active = tuple(i for i in keep if T[i] > 0.0)
+        if not initial:
+            self._emit_set_change(set(self._active), active, impacted, released, speed)
+        self._settle(active, T, speed, initial)
+        return new_string, True
+
+    def _settle_pass(self, released: Sequence[int]) -> tuple[Any, ...] | None:
+        """``point_call.settle_pass`` at the current state (its machine code on the kernel's buffers), where
+        it stands for :meth:`_resolve`'s pass exactly: rigid strings not wound, at most one released, the
+        support a SampledSupport whose kept interval holds the current time (not its last sample's:
+        ``state`` takes the hold's row there), so that its form is what ``state`` evaluates; else None."""
+        ks = self._kernel
+        motion = self.motion
+        if (ks is None or ks.settle_pass is None or self._wound or len(released) > 1
+                or type(motion) is not SampledSupport):
+            return None
+        seg = motion._segment
+        t = self._t
+        ts = motion._t
+        if seg is None or not seg[0] <= t < seg[1] or (ts and t == ts[-1]):
+            return None
+        x, v = self._x, self._v
+        fb, ib, bb = ks.buffers
+        law = self._impact_law
+        out: tuple[Any, ...] = ks.settle_pass(fb, ib, bb, ks.cand, ks.cand_outward, ks.min_norm_idx, TAUT_TOL_M,
+                                              SPEED_TOL_MPS, released[0] if released else -1,
+                                              kinematics.MOTION_LINEAR, seg[2], t, x[0], x[1], x[2], v[0], v[1], v[2],
+                                              law.restitution, law.chatter_speed_mps)
+        return out
+
+    def _settled(self, passed: tuple[Any, ...], impacted: set[int], released: Sequence[int], initial: bool) -> None:
+        """:meth:`_resolve`'s end after a pass :meth:`_settle_pass` settled: the set change's events and
+        :meth:`_settle`, its projection taken there."""
+        (_, _, projected, na, a0, a1, T0, T1, x0, x1, x2, v0, v1, v2) = passed
+        speed = math.sqrt(_dot(self._v, self._v))
+        active = () if na == 0 else (a0,) if na == 1 else (a0, a1)
+        if not initial:
+            self._emit_set_change(set(self._active), active, impacted, released, speed)
+        if na:
+            self._settle(active, {a0: T0} if na == 1 else {a0: T0, a1: T1}, speed, initial,
+                         ([x0, x1, x2], [v0, v1, v2]))
+        else:
+            if projected:
+                self._x = [x0, x1, x2]
+            self._settle(active, {}, speed, initial)
+
+    def _passed_candidates(self, passed: tuple[Any, ...]) -> list[int]:
+        """The candidates :meth:`_settle_pass` took (``_candidates``' list), x projected onto them as there."""
+        ks = self._kernel
+        assert ks is not None
+        if passed[2]:
+            self._x = [passed[8], passed[9], passed[10]]
+        cand: list[int] = ks.cand[:passed[1]].tolist()
+        return cand
+
+    def _candidates(self, passed: tuple[Any, ...] | None = None) -> tuple[list[int], dict[int, float]]:
         """:meth:`_onto_full_length`, then :meth:`_outward` of those strings: compiled on the kernel's
         buffers where the strings are not wound (``point_call.full_length``: the same floats), in
-        Python where it declines (a projection by least squares) or there are no buffers."""
+        Python where it declines (a projection by least squares) or there are no buffers.  ``passed``:
+        :meth:`_settle_pass`'s result that did not settle (its candidates taken, or declined)."""
         ks = self._kernel
+        if passed is not None:
+            assert ks is not None
+            if passed[0] == point_call.CANDIDATES:
+                cand = self._passed_candidates(passed)
+                return cand, dict(zip(cand, ks.cand_outward[:passed[1]].tolist(), strict=True))
+            cand = self._onto_full_length()
+            return cand, self._outward(cand)
         if ks is not None and ks.full_length is not None and not self._wound:
             x, v = self._x, self._v
             fb, ib, bb = ks.buffers
@@ -1775,11 +1899,13 @@ class Simulation:
         if prev and not active:
             self._emit(EventKind.FREE_FLIGHT, None, speed, speed)
 
-    def _settle(self, active: tuple[int, ...], T: dict[int, float], speed: float, initial: bool) -> None:
-        """Take the taut set: on its strings exactly, held still by three, at rest if not moving."""
+    def _settle(self, active: tuple[int, ...], T: dict[int, float], speed: float, initial: bool,
+                projected: tuple[Vec, Vec] | None = None) -> None:
+        """Take the taut set: on its strings exactly, held still by three, at rest if not moving
+        (``projected``: the state put on them already, ``point_call.settle_pass``)."""
         self._active = active
         if active:
-            self._x, self._v = self._project(self._x, self._v, active)
+            self._x, self._v = self._project(self._x, self._v, active) if projected is None else projected
         self._fixed = len(active) >= 3 and self._rank(active, self._x) >= 3 and not self._moving(active)
         if self._fixed:
             self._v = [0.0, 0.0, 0.0]
@@ -1792,12 +1918,18 @@ class Simulation:
         for i in active:
             self._note_peak(i, T[i])
 
-    def _impact(self, cand: list[int], new_string: int | None) -> int:
-        """One impulse over the strings at full length; Zeno chains taken to their limit."""
-        imp = impulses.impulse(self._sv(self._t), self._impact_law, self._x, self._v, cand, new_string,
-                               bool(self._active), self._impulse_compiled(cand))
-        hit, before, after = imp.hit, imp.before_mps, imp.after_mps
-        self._v = imp.v_plus
+    def _impact(self, cand: list[int], new_string: int | None, passed: tuple[Any, ...] | None = None) -> int:
+        """One impulse over the strings at full length; Zeno chains taken to their limit (``passed``: the
+        impulse :meth:`_settle_pass` took, ``point_call.settle_pass``'s IMPULSE)."""
+        taken = self._impulse_taken(cand, new_string) if passed is None else self._impulse_passed(cand, new_string,
+                                                                                                   passed)
+        if taken is None:
+            imp = impulses.impulse(self._sv(self._t), self._impact_law, self._x, self._v, cand, new_string,
+                                   bool(self._active), self._impulse_compiled(cand))
+            hit, before, after = imp.hit, imp.before_mps, imp.after_mps
+            self._v = imp.v_plus
+        else:
+            hit, before, after, self._v = taken
         self._emit(EventKind.IMPACT, hit, before, after)
         chain = self._last_impact
         self._last_impact = (self._t, after)
@@ -1820,6 +1952,42 @@ class Simulation:
         elif after == 0.0:
             self._last_impact = None
         return hit
+
+    def _impulse_taken(self, cand: Sequence[int], new_string: int | None,
+                       ) -> tuple[int, float, float, list[float]] | None:
+        """``impacts.impulse`` over one or two strings (not wound) in one compiled call on the kernel's
+        buffers (``point_call.impulse_taken``: the problem, v+ and the speeds on the same floats):
+        (hit, before, after, v+), None where the closed form declines (``impulse`` then solves it)."""
+        ks = self._kernel
+        if ks is None or ks.impulse_taken is None or self._wound or not 0 < len(cand) <= 2:
+            return None
+        idx = ks.min_norm_idx
+        for k, i in enumerate(cand):
+            idx[k] = i
+        fb, ib, bb = ks.buffers
+        x, v, law = self._x, self._v, self._impact_law
+        ok, w0, w1, w2, before, after, r, k = ks.impulse_taken(fb, ib, bb, idx, len(cand), law.restitution,
+                                                               law.chatter_speed_mps, x[0], x[1], x[2], v[0], v[1],
+                                                               v[2])
+        if not ok:
+            return None
+        return self._impulse_of(cand, new_string, r == 0.0, k, before, after, [w0, w1, w2])
+
+    def _impulse_passed(self, cand: Sequence[int], new_string: int | None, passed: tuple[Any, ...],
+                        ) -> tuple[int, float, float, list[float]]:
+        """:meth:`_impulse_taken`'s answer from :meth:`_settle_pass`'s IMPULSE (the same call's floats)."""
+        (_, _, _, k, plastic, _, before, after, _, _, _, w0, w1, w2) = passed
+        return self._impulse_of(cand, new_string, plastic == 1, k, before, after, [w0, w1, w2])
+
+    def _impulse_of(self, cand: Sequence[int], new_string: int | None, plastic: bool, k: int, before: float,
+                    after: float, v_plus: list[float]) -> tuple[int, float, float, list[float]]:
+        """(hit, before, after, v+) of ``impacts.impulse`` from ``point_call.impulse_taken``'s floats
+        (``plastic``: the restitution taken is 0; k: the position in cand of the fastest approach)."""
+        if plastic and self._impact_law.lossless_switch and self._active and after > 0.0:
+            # (impacts.impulse's switch without loss)
+            v_plus = [c * (before / after) for c in v_plus]
+            after = math.sqrt(_dot(v_plus, v_plus))
+        return (new_string if new_string is not None else cand[k]), before, after, v_plus
 
     def _impulse_compiled(self, cand: Sequence[int]) -> impulses.Solved | None:
         """``impacts.impulse_problem`` over one or two strings (not wound) compiled on the kernel's
@@ -2138,6 +2306,9 @@ class _KernelState:
         #: ``point_call.impulse_lcp``'s (the restitution and chatter speed after na), None when not compiled.
         self.impulse_lcp = (jit.entry_point(point_call.impulse_lcp, (fb, ib, bb, self.min_norm_idx, 0, *[0.0] * 8))
                             if jit.ENABLED else None)
+        #: ``point_call.impulse_taken``'s (its arguments impulse_lcp's), None when not compiled.
+        self.impulse_taken = (jit.entry_point(point_call.impulse_taken, (fb, ib, bb, self.min_norm_idx, 0,
+                                                                         *[0.0] * 8)) if jit.ENABLED else None)
         #: ``point_call.project_taut``'s for the strings' rows (``strings.packed``), the taut set in
         #: ``min_norm_idx`` and the state in ``project_y``; None when not compiled.
         self.project_y = np.zeros(6)
@@ -2149,6 +2320,11 @@ class _KernelState:
         self.cand_outward = np.zeros(max(n, 1))
         self.full_length = (jit.entry_point(point_call.full_length, (fb, ib, bb, self.cand, self.cand_outward,
                                                                      *[0.0] * 7)) if jit.ENABLED else None)
+        #: ``point_call.settle_pass``'s (the candidates in ``cand``, ``cand_outward``; the strings kept in
+        #: ``min_norm_idx``), None when not compiled.
+        self.settle_pass = (jit.entry_point(point_call.settle_pass, (fb, ib, bb, self.cand, self.cand_outward,
+                                                                     self.min_norm_idx, 0.0, 0.0, 0, 0, self.no_row,
+                                                                     *[0.0] * 9)) if jit.ENABLED else None)
         #: ``point_call.crease_part``'s, None when not compiled.
         self.crease_part = (jit.entry_point(point_call.crease_part, (fb, ib, bb, 0, 0, *[0.0] * 6))
                             if jit.ENABLED else None)
