@@ -267,8 +267,21 @@ def test_attitude_change_is_the_roll_pitch_yaw_of_the_rotation_from_rest(rpy):
     assert body.attitude_change_rpy(_quat(rest), q) == pytest.approx(rpy, abs=1e-13)
     # the tilt: the angle between the body's z axis now and at rest
     z_now, z_rest = (rest * change).apply([0, 0, 1]), rest.apply([0, 0, 1])
-    assert body.tilt_rad(_quat(rest), q) == pytest.approx(math.acos(np.clip(z_now @ z_rest, -1, 1)), abs=1e-8)
-    assert body.tilt_rad(_quat(rest), _quat(rest * Rotation.from_rotvec([0, 0, 2.0]))) == pytest.approx(0, abs=2e-8)
+    exact = math.atan2(np.linalg.norm(np.cross(z_rest, z_now)), z_now @ z_rest)
+    assert body.tilt_rad(_quat(rest), q) == pytest.approx(exact, rel=1e-13, abs=1e-15)
+    assert body.tilt_rad(_quat(rest), _quat(rest * Rotation.from_rotvec([0, 0, 2.0]))) == pytest.approx(0, abs=1e-15)
+
+
+@pytest.mark.parametrize('angle', [1e-12, 1e-9, 1e-6, 1e-3, 1.0, math.pi - 1e-7, math.pi - 1e-12])
+def test_tilt_is_exact_to_rounding_at_small_angles_and_near_upside_down(angle):
+    """The tilt of a turn by ``angle`` about a horizontal axis (and any yaw after it) is ``angle`` to the
+    rounding of the attitudes' matrices (a few 1e-16 rad, scipy's composition of the turn included): atan2 of
+    the z axis's sine and cosine, not acos of its cosine, which resolves only ~1.5e-8 rad near 0 and pi (a
+    test comparing two equal attitudes saw 1.49e-8 on one machine's rounding)."""
+    rest = Rotation.from_rotvec([0.2, -0.5, 1.0])
+    turn = Rotation.from_rotvec(angle * np.array([0.6, 0.8, 0.0])) * Rotation.from_rotvec([0, 0, 0.7])
+    tilt = body.tilt_rad(_quat(rest), _quat(rest * turn))
+    assert abs(tilt - angle) <= 1e-14
 
 
 # ------------------------------------------------------------------------------ work and energy

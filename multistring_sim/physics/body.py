@@ -698,7 +698,10 @@ def tilt_rad(q_rest: Sequence[float], q: Sequence[float]) -> float:
     """The angle (rad) between the body's z axis now and at rest, in [0, pi]: its total tilt from
     the rest attitude, whatever the yaw."""
     R = rotation_matrix(q_rest).T @ rotation_matrix(q)
-    return math.acos(max(-1.0, min(1.0, float(R[2, 2]))))
+    # the z axis now in the rest frame, (R[0, 2], R[1, 2], R[2, 2]): its angle to the rest z axis as atan2 of
+    # the sine and the cosine, exact to rounding at any angle (acos of the cosine alone resolves only
+    # ~sqrt(2 eps) = 1.5e-8 rad near 0 and pi)
+    return math.atan2(math.hypot(float(R[0, 2]), float(R[1, 2])), float(R[2, 2]))
 
 
 def _warm_up() -> None:
