@@ -62,7 +62,9 @@ def test_impulse_equals_the_numpy_formulation(seed):
         taut_before = bool(rng.integers(0, 2))
         ref, ref_hit = _impulse_numpy(s, law, x, v, cand, taut_before)
         out = impacts.impulse(s, law, x, v, cand, None, taut_before)
-        scale = 1.0 + float(np.abs(v).max())
+        # v+ = v - N^T P / m: its rounding scales with both terms, and the impulse's can be several times |v|
+        # (three strings nearly in a plane: |v+| 5.5 from |v| 1.4, 27 eps of it apart on one machine)
+        scale = 1.0 + float(np.abs(v).max()) + float(np.abs(ref).max())
         assert np.abs(np.array(out.v_plus) - ref).max() <= 64 * EPS * scale, (seed, n, v)
         assert out.hit == ref_hit
         assert out.before_mps == pytest.approx(float(np.linalg.norm(v)), rel=4 * EPS)
