@@ -105,9 +105,11 @@ def test_the_kernel_and_the_scipy_path_give_the_same_events_and_states(name):
     scale = 1.0 + float(np.abs(a['y']).max())
     assert np.max(np.abs(np.subtract(a['y'], b['y']))) <= 1e-8 * scale
     assert b['tensions'] == pytest.approx(a['tensions'], rel=1e-7, abs=1e-6)
-    # the kernel locates the elastic maxima inside the steps, the scipy path takes step ends and events only
+    # the kernel locates the elastic maxima inside the steps, the scipy path takes step ends and events only: not
+    # below it, but for the two paths' own difference, the tensions' above (a rigid string's peak is at an event
+    # or a step end on both: 6.5e-9 relative apart on one machine's rounding, in the driven asymmetric case)
     for pa, pb in zip(a['peaks'], b['peaks'], strict=True):
-        assert pb >= pa * (1.0 - 1e-9) - 1e-6 and pb == pytest.approx(pa, rel=1e-3, abs=1e-6)
+        assert pb >= pa * (1.0 - 1e-7) - 1e-6 and pb == pytest.approx(pa, rel=1e-3, abs=1e-6)
 
 
 def test_the_stepper_setting_is_checked_and_a_python_motion_takes_the_scipy_path():
