@@ -58,7 +58,7 @@ from __future__ import annotations
 import dataclasses
 import importlib
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -1959,19 +1959,27 @@ class Simulation:
         buffers (``point_call.impulse_taken``: the problem, v+ and the speeds on the same floats):
         (hit, before, after, v+), None where the closed form declines (``impulse`` then solves it)."""
         ks = self._kernel
-        if ks is None or ks.impulse_taken is None or self._wound or not 0 < len(cand) <= 2:
+        out = None if ks is None else self._impulse_call(ks.impulse_taken, cand)
+        if out is None or not out[0]:
+            return None
+        _, w0, w1, w2, before, after, r, k = out
+        return self._impulse_of(cand, new_string, r == 0.0, k, before, after, [w0, w1, w2])
+
+    def _impulse_call(self, fn: Callable[..., tuple[Any, ...]] | None, cand: Sequence[int]) -> tuple[Any, ...] | None:
+        """``fn`` (``point_call.impulse_taken`` or ``impulse_lcp``'s machine code, None when not compiled) over
+        the strings ``cand`` (one or two, not wound) at the current state on the kernel's buffers; None where
+        it does not apply."""
+        ks = self._kernel
+        if ks is None or fn is None or self._wound or not 0 < len(cand) <= 2:
             return None
         idx = ks.min_norm_idx
         for k, i in enumerate(cand):
             idx[k] = i
         fb, ib, bb = ks.buffers
         x, v, law = self._x, self._v, self._impact_law
-        ok, w0, w1, w2, before, after, r, k = ks.impulse_taken(fb, ib, bb, idx, len(cand), law.restitution,
-                                                               law.chatter_speed_mps, x[0], x[1], x[2], v[0], v[1],
-                                                               v[2])
-        if not ok:
-            return None
-        return self._impulse_of(cand, new_string, r == 0.0, k, before, after, [w0, w1, w2])
+        out: tuple[Any, ...] = fn(fb, ib, bb, idx, len(cand), law.restitution, law.chatter_speed_mps, x[0], x[1], x[2],
+                                  v[0], v[1], v[2])
+        return out
 
     def _impulse_passed(self, cand: Sequence[int], new_string: int | None, passed: tuple[Any, ...],
                         ) -> tuple[int, float, float, list[float]]:
@@ -1994,17 +2002,10 @@ class Simulation:
         buffers (``point_call.impulse_lcp``: the same floats), None where its closed form declines
         (``impulse`` then solves it in Python: the general method, or the check's error)."""
         ks = self._kernel
-        if ks is None or ks.impulse_lcp is None or self._wound or not 0 < len(cand) <= 2:
+        out = None if ks is None else self._impulse_call(ks.impulse_lcp, cand)
+        if out is None or not out[0]:
             return None
-        idx = ks.min_norm_idx
-        for k, i in enumerate(cand):
-            idx[k] = i
-        fb, ib, bb = ks.buffers
-        x, v, law = self._x, self._v, self._impact_law
-        (ok, n1x, n1y, n1z, n2x, n2y, n2z, nv1, nv2, P1, P2, r) = ks.impulse_lcp(
-            fb, ib, bb, idx, len(cand), law.restitution, law.chatter_speed_mps, x[0], x[1], x[2], v[0], v[1], v[2])
-        if not ok:
-            return None
+        (_, n1x, n1y, n1z, n2x, n2y, n2z, nv1, nv2, P1, P2, r) = out
         if len(cand) == 1:
             return r, [[n1x, n1y, n1z]], [nv1], [P1]
         return r, [[n1x, n1y, n1z], [n2x, n2y, n2z]], [nv1, nv2], [P1, P2]
