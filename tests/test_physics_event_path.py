@@ -178,3 +178,77 @@ def test_the_compiled_settling_pass_resolves_as_the_python_passes(geo):
         assert settled > 100
     else:
         assert settled == 0
+
+
+@pytest.mark.parametrize('geo', ['v', 'four'])
+@pytest.mark.parametrize('restitution, lossless', [(0.0, False), (0.0, True), (0.5, False)])
+def test_the_compiled_pass_takes_the_chain_test_as_the_python_passes(geo, restitution, lossless):
+    """``point_call.settle_pass``'s chain test after its IMPULSE (the previous string's gap and the crease
+    part of v+, for ``Simulation._impact``'s Zeno chain along a crease) leaves exactly the state, taut set,
+    peaks and events the Python passes leave (``_settle_pass`` off): an impact chain going on (the string
+    hit before, at random), velocities along the crease of a pair of strings with a small part across it
+    (the chain's limit taken, or not), restitution 0 (with and without the lossless switch) and 0.5."""
+    from multistring_sim.physics.simulation import IntegratorSettings
+    rng = np.random.default_rng(24)
+    g = geometry.two_string(30.0, 1.0) if geo == 'v' else geometry.four_string(2.0, 2.0, 1.0)
+    n = len(g.strings)
+    sims = []
+    for _ in range(2):
+        motion = _sampled(np.random.default_rng(5), 30)
+        sim = Simulation(Scenario(g, 2.0, RigidStrings(restitution, lossless_switch=lossless)), motion,
+                         IntegratorSettings(stepper='kernel', guard_interval_s=1e-3))
+        sim.advance_to(0.2)
+        sims.append(sim)
+    fast, plain = sims
+    plain._settle_pass = lambda released: None  # type: ignore[method-assign]
+    if fast._kernel is None:
+        fast._make_kernel()
+        plain._make_kernel()
+    limits: list[bool] = []
+    crease_limit = fast._crease_limit
+
+    def noted(cand, prev, across=None):  # type: ignore[no-untyped-def]
+        limits.append(crease_limit(cand, prev, across))
+        return limits[-1]
+
+    fast._crease_limit = noted  # type: ignore[method-assign]
+    rest = list(fast._x)
+    seg = fast.motion._segment
+    assert seg is not None
+    chained = 0
+    for trial in range(400):
+        x = (np.array(rest) + rng.normal(size=3) * 10.0 ** rng.uniform(-13, -8)).tolist()
+        a, b = sorted(int(c) for c in rng.choice(n, size=2, replace=False))
+        na, _ = fast._unit(a, x)
+        nb, _ = fast._unit(b, x)
+        along = np.cross(na, nb)
+        v = (along / np.linalg.norm(along) * 10.0 ** rng.uniform(-3, 0)
+             + rng.normal(size=3) * 10.0 ** rng.uniform(-7, -2)).tolist()
+        t = float(rng.uniform(seg[0], seg[1]))
+        active = tuple(i for i in range(n) if rng.uniform() < 0.5)
+        prev = a if trial % 2 else int(rng.integers(n))
+        new_string = b if trial % 5 == 0 else None
+        chain = None if trial % 7 == 0 else (t - 1e-3, float(10.0 ** rng.uniform(-4, 0)))
+        for sim in sims:
+            sim._t, sim._x, sim._v, sim._active = t, list(x), list(v), active
+            sim._fixed = sim._at_rest = False
+            sim._pending, sim._pending_rest = [], None
+            sim._last_impact = chain
+            sim._last_impact_string = prev
+            sim._horizon = t + 0.01
+            sim._in_call = True
+            sim._state_memo = None
+        passed = fast._settle_pass(())
+        chained += passed is not None and passed[0] == point_call.IMPULSE and passed[15]
+        outcome = []
+        for sim in sims:
+            try:
+                sim._resolve(t, new_string=new_string)
+                outcome.append(_resolved(sim))
+            except Exception as exc:  # (either way: both alike)
+                outcome.append(f'{type(exc).__name__}: {exc}')
+            sim._in_call = False
+        assert outcome[0] == outcome[1], (trial, x, v, t, active, prev, new_string)
+    if jit.ENABLED:
+        assert chained > 50
+        assert sum(limits) > 10 and len(limits) - sum(limits) > 10  # the limit taken, and not

@@ -475,9 +475,39 @@ IMPULSE = 3
 
 @njit
 def settle_pass(fb: Any, ib: Any, bb: Any, cand: Any, outward: Any, idx: Any, tol_m: float, speed_tol: float,
-                released: int, kind: int, params: Any, t: float, x0: float, x1: float, x2: float, v0: float,
-                v1: float, v2: float, restitution: float, chatter_mps: float,
-                ) -> tuple[int, int, bool, int, int, int, float, float, float, float, float, float, float, float]:
+                released: int, prev: int, kind: int, params: Any, t: float, x0: float, x1: float, x2: float,
+                v0: float, v1: float, v2: float, restitution: float, chatter_mps: float,
+                ) -> tuple[int, int, bool, int, int, int, float, float, float, float, float, float, float, float,
+                           float, bool, float, float, float]:
+    """:func:`_settle_core`'s pass, and after its IMPULSE what ``Simulation._impact``'s chain test takes
+    next of the string ``prev`` an impact hit before (-1: none): its gap at the candidates' x
+    (``forces.string_gap``) and the part of v+ across the crease of the pair sorted({*cand, prev})
+    (:func:`crease_part`), on the same floats.  Returns _settle_core's 14 values, then that gap, whether
+    the crease part was taken (a pair of two, crease_part's closed form answering) and the part (3);
+    zeros and False where there is no IMPULSE or no prev."""
+    out = _settle_core(fb, ib, bb, cand, outward, idx, tol_m, speed_tol, released, kind, params, t, x0, x1, x2,
+                       v0, v1, v2, restitution, chatter_mps)
+    if out[0] != IMPULSE or prev < 0:
+        return out + (0.0, False, 0.0, 0.0, 0.0)
+    S, _, _, _, _, _, _, _, _ = packed_views(fb, ib, bb)
+    gap = string_gap(S, prev, (out[8], out[9], out[10]))
+    nc = out[1]
+    i, j = -1, -1
+    if nc == 1 and cand[0] != prev:
+        i, j = min(cand[0], prev), max(cand[0], prev)
+    elif nc == 2 and (cand[0] == prev or cand[1] == prev):
+        i, j = cand[0], cand[1]
+    if i < 0:
+        return out + (gap, False, 0.0, 0.0, 0.0)
+    ok, d0, d1, d2 = crease_part(fb, ib, bb, i, j, out[8], out[9], out[10], out[11], out[12], out[13])
+    return out + (gap, ok, d0, d1, d2)
+
+
+@njit
+def _settle_core(fb: Any, ib: Any, bb: Any, cand: Any, outward: Any, idx: Any, tol_m: float, speed_tol: float,
+                 released: int, kind: int, params: Any, t: float, x0: float, x1: float, x2: float, v0: float,
+                 v1: float, v2: float, restitution: float, chatter_mps: float,
+                 ) -> tuple[int, int, bool, int, int, int, float, float, float, float, float, float, float, float]:
     """One pass of ``Simulation._resolve`` over rigid strings not wound that settles, in one call on the
     same floats as the Python it stands for: :func:`full_length` (the strings at full length into cand,
     the load projected onto them, the speeds outward along them into outward); with none of those
@@ -520,7 +550,7 @@ def settle_pass(fb: Any, ib: Any, bb: Any, cand: Any, outward: Any, idx: Any, to
 def _impulse_pass(fb: Any, ib: Any, bb: Any, cand: Any, nc: int, projected: bool, restitution: float,
                   chatter_mps: float, x0: float, x1: float, x2: float, v0: float, v1: float, v2: float,
                   ) -> tuple[int, int, bool, int, int, int, float, float, float, float, float, float, float, float]:
-    """:func:`settle_pass` where a candidate moves outward: IMPULSE, or CANDIDATES (see there)."""
+    """:func:`_settle_core` where a candidate moves outward: IMPULSE, or CANDIDATES (see there)."""
     if nc <= 2:
         ok, w0, w1, w2, before, after, r, kh = impulse_taken(fb, ib, bb, cand, nc, restitution, chatter_mps,
                                                              x0, x1, x2, v0, v1, v2)
@@ -533,7 +563,7 @@ def _impulse_pass(fb: Any, ib: Any, bb: Any, cand: Any, nc: int, projected: bool
 def _kept_pass(fb: Any, ib: Any, bb: Any, idx: Any, nk: int, nc: int, projected: bool, kind: int, params: Any,
                t: float, x0: float, x1: float, x2: float, v0: float, v1: float, v2: float,
                ) -> tuple[int, int, bool, int, int, int, float, float, float, float, float, float, float, float]:
-    """:func:`settle_pass` over the nk (1 or 2) strings kept, idx[:nk]: SETTLED, or CANDIDATES (see there)."""
+    """:func:`_settle_core` over the nk (1 or 2) strings kept, idx[:nk]: SETTLED, or CANDIDATES (see there)."""
     S, _, _, _, model, _, _, y, _ = packed_views(fb, ib, bb)
     s12, f3 = model[0], model[1]
     support_state(kind, params, t, s12)

@@ -1798,8 +1798,10 @@ class Simulation:
         x, v = self._x, self._v
         fb, ib, bb = ks.buffers
         law = self._impact_law
+        prev = self._last_impact_string  # (_impact's chain test: only where a chain goes on)
         out: tuple[Any, ...] = ks.settle_pass(fb, ib, bb, ks.cand, ks.cand_outward, ks.min_norm_idx, TAUT_TOL_M,
                                               SPEED_TOL_MPS, released[0] if released else -1,
+                                              -1 if prev is None or self._last_impact is None else prev,
                                               kinematics.MOTION_LINEAR, seg[2], t, x[0], x[1], x[2], v[0], v[1], v[2],
                                               law.restitution, law.chatter_speed_mps)
         return out
@@ -1807,7 +1809,7 @@ class Simulation:
     def _settled(self, passed: tuple[Any, ...], impacted: set[int], released: Sequence[int], initial: bool) -> None:
         """:meth:`_resolve`'s end after a pass :meth:`_settle_pass` settled: the set change's events and
         :meth:`_settle`, its projection taken there."""
-        (_, _, projected, na, a0, a1, T0, T1, x0, x1, x2, v0, v1, v2) = passed
+        (_, _, projected, na, a0, a1, T0, T1, x0, x1, x2, v0, v1, v2, *_) = passed
         speed = math.sqrt(_dot(self._v, self._v))
         active = () if na == 0 else (a0,) if na == 1 else (a0, a1)
         if not initial:
@@ -1941,8 +1943,7 @@ class Simulation:
             if after == 0.0:
                 self._last_impact = None
             return hit
-        if (prev is not None and prev != hit and after >= zeno and self._gap(prev, self._x) > -1e-6
-                and self._crease_limit(cand, prev)):
+        if prev is not None and prev != hit and after >= zeno and self._crease_chained(cand, prev, passed):
             return hit
         t_acc = impulses.accumulation_limit(self._t, chain, before, after, zeno)
         if t_acc is not None and t_acc <= self._horizon:
@@ -1952,6 +1953,16 @@ class Simulation:
         elif after == 0.0:
             self._last_impact = None
         return hit
+
+    def _crease_chained(self, cand: list[int], prev: int, passed: tuple[Any, ...] | None) -> bool:
+        """:meth:`_impact`'s chain along a crease: the string hit before, ``prev``, at full length (to 1e-6 m)
+        and :meth:`_crease_limit`; ``passed``: the IMPULSE of :meth:`_settle_pass` whose v+ the state took,
+        with prev's gap and the crease part of v+ taken there (``point_call.settle_pass``: passed[14:]) --
+        unless the lossless switch rescaled v+ (``_impulse_of``: new floats, not the pass's)."""
+        if passed is None or self._v[0] is not passed[11]:
+            return self._gap(prev, self._x) > -1e-6 and self._crease_limit(cand, prev)
+        return passed[14] > -1e-6 and self._crease_limit(cand, prev, [passed[16], passed[17], passed[18]]
+                                                         if passed[15] else None)
 
     def _impulse_taken(self, cand: Sequence[int], new_string: int | None,
                        ) -> tuple[int, float, float, list[float]] | None:
@@ -1984,7 +1995,7 @@ class Simulation:
     def _impulse_passed(self, cand: Sequence[int], new_string: int | None, passed: tuple[Any, ...],
                         ) -> tuple[int, float, float, list[float]]:
         """:meth:`_impulse_taken`'s answer from :meth:`_settle_pass`'s IMPULSE (the same call's floats)."""
-        (_, _, _, k, plastic, _, before, after, _, _, _, w0, w1, w2) = passed
+        (_, _, _, k, plastic, _, before, after, _, _, _, w0, w1, w2, *_) = passed
         return self._impulse_of(cand, new_string, plastic == 1, k, before, after, [w0, w1, w2])
 
     def _impulse_of(self, cand: Sequence[int], new_string: int | None, plastic: bool, k: int, before: float,
@@ -2022,19 +2033,20 @@ class Simulation:
         ok, d0, d1, d2 = ks.crease_part(fb, ib, bb, pair[0], pair[1], x[0], x[1], x[2], v[0], v[1], v[2])
         return [d0, d1, d2] if ok else None
 
-    def _crease_limit(self, cand: list[int], prev: int) -> bool:
+    def _crease_limit(self, cand: list[int], prev: int, across: list[float] | None = None) -> bool:
         """Two strings catching the load in turn while it keeps moving along the crease where
         their spheres meet: the speed across the crease falls geometrically, the speed along it
         stays.  Below zeno_speed_mps across it, take the chain's limit now: both strings taut,
         the load sliding along the crease (no time shift: the tail lasts ~1e-6 s, so the position
-        error is below 1e-10 m)."""
-        pair = sorted({*cand, prev})
-        across = self._across_compiled(pair)
+        error is below 1e-10 m).  ``across``: that part, taken already (``point_call.settle_pass``)."""
         if across is None:
-            across = impulses.across_crease(self._strings, self._x, self._v, pair)
+            pair = sorted({*cand, prev})
+            across = self._across_compiled(pair)
+            if across is None:
+                across = impulses.across_crease(self._strings, self._x, self._v, pair)
         if math.sqrt(_dot(across, across)) >= self.settings.zeno_speed_mps:
             return False
-        self._x, _ = self._project(self._x, self._v, pair)
+        self._x, _ = self._project(self._x, self._v, sorted({*cand, prev}))
         self._v = [a - b for a, b in zip(self._v, across, strict=True)]
         self._last_impact = None
         return True
@@ -2324,7 +2336,7 @@ class _KernelState:
         #: ``point_call.settle_pass``'s (the candidates in ``cand``, ``cand_outward``; the strings kept in
         #: ``min_norm_idx``), None when not compiled.
         self.settle_pass = (jit.entry_point(point_call.settle_pass, (fb, ib, bb, self.cand, self.cand_outward,
-                                                                     self.min_norm_idx, 0.0, 0.0, 0, 0, self.no_row,
+                                                                     self.min_norm_idx, 0.0, 0.0, 0, 0, 0, self.no_row,
                                                                      *[0.0] * 9)) if jit.ENABLED else None)
         #: ``point_call.crease_part``'s, None when not compiled.
         self.crease_part = (jit.entry_point(point_call.crease_part, (fb, ib, bb, 0, 0, *[0.0] * 6))
