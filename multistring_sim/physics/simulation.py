@@ -1344,7 +1344,7 @@ class Simulation:
         self._evals_left -= nfev
         if status >= kernel.SEG_STEP_TOO_SMALL:
             raise self._kernel_failure(status, t, [y0, y1, y2, y3, y4, y5])
-        self._take_kernel_peaks(ks.peaks, moved)
+        self._take_kernel_peaks(ks.peaks.tolist(), moved)
         if h:
             # at the segment's end: the controller's next step (the last one was cut to end there)
             self._h = h_next if h_next > 0.0 else h
@@ -1415,11 +1415,11 @@ class Simulation:
         ks.end_token = (fn, row)
         return point_call.END_TENSIONS, row
 
-    def _take_kernel_peaks(self, peaks: np.ndarray, moved: bool) -> None:
-        """The tensions the kernel took on its way (the start, step ends, located maxima)."""
+    def _take_kernel_peaks(self, vals: list[float], moved: bool) -> None:
+        """The tensions the kernel took on its way (the start, step ends, located maxima; -inf: none), or
+        at an event (:meth:`_event_peaks`), by string: :meth:`_note_peak` of the taut strings'."""
         if moved and self._at_rest:
             self._at_rest = False
-        vals = peaks.tolist()
         peak, report, snap = self._peak, self._report_peak, self._snap_peak
         for i in self._active:
             tension = vals[i]
@@ -1558,15 +1558,7 @@ class Simulation:
         v = self._v
         if self._at_rest and _dot(v, v) > REST_SPEED_MPS ** 2:
             self._at_rest = False
-        peak, report, snap = self._peak, self._report_peak, self._snap_peak
-        for i in self._active:
-            tension = vals[i]  # _note_peak's three peaks, inline
-            if tension > peak[i]:
-                peak[i] = tension
-            if tension > report[i]:
-                report[i] = tension
-            if tension > snap[i]:
-                snap[i] = tension
+        self._take_kernel_peaks(vals, False)  # (finite tensions: its -inf test passes them all)
 
     def _note_peak(self, i: int, tension_n: float) -> None:
         """A tension string i carries at some instant: the total, report and snapshot peaks."""
