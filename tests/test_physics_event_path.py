@@ -15,6 +15,7 @@ never takes EVENT_TENSIONS) are ``tests/test_physics_tick_path.py``'s.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -117,6 +118,19 @@ def _resolved(sim: Simulation) -> str:
                  sim._last_impact_string, sim._pending_rest))
 
 
+def _resolve_each(sims: list[Simulation], t: float, **kw: Any) -> list[str]:
+    """``_resolve(t, **kw)`` of each simulation (in a call): what it left, or the error it raised."""
+    outcome = []
+    for sim in sims:
+        try:
+            sim._resolve(t, **kw)
+            outcome.append(_resolved(sim))
+        except Exception as exc:  # (either way: both alike)
+            outcome.append(f'{type(exc).__name__}: {exc}')
+        sim._in_call = False
+    return outcome
+
+
 @pytest.mark.parametrize('geo', ['v', 'four'])
 def test_the_compiled_settling_pass_resolves_as_the_python_passes(geo):
     """``Simulation._resolve`` with ``_settle_pass`` (``point_call.settle_pass``: the candidates, the kept
@@ -165,14 +179,7 @@ def test_the_compiled_settling_pass_resolves_as_the_python_passes(geo):
                 sim._state_memo = None
             passed = fast._settle_pass(released)
             settled += passed is not None and passed[0] == point_call.SETTLED
-            outcome = []
-            for sim in sims:
-                try:
-                    sim._resolve(t, new_string=new_string, released=released)
-                    outcome.append(_resolved(sim))
-                except Exception as exc:  # (either way: both alike)
-                    outcome.append(f'{type(exc).__name__}: {exc}')
-                sim._in_call = False
+            outcome = _resolve_each(sims, t, new_string=new_string, released=released)
             assert outcome[0] == outcome[1], (trial, x, v, t, active, released, new_string)
     if jit.ENABLED:
         assert settled > 100
@@ -240,14 +247,7 @@ def test_the_compiled_pass_takes_the_chain_test_as_the_python_passes(geo, restit
             sim._state_memo = None
         passed = fast._settle_pass(())
         chained += passed is not None and passed[0] == point_call.IMPULSE and passed[15]
-        outcome = []
-        for sim in sims:
-            try:
-                sim._resolve(t, new_string=new_string)
-                outcome.append(_resolved(sim))
-            except Exception as exc:  # (either way: both alike)
-                outcome.append(f'{type(exc).__name__}: {exc}')
-            sim._in_call = False
+        outcome = _resolve_each(sims, t, new_string=new_string)
         assert outcome[0] == outcome[1], (trial, x, v, t, active, prev, new_string)
     if jit.ENABLED:
         assert chained > 50
