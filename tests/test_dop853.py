@@ -173,7 +173,6 @@ def test_each_step_from_scipys_state_lands_on_scipys_step(name):
     s = DOP853(lambda t, y: _f(p, t, y), 0.0, y0.copy(), 5.0, rtol=rtol, atol=atol)
     n = y0.size
     K, y_new, f_new = np.empty((13, n)), np.empty(n), np.empty(n)
-    worst_h = 0.0
     steps = 0
     while s.status == 'running':
         t, y, f, h_abs, nfev_s = s.t, s.y.copy(), s.f.copy(), s.h_abs, s.nfev
@@ -184,14 +183,17 @@ def test_each_step_from_scipys_state_lands_on_scipys_step(name):
         bound = 4 * 2 * 16 * _error_sum_condition(s) / 8 + 4 * EPS
         if nfev == 12 == s.nfev - nfev_s:
             assert t_new == s.t
-            assert np.max(np.abs(y_new - s.y)) < 16 * EPS * np.max(np.abs(s.y))
+            # y + h sum_j B_j K_j: both round at eps x (|y| + h sum_j |B_j K_j|) per component, the
+            # weights' signs mixed (scipy's sum through BLAS, whose order and FMA vary by CPU)
+            terms = np.abs(y) + (s.t - t) * np.sum(np.abs(s.K[:d.N_STAGES] * d._B[:, None]), axis=0)
+            assert np.all(np.abs(y_new - s.y) <= 16 * EPS * terms)
         else:  # a rejected try: the retry's size comes from the estimate too
             assert nfev == s.nfev - nfev_s and abs(t_new - s.t) <= bound * h_abs
         rel = abs(h_next - s.h_abs) / s.h_abs
         assert rel <= bound, (t, rel)
-        worst_h = max(worst_h, rel)
         steps += 1
-    assert steps > 20 and worst_h > 0.0  # the test did look at the rounding of the estimate
+    # (no step may differ at all: OpenBLAS's Sandybridge kernel sums in this port's order)
+    assert steps > 20
 
 
 def _f(p, t, y):
