@@ -117,9 +117,12 @@ def test_cli_alpha_plots_are_written_without_nan(tmp_path: Path, capsys: pytest.
     assert run(['design', 'alpha', '--xdd-max', str(G), '--ydd-min', str(G), '--ydd-max', str(G),
                 '--plots', str(tmp_path), '--json']) == 0
     out = json.loads(capsys.readouterr().out)
-    assert round(out['alpha_deg'], 2) == 38.44
+    # stability does not bind (Y''min = g): the worst tension's minimum, tan^3 alpha = X''max / (g + Y''max) = 1/2
+    # (38.4390497 deg); bounded Brent on that flat minimum finds it to ~sqrt(eps) rad (~1e-6 deg), which is why
+    # the plot's name (alpha to 6 digits, 38.4390|497: either side of 38.43905) is built from the answer
+    assert out['alpha_deg'] == pytest.approx(math.degrees(math.atan(0.5 ** (1 / 3))), abs=1e-5)
     pngs = sorted(p.name for p in tmp_path.glob('*.png'))
-    assert pngs == ['margin_map_v_alpha38.439.png', 'optimal_alpha.png', 'optimal_alpha_map.png']
+    assert pngs == [f"margin_map_v_alpha{out['alpha_deg']:g}.png", 'optimal_alpha.png', 'optimal_alpha_map.png']
     for csv_file in tmp_path.glob('*.csv'):
         text = csv_file.read_text()
         assert 'nan' not in text.lower() and 'inf' not in text.lower()

@@ -45,9 +45,13 @@ def test_davit_sweep_case_runs_through_the_former_livelock_to_60_s():
         snap = sim.advance_to(30.0 * k / 600)
         times += [e.t_s for e in snap.events]
         assert all(math.isfinite(c) for c in (*snap.position_m, *snap.tensions_n.values()))
-    assert snap.t_s == 60.0
-    assert times == sorted(times) and any(t > 22.0822057592467 for t in times)
+    assert snap.t_s == 60.0 and times == sorted(times)
     assert sum(1 for t in times if 22.08 < t < 22.09) < 10  # the instant is handled, not looped on
+    # the chain ends with a string going taut at ~22.08 s and the load on all four strings to the end.  That
+    # last catch is a grazing one, its time ill-conditioned: 22.0822057592467 s with OpenBLAS's Haswell and
+    # Sandybridge kernels (the instant of the livelock), 22.0872 s with its SkylakeX one
+    assert 22.08 < times[-1] < 22.09 and len(times) > 100
+    assert len(snap.strings) == 4 and all(s.taut for s in snap.strings)
 
 
 def _released_v(restitution: float, **integ) -> Simulation:

@@ -254,9 +254,11 @@ def test_a_roll_acceleration_sways_the_body_to_the_pose_that_balances_the_euler_
         F, P, x, dist = _balance(spec, anchors, z)
         return np.concatenate([(F.sum(axis=0) + f_load) / (m * G),
                                (np.cross(P - x, F).sum(axis=0) + torque) / (m * G), dist - L])
+    # (8 equations in 8 unknowns: Levenberg-Marquardt solves them to round-off of the O(1) terms on every BLAS
+    # kernel; the default trust region stopped at gtol with 1.5e-13 left on OpenBLAS's Sandybridge one)
     sol = least_squares(equations, np.r_[0.0, 0.0, -L, 0.0, 0.0, 0.0, m * G / 2, m * G / 2], xtol=1e-15,
-                        ftol=1e-15, gtol=1e-15)
-    assert np.abs(equations(sol.x)).max() < 1e-13
+                        ftol=1e-15, gtol=1e-15, method='lm')
+    assert np.abs(equations(sol.x)).max() < 1e-14
     assert 0.05 < abs(sol.x[1]) < 0.5  # it did sway (y of the CoG)
     assert r.balanced and r.swung
     assert r.tension('t1') == pytest.approx(sol.x[6], rel=1e-9)
