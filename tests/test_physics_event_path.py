@@ -88,7 +88,7 @@ def test_the_event_tensions_are_record_peaks_to_the_bit(geo):
 @pytest.mark.parametrize('restitution, lossless', [(0.0, False), (0.0, True), (0.6, False), (0.6, True)])
 def test_the_compiled_impulse_is_impacts_impulse_to_the_bit(restitution, lossless):
     rng = np.random.default_rng(22)
-    answered = 0
+    answered = rescaled = 0
     for geo in (geometry.two_string(30.0, 1.0), geometry.four_string(2.0, 2.0, 1.0)):
         sim = Simulation(Scenario(geo, 2.0, RigidStrings(restitution, lossless_switch=lossless)), FixedSupport())
         sim._make_kernel()
@@ -106,10 +106,16 @@ def test_the_compiled_impulse_is_impacts_impulse_to_the_bit(restitution, lossles
                                    bool(sim._active))
             if got is not None:
                 answered += 1
-                assert repr(got) == repr((want.hit, want.before_mps, want.after_mps, want.v_plus)), (cand, sim._v)
+                assert repr(got[:4]) == repr((want.hit, want.before_mps, want.after_mps, want.v_plus)), (cand, sim._v)
+                # rescaled: the switch without loss took v+ to the speed before (plastic, onto taut strings)
+                r = impacts.impulse_problem(sim._strings, sim._impact_law, sim._x, sim._v, cand)[0]
+                assert got[4] == (r == 0.0 and lossless and bool(sim._active) and want.after_mps > 0.0)
+                rescaled += got[4]
             elif jit.ENABLED:
                 assert sim._impulse_compiled(cand) is None  # declined where the closed form is
     assert answered > 400 if jit.ENABLED else answered == 0
+    if jit.ENABLED and lossless and restitution == 0.0:
+        assert rescaled > 50  # (the switch's v+ was among those compared)
 
 
 def _resolved(sim: Simulation) -> str:
@@ -154,7 +160,7 @@ def test_the_compiled_settling_pass_resolves_as_the_python_passes(geo):
         fast, plain = sims
         plain._settle_pass = lambda released: None  # type: ignore[method-assign]
         rest = list(fast._x)
-        seg = fast.motion._segment
+        seg = fast.motion.kept_interval()
         assert seg is not None
         if fast._kernel is None:
             fast._make_kernel()
@@ -220,7 +226,7 @@ def test_the_compiled_pass_takes_the_chain_test_as_the_python_passes(geo, restit
 
     fast._crease_limit = noted  # type: ignore[method-assign]
     rest = list(fast._x)
-    seg = fast.motion._segment
+    seg = fast.motion.kept_interval()
     assert seg is not None
     chained = 0
     for trial in range(400):

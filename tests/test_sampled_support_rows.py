@@ -93,3 +93,49 @@ def test_a_non_finite_or_unordered_sample_is_refused():
     with pytest.raises(ConfigError, match='after the last sample'):
         sup.append(0.1, SupportState())
     assert len(sup) == 2 and sup.state(0.1).linear_accel_mps2 == (1e308, 1e308, 0.0)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(rows, min_size=2, max_size=4), st.booleans(), st.booleans())
+def test_the_last_interval_made_for_a_compiled_call_is_the_one_compiled_keeps(samples, kept_first, row_first):
+    """``last_interval`` (a node's tick: the interval to the last sample, its arrays for the kernel call to fill):
+    made where not kept, given as kept where it is, and once filled as ``_interval_and_end`` fills them it is
+    what ``compiled`` and ``state_row`` then give, the same objects; ``forget_interval`` drops both."""
+    from multistring_sim.physics.kinematics import _interval_entry
+
+    sup = SampledSupport()
+    ts = [0.01 * k for k in range(len(samples))]
+    for t, r in zip(ts, samples, strict=True):
+        sup.append(t, _state(r))
+    t0, t1 = ts[-2], ts[-1]
+    assert sup.holds_last_interval(t0, t1) and sup.holds_last_interval(0.5 * (t0 + t1), t1)
+    assert not sup.holds_last_interval(t1, t1) and not sup.holds_last_interval(t0, t1 + 1e-3)
+    assert not sup.holds_last_interval(math.nextafter(t0, -1.0), t1)
+    if row_first:
+        row0 = sup.state_row(t1)
+    if kept_first:
+        kept = sup.compiled(t0, t1)[1]
+        lo, hi, r0, r1, params, made = sup.last_interval()
+        assert made is None and params is kept
+    else:
+        lo, hi, r0, r1, params, made = sup.last_interval()
+        assert made is not None and sup.kept_interval() == (t0, t1, params)
+        _interval_entry()(lo, hi, r0, r1, params, made)
+    assert (lo, hi, r0, r1) == (t0, t1, tuple(samples[-2]), tuple(samples[-1]))
+    want = np.empty(LINEAR_SIZE)
+    linear_interval(t0, t1, np.array(samples[-2]), np.array(samples[-1]), want)
+    assert _bits(params) == _bits(want) and sup.compiled(t0, t1)[1] is params
+    row = sup.last_sample_row()
+    assert sup.state_row(t1) is row and _bits(row) == _bits(np.array(samples[-1]) + 0.0)
+    if row_first:
+        assert row is row0  # a row made already stays
+    sup.forget_interval()
+    assert sup.kept_interval() is None and sup.state_row(t1) is not row
+    assert _bits(sup.compiled(t0, t1)[1]) == _bits(want)
+
+
+def test_one_sample_holds_no_last_interval():
+    sup = SampledSupport()
+    assert not sup.holds_last_interval(0.0, 0.0) and sup.kept_interval() is None
+    sup.append(0.0, SupportState())
+    assert not sup.holds_last_interval(-0.01, 0.0)

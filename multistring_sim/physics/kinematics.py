@@ -719,16 +719,51 @@ class SampledSupport:
         the last sample's time -- the same object until the next sample -- else None."""
         ts = self._t
         if ts and t_s == ts[-1]:
-            return self._last_sample_row()
+            return self.last_sample_row()
         return None
 
-    def _last_sample_row(self) -> np.ndarray:
-        """The hold's MOTION_LINEAR state at the last sample (row + 0 * 0: row + 0.0), kept."""
+    def last_sample_row(self) -> np.ndarray:
+        """The hold's MOTION_LINEAR state at the last sample (row + 0 * 0: row + 0.0), kept: ``state_row``
+        at the last sample's time (do not modify it); one sample at least."""
         row = self._last_row
         if row is None:
             row = np.array(self._rows[-1], dtype=np.float64) + 0.0
             self._last_row = row
         return row
+
+    def holds_last_interval(self, t0_s: float, t1_s: float) -> bool:
+        """Whether [t0_s, t1_s] is within the interval to the last sample and ends there: two samples
+        at least, t1_s the last one's time, the one before it at or before t0_s < t1_s (a node's tick)."""
+        ts = self._t
+        return len(ts) >= 2 and ts[-1] == t1_s and ts[-2] <= t0_s < t1_s
+
+    def last_interval(self) -> tuple[float, float, tuple[float, ...], tuple[float, ...], np.ndarray,
+                                     np.ndarray | None]:
+        """The interval to the last sample (two samples at least): its times, its two rows (12 floats each),
+        its MOTION_LINEAR parameters and, where it was not kept, a fresh array for the row at the last
+        sample; else None there.  Not kept, the two arrays are made (:func:`interval_arrays`, uninitialised),
+        kept as ``_params_at`` and ``state_row`` keep theirs, for the caller's compiled call to fill
+        (``_interval_and_end``'s, ``point_call.run_packed``'s INTERVAL flag) before any other use."""
+        ts = self._t
+        lo, hi = ts[-2], ts[-1]
+        seg = self._segment
+        if seg is not None and seg[1] == hi:
+            return lo, hi, self._rows[-2], self._rows[-1], seg[2], None
+        params, end_row = interval_arrays()
+        self._segment = (lo, hi, params)
+        if self._last_row is None:
+            self._last_row = end_row
+        return lo, hi, self._rows[-2], self._rows[-1], params, end_row
+
+    def kept_interval(self) -> tuple[float, float, np.ndarray] | None:
+        """The interpolation interval last used, [t0, t1) (-inf / inf for the holds), with its
+        MOTION_LINEAR parameters (t0, row at t0, slope per s); None when none is kept."""
+        return self._segment
+
+    def forget_interval(self) -> None:
+        """Drop the kept interval and the last sample's row (a compiled call that was to fill
+        :meth:`last_interval`'s arrays failed): both made again when asked for."""
+        self._segment = self._last_row = None
 
     def compiled(self, t0_s: float, t1_s: float) -> tuple[int, np.ndarray]:
         """The interval (or hold) holding (t0_s, t1_s): row + slope (no sample time inside)."""

@@ -394,13 +394,12 @@ class Simulation:
         in the kernel, the end's tensions taken there) or elastic ones.  ``run_packed``'s result, or
         None (nothing run, nothing changed but caches) where the general path does something else first."""
         motion: SampledSupport = self.motion  # type: ignore[assignment]
-        ts = motion._t
         t0 = self._t
         kc = self._tick_settings
         if kc[0] is not self.settings:
             kc = self._tick_settings = self._settings_of_ticks()
         active = self._active
-        if (len(ts) < 2 or ts[-1] != t_s or not ts[-2] <= t0 < t_s or t_s > t0 + kc[1]
+        if (not motion.holds_last_interval(t0, t_s) or t_s > t0 + kc[1]
                 or self._pending_rest is not None or self._fixed or len(active) > kc[2]):
             return None
         # What _advance, _advance_smooth (no closed-form flow: a SampledSupport is VARYING),
@@ -416,30 +415,25 @@ class Simulation:
                      kc: tuple[Any, ...]) -> tuple[Any, ...] | None:
         """:meth:`_sampled_segment`'s kernel call: the motion's form on [t0, t_s] -- its last interval
         [ts[-2], t_s) (``SampledSupport.compiled`` -> ``_params_at``), made by this very call
-        (``point_call.INTERVAL``) into fresh arrays the motion keeps, unless kept already -- and
-        ``_end_request``'s flags and row (rigid: the motion's ``state_row`` at t_s, its end row)."""
-        ts, rows = motion._t, motion._rows
+        (``point_call.INTERVAL``) into fresh arrays the motion keeps (``last_interval``), unless kept
+        already -- and ``_end_request``'s flags and row (rigid: the motion's ``state_row`` at t_s, its end row)."""
         rigid = bool(self._active) and not self._elastic
         flags = point_call.END_TENSIONS | point_call.PROJECT if rigid else point_call.END_TENSIONS
         if rigid and jit.ENABLED:  # (numba off: the peaks' plain Python, as the general path takes them)
             flags |= point_call.EVENT_TENSIONS
-        seg = motion._segment
-        lo, hi = ts[-2], ts[-1]
-        if seg is None or seg[1] != hi:  # (the interval ending at the last sample is the last one)
-            params, end_row = kinematics.interval_arrays()
+        lo, hi, r0, r1, params, made_row = motion.last_interval()
+        if made_row is not None:  # (filled by the call)
             flags |= point_call.INTERVAL
-            motion._segment = (lo, hi, params)  # as _params_at keeps them (filled by the call)
-            if motion._last_row is None:
-                motion._last_row = end_row
+            end_row = made_row
         else:
-            params, end_row = seg[2], motion._last_sample_row() if rigid else ks.no_row
-        # (the row state_row(t_s) gives: _last_row, made or kept above; self._form: _advance_taken's)
-        ks.end_token = (motion.state_row, motion._last_row) if rigid else None
+            end_row = motion.last_sample_row() if rigid else ks.no_row
+        # (the row state_row(t_s) gives: made or kept above; self._form: _advance_taken's)
+        ks.end_token = (motion.state_row, motion.last_sample_row()) if rigid else None
         x0, x1, x2 = self._x
         v0, v1, v2 = self._v
         fb, ib, bb = ks.buffers
         args = (fb, ib, bb, params, end_row, kinematics.MOTION_LINEAR, t0, x0, x1, x2, v0, v1, v2, t_s, first,
-                kc[5], kc[6], kc[7], self._evals_left, flags, kc[8], lo, hi, rows[-2], rows[-1])
+                kc[5], kc[6], kc[7], self._evals_left, flags, kc[8], lo, hi, r0, r1)
         out: tuple[Any, ...] | None = ks.run(*args) if jit.ENABLED else self._plain_run(ks, motion, args)
         return None if out is None or out[0] == point_call.UNPROJECTED else out
 
@@ -450,7 +444,7 @@ class Simulation:
             with self._quiet:
                 return ks.run(*args)  # type: ignore[no-any-return]
         except (ArithmeticError, ValueError, np.linalg.LinAlgError):
-            motion._segment = motion._last_row = None  # maybe unfilled: made again when asked for
+            motion.forget_interval()  # maybe unfilled: made again when asked for
             return None
 
     def _settings_of_ticks(self) -> tuple[Any, ...]:
@@ -483,8 +477,9 @@ class Simulation:
         """:meth:`_advance` to t_s from the first segment of its one smooth stretch, run already
         (``_sampled_segment``: no breakpoint, winch, pending chain inside; not held)."""
         motion: SampledSupport = self.motion  # type: ignore[assignment]
-        assert motion._segment is not None
-        self._form = (kinematics.MOTION_LINEAR, motion._segment[2])  # the stretch's (_sampled_run's interval)
+        seg = motion.kept_interval()
+        assert seg is not None
+        self._form = (kinematics.MOTION_LINEAR, seg[2])  # the stretch's (_sampled_run's interval)
         self._horizon = t_s
         self._advance_smooth(t_s, out)
         self._check_state()
@@ -1201,7 +1196,7 @@ class Simulation:
         active = self._active
         t0 = self._t
         if (not jit.ENABLED or kc[0] is not self.settings or t_end > t0 + kc[1] or len(active) > kc[2]
-                or motion._segment is None):  # (numba off: the general path's plain run, inside its quiet floats)
+                or motion.kept_interval() is None):  # (numba off: the general path's plain run, quiet floats)
             return None
         first = self._first_step(t_end, None)
         ks = self._kernel
@@ -1782,10 +1777,9 @@ class Simulation:
         if (ks is None or ks.settle_pass is None or self._wound or len(released) > 1
                 or type(motion) is not SampledSupport):
             return None
-        seg = motion._segment
+        seg = motion.kept_interval()
         t = self._t
-        ts = motion._t
-        if seg is None or not seg[0] <= t < seg[1] or (ts and t == ts[-1]):
+        if seg is None or not seg[0] <= t < seg[1] or t == motion.last_t_s:
             return None
         x, v = self._x, self._v
         fb, ib, bb = ks.buffers
@@ -1923,7 +1917,9 @@ class Simulation:
             hit, before, after = imp.hit, imp.before_mps, imp.after_mps
             self._v = imp.v_plus
         else:
-            hit, before, after, self._v = taken
+            hit, before, after, self._v, rescaled = taken
+            if rescaled:
+                passed = None  # (v+ is not the pass's: its gap and crease part are of another v+)
         self._emit(EventKind.IMPACT, hit, before, after)
         chain = self._last_impact
         self._last_impact = (self._t, after)
@@ -1948,19 +1944,20 @@ class Simulation:
 
     def _crease_chained(self, cand: list[int], prev: int, passed: tuple[Any, ...] | None) -> bool:
         """:meth:`_impact`'s chain along a crease: the string hit before, ``prev``, at full length (to 1e-6 m)
-        and :meth:`_crease_limit`; ``passed``: the IMPULSE of :meth:`_settle_pass` whose v+ the state took,
-        with prev's gap and the crease part of v+ taken there (``point_call.settle_pass``: passed[14:]) --
-        unless the lossless switch rescaled v+ (``_impulse_of``: new floats, not the pass's)."""
-        if passed is None or self._v[0] is not passed[11]:
+        and :meth:`_crease_limit`; ``passed``: the IMPULSE of :meth:`_settle_pass` whose v+ the state took
+        as it is (not rescaled by the lossless switch, ``_impulse_of``), with prev's gap and the crease part
+        of v+ taken there (``point_call.settle_pass``: passed[14:])."""
+        if passed is None:
             return self._gap(prev, self._x) > -1e-6 and self._crease_limit(cand, prev)
         return passed[14] > -1e-6 and self._crease_limit(cand, prev, [passed[16], passed[17], passed[18]]
                                                          if passed[15] else None)
 
     def _impulse_taken(self, cand: Sequence[int], new_string: int | None,
-                       ) -> tuple[int, float, float, list[float]] | None:
+                       ) -> tuple[int, float, float, list[float], bool] | None:
         """``impacts.impulse`` over one or two strings (not wound) in one compiled call on the kernel's
         buffers (``point_call.impulse_taken``: the problem, v+ and the speeds on the same floats):
-        (hit, before, after, v+), None where the closed form declines (``impulse`` then solves it)."""
+        (hit, before, after, v+, rescaled: :meth:`_impulse_of`'s), None where the closed form declines
+        (``impulse`` then solves it)."""
         ks = self._kernel
         out = None if ks is None else self._impulse_call(ks.impulse_taken, cand)
         if out is None or not out[0]:
@@ -1985,20 +1982,22 @@ class Simulation:
         return out
 
     def _impulse_passed(self, cand: Sequence[int], new_string: int | None, passed: tuple[Any, ...],
-                        ) -> tuple[int, float, float, list[float]]:
+                        ) -> tuple[int, float, float, list[float], bool]:
         """:meth:`_impulse_taken`'s answer from :meth:`_settle_pass`'s IMPULSE (the same call's floats)."""
         (_, _, _, k, plastic, _, before, after, _, _, _, w0, w1, w2, *_) = passed
         return self._impulse_of(cand, new_string, plastic == 1, k, before, after, [w0, w1, w2])
 
     def _impulse_of(self, cand: Sequence[int], new_string: int | None, plastic: bool, k: int, before: float,
-                    after: float, v_plus: list[float]) -> tuple[int, float, float, list[float]]:
+                    after: float, v_plus: list[float]) -> tuple[int, float, float, list[float], bool]:
         """(hit, before, after, v+) of ``impacts.impulse`` from ``point_call.impulse_taken``'s floats
-        (``plastic``: the restitution taken is 0; k: the position in cand of the fastest approach)."""
+        (``plastic``: the restitution taken is 0; k: the position in cand of the fastest approach), and
+        whether v+ was rescaled to its speed before (the switch without loss), not the floats given."""
+        hit = new_string if new_string is not None else cand[k]
         if plastic and self._impact_law.lossless_switch and self._active and after > 0.0:
             # (impacts.impulse's switch without loss)
             v_plus = [c * (before / after) for c in v_plus]
-            after = math.sqrt(_dot(v_plus, v_plus))
-        return (new_string if new_string is not None else cand[k]), before, after, v_plus
+            return hit, before, math.sqrt(_dot(v_plus, v_plus)), v_plus, True
+        return hit, before, after, v_plus, False
 
     def _impulse_compiled(self, cand: Sequence[int]) -> impulses.Solved | None:
         """``impacts.impulse_problem`` over one or two strings (not wound) compiled on the kernel's
