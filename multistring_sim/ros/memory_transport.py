@@ -263,7 +263,7 @@ class MemoryNode(Node):
             self._ready.set()
 
     def _spin_once(self, timeout_s: float) -> None:
-        if not self._queue and not self._due_timers():
+        if not self._queue and not self._timers.due(self.now_ns()):
             self._ready.wait(timeout_s)
         self.spin_once()
 
@@ -279,9 +279,6 @@ class MemoryNode(Node):
     def deliver(self, topic: str, msg: Any) -> None:
         """A message arriving on ``topic`` (resolved like the node's own names) from outside."""
         self.bus.publish(self.resolve_topic(topic), msg)
-
-    def _due_timers(self) -> list[Timer]:
-        return self._timers.due(self.now_ns())
 
     def spin_once(self) -> int:
         """Run the queued callbacks, then the due timers; returns how many callbacks ran."""
