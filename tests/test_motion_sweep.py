@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import io
 import json
 import math
@@ -13,6 +14,7 @@ import pytest
 from multistring_sim.app import sweep as sw
 from multistring_sim.cli import sweep_cmd
 from multistring_sim.errors import ConfigError
+from multistring_sim.testing import stop_process
 
 SPEC = {
     'name': 'tiny',
@@ -222,16 +224,21 @@ def test_ctrl_c_keeps_every_finished_case_and_exits_within_5_s(tmp_path):
     proc = subprocess.Popen([sys.executable, '-m', 'multistring_sim.cli.main', 'sweep', str(spec_file), '--out',
                              str(out), '--workers', '2', '--no-progress'],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env=dict(os.environ, PYTHONUNBUFFERED='1'))
+                            env=dict(os.environ, PYTHONUNBUFFERED='1', PYTHONFAULTHANDLER='1'),
+                            start_new_session=True)  # (its own group: the workers too are killed on a hang)
     cases = out / 'cases.jsonl'
     for _ in range(2400):  # until the first case is kept (at most 120 s)
         if cases.exists() and cases.read_text().count('\n') >= 1 or proc.poll() is not None:
             break
         time.sleep(0.05)
     assert proc.poll() is None, proc.communicate()
-    proc.send_signal(signal.SIGINT)
     t0 = time.monotonic()
-    _, err = proc.communicate(timeout=30)
+    # SIGINT to the parent; hung 30 s later: SIGABRT prints its threads' stacks (seen once in CI, 2026-12-25)
+    _, err, hung = stop_process(proc, signal.SIGINT, timeout_s=30.0)
+    if hung:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert not hung, err[-6000:]
     assert time.monotonic() - t0 < 5.0
     assert proc.returncode == 130
     kept = [json.loads(line) for line in cases.read_text().splitlines()]
