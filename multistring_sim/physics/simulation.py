@@ -422,13 +422,14 @@ class Simulation:
         if rigid and jit.ENABLED:  # (numba off: the peaks' plain Python, as the general path takes them)
             flags |= point_call.EVENT_TENSIONS
         lo, hi, r0, r1, params, made_row = motion.last_interval()
+        # (the row state_row(t_s) gives: made or kept by last_interval; self._form: _advance_taken's)
+        row = motion.last_sample_row() if rigid else None
         if made_row is not None:  # (filled by the call)
             flags |= point_call.INTERVAL
             end_row = made_row
         else:
-            end_row = motion.last_sample_row() if rigid else ks.no_row
-        # (the row state_row(t_s) gives: made or kept above; self._form: _advance_taken's)
-        ks.end_token = (motion.state_row, motion.last_sample_row()) if rigid else None
+            end_row = row if row is not None else ks.no_row
+        ks.end_token = (motion.state_row, row) if rigid else None
         x0, x1, x2 = self._x
         v0, v1, v2 = self._v
         fb, ib, bb = ks.buffers
