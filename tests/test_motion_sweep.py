@@ -250,6 +250,55 @@ def test_ctrl_c_keeps_every_finished_case_and_exits_within_5_s(tmp_path):
     assert {r['case_id'] for r in kept} <= {c.case_id for c in spec.cases}
 
 
+#: A Ctrl-C at a random instant of a pool's life, many times over, in one process: each must end the map
+#: with KeyboardInterrupt at once, hand on every result it got, and leave no worker process behind.
+_CTRL_C_TRIALS = r"""
+import multiprocessing, os, random, signal, sys, threading, time
+from multistring_sim.app import sweep as sw
+rng = random.Random(int(sys.argv[2]))
+for i in range(int(sys.argv[1])):
+    got = []
+    delay = rng.uniform(0.005, 0.08)
+    t0 = time.monotonic()
+    try:  # (the timer started inside: a SIGINT before the map counts too)
+        threading.Timer(delay, os.kill, (os.getpid(), signal.SIGINT)).start()
+        sw._local_map([0.0003] * 1_000_000, 2, got.append, run=time.sleep)
+    except KeyboardInterrupt:
+        pass
+    else:
+        sys.exit(f'trial {i}: no KeyboardInterrupt')
+    late = time.monotonic() - t0 - delay
+    left = multiprocessing.active_children()
+    if late > 2.0 or left or got != [None] * len(got):
+        sys.exit(f'trial {i} (SIGINT at {delay * 1e3:.1f} ms): out {late:.3f} s after it, {len(left)} worker(s) '
+                 f'left, results {got[:3]}')
+print('trials passed')
+"""
+
+
+def test_ctrl_c_at_any_instant_of_the_pool_ends_the_map_and_leaves_no_worker(tmp_path):
+    """The interrupt is taken as a flag and raised after the pool is terminated: before, a KeyboardInterrupt
+    raised inside the pool's own lock code left workers alive (80 of 100 such trials) and, once in CI, hung."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    script = tmp_path / 'trials.py'
+    script.write_text(_CTRL_C_TRIALS)
+    out_path, err_path = tmp_path / 'out.txt', tmp_path / 'err.txt'
+    with out_path.open('w') as out_f, err_path.open('w') as err_f:  # files: a worker left alive holds no pipe
+        proc = subprocess.Popen([sys.executable, str(script), '60', '2'], stdout=out_f, stderr=err_f, text=True,
+                                env=dict(os.environ, PYTHONFAULTHANDLER='1'), start_new_session=True)
+        _, _, hung = stop_process(proc, None, timeout_s=90.0)
+    with contextlib.suppress(ProcessLookupError):  # its group: any worker left behind
+        os.killpg(proc.pid, signal.SIGKILL)
+    out, err = out_path.read_text(), err_path.read_text()
+    assert not hung, err[-6000:]
+    assert proc.returncode == 0, err[-6000:]
+    assert 'trials passed' in out
+
+
 @pytest.mark.parametrize(('content', 'says'), [
     (b'name: x\n\xff\xfe bad\n', 'UTF-8'),
     (('a:\n' + ''.join('  ' * (i + 1) + f'b{i}:\n' for i in range(200))).encode(), 'nested at most'),

@@ -458,30 +458,58 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _local_map(cases: Sequence[Case], workers: int, on_result: Callable[[dict[str, Any]], None]) -> None:
-    """Run ``cases`` on ``workers`` processes, ``on_result`` for each as it finishes.
+def _local_map(cases: Sequence[Any], workers: int, on_result: Callable[[Any], None],
+               run: Callable[[Any], Any] = run_case_safe) -> None:
+    """Run ``cases`` on ``workers`` processes (``run`` of each: a picklable function), ``on_result``
+    for each result as it finishes.
 
-    On KeyboardInterrupt every result already finished is handed to ``on_result`` first, then the
-    workers are terminated (cases still running are lost and rerun on the next run) and the
-    interrupt goes on: the parent is free in well under a second, whatever the cases cost."""
+    On Ctrl-C every result already finished is handed to ``on_result`` first, then the workers are
+    terminated (cases still running are lost and rerun on the next run) and KeyboardInterrupt is
+    raised: the parent is free in well under a second, whatever the cases cost.
+
+    While the pool runs, SIGINT (in the main thread) only sets a flag that the loop polls every
+    ``_POLL_S``: a KeyboardInterrupt raised asynchronously inside the pool's own lock code (its
+    result iterator's condition, ``terminate()``) can leave a lock held and the parent hung for
+    ever -- seen once in CI, 2026-12-25. So the interrupt is raised here, after ``terminate()``."""
     if workers <= 1:
         for c in cases:
-            on_result(run_case_safe(c))
+            on_result(run(c))
         return
-    with multiprocessing.Pool(min(workers, len(cases)) or 1, initializer=_ignore_sigint) as pool:
-        results = pool.imap_unordered(run_case_safe, cases, chunksize=1)
-        try:
-            for res in results:
-                on_result(res)
-        except KeyboardInterrupt:
-            while True:  # keep what finished while the interrupt arrived
+    interrupted = threading.Event()
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: interrupted.set()) if main else None
+    try:
+        with multiprocessing.Pool(min(workers, len(cases)) or 1, initializer=_ignore_sigint) as pool:
+            results = pool.imap_unordered(run, cases, chunksize=1)
+            while not interrupted.is_set():
                 try:
-                    res = results.next(timeout=0.0)
-                except (StopIteration, multiprocessing.TimeoutError):
+                    res = results.next(timeout=_POLL_S)
+                except multiprocessing.TimeoutError:
+                    continue
+                except StopIteration:
                     break
-                on_result(res)
-            raise
-        # leaving the with block terminates the workers (Pool.__exit__ is terminate())
+                try:
+                    on_result(res)
+                except KeyboardInterrupt:  # a SIGINT held back while the result was written (another handler)
+                    interrupted.set()
+            if interrupted.is_set():
+                while True:  # keep what finished while the interrupt arrived
+                    try:
+                        res = results.next(timeout=0.0)
+                    except (StopIteration, multiprocessing.TimeoutError):
+                        break
+                    with contextlib.suppress(KeyboardInterrupt):
+                        on_result(res)
+            pool.terminate()  # (leaving the with block would too: Pool.__exit__ is terminate())
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
+    if interrupted.is_set():
+        raise KeyboardInterrupt
+
+
+#: How often the pool's parent looks at the Ctrl-C flag while it waits for a result (s).
+_POLL_S = 0.05
 
 
 def _dask_map(cases: Sequence[Case], scheduler: Any, on_result: Callable[[dict[str, Any]], None]) -> None:
