@@ -18,6 +18,8 @@ and says whether they are identical.  The first 200 advances are warm-up (not in
 its 100 Hz inputs: on this VM everything a tick touches runs ~3x slower after such an idle (caches and
 TLB refilled), so ``--idle-s 0.0097`` gives the advance as the node sees it (cold); 0 (the default):
 ticked back to back (warm).  The sleep is outside the timed call; the results do not depend on it.
+``--spin`` idles as long by spinning on the clock instead of sleeping (the core kept, burnt): how much of
+the cold cost is the core given up while idle (to another process, or halted by the VM), not time.
 
 ``--against TREE`` measures this tree and another (e.g. a worktree of HEAD, with this file copied into it)
 paired: one worker process per tree (this file, ``--worker``), ticked alternately by this process -- one
@@ -51,10 +53,11 @@ def _quantile(v: list[int], q: float) -> float:
     return v[min(len(v) - 1, int(q * len(v)))] / 1e3 if v else float('nan')
 
 
-def run(case: str, n: int, domain: int, idle_s: float = 0.0, worker: bool = False) -> list[tuple[float, int, Any]]:
+def run(case: str, n: int, domain: int, idle_s: float = 0.0, worker: bool = False,
+        spin: bool = False) -> list[tuple[float, int, Any]]:
     """(target, ns, snapshot) of every advance_to of ``n`` ticks of the node under sim time, each
-    after ``idle_s`` seconds of sleep, or (``worker``) when a byte comes on stdin (a byte written to
-    stdout after each tick, and one when ready)."""
+    after ``idle_s`` seconds of sleep (``spin``: of spinning on the clock), or (``worker``) when a byte
+    comes on stdin (a byte written to stdout after each tick, and one when ready)."""
     from multistring_sim.physics import simulation
     from multistring_sim.ros.simulator_node import SimulatorNode
     from multistring_sim.ros.transport_dds import DdsNode, msg_type
@@ -94,6 +97,10 @@ def run(case: str, n: int, domain: int, idle_s: float = 0.0, worker: bool = Fals
             for k in range(1, n + 1):
                 if worker:
                     read(1)
+                elif spin:
+                    end = pc() + int(idle_s * 1e9)
+                    while pc() < end:
+                        pass
                 elif idle_s > 0.0:
                     sleep(idle_s)
                 take(msgs[k])
@@ -167,6 +174,7 @@ def main() -> int:
     ap.add_argument('--domain', type=int, default=83)
     ap.add_argument('--idle-s', type=float, default=0.0,
                     help='sleep this long (s) before each tick, as the node idles between inputs (0.0097: cold)')
+    ap.add_argument('--spin', action='store_true', help='idle --idle-s by spinning on the clock, not sleeping')
     ap.add_argument('--dump', help='write every advance (target, repr of its snapshot) to this file')
     ap.add_argument('--compare', help="another tree's --dump of the same case and inputs: identical?")
     ap.add_argument('--against', metavar='TREE', help='measure this tree and TREE paired (alternate ticks)')
@@ -174,9 +182,11 @@ def main() -> int:
     a = ap.parse_args()
     if not (a.idle_s >= 0.0 and a.idle_s < 1.0):
         ap.error(f'--idle-s {a.idle_s}: expected a time in [0, 1) s')
+    if a.against and a.spin:
+        ap.error('--spin: not with --against (a paired run idles by sleeping)')
     if a.against:
         return paired(a)
-    rec = run(a.case, a.inputs, a.domain, a.idle_s, a.worker)
+    rec = run(a.case, a.inputs, a.domain, a.idle_s, a.worker, a.spin)
     if a.worker:
         sys.stdout.write(json.dumps([(t, ns, len(s.events)) for t, ns, s in rec]) + '\n')
         return 0
@@ -184,7 +194,8 @@ def main() -> int:
     ne = sorted(ns for _, ns, s in rec[WARM:] if not s.events)
     from multistring_sim.physics import simulation
     print(f'node advance_to, case {a.case}, {len(rec)} advances (sim time, 1 kHz physics, 100 Hz inputs), '
-          f'{os.path.dirname(os.path.dirname(simulation.__file__))}; idle {a.idle_s * 1e3:g} ms before each tick; '
+          f'{os.path.dirname(os.path.dirname(simulation.__file__))}; idle {a.idle_s * 1e3:g} ms '
+          f'{"spinning" if a.spin else "asleep"} before each tick; '
           f'load average {os.getloadavg()[0]:.2f}')
     print(f'  no event  n={len(ne):5d}  p50 {_quantile(ne, 0.5):7.1f}  p90 {_quantile(ne, 0.9):7.1f}  '
           f'p99 {_quantile(ne, 0.99):7.1f} us')
