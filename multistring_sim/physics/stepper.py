@@ -16,12 +16,15 @@ right-hand side returns NaN, on which DOP853 gives up within a few hundred evalu
 
 from __future__ import annotations
 
+import inspect
 import math
 import threading
 import warnings
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
+import scipy
 from scipy.integrate import ode
 
 #: rhs(t, y) -> dy/dt
@@ -55,6 +58,23 @@ def _solout_trampoline(t: float, y: np.ndarray) -> int:
     return -1
 
 
+def _solout_trampoline_f2py(nr: int, xold: float, x: float, y: np.ndarray, nd: int, icomp: Any, con: Any) -> int:
+    """:func:`_solout_trampoline` for scipy < 1.15 (Ubuntu 24.04's 1.11, ROS 2 Jazzy's): its f2py wrapper
+    calls ``_solout(nr, xold, x, y, nd, icomp, con)`` (and hands a callback as many of those as it takes)."""
+    return _solout_trampoline(x, y)
+
+
+def _wrapper_solout(integrator: Any) -> Callable[..., int]:
+    """The trampoline for this scipy's wrapper: the one taking the arguments its ``_solout`` takes."""
+    params = list(inspect.signature(type(integrator)._solout).parameters)[1:]  # (without self)
+    if params[:2] == ['x', 'y'] and len(params) == 2:
+        return _solout_trampoline
+    if params == ['nr', 'xold', 'x', 'y', 'nd', 'icomp', 'con']:
+        return _solout_trampoline_f2py
+    raise ImportError(f'scipy {scipy.__version__}: dop853._solout{tuple(params)}, expected (x, y) or '
+                      '(nr, xold, x, y, nd, icomp, con)')
+
+
 class CompiledDop853:
     """One reusable compiled DOP853 run at a time: ``run(...)`` integrates from t0 towards t1."""
 
@@ -63,7 +83,8 @@ class CompiledDop853:
         integrator = self._ode._integrator
         # The wrapper is handed ``integrator._solout`` at every reset: make it the trampoline
         # (an instance attribute, so the bound method scipy would create each time is never made).
-        integrator._solout = _solout_trampoline
+        trampoline = _wrapper_solout(integrator)
+        integrator._solout = trampoline
         integrator.set_solout(_solout_trampoline)
         self._integrator = integrator
 
