@@ -78,9 +78,10 @@ def test_scripts_parse_and_skip_pip_while_the_install_stamp_is_fresh(tmp_path):
     (venv / 'bin').mkdir(parents=True)
     log = tmp_path / 'calls.log'
     fake = venv / 'bin' / 'python'
-    fake.write_text(f'#!/bin/sh\necho "$@" >> {log}\n')
+    # (asked for numpy's major version it answers $FAKE_NUMPY_MAJOR; any other call is logged)
+    fake.write_text(f'#!/bin/sh\nif [ "$1" = -c ]; then echo "$FAKE_NUMPY_MAJOR"; exit 0; fi\necho "$@" >> {log}\n')
     fake.chmod(0o755)
-    env = {'PATH': '/usr/bin:/bin', 'HOME': str(tmp_path), 'MULTISTRING_SIM_VENV': str(venv)}
+    env = {'PATH': '/usr/bin:/bin', 'HOME': str(tmp_path), 'MULTISTRING_SIM_VENV': str(venv), 'FAKE_NUMPY_MAJOR': '2'}
 
     def ensure() -> str:
         out = subprocess.run([bash, '-c', '. scripts/_venv.sh && ensure_env dds && echo "PY=$PY"'], cwd=ROOT,
@@ -95,3 +96,9 @@ def test_scripts_parse_and_skip_pip_while_the_install_stamp_is_fresh(tmp_path):
     (stamp,) = venv.glob('.multistring_sim-installed-*-dds')
     os.utime(stamp, (0, 0))  # older than setup.py
     assert ensure().count('-m pip install') == 2
+    assert 'constraints-numpy1' not in log.read_text()
+    # beside a numpy 1.x (ROS 2 Jazzy's 1.26) pip is told pyarrow < 26 (pyarrow 26 imports only with numpy 2)
+    env['FAKE_NUMPY_MAJOR'] = '1'
+    os.utime(stamp, (0, 0))
+    assert ensure().splitlines()[-1].count(f'-c {venv}/constraints-numpy1.txt') == 1
+    assert (venv / 'constraints-numpy1.txt').read_text() == 'pyarrow<26\n'

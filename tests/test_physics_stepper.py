@@ -27,7 +27,7 @@ def test_each_accepted_step_is_seen_with_its_time_and_state_and_the_run_ends_at_
     dop = stepper.CompiledDop853(rtol=1e-12, atol=1e-14)
     assert dop.run(_decay, solout, [1.0, 1.0], 0.0, 2.0, 1e-3, 0.5)
     ts = [t for t, _, _ in seen]
-    assert ts[0] == 0.0 and ts[-1] == 2.0 and all(b > a for a, b in zip(ts, ts[1:]))
+    assert ts[0] == 0.0 and ts[-1] == 2.0 and all(b > a for a, b in zip(ts, ts[1:], strict=False))
     assert len(seen) > 5
     for t, y0, y1 in seen:  # the exact solution, to the tolerance's scale (a few steps' errors)
         assert y0 == pytest.approx(math.exp(-t), rel=1e-10, abs=1e-14)

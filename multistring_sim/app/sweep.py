@@ -699,9 +699,10 @@ def write_table(rows: Sequence[Mapping[str, Any]], out: Path) -> None:
     try:
         import pyarrow as pa
         import pyarrow.parquet as pq
-    except ImportError:  # pragma: no cover - depends on the install
-        raise MultistringError("results.parquet needs pyarrow (pip install pyarrow); results.csv was written") \
-            from None
+    except ImportError as exc:  # pragma: no cover - depends on the install
+        # (pyarrow >= 26 installed beside numpy 1.x raises ImportError too: its message says so)
+        raise MultistringError(f'results.parquet needs pyarrow (pip install pyarrow): {exc}; results.csv was '
+                               'written') from None
     types = {'case': pa.int64(), 'case_id': pa.string(), 'design': pa.string(), 'seed': pa.int64(),
              'n_jumps': pa.int64(), 'n_events': pa.int64(), 'pass_slack': pa.bool_(), 'pass_swl': pa.bool_(),
              'operable': pa.bool_()}
