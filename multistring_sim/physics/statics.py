@@ -749,6 +749,18 @@ def wound_margin_report(geometry: Geometry, mass_kg: float, support_state: Suppo
     return network_margin_report(net, support_state, acc, wl), g, v
 
 
+def _network_hessian(n3: int, taut_ends: Sequence[tuple[int, int]], mu: NDArray[np.floating[Any]]) -> FloatArray:
+    """sum_s mu_s d2c_s/dx2 of the taut strings' c_s = (|x_b - x_a|^2 - L_s^2) / 2 (``ends`` as in
+    :class:`Network`: an anchor's end, i < 0, has no block)."""
+    H = np.zeros((n3, n3))
+    for r, (a, b) in enumerate(taut_ends):
+        for p_i, sign_i in ((a, -1.0), (b, 1.0)):
+            for p_j, sign_j in ((a, -1.0), (b, 1.0)):
+                if p_i >= 0 and p_j >= 0:
+                    H[3 * p_i:3 * p_i + 3, 3 * p_j:3 * p_j + 3] += mu[r] * sign_i * sign_j * np.eye(3)
+    return H
+
+
 def _polish_network(x: FloatArray, grad: FloatArray, ends: Sequence[tuple[int, int]], L: FloatArray,
                     pos: Any) -> FloatArray:
     """Newton on the KKT system of the strings taut at x (SLSQP stops ~1e-9 m short):
@@ -772,22 +784,19 @@ def _polish_network(x: FloatArray, grad: FloatArray, ends: Sequence[tuple[int, i
     J = jac_c(x)
     mu = np.linalg.lstsq(J.T, -grad, rcond=None)[0]
     best = x
+    # converged: the balance to 1e-13 of the weights, each taut string's c to 1e-14 of its L^2 (a few
+    # ulps of |d|^2: its length to ~1e-14 of itself; c in m^2 is not measured against the weights)
+    tol_f = 1e-13 * max(1.0, float(np.abs(grad).max()))
+    tol_c = 1e-14 * np.maximum(1.0, L[taut] ** 2)
     for _ in range(30):
         J = jac_c(x)
         c = np.array([0.5 * (float(np.sum((pos(x, ends[s_i][1]) - pos(x, ends[s_i][0])) ** 2)) - L[s_i] ** 2)
                       for s_i in taut])
-        F = np.concatenate([grad + J.T @ mu, c])
-        if float(np.abs(F).max()) < 1e-13 * max(1.0, float(np.abs(grad).max())):
+        if float(np.abs(grad + J.T @ mu).max()) < tol_f and bool(np.all(np.abs(c) < tol_c)):
             best = x
             break
-        H = np.zeros((n3, n3))
-        for r, s_i in enumerate(taut):
-            a, b = ends[s_i]
-            for p_i, sign_i in ((a, -1.0), (b, 1.0)):
-                for p_j, sign_j in ((a, -1.0), (b, 1.0)):
-                    if p_i >= 0 and p_j >= 0:
-                        H[3 * p_i:3 * p_i + 3, 3 * p_j:3 * p_j + 3] += mu[r] * sign_i * sign_j * np.eye(3)
-        K = np.block([[H, J.T], [J, np.zeros((k, k))]])
+        F = np.concatenate([grad + J.T @ mu, c])
+        K = np.block([[_network_hessian(n3, [ends[s_i] for s_i in taut], mu), J.T], [J, np.zeros((k, k))]])
         step = np.linalg.lstsq(K, -F, rcond=None)[0]
         x = x + step[:n3]
         mu = mu + step[n3:]
