@@ -142,7 +142,12 @@ def test_kernel_and_scipy_agree_on_drawn_driven_vs(alpha, speed, left, amp, peri
 @settings(max_examples=6, deadline=None)
 @given(vx=st.floats(-0.5, 0.5), vz=st.floats(0.0, 0.3), amp=st.floats(0.0, 4.0), period=st.floats(1.0, 5.0))
 def test_kernel_and_scipy_agree_on_drawn_elastic_four_string_loads(vx, vz, amp, period):
-    sims = [_four_elastic(vx, vz, amp, period, s) for s in ('scipy', 'kernel')]
+    # At rtol 1e-13, not 1e-12: the load's ~50 snatches in 1 s amplify the two integrators' different local
+    # errors, and at 1e-12 the paths part by more than 1e-9 s where the dynamics is sensitive -- scipy 1.11's
+    # compiled DOP853 (another step sequence than scipy 1.17's from the same first step) put a short slack
+    # 1.2e-8 s and its catch 5.5e-8 s from the converged answer (the kernel at 1e-14), where 1.17's were 1e-11
+    # and the kernel's 2e-10 off; at 1e-13 all three are within 3e-12 of it.
+    sims = [_four_elastic(vx, vz, amp, period, s, rtol=1e-13) for s in ('scipy', 'kernel')]
     runs = [_run(sim, 1.0, 4) for sim in sims]
     _assert_same_run(runs[0], runs[1], 1e-9, 1e-6, symmetric=True)
     pa, pb = sims[0].peak_tension_n, sims[1].peak_tension_n  # located maxima on both paths
