@@ -19,13 +19,17 @@ from __future__ import annotations
 import os
 
 try:
-    from hypothesis import settings
+    from hypothesis import Phase, settings
     from hypothesis.internal.conjecture import providers as _providers
 except ImportError:  # pragma: no cover - Hypothesis is a test extra
     pass
 else:
-    settings.register_profile('multistring_sim', derandomize=True, database=None, print_blob=True)
-    settings.register_profile('explore', derandomize=False, database=None, print_blob=True)
+    # (no explain phase: on a failure it reruns the shrunk example under a line tracer, which takes
+    # minutes per example of a simulation and more than an hour for a test of several -- seen on
+    # Python 3.12; the failure and its reproduction blob are reported without it)
+    _phases = [p for p in Phase if p is not Phase.explain]
+    settings.register_profile('multistring_sim', derandomize=True, database=None, print_blob=True, phases=_phases)
+    settings.register_profile('explore', derandomize=False, database=None, print_blob=True, phases=_phases)
     settings.load_profile(os.environ.get('MULTISTRING_SIM_HYPOTHESIS_PROFILE', 'multistring_sim'))
 
     if hasattr(_providers, '_get_local_constants') and hasattr(_providers, 'Constants'):
