@@ -14,7 +14,9 @@
 #   through ROS's PYTHONPATH), with numpy held at the system's version.
 # * Otherwise: a project environment `.venv/` in the repository, made from the `python3` on PATH
 #   (>= 3.11). Nothing is installed into the system's Python (PEP 668 refuses it anyway).
-# `MULTISTRING_SIM_VENV=DIR` chooses another project environment directory.
+# `MULTISTRING_SIM_VENV=DIR` chooses another project environment directory, `MULTISTRING_SIM_PYTHON=EXE`
+# the Python it is made from (default: python3 on PATH) and `MULTISTRING_SIM_CONSTRAINTS=FILE` pip
+# constraints for the install (scripts/test_jazzy_pins: the versions of a ROS 2 Jazzy machine).
 #
 # Running again is fast: pip runs only when setup.py or pyproject.toml is newer than the install stamp
 # (a file in the environment named after the extras and this checkout).
@@ -26,9 +28,9 @@ _msim_say() { printf 'multistring_sim: %s\n' "$*" >&2; }
 _msim_make_venv() {  # DIR [venv options...]
     local dir=$1; shift
     local base
-    base="$(command -v python3 || true)"
+    base="$(command -v "${MULTISTRING_SIM_PYTHON:-python3}" || true)"
     if [ -z "$base" ]; then
-        _msim_say "no python3 on PATH: install Python >= 3.11 (Debian/Ubuntu: apt-get install python3 python3-venv)"
+        _msim_say "no ${MULTISTRING_SIM_PYTHON:-python3} on PATH: install Python >= 3.11 (Debian/Ubuntu: apt-get install python3 python3-venv)"
         return 1
     fi
     if ! "$base" -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
@@ -72,6 +74,7 @@ ensure_env() {  # EXTRAS
         [ -x "$venv/bin/python" ] || _msim_make_venv "$venv" || return 1
     fi
     PY=$venv/bin/python
+    [ -n "${MULTISTRING_SIM_CONSTRAINTS:-}" ] && constraints+=(-c "$MULTISTRING_SIM_CONSTRAINTS")
     # pyarrow >= 26 imports only beside numpy >= 2 and does not tell pip so: beside a numpy 1.x held
     # (ROS 2 Jazzy's 1.26) it is held below 26, or the sweep's results.parquet fails
     if [ "$("$PY" -c 'import numpy; print(numpy.__version__.split(".")[0])' 2>/dev/null || true)" = 1 ]; then
@@ -96,4 +99,11 @@ ensure_env() {  # EXTRAS
         touch "$stamp"
     fi
     export PATH="$venv/bin:$PATH"
+}
+
+no_node_tests() {  # the test files that start no node, transport, recorder, launch file or linter, a line each
+    # (scripts/test_rounding and scripts/test_jazzy_pins rerun these: the nodes' physics is the same code,
+    # their figures are compared loosely, and the linters hold this machine's ruff and mypy)
+    ls "$_msim_root"/tests/test_*.py | sed "s|^$_msim_root/||" | grep -v -E \
+        'test_(node|ros|logs|recorder|winch_node|launch|fuzz_cli|motion_player|demo|lint|testing|bag|cli|rclpy)'
 }

@@ -71,7 +71,8 @@ def test_scripts_parse_and_skip_pip_while_the_install_stamp_is_fresh(tmp_path):
     bash = shutil.which('bash')
     if bash is None:
         pytest.skip('no bash')
-    for script in ('scripts/_venv.sh', 'scripts/demo', 'scripts/test', 'scripts/test_rounding'):
+    for script in ('scripts/_venv.sh', 'scripts/demo', 'scripts/test', 'scripts/test_rounding',
+                   'scripts/test_jazzy_pins'):
         out = subprocess.run([bash, '-n', script], cwd=ROOT, capture_output=True, text=True)
         assert out.returncode == 0, script + ': ' + out.stderr
     venv = tmp_path / 'venv'
