@@ -272,6 +272,8 @@ for i in range(int(sys.argv[1])):
     if late > 2.0 or left or got != [None] * len(got):
         sys.exit(f'trial {i} (SIGINT at {delay * 1e3:.1f} ms): out {late:.3f} s after it, {len(left)} worker(s) '
                  f'left, results {got[:3]}')
+if signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+    sys.exit(f'the SIGINT handler left after the map: {signal.getsignal(signal.SIGINT)!r}')
 print('trials passed')
 """
 

@@ -478,6 +478,8 @@ def _local_map(cases: Sequence[Any], workers: int, on_result: Callable[[Any], No
     interrupted = threading.Event()
     main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGINT, lambda signum, frame: interrupted.set()) if main else None
+    if main and previous is None:  # (a handler not installed from Python: Python's own is put back)
+        previous = signal.default_int_handler
     try:
         with multiprocessing.Pool(min(workers, len(cases)) or 1, initializer=_ignore_sigint) as pool:
             results = pool.imap_unordered(run, cases, chunksize=1)
