@@ -1,7 +1,7 @@
 """scipy's compiled DOP853 behind physics/stepper.py, on the scipy installed: the step callback sees each
-accepted step's (t, y) -- scipy >= 1.15 calls the wrapper's ``_solout(x, y)``, scipy 1.11 (ROS 2 Jazzy's,
-Ubuntu 24.04's) ``_solout(nr, xold, x, y, nd, icomp, con)``; the trampoline taken must match, or every
-integrated segment fails (it did on scipy 1.11: ``'float' object has no attribute 'tolist'``)."""
+accepted step's (t, y) -- scipy >= 1.17 calls the wrapper's ``_solout(x, y)``, scipy 1.11-1.16 (1.11: ROS 2
+Jazzy's, Ubuntu 24.04's) ``_solout(nr, xold, x, y, nd, icomp, con)``; the trampoline taken must match, or
+every integrated segment fails (it did on scipy 1.11: ``'float' object has no attribute 'tolist'``)."""
 
 from __future__ import annotations
 

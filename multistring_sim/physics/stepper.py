@@ -59,8 +59,9 @@ def _solout_trampoline(t: float, y: np.ndarray) -> int:
 
 
 def _solout_trampoline_f2py(nr: int, xold: float, x: float, y: np.ndarray, nd: int, icomp: Any, con: Any) -> int:
-    """:func:`_solout_trampoline` for scipy < 1.15 (Ubuntu 24.04's 1.11, ROS 2 Jazzy's): its f2py wrapper
-    calls ``_solout(nr, xold, x, y, nd, icomp, con)`` (and hands a callback as many of those as it takes)."""
+    """:func:`_solout_trampoline` for scipy 1.11-1.16 (Ubuntu 24.04 and ROS 2 Jazzy have 1.11): their f2py
+    wrapper calls ``_solout(nr, xold, x, y, nd, icomp, con)`` (and hands a callback as many of those as it
+    takes); scipy 1.17 calls ``_solout(x, y)``."""
     return _solout_trampoline(x, y)
 
 
