@@ -74,13 +74,6 @@ ensure_env() {  # EXTRAS
         [ -x "$venv/bin/python" ] || _msim_make_venv "$venv" || return 1
     fi
     PY=$venv/bin/python
-    [ -n "${MULTISTRING_SIM_CONSTRAINTS:-}" ] && constraints+=(-c "$MULTISTRING_SIM_CONSTRAINTS")
-    # pyarrow >= 26 imports only beside numpy >= 2 and does not tell pip so: beside a numpy 1.x held
-    # (ROS 2 Jazzy's 1.26) it is held below 26, or the sweep's results.parquet fails
-    if [ "$("$PY" -c 'import numpy; print(numpy.__version__.split(".")[0])' 2>/dev/null || true)" = 1 ]; then
-        printf 'pyarrow<26\n' > "$venv/constraints-numpy1.txt"
-        constraints+=(-c "$venv/constraints-numpy1.txt")
-    fi
     local stamp
     stamp="$venv/.multistring_sim-installed-$(printf '%s' "$_msim_root" | cksum | cut -d' ' -f1)-${extras//,/_}"
     newer=1
@@ -88,6 +81,13 @@ ensure_env() {  # EXTRAS
         newer=0
     fi
     if [ "$newer" = 1 ]; then
+        [ -n "${MULTISTRING_SIM_CONSTRAINTS:-}" ] && constraints+=(-c "$MULTISTRING_SIM_CONSTRAINTS")
+        # pyarrow >= 26 imports only beside numpy >= 2 and does not tell pip so: beside a numpy 1.x held
+        # (ROS 2 Jazzy's 1.26) it is held below 26, or the sweep's results.parquet fails
+        if [ "$("$PY" -c 'import numpy; print(numpy.__version__.split(".")[0])' 2>/dev/null || true)" = 1 ]; then
+            printf 'pyarrow<26\n' > "$venv/constraints-numpy1.txt"
+            constraints+=(-c "$venv/constraints-numpy1.txt")
+        fi
         _msim_say "installing multistring_sim[$extras] into $venv (pip, a few minutes the first time)"
         local log="$venv/.multistring_sim-pip.log"
         if ! "$PY" -m pip install --quiet --disable-pip-version-check "${constraints[@]}" \

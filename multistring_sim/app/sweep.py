@@ -475,12 +475,8 @@ def _local_map(cases: Sequence[Any], workers: int, on_result: Callable[[Any], No
         for c in cases:
             on_result(run(c))
         return
-    interrupted = threading.Event()
-    main = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: interrupted.set()) if main else None
-    if main and previous is None:  # (a handler not installed from Python: Python's own is put back)
-        previous = signal.default_int_handler
-    try:
+    with _sigint_as_flag() as flag:
+        interrupted = flag if flag is not None else threading.Event()
         with multiprocessing.Pool(min(workers, len(cases)) or 1, initializer=_ignore_sigint) as pool:
             results = pool.imap_unordered(run, cases, chunksize=1)
             while not interrupted.is_set():
@@ -492,7 +488,7 @@ def _local_map(cases: Sequence[Any], workers: int, on_result: Callable[[Any], No
                     break
                 try:
                     on_result(res)
-                except KeyboardInterrupt:  # a SIGINT held back while the result was written (another handler)
+                except KeyboardInterrupt:  # a SIGINT held back while the result was written (_sigint_deferred)
                     interrupted.set()
             if interrupted.is_set():
                 while True:  # keep what finished while the interrupt arrived
@@ -503,9 +499,6 @@ def _local_map(cases: Sequence[Any], workers: int, on_result: Callable[[Any], No
                     with contextlib.suppress(KeyboardInterrupt):
                         on_result(res)
             pool.terminate()  # (leaving the with block would too: Pool.__exit__ is terminate())
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGINT, previous)
     if interrupted.is_set():
         raise KeyboardInterrupt
 
@@ -578,19 +571,28 @@ def _append_jsonl(path: Path, obj: Mapping[str, Any]) -> None:
 
 
 @contextlib.contextmanager
+def _sigint_as_flag() -> Iterator[threading.Event | None]:
+    """Inside the block a SIGINT only sets the Event yielded; the handler before is put back after it
+    (Python's own where that one was not installed from Python: ``signal.signal`` answers None then).
+    Main thread only; elsewhere (no signal arrives there) None and a no-op."""
+    if threading.current_thread() is not threading.main_thread():
+        yield None
+        return
+    flag = threading.Event()
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: flag.set())
+    try:
+        yield flag
+    finally:
+        signal.signal(signal.SIGINT, previous if previous is not None else signal.default_int_handler)
+
+
+@contextlib.contextmanager
 def _sigint_deferred() -> Iterator[None]:
     """Inside the block a SIGINT is held back and raised as KeyboardInterrupt when it ends, so that
     Ctrl-C never cuts a result line or its count (main thread only; elsewhere a no-op)."""
-    if threading.current_thread() is not threading.main_thread():
+    with _sigint_as_flag() as flag:
         yield
-        return
-    pending: list[int] = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: pending.append(signum))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    if pending:
+    if flag is not None and flag.is_set():
         raise KeyboardInterrupt
 
 

@@ -788,6 +788,7 @@ def _polish_network(x: FloatArray, grad: FloatArray, ends: Sequence[tuple[int, i
     # ulps of |d|^2: its length to ~1e-14 of itself; c in m^2 is not measured against the weights)
     tol_f = 1e-13 * max(1.0, float(np.abs(grad).max()))
     tol_c = 1e-14 * np.maximum(1.0, L[taut] ** 2)
+    taut_ends = [ends[s_i] for s_i in taut]
     for _ in range(30):
         J = jac_c(x)
         c = np.array([0.5 * (float(np.sum((pos(x, ends[s_i][1]) - pos(x, ends[s_i][0])) ** 2)) - L[s_i] ** 2)
@@ -796,7 +797,7 @@ def _polish_network(x: FloatArray, grad: FloatArray, ends: Sequence[tuple[int, i
             best = x
             break
         F = np.concatenate([grad + J.T @ mu, c])
-        K = np.block([[_network_hessian(n3, [ends[s_i] for s_i in taut], mu), J.T], [J, np.zeros((k, k))]])
+        K = np.block([[_network_hessian(n3, taut_ends, mu), J.T], [J, np.zeros((k, k))]])
         step = np.linalg.lstsq(K, -F, rcond=None)[0]
         x = x + step[:n3]
         mu = mu + step[n3:]

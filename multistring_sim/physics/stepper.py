@@ -84,8 +84,7 @@ class CompiledDop853:
         integrator = self._ode._integrator
         # The wrapper is handed ``integrator._solout`` at every reset: make it the trampoline
         # (an instance attribute, so the bound method scipy would create each time is never made).
-        trampoline = _wrapper_solout(integrator)
-        integrator._solout = trampoline
+        integrator._solout = _wrapper_solout(integrator)
         integrator.set_solout(_solout_trampoline)
         self._integrator = integrator
 
