@@ -33,8 +33,13 @@ _msim_make_venv() {  # DIR [venv options...]
         _msim_say "no ${MULTISTRING_SIM_PYTHON:-python3} on PATH: install Python >= 3.11 (Debian/Ubuntu: apt-get install python3 python3-venv)"
         return 1
     fi
+    local version
+    if ! version="$("$base" -c 'import platform; print(platform.python_version())' 2>&1)"; then
+        _msim_say "$base does not run (it said: ${version//$'\n'/ }): give a Python >= 3.11 that runs"
+        return 1
+    fi
     if ! "$base" -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
-        _msim_say "$base is Python $("$base" -c 'import platform; print(platform.python_version())'); multistring_sim needs >= 3.11"
+        _msim_say "$base is Python $version; multistring_sim needs >= 3.11"
         return 1
     fi
     if ! "$base" -c 'import ensurepip, venv' 2>/dev/null; then

@@ -49,6 +49,43 @@ def test_mypy_strict_on_the_package_reports_nothing():
     assert not new, '\n'.join(new)
 
 
+def test_jazzy_pins_passes_over_a_python312_that_does_not_run(tmp_path):
+    """scripts/test_jazzy_pins takes a python3.12 only if it runs and is 3.12: CI's PATH holds pyenv's shim
+    python3.12, which exits 127 where pyenv's selected version is another one (the stop-26 CI failure).
+    It then takes pyenv's versions/3.12*, or skips (exit 0) saying so; _venv.sh names an interpreter that
+    does not run instead of printing an empty version."""
+    bash = shutil.which('bash')
+    if bash is None:
+        pytest.skip('no bash')
+    shims = tmp_path / 'shims'
+    shims.mkdir()
+    shim = shims / 'python3.12'
+    shim.write_text('#!/bin/sh\necho "pyenv: python3.12: command not found" >&2\nexit 127\n')
+    shim.chmod(0o755)
+    pyenv = tmp_path / 'pyenv'
+    env = {'PATH': f'{shims}:/usr/bin:/bin', 'HOME': str(tmp_path), 'PYENV_ROOT': str(pyenv)}
+
+    def which() -> subprocess.CompletedProcess[str]:
+        return subprocess.run([bash, 'scripts/test_jazzy_pins', '--which'], cwd=ROOT, env=env,
+                              capture_output=True, text=True)
+
+    out = which()
+    assert out.returncode == 0 and 'no Python 3.12 that runs here' in out.stdout and 'skipped' in out.stdout
+    real = pyenv / 'versions' / '3.12.9' / 'bin' / 'python3.12'
+    real.parent.mkdir(parents=True)
+    # (a stand-in 3.12: the probe asks only whether it is 3.12, and it says yes)
+    real.write_text('#!/bin/sh\nexit 0\n')
+    real.chmod(0o755)
+    out = which()
+    assert out.returncode == 0 and out.stdout.strip() == str(real), out.stdout + out.stderr
+
+    env['MULTISTRING_SIM_PYTHON'] = str(shim)
+    out = subprocess.run([bash, '-c', f'. scripts/_venv.sh && _msim_make_venv {tmp_path / "venv"}'], cwd=ROOT,
+                         env=env, capture_output=True, text=True)
+    assert out.returncode == 1
+    assert f'{shim} does not run (it said: pyenv: python3.12: command not found)' in out.stderr, out.stderr
+
+
 def test_hypothesis_examples_do_not_depend_on_the_modules_loaded_so_far():
     """tests/__init__.py: derandomized, no example database, no constants mined from loaded modules."""
     pytest.importorskip('hypothesis', reason='hypothesis is not installed (pip install .[test])')
