@@ -86,3 +86,18 @@ def test_across_crease_equals_least_squares(seed):
         cond = float(np.linalg.cond(G)) if n == 2 else 1.0
         out = np.array(impacts.across_crease(s, x, v, pair))
         assert np.abs(out - ref).max() <= 64 * EPS * cond * (1.0 + float(np.abs(v).max())), (seed, n)
+
+
+def test_v_plus_sums_each_component_in_the_strings_order_with_one_rounding_per_term():
+    """v+ = v- - (sum_k P_k n_k) / m with the sum from 0.0, term by term (point_call.impulse_taken's order):
+    the same bits on every Python, where sum() of floats is compensated from Python 3.12 on (Jazzy's).  The
+    three terms 1, 1e-16, 1e-16 sum to 1.0 so, and to 1.0000000000000002 compensated."""
+    N = [(1.0, 0.0, 0.0), (1e-16, 0.0, 0.0), (1e-16, 0.0, 0.0)]
+    P = [1.0, 1.0, 1.0]
+    v = [0.0, 0.5, -0.25]
+    seq = 0.0
+    for term in (1.0, 1e-16, 1e-16):
+        seq += term
+    assert seq == 1.0 != 1.0 + 2e-16  # (the exact sum, 1 + 2e-16, rounds to 1.0000000000000002)
+    out = impacts._after_impulses(v, N, P, 1.0)
+    assert out == [-1.0, 0.5, -0.25]

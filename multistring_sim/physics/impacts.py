@@ -110,8 +110,16 @@ def _solve(G: list[list[float]], q: list[float], tol: float) -> list[float]:
 
 
 def _after_impulses(v: Sequence[float], N: Sequence[Vec], P: Sequence[float], m: float) -> Vec:
-    """v+ = v- - sum_k P_k n_k / m."""
-    return [v[c] - sum(P[k] * N[k][c] for k in range(len(N))) / m for c in range(3)]
+    """v+ = v- - sum_k P_k n_k / m, each sum from 0.0 in the strings' order, one rounding per term (as
+    ``point_call.impulse_taken`` sums): not ``sum()``, which Python 3.12 compensates, so that v+ has the
+    same bits on Python 3.11 and on a ROS 2 Jazzy machine's 3.12."""
+    out = []
+    for c in range(3):
+        acc = 0.0
+        for k in range(len(N)):
+            acc += P[k] * N[k][c]
+        out.append(v[c] - acc / m)
+    return out
 
 
 def across_crease(s: Strings, x: Sequence[float], v: Sequence[float], pair: Sequence[int]) -> Vec:
