@@ -685,10 +685,17 @@ def traced(seconds: float, domain: int, keep: str | None = None, ways: tuple[str
         p99 = out['echo_p99_ms']
         ok = out['p50_ms'] <= 0.6 and out['p99_ms'] <= 1.3 * p99
         print(f'{label:30s} (load {load:.2f}) node p50 {out["p50_ms"]:.2f} p99 {out["p99_ms"]:.2f} ms | echo p50 '
-              f'{out["echo_p50_ms"]:.2f} p99 {p99:.2f} ms | p99 ratio {out["p99_ms"] / p99:.2f}: goal '
+              f'{out["echo_p50_ms"]:.2f} p99 {p99:.2f} ms | p50 over the echo\'s {excess_p50_ms(out):+.2f} ms | p99 '
+              f'ratio {out["p99_ms"] / p99:.2f}: goal '
               f'{"met" if ok else "NOT met"} (objects frozen in the node: {trace["gc_freeze_count"]})')
         print_breakdown(label, out, classify(samples, trace, hgc, p99), p99)
     return 0
+
+
+def excess_p50_ms(r: dict[str, Any]) -> float:
+    """The node's p50 over the interleaved echo's (ms): what the node adds to the transport's floor at the
+    median.  The goal's 0.6 ms was set when the echo's p50 was 0.33 ms (issue 12): 0.27 ms over it."""
+    return float(r['p50_ms'] - r['echo_p50_ms'])
 
 
 def main() -> int:
@@ -771,7 +778,8 @@ def main() -> int:
     for label, load, r in goal:
         ok = r['p50_ms'] <= 0.6 and r['p99_ms'] <= 1.3 * r['echo_p99_ms']
         print(f'  {label:54s} load {load:5.2f}: node p50 {r["p50_ms"]:.2f} p99 {r["p99_ms"]:.2f} ms, echo p50 '
-              f'{r["echo_p50_ms"]:.2f} p99 {r["echo_p99_ms"]:.2f} ms, p99 ratio {r["p99_ms"] / r["echo_p99_ms"]:.2f}: '
+              f'{r["echo_p50_ms"]:.2f} p99 {r["echo_p99_ms"]:.2f} ms, p50 over the echo\'s {excess_p50_ms(r):+.2f} ms, '
+              f'p99 ratio {r["p99_ms"] / r["echo_p99_ms"]:.2f}: '
               f'{"met" if ok else "NOT met"}')
     best = None
     probes = sorted({*[float(r) for r in a.sustain.split(',') if r], *[float(r) for r in a.rates.split(',')]})
