@@ -7,7 +7,8 @@ paced on the wall clock) is fed its input messages directly -- each serialized a
 would -- and the steps of each input's path are timed with ``time.perf_counter_ns`` by wrapping them at class
 level (the node's code unchanged): the conditioner's ``take_accel`` / ``take_imu``,
 ``SimulatorNode._do_tick``, ``Monitor.advance``, ``Simulation.advance_to``, the compiled kernel call
-(``Simulation._run_kernel``, with its evaluation count), ``Simulation.snapshot`` and the first
+(the tick path's ``Simulation._sampled_run`` or the general path's ``_run_kernel``, with its evaluation count),
+the snapshot (``Simulation._snapshot_of``) and the first
 ``DdsPublisher.publish`` (the pose; where the node writes its pose in one call, ``SimulatorNode._write_pose``,
 that call: its "pose publish" then holds the build, and the sums "callback -> _do_tick" and "advance returns
 -> pose written" compare trees); after the pose, the builds of the other every-tick messages
@@ -65,7 +66,7 @@ def _wrap(cls: type, name: str, key: str, marks: dict[str, int], counts: list[in
         marks.setdefault(key + '0', pc())
         out = f(*a, **k)
         marks.setdefault(key + '1', pc())
-        if counts is not None:
+        if counts is not None and out is not None:
             counts.append(int(out[3]))
         return out
     setattr(cls, name, wrapped)
@@ -97,8 +98,10 @@ def main() -> int:
         _wrap(simulator_node.SimulatorNode, '_do_tick', 'tick', marks)
         _wrap(monitor.Monitor, 'advance', 'madv', marks)
         _wrap(simulation.Simulation, 'advance_to', 'sadv', marks)
+        # the kernel call: the tick path's (_sampled_run: a node's no-event tick) or the general path's
+        _wrap(simulation.Simulation, '_sampled_run', 'kern', marks, nfev)
         _wrap(simulation.Simulation, '_run_kernel', 'kern', marks, nfev)
-        _wrap(simulation.Simulation, 'snapshot', 'snap', marks)
+        _wrap(simulation.Simulation, '_snapshot_of', 'snap', marks)  # (snapshot() and the tick path's end)
         for name, key in (('twist', 'tw'), ('joint_state', 'js'), ('wrenches', 'wr'), ('tf', 'tf')):
             _wrap(messages.MessageBuilder, name, key, marks)
         _wrap(monitor.Monitor, 'report', 'rep', marks)
