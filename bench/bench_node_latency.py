@@ -683,13 +683,19 @@ def traced(seconds: float, domain: int, keep: str | None = None, ways: tuple[str
           'of the same seconds (measured [user]; [harness] beside)')
     for label, out, samples, trace, hgc, load in found:
         p99 = out['echo_p99_ms']
-        ok = out['p50_ms'] <= 0.6 and out['p99_ms'] <= 1.3 * p99
+        ok = goal_met(out)
         print(f'{label:30s} (load {load:.2f}) node p50 {out["p50_ms"]:.2f} p99 {out["p99_ms"]:.2f} ms | echo p50 '
               f'{out["echo_p50_ms"]:.2f} p99 {p99:.2f} ms | p50 over the echo\'s {excess_p50_ms(out):+.2f} ms | p99 '
               f'ratio {out["p99_ms"] / p99:.2f}: goal '
               f'{"met" if ok else "NOT met"} (objects frozen in the node: {trace["gc_freeze_count"]})')
         print_breakdown(label, out, classify(samples, trace, hgc, p99), p99)
     return 0
+
+
+def goal_met(r: dict[str, Any]) -> bool:
+    """Issue 12's goal for a case measured beside the interleaved echo: node p50 <= 0.6 ms and node p99
+    <= 1.3 x the echo's p99."""
+    return bool(r['p50_ms'] <= 0.6 and r['p99_ms'] <= 1.3 * r['echo_p99_ms'])
 
 
 def excess_p50_ms(r: dict[str, Any]) -> float:
@@ -776,7 +782,7 @@ def main() -> int:
     print('goal: node p50 <= 0.6 ms and node p99 <= 1.3 x the p99 of the echo interleaved with it (publish_on_input;'
           ' the goal is [user], [harness] beside):')
     for label, load, r in goal:
-        ok = r['p50_ms'] <= 0.6 and r['p99_ms'] <= 1.3 * r['echo_p99_ms']
+        ok = goal_met(r)
         print(f'  {label:54s} load {load:5.2f}: node p50 {r["p50_ms"]:.2f} p99 {r["p99_ms"]:.2f} ms, echo p50 '
               f'{r["echo_p50_ms"]:.2f} p99 {r["echo_p99_ms"]:.2f} ms, p50 over the echo\'s {excess_p50_ms(r):+.2f} ms, '
               f'p99 ratio {r["p99_ms"] / r["echo_p99_ms"]:.2f}: '
